@@ -1,0 +1,334 @@
+"""The 14 segment features of Arras, Martinez Mozos & Burgard (ICRA 2007)."""
+
+import numbers
+
+import numpy as np
+from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
+from sklearn.utils._param_validation import Interval
+from sklearn.utils.validation import check_is_fitted
+
+from skboostrange.features._geometry import (
+    fit_circle_kasa,
+    fit_line_tls,
+    group_mean,
+    group_median,
+    group_sum,
+    polyline_steps,
+    turning_geometry,
+)
+from skboostrange.scans._segments import Segments
+
+__all__ = ["SegmentFeatures", "segment_features", "SEGMENT_FEATURE_NAMES"]
+
+SEGMENT_FEATURE_NAMES = (
+    "n_points",
+    "std",
+    "mad_from_median",
+    "jump_prev",
+    "jump_next",
+    "width",
+    "linearity",
+    "circularity",
+    "radius",
+    "boundary_length",
+    "boundary_regularity",
+    "mean_curvature",
+    "mean_angular_difference",
+    "mean_speed",
+)
+
+
+def _resolve_features(features):
+    """Names of the selected features, in the paper's order of the selection."""
+    if features is None:
+        return list(SEGMENT_FEATURE_NAMES)
+    if isinstance(features, (str, numbers.Integral)):
+        features = [features]
+    out = []
+    for f in features:
+        if isinstance(f, str):
+            if f not in SEGMENT_FEATURE_NAMES:
+                raise ValueError(
+                    f"features contains the unknown name {f!r}; known: "
+                    f"{', '.join(SEGMENT_FEATURE_NAMES)}.")
+            out.append(f)
+        elif isinstance(f, numbers.Integral) and not isinstance(f, bool):
+            if not 1 <= f <= 14:
+                raise ValueError(
+                    f"features contains {f!r}: feature numbers run from 1 to 14.")
+            out.append(SEGMENT_FEATURE_NAMES[f - 1])
+        else:
+            raise ValueError(
+                f"features must hold names or numbers 1..14; got {f!r}.")
+    if not out:
+        raise ValueError("features selects no feature; give at least one.")
+    if len(set(out)) != len(out):
+        raise ValueError(f"features lists a feature twice: {list(features)!r}.")
+    return out
+
+
+def segment_features(segments, features=None, *, max_radius=100.0):
+    """Compute the segment features of Arras et al. (2007) for every segment at once.
+
+    All features are computed with reductions over the flat point arrays of the
+    batch; there is no loop over segments or beams. See :class:`SegmentFeatures` for
+    the definitions.
+
+    Parameters
+    ----------
+    segments : Segments
+        The segments.
+    features : list of str or int, default=None
+        Names (see ``SEGMENT_FEATURE_NAMES``) or numbers 1..14 of the features to
+        compute, in the order wanted; None means all 14.
+    max_radius : float, default=100.0
+        Cap on the fitted circle radius (metres) for near-collinear segments.
+
+    Returns
+    -------
+    X : ndarray of shape (n_segments, n_selected)
+        The features, always finite.
+
+    Examples
+    --------
+    >>> from skboostrange.datasets import make_people_scans
+    >>> from skboostrange.scans import segment_scans
+    >>> from skboostrange.features import segment_features
+    >>> segs = segment_scans(make_people_scans(n_scans=2, random_state=0))
+    >>> segment_features(segs, ["n_points", "width"]).shape[1]
+    2
+    """
+    if not isinstance(segments, Segments):
+        raise TypeError(
+            f"segments must be a Segments (see segment_scans); got "
+            f"{type(segments).__name__}.")
+    names = _resolve_features(features)
+    wanted = set(names)
+    pts = segments.points
+    off = segments.offsets
+    n = np.diff(off)
+    nf = n.astype(np.float64)
+    m = len(n)
+    cols = {}
+    if m == 0:
+        return np.zeros((0, len(names)))
+
+    with np.errstate(invalid="ignore", divide="ignore"):
+        if "n_points" in wanted:
+            cols["n_points"] = nf
+        if wanted & {"std", "linearity"}:
+            centroid, _, lin = fit_line_tls(pts, off)
+            if "linearity" in wanted:
+                cols["linearity"] = lin
+            if "std" in wanted:
+                d = pts - np.repeat(centroid, n, axis=0)
+                ss = group_sum(d[:, 0] ** 2 + d[:, 1] ** 2, off)
+                cols["std"] = np.sqrt(ss / np.maximum(nf - 1, 1))
+        if "mad_from_median" in wanted:
+            med = np.column_stack([group_median(pts[:, 0], off),
+                                   group_median(pts[:, 1], off)])
+            d = pts - np.repeat(med, n, axis=0)
+            cols["mad_from_median"] = group_mean(np.hypot(d[:, 0], d[:, 1]), off)
+        if "jump_prev" in wanted:
+            cols["jump_prev"] = segments.ranges[off[:-1]] - segments.prev_range
+        if "jump_next" in wanted:
+            cols["jump_next"] = segments.ranges[off[1:] - 1] - segments.next_range
+        if "width" in wanted:
+            d = pts[off[1:] - 1] - pts[off[:-1]]
+            cols["width"] = np.hypot(d[:, 0], d[:, 1])
+        if wanted & {"circularity", "radius"}:
+            _, rad, circ = fit_circle_kasa(pts, off, max_radius=max_radius)
+            cols["circularity"] = circ
+            cols["radius"] = rad
+        if wanted & {"boundary_length", "boundary_regularity"}:
+            steps, soff = polyline_steps(pts, off)
+            ns = np.diff(soff)
+            has = ns > 0
+            # groups of one point have no step: sum over an empty range is 0
+            length = np.zeros(m)
+            sq = np.zeros(m)
+            if steps.size:
+                starts = soff[:-1][has]
+                length[has] = np.add.reduceat(steps, starts)
+                mean_step = np.zeros(m)
+                mean_step[has] = length[has] / ns[has]
+                dev = steps - np.repeat(mean_step, ns)
+                sq[has] = np.add.reduceat(dev * dev, starts)
+            cols["boundary_length"] = length
+            cols["boundary_regularity"] = np.sqrt(sq / np.maximum(ns - 1, 1))
+        if wanted & {"mean_curvature", "mean_angular_difference"}:
+            curv, turn, toff = turning_geometry(pts, off)
+            nt = np.diff(toff)
+            has = nt > 0
+            mc = np.zeros(m)
+            ma = np.zeros(m)
+            if curv.size:
+                starts = toff[:-1][has]
+                mc[has] = np.add.reduceat(curv, starts) / nt[has]
+                # a leg bulging toward the sensor turns clockwise in counter-clockwise
+                # beam order: the sign is flipped so that it is positive
+                ma[has] = -np.add.reduceat(turn, starts) / nt[has]
+            cols["mean_curvature"] = mc
+            cols["mean_angular_difference"] = ma
+        if "mean_speed" in wanted:
+            prev = segments.prev_scan_ranges
+            usable = np.isfinite(prev)
+            dt_ok = np.isfinite(segments.dt) & (segments.dt > 0)
+            diff = np.where(usable, segments.ranges - np.where(usable, prev, 0.0), 0.0)
+            cnt = group_sum(usable.astype(np.float64), off)
+            tot = group_sum(diff, off)
+            speed = np.zeros(m)
+            ok = dt_ok & (cnt > 0)
+            speed[ok] = tot[ok] / cnt[ok] / segments.dt[ok]
+            cols["mean_speed"] = speed
+
+    X = np.column_stack([cols[name] for name in names])
+    # the spec wants finite outputs; anything non-finite here would be a bug upstream
+    # (e.g. infinite coordinates), so it is reported rather than hidden
+    if not np.all(np.isfinite(X)):
+        bad = [names[j] for j in np.flatnonzero(~np.all(np.isfinite(X), axis=0))]
+        raise ValueError(f"non-finite segment features {bad}: check the input points.")
+    return X
+
+
+class SegmentFeatures(TransformerMixin, BaseEstimator):
+    """The 14 segment features of Arras, Martinez Mozos & Burgard (2007).
+
+    Input is a :class:`~skboostrange.scans.Segments` collection (from
+    :func:`~skboostrange.scans.segment_scans`), one sample per segment; output one row
+    of features per segment. With points ``x_1..x_n`` in beam order:
+
+    1. ``n_points``: n.
+    2. ``std``: ``sqrt(sum ||x_j - mean||^2 / (n - 1))`` (0 for n = 1).
+    3. ``mad_from_median``: ``mean ||x_j - med||``, med the per-axis median.
+    4. ``jump_prev``: ``r(first beam) - r(previous valid beam)``, the previous beam
+       taken within ``max_gap_beams + 1`` beams, else ``range_max``.
+    5. ``jump_next``: the same after the last beam.
+    6. ``width``: ``||x_n - x_1||``.
+    7. ``linearity``: sum of squared orthogonal distances to the total-least-squares
+       line.
+    8. ``circularity``: ``sum (r_c - ||x_j - c||)^2`` for the Kasa circle fit.
+    9. ``radius``: ``r_c``; near-collinear segments get ``max_radius`` (with the
+       matching circularity), never NaN or inf.
+    10. ``boundary_length``: sum of the n - 1 distances between consecutive points.
+    11. ``boundary_regularity``: their standard deviation (ddof=1; 0 with < 2 steps).
+    12. ``mean_curvature``: mean Menger curvature ``4A / (|ab| |bc| |ca|)`` over the
+        n - 2 interior points (0 with fewer than 3 points).
+    13. ``mean_angular_difference``: mean signed turning angle at the interior points,
+        positive for a segment bulging toward the sensor in counter-clockwise beam
+        order.
+    14. ``mean_speed``: mean over the beams of ``(r_j(k) - r_j(k-1)) / dt`` against the
+        previous scan of the sequence; beams that were no-returns there are left out;
+        0 without a previous scan or usable beam.
+
+    Parameters
+    ----------
+    features : list of str or int, default=None
+        Subset (names or numbers 1..14) and order of the output columns; None = all.
+    max_radius : float, default=100.0
+        Cap on the circle radius in metres (feature 9) for near-collinear or
+        coincident points.
+
+    Attributes
+    ----------
+    feature_names_ : list of str
+        The selected features.
+    n_features_out_ : int
+        Number of output columns.
+
+    See Also
+    --------
+    segment_scans : Produce the Segments this transformer takes.
+    segment_features : The function behind ``transform``.
+
+    Notes
+    -----
+    The input is not a 2-D array, so ``n_features_in_`` is not defined and sklearn's
+    generic estimator checks are skipped (``input_tags.two_d_array = False``).
+
+    References
+    ----------
+    .. [1] K. O. Arras, O. Martinez Mozos and W. Burgard, "Using boosted features for
+       the detection of people in 2D range data", ICRA 2007.
+
+    Examples
+    --------
+    >>> from skboostrange.datasets import make_people_scans
+    >>> from skboostrange.scans import segment_scans
+    >>> from skboostrange.features import SegmentFeatures
+    >>> segs = segment_scans(make_people_scans(n_scans=2, random_state=0))
+    >>> sf = SegmentFeatures(features=["width", "radius"]).fit(segs)
+    >>> sf.get_feature_names_out().tolist()
+    ['width', 'radius']
+    >>> sf.transform(segs).shape == (len(segs), 2)
+    True
+    """
+
+    _parameter_constraints = {
+        "features": [list, tuple, str, Interval(numbers.Integral, 1, 14, closed="both"),
+                     None],
+        "max_radius": [Interval(numbers.Real, 0, None, closed="neither")],
+    }
+
+    def __init__(self, features=None, max_radius=100.0):
+        self.features = features
+        self.max_radius = max_radius
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.input_tags.two_d_array = False
+        tags.requires_fit = True
+        return tags
+
+    @_fit_context(prefer_skip_nested_validation=True)
+    def fit(self, X, y=None):
+        """Check the parameters and the input.
+
+        Parameters
+        ----------
+        X : Segments
+            The segments.
+        y : None
+            Ignored.
+
+        Returns
+        -------
+        self : SegmentFeatures
+        """
+        if not isinstance(X, Segments):
+            raise TypeError(
+                f"SegmentFeatures takes a Segments (see segment_scans); got "
+                f"{type(X).__name__}.")
+        self.feature_names_ = _resolve_features(self.features)
+        self.n_features_out_ = len(self.feature_names_)
+        return self
+
+    def transform(self, X):
+        """Compute the selected features of every segment.
+
+        Parameters
+        ----------
+        X : Segments
+            The segments.
+
+        Returns
+        -------
+        features : ndarray of shape (n_segments, n_features_out_)
+        """
+        check_is_fitted(self, "feature_names_")
+        return segment_features(X, self.feature_names_, max_radius=self.max_radius)
+
+    def get_feature_names_out(self, input_features=None):
+        """Names of the output columns.
+
+        Parameters
+        ----------
+        input_features : None
+            Ignored (the input has no columns).
+
+        Returns
+        -------
+        names : ndarray of str
+        """
+        check_is_fitted(self, "feature_names_")
+        return np.asarray(self.feature_names_, dtype=object)

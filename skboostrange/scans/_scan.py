@@ -1,0 +1,296 @@
+"""A batch of 2D laser scans that share one beam geometry."""
+
+import numbers
+
+import numpy as np
+
+__all__ = ["LaserScans"]
+
+
+def _as_flat_annotations(annotations, n_scans):
+    """Return (points (m, 2), offsets (n_scans + 1,)) from a list or a (points, offsets) pair."""
+    if annotations is None:
+        return None, None
+    if isinstance(annotations, tuple) and len(annotations) == 2:
+        points = np.asarray(annotations[0], dtype=np.float64).reshape(-1, 2)
+        offsets = np.asarray(annotations[1], dtype=np.int64)
+    else:
+        if len(annotations) != n_scans:
+            raise ValueError(
+                f"annotations must hold one array of positions per scan: got "
+                f"{len(annotations)} entries for {n_scans} scans."
+            )
+        arrays = [np.asarray(a, dtype=np.float64).reshape(-1, 2) for a in annotations]
+        counts = np.array([len(a) for a in arrays], dtype=np.int64)
+        offsets = np.concatenate([[0], np.cumsum(counts)])
+        points = np.concatenate(arrays) if arrays else np.empty((0, 2))
+        points = points.reshape(-1, 2)
+    if offsets.shape != (n_scans + 1,) or offsets[0] != 0 or np.any(np.diff(offsets) < 0) \
+            or offsets[-1] != len(points):
+        raise ValueError(
+            "annotations=(points, offsets) needs offsets of length n_scans + 1, starting at "
+            "0, non-decreasing and ending at len(points)."
+        )
+    return points, offsets
+
+
+class LaserScans:
+    """A batch of 2D laser scans with one beam geometry (ROS LaserScan convention).
+
+    Beam ``i`` of every scan points at ``angle_min + i * angle_increment`` (radians,
+    counter-clockwise, x forward). A beam is a *no-return* when its range is NaN,
+    +-inf, <= 0, < ``range_min`` or > ``range_max``; no-returns have no point.
+
+    Parameters
+    ----------
+    ranges : array-like of shape (n_scans, n_beams)
+        Measured ranges in metres (a 1-D array is one scan).
+    angle_min : float
+        Angle of beam 0 in radians.
+    angle_increment : float
+        Angle between consecutive beams in radians (non-zero).
+    range_min : float, default=0.0
+        Smallest valid range.
+    range_max : float, default=np.inf
+        Largest valid range; also the value the jump features use where a segment has
+        no neighbour.
+    timestamps : array-like of shape (n_scans,), default=None
+        Acquisition times in seconds; NaN (the default) when unknown.
+    frame_id : str, default=""
+        The sensor's coordinate frame.
+    poses : array-like of shape (n_scans, 3), default=None
+        Optional robot (or sensor) poses ``(x, y, theta)`` in a world frame.
+    sequence : array-like of int of shape (n_scans,), default=None
+        Optional recording id per scan; a scan's predecessor (for the motion feature)
+        is the previous scan of the batch only when both carry the same id. None means
+        the whole batch is one sequence.
+    annotations : list of array-like of shape (m_k, 2) or (points, offsets), default=None
+        Optional annotated positions (e.g. leg centroids) in the sensor frame, one array
+        per scan; also accepted in flat form ``(points (m, 2), offsets (n_scans + 1,))``.
+    beam_labels : array-like of int of shape (n_scans, n_beams), default=None
+        Optional per-beam labels (0 = background, > 0 = the labelled class).
+
+    Attributes
+    ----------
+    n_scans, n_beams : int
+        The batch's size.
+    angles : ndarray of shape (n_beams,)
+        Beam angles.
+
+    See Also
+    --------
+    segment_scans : Split every scan into segments.
+    read_rosbag, read_carmen_log, read_scan_csv : Readers that return LaserScans.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skboostrange.scans import LaserScans
+    >>> scans = LaserScans(np.array([[1.0, np.nan, 2.0]]), angle_min=-0.1,
+    ...                    angle_increment=0.1, range_max=5.0)
+    >>> scans.valid_mask()
+    array([[ True, False,  True]])
+    >>> scans.to_points()[0, 2].round(3)
+    array([1.99 , 0.2  ])
+    """
+
+    def __init__(self, ranges, angle_min, angle_increment, range_min=0.0,
+                 range_max=np.inf, timestamps=None, frame_id="", poses=None,
+                 sequence=None, annotations=None, beam_labels=None):
+        ranges = np.asarray(ranges, dtype=np.float64)
+        if ranges.ndim == 1:
+            ranges = ranges[None, :]
+        if ranges.ndim != 2:
+            raise ValueError(
+                f"ranges must be 2-D (n_scans, n_beams); got shape {ranges.shape}."
+            )
+        n_scans, n_beams = ranges.shape
+        if n_beams < 1:
+            raise ValueError("ranges must hold at least one beam per scan; got 0 beams.")
+        for name, value in (("angle_min", angle_min), ("angle_increment", angle_increment),
+                            ("range_min", range_min), ("range_max", range_max)):
+            if not isinstance(value, numbers.Real) or np.isnan(value):
+                raise ValueError(f"{name} must be a real number; got {value!r}.")
+        if not np.isfinite(angle_increment) or angle_increment == 0:
+            raise ValueError(
+                f"angle_increment must be finite and non-zero; got {angle_increment!r}."
+            )
+        if range_max <= range_min:
+            raise ValueError(
+                f"range_max={range_max!r} must be larger than range_min={range_min!r}."
+            )
+        self.ranges = ranges
+        self.angle_min = float(angle_min)
+        self.angle_increment = float(angle_increment)
+        self.range_min = float(range_min)
+        self.range_max = float(range_max)
+        self.frame_id = str(frame_id)
+        if timestamps is None:
+            timestamps = np.full(n_scans, np.nan)
+        self.timestamps = self._check_rows(timestamps, "timestamps", np.float64)
+        self.poses = None if poses is None else self._check_rows(
+            poses, "poses", np.float64, (3,))
+        self.sequence = None if sequence is None else self._check_rows(
+            sequence, "sequence", np.int64)
+        self._ann_points, self._ann_offsets = _as_flat_annotations(annotations, n_scans)
+        if beam_labels is not None:
+            beam_labels = np.asarray(beam_labels)
+            if beam_labels.shape != ranges.shape:
+                raise ValueError(
+                    f"beam_labels must have the shape of ranges {ranges.shape}; got "
+                    f"{beam_labels.shape}."
+                )
+            beam_labels = beam_labels.astype(np.int64, copy=False)
+        self.beam_labels = beam_labels
+
+    def _check_rows(self, values, name, dtype, trailing=()):
+        values = np.asarray(values, dtype=dtype)
+        expected = (self.ranges.shape[0], *trailing)
+        if values.shape != expected:
+            raise ValueError(f"{name} must have shape {expected}; got {values.shape}.")
+        return values
+
+    # -- sizes and geometry -------------------------------------------------------------
+    @property
+    def n_scans(self):
+        return self.ranges.shape[0]
+
+    @property
+    def n_beams(self):
+        return self.ranges.shape[1]
+
+    def __len__(self):
+        return self.n_scans
+
+    @property
+    def angles(self):
+        return self.angle_min + np.arange(self.n_beams) * self.angle_increment
+
+    @property
+    def is_full_circle(self):
+        """True when the beams cover 360 degrees (beam n-1 then neighbours beam 0)."""
+        span = self.n_beams * abs(self.angle_increment)
+        return bool(abs(span - 2 * np.pi) <= 0.5 * abs(self.angle_increment))
+
+    @property
+    def annotations(self):
+        """Annotated positions as a list of (m_k, 2) arrays, or None."""
+        if self._ann_points is None:
+            return None
+        o = self._ann_offsets
+        return [self._ann_points[o[k]:o[k + 1]] for k in range(self.n_scans)]
+
+    @property
+    def annotation_points(self):
+        """Flat (m, 2) annotated positions (see ``annotation_offsets``), or None."""
+        return self._ann_points
+
+    @property
+    def annotation_offsets(self):
+        """Offsets (n_scans + 1,) into ``annotation_points``, or None."""
+        return self._ann_offsets
+
+    def valid_mask(self):
+        """Boolean (n_scans, n_beams): True where the beam returned a point."""
+        r = self.ranges
+        with np.errstate(invalid="ignore"):
+            return np.isfinite(r) & (r > 0) & (r >= self.range_min) & (r <= self.range_max)
+
+    def to_points(self):
+        """Cartesian points (n_scans, n_beams, 2) in the sensor frame; NaN at no-returns."""
+        a = self.angles
+        r = np.where(self.valid_mask(), self.ranges, np.nan)
+        return np.stack([r * np.cos(a), r * np.sin(a)], axis=-1)
+
+    # -- subsets and joins ----------------------------------------------------------------
+    def _meta(self):
+        return dict(angle_min=self.angle_min, angle_increment=self.angle_increment,
+                    range_min=self.range_min, range_max=self.range_max,
+                    frame_id=self.frame_id)
+
+    def __getitem__(self, key):
+        if isinstance(key, numbers.Integral):
+            if not -self.n_scans <= key < self.n_scans:
+                raise IndexError(f"scan index {key} out of range for {self.n_scans} scans")
+            key = slice(key % self.n_scans, key % self.n_scans + 1)
+        if isinstance(key, slice):
+            idx = np.arange(self.n_scans)[key]
+        else:
+            idx = np.asarray(key)
+            if idx.dtype == bool:
+                if idx.shape != (self.n_scans,):
+                    raise IndexError(
+                        f"boolean index of length {idx.shape} for {self.n_scans} scans")
+                idx = np.flatnonzero(idx)
+            idx = idx.astype(np.int64, copy=False)
+        ann = None
+        if self._ann_points is not None:
+            o = self._ann_offsets
+            counts = o[idx + 1] - o[idx]
+            starts = np.repeat(o[idx], counts)
+            within = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+            ann = (self._ann_points[starts + within],
+                   np.concatenate([[0], np.cumsum(counts)]))
+        return LaserScans(
+            self.ranges[idx], timestamps=self.timestamps[idx],
+            poses=None if self.poses is None else self.poses[idx],
+            sequence=None if self.sequence is None else self.sequence[idx],
+            annotations=ann,
+            beam_labels=None if self.beam_labels is None else self.beam_labels[idx],
+            **self._meta())
+
+    @classmethod
+    def concatenate(cls, batches, *, new_sequences=False):
+        """Join batches with the same beam geometry into one.
+
+        Parameters
+        ----------
+        batches : list of LaserScans
+            Batches with equal ``n_beams``, ``angle_min`` and ``angle_increment``.
+        new_sequences : bool, default=False
+            Give every batch its own ``sequence`` id (so that no scan of one batch is
+            taken as the predecessor of a scan of another).
+
+        Returns
+        -------
+        scans : LaserScans
+        """
+        batches = list(batches)
+        if not batches:
+            raise ValueError("concatenate needs at least one batch; got none.")
+        first = batches[0]
+        for b in batches[1:]:
+            if (b.n_beams != first.n_beams or not np.isclose(b.angle_min, first.angle_min)
+                    or not np.isclose(b.angle_increment, first.angle_increment)):
+                raise ValueError(
+                    "cannot concatenate scans with different beam geometry: "
+                    f"({first.n_beams}, {first.angle_min}, {first.angle_increment}) vs "
+                    f"({b.n_beams}, {b.angle_min}, {b.angle_increment})."
+                )
+        if new_sequences:
+            seq = np.concatenate([np.full(b.n_scans, i) for i, b in enumerate(batches)])
+        elif any(b.sequence is not None for b in batches):
+            seq = np.concatenate([np.zeros(b.n_scans, np.int64) if b.sequence is None
+                                  else b.sequence for b in batches])
+        else:
+            seq = None
+        poses = (np.concatenate([b.poses for b in batches])
+                 if all(b.poses is not None for b in batches) else None)
+        ann = None
+        if all(b._ann_points is not None for b in batches):
+            pts = np.concatenate([b._ann_points for b in batches])
+            counts = np.concatenate([np.diff(b._ann_offsets) for b in batches])
+            ann = (pts, np.concatenate([[0], np.cumsum(counts)]))
+        labels = (np.concatenate([b.beam_labels for b in batches])
+                  if all(b.beam_labels is not None for b in batches) else None)
+        return cls(np.concatenate([b.ranges for b in batches]),
+                   timestamps=np.concatenate([b.timestamps for b in batches]),
+                   poses=poses, sequence=seq, annotations=ann, beam_labels=labels,
+                   angle_min=first.angle_min, angle_increment=first.angle_increment,
+                   range_min=min(b.range_min for b in batches),
+                   range_max=max(b.range_max for b in batches), frame_id=first.frame_id)
+
+    def __repr__(self):
+        return (f"LaserScans(n_scans={self.n_scans}, n_beams={self.n_beams}, "
+                f"angle_min={self.angle_min:.4f}, angle_increment={self.angle_increment:.6f}, "
+                f"range_max={self.range_max:g}, frame_id={self.frame_id!r})")

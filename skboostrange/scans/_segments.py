@@ -1,0 +1,512 @@
+"""Jump-distance segmentation of scan batches and the columnar Segments collection."""
+
+import numbers
+
+import numpy as np
+
+from skboostrange.scans._scan import LaserScans
+
+__all__ = ["Segments", "segment_scans", "label_segments"]
+
+
+def _gather_index(offsets, idx):
+    """Flat point indices of the segments ``idx`` (in that order) and their new offsets."""
+    starts = offsets[idx]
+    counts = offsets[idx + 1] - starts
+    new_offsets = np.zeros(len(idx) + 1, dtype=np.int64)
+    np.cumsum(counts, out=new_offsets[1:])
+    flat = np.arange(new_offsets[-1], dtype=np.int64) + np.repeat(
+        starts - new_offsets[:-1], counts)
+    return flat, new_offsets
+
+
+class Segments:
+    """Segments of laser scans, stored column-wise, usable as sklearn's ``X``.
+
+    Each segment is a run of consecutive valid beams of one scan. Points of all
+    segments are stored in flat arrays; ``offsets[i]:offsets[i + 1]`` are segment
+    ``i``'s points in beam order. The collection behaves as a sequence: ``len``,
+    integer, slice, integer-array and boolean indexing all return a ``Segments``;
+    it has a 1-D ``shape`` so scikit-learn's splitters (``train_test_split``,
+    ``cross_val_score``, ``GridSearchCV``) index it as ``X[idx, ...]`` and get a
+    ``Segments`` back.
+
+    Usually built by :func:`segment_scans`.
+
+    Parameters
+    ----------
+    points : ndarray of shape (n_points, 2)
+        Cartesian points (sensor frame) of all segments, concatenated.
+    offsets : ndarray of int of shape (n_segments + 1,)
+        Segment boundaries into the point arrays (strictly increasing, from 0).
+    scan_index : ndarray of int of shape (n_segments,)
+        Index of each segment's scan in ``scans``.
+    first_beam, last_beam : ndarray of int of shape (n_segments,)
+        Beam index of the first and last point (for a segment across the 360-degree
+        seam, ``first_beam > last_beam``).
+    ranges : ndarray of shape (n_points,)
+        Range of every point.
+    beams : ndarray of int of shape (n_points,)
+        Beam index of every point.
+    prev_scan_ranges : ndarray of shape (n_points,)
+        Range of the same beam in the previous scan of the sequence (NaN when that
+        beam was a no-return or there is no previous scan).
+    prev_range, next_range : ndarray of shape (n_segments,)
+        Range of the neighbouring valid beam before the first / after the last point
+        (``range_max`` when there is none within ``max_gap_beams + 1`` beams).
+    dt : ndarray of shape (n_segments,)
+        Time since the previous scan (NaN when unknown).
+    scans : LaserScans, default=None
+        The scans the segments came from (kept as a reference, not copied).
+
+    Attributes
+    ----------
+    n_points : ndarray of int of shape (n_segments,)
+        Points per segment.
+    shape : tuple
+        ``(n_segments,)``.
+
+    See Also
+    --------
+    segment_scans : Build Segments from scans.
+    label_segments : Labels from annotated positions or per-beam labels.
+    SegmentFeatures : The 14 features of Arras et al. (2007) for every segment.
+
+    Examples
+    --------
+    >>> from skboostrange.datasets import make_people_scans
+    >>> from skboostrange.scans import segment_scans
+    >>> segs = segment_scans(make_people_scans(n_scans=3, random_state=0))
+    >>> sub = segs[[0, 2]]
+    >>> type(sub).__name__, len(sub)
+    ('Segments', 2)
+    """
+
+    _per_segment = ("scan_index", "first_beam", "last_beam", "prev_range", "next_range",
+                    "dt")
+    _per_point = ("points", "ranges", "beams", "prev_scan_ranges")
+
+    def __init__(self, points, offsets, scan_index, first_beam, last_beam, ranges, beams,
+                 prev_scan_ranges, prev_range, next_range, dt, scans=None):
+        self.points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        self.offsets = np.asarray(offsets, dtype=np.int64)
+        if (self.offsets.ndim != 1 or len(self.offsets) < 1 or self.offsets[0] != 0
+                or self.offsets[-1] != len(self.points)
+                or np.any(np.diff(self.offsets) <= 0)):
+            raise ValueError(
+                "offsets must start at 0, increase strictly (no empty segment) and end "
+                f"at n_points={len(self.points)}."
+            )
+        n_seg = len(self.offsets) - 1
+        for name in self._per_segment:
+            value = np.asarray(locals()[name])
+            if value.shape != (n_seg,):
+                raise ValueError(f"{name} must have shape ({n_seg},); got {value.shape}.")
+            setattr(self, name, value)
+        for name in self._per_point[1:]:
+            value = np.asarray(locals()[name])
+            if value.shape != (len(self.points),):
+                raise ValueError(
+                    f"{name} must have shape ({len(self.points)},); got {value.shape}.")
+            setattr(self, name, value)
+        self.scans = scans
+
+    # -- sequence protocol ----------------------------------------------------------------
+    def __len__(self):
+        return len(self.offsets) - 1
+
+    @property
+    def shape(self):
+        return (len(self),)
+
+    @property
+    def n_points(self):
+        return np.diff(self.offsets)
+
+    @property
+    def segment_id(self):
+        """Segment number of every point, shape (n_points,)."""
+        return np.repeat(np.arange(len(self)), self.n_points)
+
+    def __getitem__(self, key):
+        if isinstance(key, tuple):  # sklearn's X[idx, ...]
+            rest = [k for k in key[1:] if k is not Ellipsis]
+            if len(key) == 0 or rest:
+                raise IndexError(f"Segments support one index; got {key!r}.")
+            key = key[0]
+        n = len(self)
+        if isinstance(key, numbers.Integral):
+            if not -n <= key < n:
+                raise IndexError(f"segment index {key} out of range for {n} segments")
+            idx = np.array([key % n])
+        elif isinstance(key, slice):
+            idx = np.arange(n)[key]
+        else:
+            idx = np.asarray(key)
+            if idx.dtype == bool:
+                if idx.shape != (n,):
+                    raise IndexError(
+                        f"boolean index of shape {idx.shape} for {n} segments")
+                idx = np.flatnonzero(idx)
+            elif idx.size == 0:
+                idx = idx.astype(np.int64)
+            elif not np.issubdtype(idx.dtype, np.integer):
+                raise IndexError(
+                    f"Segments are indexed by int, slice, int or bool arrays; got "
+                    f"dtype {idx.dtype}.")
+            idx = idx.reshape(-1).astype(np.int64, copy=False)
+            if idx.size and (idx.max() >= n or idx.min() < -n):
+                raise IndexError(f"segment index out of range for {n} segments")
+            idx = idx % max(n, 1)
+        return self.take(idx)
+
+    def take(self, idx):
+        """Return the segments ``idx`` (an integer array) as a new Segments."""
+        idx = np.asarray(idx, dtype=np.int64)
+        flat, new_offsets = _gather_index(self.offsets, idx)
+        seg = {name: getattr(self, name)[idx] for name in self._per_segment}
+        pts = {name: getattr(self, name)[flat] for name in self._per_point}
+        return Segments(offsets=new_offsets, scans=self.scans, **seg, **pts)
+
+    def __iter__(self):
+        for i in range(len(self)):
+            yield self.take(np.array([i]))
+
+    def points_of(self, i):
+        """The (n_i, 2) points of segment ``i``."""
+        return self.points[self.offsets[i]:self.offsets[i + 1]]
+
+    @property
+    def centroids(self):
+        """Mean point of every segment, shape (n_segments, 2)."""
+        sums = np.add.reduceat(self.points, self.offsets[:-1], axis=0) if len(self) else \
+            np.empty((0, 2))
+        return sums / self.n_points[:, None]
+
+    @classmethod
+    def concatenate(cls, parts):
+        """Join Segments; ``scan_index`` is shifted so it indexes the joined scans.
+
+        The joined ``scans`` is :meth:`LaserScans.concatenate` of the parts' scans (each
+        part becoming its own sequence) when every part has scans of one geometry,
+        else None.
+        """
+        parts = list(parts)
+        if not parts:
+            raise ValueError("concatenate needs at least one Segments; got none.")
+        scans = [p.scans for p in parts]
+        shift = np.zeros(len(parts), dtype=np.int64)
+        joined = None
+        if all(s is not None for s in scans):
+            shift[1:] = np.cumsum([s.n_scans for s in scans])[:-1]
+            try:
+                joined = LaserScans.concatenate(scans, new_sequences=True)
+            except ValueError:
+                joined = None
+        counts = np.concatenate([p.n_points for p in parts])
+        offsets = np.concatenate([[0], np.cumsum(counts)])
+        seg = {name: np.concatenate([getattr(p, name) for p in parts])
+               for name in cls._per_segment}
+        seg["scan_index"] = np.concatenate(
+            [p.scan_index + s for p, s in zip(parts, shift)])
+        pts = {name: np.concatenate([getattr(p, name) for p in parts])
+               for name in cls._per_point}
+        return cls(offsets=offsets, scans=joined, **seg, **pts)
+
+    def __repr__(self):
+        return (f"Segments(n_segments={len(self)}, n_points={len(self.points)}, "
+                f"n_scans={len(np.unique(self.scan_index))})")
+
+
+def _check_int(name, value, low):
+    if not isinstance(value, numbers.Integral) or isinstance(value, bool) or value < low:
+        raise ValueError(f"{name} must be an int >= {low}; got {value!r}.")
+    return int(value)
+
+
+def segment_scans(scans, *, jump_distance=0.15, max_gap_beams=3, min_points=3,
+                  max_points=None, previous=None):
+    """Split every scan of a batch into segments by jump distance.
+
+    Valid beams are walked in index order; a new segment starts when more than
+    ``max_gap_beams`` no-returns lie between a beam and the previous valid beam, or
+    when their points are more than ``jump_distance`` apart. Segments with fewer than
+    ``min_points`` points (or more than ``max_points``) are dropped after the split, so
+    they still separate their neighbours. When the scan covers the full circle, the
+    last beam neighbours the first and a segment across the seam is one segment
+    (stored with its points in angular order, ``first_beam > last_beam``).
+
+    The whole batch is processed at once with array operations (no loop over scans,
+    beams or segments).
+
+    Parameters
+    ----------
+    scans : LaserScans
+        The scans.
+    jump_distance : float, default=0.15
+        Largest distance in metres between consecutive valid points of one segment.
+    max_gap_beams : int, default=3
+        Largest run of no-returns bridged inside a segment.
+    min_points : int, default=3
+        Smallest number of points kept (at least 1).
+    max_points : int, default=None
+        Largest number of points kept (None: no limit).
+    previous : LaserScans, default=None
+        The batch read just before ``scans`` (its last scan is the predecessor of
+        ``scans[0]`` for the motion feature when streaming in batches). Ignored when
+        the sequence ids differ.
+
+    Returns
+    -------
+    segments : Segments
+        The segments, ordered by scan then beam.
+
+    See Also
+    --------
+    Segments, label_segments, SegmentFeatures
+
+    References
+    ----------
+    .. [1] K. O. Arras, O. Martinez Mozos and W. Burgard, "Using boosted features for
+       the detection of people in 2D range data", ICRA 2007.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skboostrange.scans import LaserScans, segment_scans
+    >>> r = np.array([[2.0, 2.0, 2.0, 2.0, 5.0, 5.0, 5.0, np.nan]])
+    >>> segs = segment_scans(LaserScans(r, -0.04, 0.01, range_max=10.0))
+    >>> segs.n_points, segs.first_beam, segs.last_beam
+    (array([4, 3]), array([0, 4]), array([3, 6]))
+    """
+    if not isinstance(scans, LaserScans):
+        raise TypeError(f"scans must be a LaserScans; got {type(scans).__name__}.")
+    if not isinstance(jump_distance, numbers.Real) or not jump_distance > 0:
+        raise ValueError(f"jump_distance must be a positive number; got {jump_distance!r}.")
+    max_gap_beams = _check_int("max_gap_beams", max_gap_beams, 0)
+    min_points = _check_int("min_points", min_points, 1)
+    if max_points is not None:
+        max_points = _check_int("max_points", max_points, min_points)
+    if previous is not None and not isinstance(previous, LaserScans):
+        raise TypeError(f"previous must be a LaserScans or None; got {type(previous)}.")
+    if previous is not None and previous.n_beams != scans.n_beams:
+        raise ValueError(
+            f"previous has {previous.n_beams} beams, scans have {scans.n_beams}.")
+
+    S, B = scans.ranges.shape
+    R = scans.ranges
+    valid = scans.valid_mask()
+    full = scans.is_full_circle and B > 1
+    a = scans.angles
+    flat = np.flatnonzero(valid)
+    s = flat // B
+    b = flat - s * B
+    r = R.ravel()[flat]
+    px = r * np.cos(a)[b]
+    py = r * np.sin(a)[b]
+    n = len(flat)
+
+    # first / last valid beam of every scan, in valid order
+    first_in_scan = np.ones(n, dtype=bool)
+    first_in_scan[1:] = s[1:] != s[:-1]
+    last_in_scan = np.ones(n, dtype=bool)
+    last_in_scan[:-1] = first_in_scan[1:]
+    heads = np.flatnonzero(first_in_scan)
+    tails = np.flatnonzero(last_in_scan)
+
+    # previous valid beam (wrapping round the seam on full-circle scans)
+    prev_v = np.arange(-1, n - 1)
+    prev_v[heads] = tails if full else -1
+    has_prev = prev_v >= 0
+    pv = np.where(has_prev, prev_v, 0)
+    dbeam = b - b[pv] if n else b
+    if full:
+        dbeam = np.mod(dbeam, B)
+    dist2 = (px - px[pv]) ** 2 + (py - py[pv]) ** 2 if n else px
+    brk = ~has_prev | (dbeam - 1 > max_gap_beams) | (dist2 > jump_distance ** 2)
+    if full:
+        # a scan whose points are all joined (a closed loop) still starts at its head
+        single = heads == tails
+        brk[heads[single]] = True
+        n_brk = np.add.reduceat(brk.astype(np.int64), heads) if n else np.zeros(0, int)
+        loop = n_brk == 0
+        brk[heads[loop]] = True
+        merge = ~brk[heads]  # the head continues the scan's last segment
+    ids = np.cumsum(brk | first_in_scan) - 1
+
+    order = None
+    unwrapped = b
+    if full and np.any(merge):
+        # the scan's tail segment joins its head segment, placed before it
+        tail_id = ids[tails[merge]]
+        head_id = ids[heads[merge]]
+        relabel = np.arange(ids[-1] + 1 if n else 0)
+        relabel[tail_id] = head_id
+        is_tail = np.zeros(len(relabel), dtype=bool)
+        is_tail[tail_id] = True
+        point_tail = is_tail[ids]
+        unwrapped = np.where(point_tail, b - B, b)
+        ids = relabel[ids]
+        order = np.lexsort((unwrapped, ids))
+        ids = ids[order]
+
+    def sel(v):
+        return v if order is None else v[order]
+
+    # segment boundaries in (possibly reordered) valid order
+    if n:
+        starts_mask = np.ones(n, dtype=bool)
+        starts_mask[1:] = ids[1:] != ids[:-1]
+        starts = np.flatnonzero(starts_mask)
+    else:
+        starts = np.zeros(0, dtype=np.int64)
+    counts = np.diff(np.append(starts, n))
+    keep = counts >= min_points
+    if max_points is not None:
+        keep &= counts <= max_points
+    pos_first = sel(np.arange(n))[starts[keep]]   # valid-order index of first point
+    ends = starts + counts - 1
+    pos_last = sel(np.arange(n))[ends[keep]]
+    kept_points = np.repeat(keep, counts)
+
+    pos = sel(np.arange(n))[kept_points]
+    seg_counts = counts[keep]
+    offsets = np.zeros(len(seg_counts) + 1, dtype=np.int64)
+    np.cumsum(seg_counts, out=offsets[1:])
+
+    # neighbouring ranges for the jump features
+    next_v = np.arange(1, n + 1)
+    next_v[tails] = heads if full else -1
+    pv_first = prev_v[pos_first]
+    nv_last = next_v[pos_last]
+
+    def neighbour_range(nb, ref):
+        ok = nb >= 0
+        nb0 = np.where(ok, nb, 0)
+        d = np.abs(b[ref] - b[nb0]) if len(ref) else b[ref]
+        if full:
+            d = np.minimum(d, B - d)
+        ok &= d <= max_gap_beams + 1
+        return np.where(ok, r[nb0] if n else 0.0, scans.range_max)
+
+    prev_range = neighbour_range(pv_first, pos_first)
+    next_range = neighbour_range(nv_last, pos_last)
+
+    # previous scan of the same sequence, per scan
+    prev_rows = np.full((S, B), np.nan)
+    prev_t = np.full(S, np.nan)
+    vr = np.where(valid, R, np.nan)
+    if S > 1:
+        prev_rows[1:] = vr[:-1]
+        prev_t[1:] = scans.timestamps[:-1]
+        if scans.sequence is not None:
+            cut = scans.sequence[1:] != scans.sequence[:-1]
+            prev_rows[1:][cut] = np.nan
+            prev_t[1:][cut] = np.nan
+    if previous is not None and previous.n_scans:
+        same = (scans.sequence is None or previous.sequence is None
+                or previous.sequence[-1] == scans.sequence[0])
+        if same and S:
+            prev_rows[0] = np.where(previous.valid_mask()[-1], previous.ranges[-1], np.nan)
+            prev_t[0] = previous.timestamps[-1]
+    dt_scan = scans.timestamps - prev_t
+    seg_scan = s[pos_first]
+
+    return Segments(
+        points=np.column_stack([px[pos], py[pos]]),
+        offsets=offsets,
+        scan_index=seg_scan,
+        first_beam=b[pos_first],
+        last_beam=b[pos_last],
+        ranges=r[pos],
+        beams=b[pos],
+        prev_scan_ranges=prev_rows.ravel()[flat[pos]],
+        prev_range=prev_range,
+        next_range=next_range,
+        dt=dt_scan[seg_scan],
+        scans=scans,
+    )
+
+
+def label_segments(segments, positions=None, *, radius=0.1, beam_labels=None,
+                   min_fraction=0.5):
+    """Label segments from annotated positions (radius rule) or per-beam labels.
+
+    With positions, a segment is positive (1) when its centroid lies within
+    ``radius`` of an annotated position of its scan. With per-beam labels, a segment
+    is positive when at least ``min_fraction`` of its beams carry a label > 0.
+
+    Parameters
+    ----------
+    segments : Segments
+        The segments (``scan_index`` refers to the scans the labels describe).
+    positions : list of array-like of shape (m_k, 2), default=None
+        Annotated positions per scan. When both ``positions`` and ``beam_labels`` are
+        None, the annotations or else the beam labels of ``segments.scans`` are used.
+    radius : float, default=0.1
+        Radius of the position rule in metres.
+    beam_labels : array-like of int of shape (n_scans, n_beams), default=None
+        Per-beam labels.
+    min_fraction : float, default=0.5
+        Fraction of labelled beams that makes a segment positive.
+
+    Returns
+    -------
+    y : ndarray of int of shape (n_segments,)
+        1 for positive segments, 0 otherwise.
+
+    Examples
+    --------
+    >>> from skboostrange.datasets import make_people_scans
+    >>> from skboostrange.scans import segment_scans, label_segments
+    >>> scans = make_people_scans(n_scans=5, random_state=0)
+    >>> y = label_segments(segment_scans(scans))
+    >>> sorted(set(y.tolist())) in ([0, 1], [0], [1])
+    True
+    """
+    if not isinstance(segments, Segments):
+        raise TypeError(f"segments must be a Segments; got {type(segments).__name__}.")
+    if not isinstance(radius, numbers.Real) or not radius > 0:
+        raise ValueError(f"radius must be a positive number; got {radius!r}.")
+    scans = segments.scans
+    if positions is None and beam_labels is None:
+        if scans is None:
+            raise ValueError(
+                "segments carry no scans: pass positions= or beam_labels= explicitly.")
+        if scans.annotation_points is not None:
+            pts, offs = scans.annotation_points, scans.annotation_offsets
+        elif scans.beam_labels is not None:
+            beam_labels = scans.beam_labels
+        else:
+            raise ValueError(
+                "the scans have neither annotations nor beam_labels: pass positions= or "
+                "beam_labels=.")
+    elif positions is not None:
+        n_scans = int(segments.scan_index.max()) + 1 if len(segments) else 0
+        if scans is not None:
+            n_scans = max(n_scans, scans.n_scans)
+        from skboostrange.scans._scan import _as_flat_annotations
+        if len(positions) < n_scans:
+            raise ValueError(
+                f"positions has {len(positions)} entries; the segments refer to "
+                f"{n_scans} scans.")
+        pts, offs = _as_flat_annotations(positions, len(positions))
+    if beam_labels is not None:
+        lab = np.asarray(beam_labels)
+        if lab.ndim != 2:
+            raise ValueError(f"beam_labels must be 2-D; got shape {lab.shape}.")
+        hits = (lab[segments.scan_index[segments.segment_id], segments.beams] > 0)
+        frac = np.add.reduceat(hits.astype(np.float64), segments.offsets[:-1]) \
+            / segments.n_points if len(segments) else np.zeros(0)
+        return (frac >= min_fraction).astype(np.int64)
+    # radius rule: every (segment, annotation of its scan) pair
+    cent = segments.centroids
+    k = segments.scan_index
+    cnt = offs[k + 1] - offs[k]
+    pair_seg = np.repeat(np.arange(len(segments)), cnt)
+    within = np.arange(cnt.sum()) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+    ann = pts[np.repeat(offs[k], cnt) + within]
+    d2 = np.sum((cent[pair_seg] - ann) ** 2, axis=1)
+    hit = np.zeros(len(segments), dtype=bool)
+    hit[pair_seg[d2 <= radius ** 2]] = True
+    return hit.astype(np.int64)
