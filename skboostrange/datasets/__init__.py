@@ -1,0 +1,15 @@
+"""Loaders for recorded range data and simulators that generate labelled data."""
+
+from skboostrange.datasets._base import get_data_home
+from skboostrange.datasets._leader import (
+    LEADER_SITUATIONS,
+    load_pedestrian_tracks,
+    make_leader_tracks,
+)
+
+__all__ = [
+    "get_data_home",
+    "LEADER_SITUATIONS",
+    "load_pedestrian_tracks",
+    "make_leader_tracks",
+]

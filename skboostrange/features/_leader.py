@@ -1,0 +1,516 @@
+"""Per-track features of a leader candidate (Stein, Spalanzani, Santos & Laugier 2014).
+
+Everything is vectorised across all tracks at once: the rows are sorted by
+``(track, t)`` a single time, finite differences are masked at track boundaries, the
+trailing-window standard deviations come from cumulative sums and a ``searchsorted``
+over ``(track, t)`` keys, and the constant-velocity Kalman filter steps over the k-th
+observation of every track simultaneously.
+"""
+
+from numbers import Real
+
+import numpy as np
+import pandas as pd
+from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
+from sklearn.utils._param_validation import Interval, StrOptions
+from sklearn.utils.validation import check_is_fitted, validate_data
+
+__all__ = ["LeaderTrackFeatures"]
+
+#: The input roles and their default column names.
+DEFAULT_COLUMNS = {
+    "track_id": "track_id",
+    "t": "t",
+    "x": "x",
+    "y": "y",
+    "robot_x": "robot_x",
+    "robot_y": "robot_y",
+    "robot_theta": "robot_theta",
+    "vx": "vx",
+    "vy": "vy",
+    "robot_vx": "robot_vx",
+    "robot_vy": "robot_vy",
+}
+_REQUIRED = ("track_id", "t", "x", "y", "robot_x", "robot_y", "robot_theta")
+
+BASE_FEATURES = (
+    "speed",
+    "relative_heading",
+    "rel_vx",
+    "rel_vy",
+    "bearing",
+    "distance",
+    "lateral_displacement",
+    "sagittal_displacement",
+)
+_ANGLES = (1, 4)  # relative_heading, bearing
+
+#: Prior standard deviation of the velocity at a track's first observation (m/s).
+KALMAN_INITIAL_SPEED_STD = 2.0
+
+# Rows whose time lies within this tolerance (seconds) of the window start are inside.
+_WINDOW_TOL = 1e-9
+
+
+def _wrap(angle):
+    """Wrap angles to (-pi, pi]."""
+    out = np.remainder(angle + np.pi, 2 * np.pi) - np.pi
+    out[out == -np.pi] = np.pi
+    return out
+
+
+def _as_frame(X):
+    if isinstance(X, pd.DataFrame):
+        return X
+    if isinstance(X, np.ndarray) and X.dtype.names is not None:
+        return pd.DataFrame(X.reshape(-1))
+    raise TypeError(
+        "LeaderTrackFeatures needs named columns: pass a pandas DataFrame or a "
+        f"structured numpy array, got {type(X).__name__}"
+        + (f" with dtype {X.dtype}" if isinstance(X, np.ndarray) else "")
+        + "."
+    )
+
+
+def _kalman_velocity(t, zx, zy, starts, lengths, q, r):
+    """Constant-velocity Kalman filter per track, vectorised across tracks.
+
+    ``t, zx, zy`` are sorted by ``(track, t)``; ``starts``/``lengths`` delimit the
+    tracks. The x and y axes are filtered independently with the same (isotropic)
+    noise, so both share one 2x2 covariance per track. Returns the filtered velocity
+    after each observation's update (it uses that observation and earlier ones only).
+    """
+    n_tracks = len(starts)
+    by_len = np.argsort(-lengths, kind="stable")
+    s_sorted = starts[by_len]
+    len_sorted = lengths[by_len]
+    # number of tracks with more than k observations, for every k
+    max_len = int(len_sorted[0]) if n_tracks else 0
+    n_active = np.searchsorted(-len_sorted, -np.arange(max_len), side="left")
+
+    vx_out = np.empty_like(zx)
+    vy_out = np.empty_like(zy)
+
+    idx = s_sorted
+    px = zx[idx].copy()
+    py = zy[idx].copy()
+    vx = np.zeros(n_tracks)
+    vy = np.zeros(n_tracks)
+    p00 = np.full(n_tracks, r)
+    p01 = np.zeros(n_tracks)
+    p11 = np.full(n_tracks, KALMAN_INITIAL_SPEED_STD**2)
+    tp = t[idx].copy()
+    vx_out[idx] = 0.0
+    vy_out[idx] = 0.0
+    for k in range(1, max_len):
+        m = n_active[k]
+        if m < len(px):
+            px, py, vx, vy = px[:m], py[:m], vx[:m], vy[:m]
+            p00, p01, p11, tp = p00[:m], p01[:m], p11[:m], tp[:m]
+        idx = s_sorted[:m] + k
+        tk = t[idx]
+        dt = tk - tp
+        # predict
+        px = px + vx * dt
+        py = py + vy * dt
+        dt2 = dt * dt
+        p00 = p00 + 2.0 * dt * p01 + dt2 * p11 + q * dt2 * dt / 3.0
+        p01 = p01 + dt * p11 + q * dt2 / 2.0
+        p11 = p11 + q * dt
+        # update with the position measurement
+        s = p00 + r
+        k0 = p00 / s
+        k1 = p01 / s
+        ix = zx[idx] - px
+        iy = zy[idx] - py
+        px = px + k0 * ix
+        py = py + k0 * iy
+        vx = vx + k1 * ix
+        vy = vy + k1 * iy
+        p11 = p11 - k1 * p01
+        p01 = (1.0 - k0) * p01
+        p00 = (1.0 - k0) * p00
+        vx_out[idx] = vx
+        vy_out[idx] = vy
+        tp = tk
+    return vx_out, vy_out
+
+
+class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
+    """The 24 leader-candidate features of Stein et al. (IROS 2014), per track.
+
+    One sample is one tracked candidate at one time step. For every row, the eight
+    base features are computed in the robot frame (x forward, y left) from the
+    candidate's position and velocity and the robot's pose and velocity:
+
+    1. ``speed``: the candidate's speed ``||v_c||``;
+    2. ``relative_heading``: ``atan2(v_cy, v_cx) - robot_theta``, wrapped to
+       (-pi, pi]; 0 when the candidate's velocity is exactly zero;
+    3. ``rel_vx``, 4. ``rel_vy``: ``v_c - v_robot`` rotated into the robot frame;
+    5. ``bearing``: the angle of the candidate's position in the robot frame;
+    6. ``distance``: the robot-candidate distance;
+    7. ``lateral_displacement``, 8. ``sagittal_displacement``: with
+       ``displacement_frame="robot"``, the candidate's position in the robot frame
+       (y, signed, and x); with ``displacement_frame="track"``, the candidate's
+       displacement over the trailing ``window`` split across (left positive) and
+       along its own heading at the window's first row (the robot's heading when the
+       candidate's velocity there is exactly zero).
+
+    Then, per track and in time order, the time derivative of each base feature
+    (``d_<name>``: backward difference divided by the time step, angle differences
+    wrapped to (-pi, pi] so that angles are unwrapped first; 0 on a track's first row)
+    and its standard deviation over the trailing time window (``std_<name>``:
+    population standard deviation, ddof=0, over the rows of the same track with
+    ``t_i - window <= t_j <= t_i``; angles are unwrapped along the track first).
+    Every feature of a row uses that row and earlier rows of its track only.
+
+    Parameters
+    ----------
+    columns : dict, default=None
+        Overrides of the input column names, keyed by role: ``track_id``, ``t``
+        (seconds), ``x``, ``y`` (candidate position, world frame, metres),
+        ``robot_x``, ``robot_y``, ``robot_theta`` (robot pose, world frame), and the
+        optional velocities ``vx``, ``vy`` (candidate, world frame, m/s) and
+        ``robot_vx``, ``robot_vy``. Unlisted roles keep their default name (the role
+        itself). Other columns of ``X`` are ignored.
+    window : float, default=2.0
+        Length in seconds of the trailing window of the standard deviations and of
+        the track-frame displacement.
+    displacement_frame : {"robot", "track"}, default="robot"
+        How ``lateral_displacement`` and ``sagittal_displacement`` are defined (see
+        above).
+    smoother : {"kalman", "diff", "given"}, default="kalman"
+        Where the candidate's velocity comes from. ``"kalman"``: a constant-velocity
+        Kalman filter run forward along each track on the measured positions
+        (x and y independent; white-noise acceleration of spectral density
+        ``kalman_process_noise``, position noise of standard deviation
+        ``kalman_measurement_noise``; a track starts at its first position with zero
+        velocity of prior standard deviation ``KALMAN_INITIAL_SPEED_STD`` = 2 m/s).
+        ``"diff"``: backward finite differences of the positions (0 on a track's
+        first row). ``"given"``: the ``vx``, ``vy`` columns. Positions are used as
+        measured in all cases. The robot's velocity is read from ``robot_vx``,
+        ``robot_vy`` when both columns exist, else taken as backward differences
+        of the robot positions along each track (0 on its first row).
+    kalman_process_noise : float, default=1.0
+        Spectral density ``q`` (m^2/s^3) of the white-noise acceleration of the
+        Kalman filter: over a step ``dt`` the velocity variance grows by ``q dt``.
+    kalman_measurement_noise : float, default=0.05
+        Standard deviation (m) of the position measurements, per axis.
+
+    Attributes
+    ----------
+    n_features_in_ : int
+        Number of columns of the table seen in ``fit``.
+    feature_names_in_ : ndarray of str
+        Column names of the table seen in ``fit``.
+
+    See Also
+    --------
+    skboostrange.datasets.make_leader_tracks : Simulated runs of a robot following
+        candidates, in the input format of this transformer.
+    skboostrange.datasets.load_pedestrian_tracks : Real pedestrian trajectories with a
+        virtual follower, in the same format.
+
+    Notes
+    -----
+    Rows may come in any order; the output follows the input's row order. A track of
+    one row gets zero velocity (except with ``smoother="given"``), zero derivatives
+    and zero standard deviations. Gaps in time are allowed: derivatives divide by the
+    actual time step and the window is measured in time. Two rows of one track with
+    the same time, missing or infinite values in a used column, and missing columns
+    raise a ``ValueError``. The standard deviations use running sums of values
+    centred on the track's first value; they are exact for constant features and
+    accurate to about ``1e-6`` otherwise on tables of millions of rows.
+
+    Since the features of a row depend on the earlier rows of its track, split data
+    by track or by run (e.g. :class:`~sklearn.model_selection.GroupKFold`), never
+    by row.
+
+    References
+    ----------
+    .. [1] P. Stein, A. Spalanzani, V. Santos and C. Laugier, "On leader following
+       and classification", IEEE/RSJ IROS, 2014.
+
+    Examples
+    --------
+    >>> import numpy as np, pandas as pd
+    >>> from skboostrange.features import LeaderTrackFeatures
+    >>> t = np.arange(5) * 0.5
+    >>> X = pd.DataFrame({"track_id": 1, "t": t, "x": 2.0 + t, "y": 0.0,
+    ...                   "robot_x": t, "robot_y": 0.0, "robot_theta": 0.0})
+    >>> feats = LeaderTrackFeatures(smoother="diff").set_output(transform="pandas")
+    >>> out = feats.fit_transform(X)
+    >>> out.shape
+    (5, 24)
+    >>> out[["distance", "rel_vx", "std_distance"]].iloc[-1].tolist()
+    [2.0, 0.0, 0.0]
+    """
+
+    _parameter_constraints = {
+        "columns": [dict, None],
+        "window": [Interval(Real, 0, None, closed="neither")],
+        "displacement_frame": [StrOptions({"robot", "track"})],
+        "smoother": [StrOptions({"kalman", "diff", "given"})],
+        "kalman_process_noise": [Interval(Real, 0, None, closed="left")],
+        "kalman_measurement_noise": [Interval(Real, 0, None, closed="neither")],
+    }
+
+    def __init__(
+        self,
+        columns=None,
+        *,
+        window=2.0,
+        displacement_frame="robot",
+        smoother="kalman",
+        kalman_process_noise=1.0,
+        kalman_measurement_noise=0.05,
+    ):
+        self.columns = columns
+        self.window = window
+        self.displacement_frame = displacement_frame
+        self.smoother = smoother
+        self.kalman_process_noise = kalman_process_noise
+        self.kalman_measurement_noise = kalman_measurement_noise
+
+    # ------------------------------------------------------------------ helpers
+    def _column_names(self):
+        names = dict(DEFAULT_COLUMNS)
+        if self.columns is not None:
+            unknown = sorted(set(self.columns) - set(DEFAULT_COLUMNS))
+            if unknown:
+                raise ValueError(
+                    f"columns has unknown roles {unknown}; the roles are "
+                    f"{list(DEFAULT_COLUMNS)}."
+                )
+            names.update(self.columns)
+        return names
+
+    def _check_columns(self, frame):
+        names = self._column_names()
+        needed = list(_REQUIRED)
+        if self.smoother == "given":
+            needed += ["vx", "vy"]
+        missing = [f"{role}={names[role]!r}" for role in needed if names[role] not in frame]
+        if missing:
+            raise ValueError(
+                f"X is missing the column(s) {', '.join(missing)} (found columns "
+                f"{list(map(str, frame.columns))}); set them with the `columns` parameter."
+            )
+        if len(frame) == 0:
+            raise ValueError("X has 0 rows; LeaderTrackFeatures needs at least one row.")
+        return names
+
+    # ------------------------------------------------------------------ API
+    @_fit_context(prefer_skip_nested_validation=True)
+    def fit(self, X, y=None):
+        """Check the table's columns (the transformer learns nothing from data).
+
+        Parameters
+        ----------
+        X : DataFrame or structured ndarray of shape (n_rows,)
+            The observations, one row per candidate and time step.
+        y : None
+            Ignored.
+
+        Returns
+        -------
+        self : LeaderTrackFeatures
+            The fitted transformer.
+        """
+        frame = _as_frame(X)
+        validate_data(self, frame, skip_check_array=True, reset=True)
+        self._check_columns(frame)
+        return self
+
+    def transform(self, X):
+        """Compute the 24 features of every row.
+
+        Parameters
+        ----------
+        X : DataFrame or structured ndarray of shape (n_rows,)
+            The observations, in any row order.
+
+        Returns
+        -------
+        features : ndarray of shape (n_rows, 24)
+            The features in the input's row order, columns as in
+            :meth:`get_feature_names_out`.
+        """
+        check_is_fitted(self, "n_features_in_")
+        frame = _as_frame(X)
+        validate_data(self, frame, skip_check_array=True, reset=False)
+        names = self._check_columns(frame)
+        return self._compute(frame, names)
+
+    def get_feature_names_out(self, input_features=None):
+        """Names of the 24 output features.
+
+        Parameters
+        ----------
+        input_features : None
+            Ignored (the output names do not depend on the input's).
+
+        Returns
+        -------
+        names : ndarray of str
+            The 8 base features, then ``d_<name>``, then ``std_<name>``.
+        """
+        check_is_fitted(self, "n_features_in_")
+        base = list(BASE_FEATURES)
+        return np.asarray(
+            base + [f"d_{b}" for b in base] + [f"std_{b}" for b in base], dtype=object
+        )
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.input_tags.two_d_array = False
+        tags.input_tags.string = True
+        return tags
+
+    # ------------------------------------------------------------------ work
+    @staticmethod
+    def _numeric(frame, name, role):
+        try:
+            values = frame[name].to_numpy(dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"Column {name!r} ({role}) must be numeric: {exc}") from None
+        bad = ~np.isfinite(values)
+        if bad.any():
+            row = int(np.flatnonzero(bad)[0])
+            raise ValueError(
+                f"Column {name!r} ({role}) has {int(bad.sum())} missing or infinite "
+                f"value(s), the first in row {row}; drop or fill them before computing "
+                "leader features."
+            )
+        return values
+
+    def _compute(self, frame, names):
+        n = len(frame)
+        track_raw = frame[names["track_id"]]
+        if track_raw.isna().any():
+            row = int(np.flatnonzero(track_raw.isna().to_numpy())[0])
+            raise ValueError(
+                f"Column {names['track_id']!r} (track_id) has missing values, the first "
+                f"in row {row}."
+            )
+        codes, uniques = pd.factorize(track_raw, sort=False)
+        t = self._numeric(frame, names["t"], "t")
+        use = {role: self._numeric(frame, names[role], role) for role in _REQUIRED[2:]}
+        if self.smoother == "given":
+            use["vx"] = self._numeric(frame, names["vx"], "vx")
+            use["vy"] = self._numeric(frame, names["vy"], "vy")
+        robot_v_given = names["robot_vx"] in frame and names["robot_vy"] in frame
+        if robot_v_given:
+            use["robot_vx"] = self._numeric(frame, names["robot_vx"], "robot_vx")
+            use["robot_vy"] = self._numeric(frame, names["robot_vy"], "robot_vy")
+
+        order = np.lexsort((t, codes))
+        c = codes[order]
+        ts = t[order]
+        s = {role: v[order] for role, v in use.items()}
+
+        first = np.empty(n, dtype=bool)
+        first[0] = True
+        np.not_equal(c[1:], c[:-1], out=first[1:])
+        starts = np.flatnonzero(first)
+        lengths = np.diff(np.append(starts, n))
+        start_of = np.repeat(starts, lengths)
+
+        dt = np.empty(n)
+        dt[0] = 1.0
+        np.subtract(ts[1:], ts[:-1], out=dt[1:])
+        dup = (dt == 0) & ~first
+        if dup.any():
+            i = int(np.flatnonzero(dup)[0])
+            raise ValueError(
+                f"Track {uniques[c[i]]!r} has {int(dup.sum())} duplicate timestamp(s) "
+                f"in total over all tracks (first: t={ts[i]!r}); a track needs one "
+                "row per time."
+            )
+        dt[first] = 1.0  # placeholder; derivatives are zeroed on first rows
+        inv_dt = 1.0 / dt
+        inv_dt[first] = 0.0
+
+        def diff(v):
+            d = np.empty(n)
+            d[0] = 0.0
+            np.subtract(v[1:], v[:-1], out=d[1:])
+            return d
+
+        # velocities
+        if self.smoother == "given":
+            vx, vy = s["vx"], s["vy"]
+        elif self.smoother == "diff":
+            vx = diff(s["x"]) * inv_dt
+            vy = diff(s["y"]) * inv_dt
+        else:
+            vx, vy = _kalman_velocity(
+                ts, s["x"], s["y"], starts, lengths,
+                float(self.kalman_process_noise),
+                float(self.kalman_measurement_noise) ** 2,
+            )
+        if robot_v_given:
+            rvx, rvy = s["robot_vx"], s["robot_vy"]
+        else:
+            rvx = diff(s["robot_x"]) * inv_dt
+            rvy = diff(s["robot_y"]) * inv_dt
+
+        theta = s["robot_theta"]
+        cos_t, sin_t = np.cos(theta), np.sin(theta)
+        speed = np.hypot(vx, vy)
+        moving = speed > 0
+        heading = np.where(moving, np.arctan2(vy, vx), theta)
+        rel_heading = _wrap(heading - theta)
+        dvx = vx - rvx
+        dvy = vy - rvy
+        rel_vx = cos_t * dvx + sin_t * dvy
+        rel_vy = cos_t * dvy - sin_t * dvx
+        dx = s["x"] - s["robot_x"]
+        dy = s["y"] - s["robot_y"]
+        sagittal = cos_t * dx + sin_t * dy
+        lateral = cos_t * dy - sin_t * dx
+        bearing = np.arctan2(lateral, sagittal)
+        distance = np.hypot(dx, dy)
+
+        # first row of each row's trailing window (same track, t_j >= t_i - window)
+        keys = c.astype(np.float64) + 1j * ts
+        win_start = np.searchsorted(
+            keys, c.astype(np.float64) + 1j * (ts - self.window - _WINDOW_TOL), side="left"
+        )
+
+        if self.displacement_frame == "track":
+            j = win_start
+            ddx = s["x"] - s["x"][j]
+            ddy = s["y"] - s["y"][j]
+            h0 = heading[j]
+            ch, sh = np.cos(h0), np.sin(h0)
+            sagittal = ch * ddx + sh * ddy
+            lateral = ch * ddy - sh * ddx
+
+        base = [speed, rel_heading, rel_vx, rel_vy, bearing, distance, lateral, sagittal]
+        out = np.empty((n, 24))
+        count = (np.arange(n) - win_start + 1).astype(np.float64)
+        for k, f in enumerate(base):
+            out[:, k] = f
+            d = diff(f)
+            if k in _ANGLES:
+                d = _wrap(d)
+            d[first] = 0.0
+            out[:, 8 + k] = d * inv_dt
+            # values centred on the track's first value (angles unwrapped along it)
+            if k in _ANGLES:
+                cs = np.cumsum(d)
+                g = cs - cs[start_of]
+            else:
+                g = f - f[start_of]
+            s1 = np.concatenate(([0.0], np.cumsum(g)))
+            s2 = np.concatenate(([0.0], np.cumsum(g * g)))
+            m1 = (s1[1:] - s1[win_start]) / count
+            m2 = (s2[1:] - s2[win_start]) / count
+            var = m2 - m1 * m1
+            np.maximum(var, 0.0, out=var)
+            out[:, 16 + k] = np.sqrt(var)
+
+        result = np.empty_like(out)
+        result[order] = out
+        return result
