@@ -6,10 +6,13 @@ from skboostrange.datasets._leader import (
     load_pedestrian_tracks,
     make_leader_tracks,
 )
+from skboostrange.datasets._places import IPA_MAPS, load_ipa_map
 
 __all__ = [
     "get_data_home",
     "LEADER_SITUATIONS",
     "load_pedestrian_tracks",
     "make_leader_tracks",
+    "IPA_MAPS",
+    "load_ipa_map",
 ]

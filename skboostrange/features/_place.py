@@ -1,0 +1,357 @@
+"""PlaceScanFeatures: the 302 features of Martinez Mozos, Stachniss & Burgard (2005)."""
+
+import numbers
+
+import numpy as np
+from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
+from sklearn.utils._param_validation import Interval
+from sklearn.utils.validation import _check_feature_names_in, check_is_fitted, validate_data
+
+from skboostrange.features._lines import beams_on_lines, minima_pair
+from skboostrange.features._polygon import polygon_moments, hu_invariants
+
+__all__ = ["PlaceScanFeatures"]
+
+_DEFAULT_MAX_RANGES = tuple(float(c) for c in range(1, 15))
+_DEFAULT_GAPS = tuple(round(0.1 * i, 1) for i in range(1, 50))
+_CHUNK = 1024
+
+
+def _fmt(value):
+    return f"{float(value):g}"
+
+
+def _as_thresholds(name, values, default):
+    if values is None:
+        return np.asarray(default, dtype=np.float64)
+    arr = np.asarray(values, dtype=np.float64)
+    if arr.ndim == 0:
+        arr = arr.reshape(1)
+    if arr.ndim != 1 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+        raise ValueError(
+            f"{name} must be a 1D sequence of positive finite numbers, got {values!r}."
+        )
+    return arr
+
+
+class PlaceScanFeatures(TransformerMixin, BaseEstimator):
+    """The 302 single-scan features for place classification (Martinez Mozos et al.).
+
+    Turns 360-degree range scans into the features of sets B (raw beams) and P (the
+    polygon of the beam end points) of Martinez Mozos, Stachniss & Burgard (2005).
+    One row of ``X`` is one scan: ``n_beams`` ranges evenly spaced over the full circle,
+    beam ``k`` at angle ``angle_min + 2 pi k / n_beams``. A no-return (NaN, inf,
+    a value ``<= 0`` or ``> max_range``) is read as ``max_range``. Every feature is
+    invariant to a cyclic shift of the beams (a rotation of the robot by a multiple of
+    the beam increment). With the defaults the columns are:
+
+    - B.1/B.2 ``B1_mean_diff``, ``B2_std_diff``: mean and standard deviation of
+      ``|d_i - d_{i+1}|`` (cyclic);
+    - B.3 ``B3_mean_diff_max{c}m``, ``B3_std_diff_max{c}m``: the same on
+      ``min(d, c)`` for each ``c`` in ``max_range_values`` (28 columns);
+    - B.4/B.5 ``B4_mean_range``, ``B5_std_range``;
+    - B.6 ``B6_gaps_{t}m``: number of ``|d_i - d_{i+1}| > t`` for each ``t`` in
+      ``gap_thresholds`` (49 columns);
+    - B.7 ``B7_beams_on_lines``: beams on lines extracted by split-and-merge;
+    - B.8/B.9 ``B8_minima_distance``, ``B9_minima_angle``: Euclidean distance and
+      angle (in [0, pi]) between the beams at the two smallest local minima;
+    - P.1-P.5 ``P1_area``, ``P2_perimeter``, ``P3_area_perimeter_ratio``,
+      ``P4_mean_centroid_distance``, ``P5_std_centroid_distance``;
+    - P.6 ``P6_fourier_k{k}``: ``|c_k| / |c_1|`` for k = 2..101 and -1..-100;
+    - P.7-P.9 ``P7_major_axis``, ``P8_minor_axis``, ``P9_axis_ratio``;
+    - P.10 ``P10_hu1`` .. ``P10_hu7``: Hu invariants of the polygon region;
+    - P.11-P.13 ``P11_compactness``, ``P12_eccentricity``, ``P13_form_factor``.
+
+    Parameters
+    ----------
+    max_range : float, default=30.0
+        Maximum range of the (simulated) sensor; no-returns read this value.
+    angle_min : float, default=-pi
+        Angle of beam 0 in the robot frame (the features do not depend on it, except
+        through the orientation of the end points, which none of them uses).
+    max_range_values : sequence of float, default=None
+        The caps ``c`` of B.3; None means 1, 2, ..., 14 m.
+    gap_thresholds : sequence of float, default=None
+        The thresholds of B.6; None means 0.1, 0.2, ..., 4.9 m.
+    line_min_points : int, default=10
+        B.7: least number of points of a line.
+    line_tolerance : float, default=0.05
+        B.7: largest distance of a point to its line, metres.
+    n_fourier : int, default=200
+        Number of Fourier descriptors (P.6): ``n_fourier - n_fourier // 2`` for
+        ``k = 2, 3, ...`` and ``n_fourier // 2`` for ``k = -1, -2, ...``. Descriptors of
+        frequencies a scan of ``n_beams`` cannot represent are 0.
+
+    Attributes
+    ----------
+    n_features_in_ : int
+        Number of beams per scan seen in :meth:`fit`.
+    feature_names_in_ : ndarray of str
+        Column names of ``X`` when it was a DataFrame with string column names.
+    max_range_values_ : ndarray of float
+        The caps of B.3 in use.
+    gap_thresholds_ : ndarray of float
+        The thresholds of B.6 in use.
+    n_features_out_ : int
+        Number of output columns (302 with the defaults).
+
+    See Also
+    --------
+    skboostrange.maps.LabelledMap.simulate_scans : Scans ray-cast from a labelled map.
+
+    Notes
+    -----
+    Choices where the definitions leave room:
+
+    - B.7: the scan's end points, taken in beam order from the beam after the largest
+      range jump, are split recursively at the point farthest from the chord while
+      that distance exceeds ``line_tolerance``; neighbouring pieces are then merged
+      (left to right) while every point of the union lies within ``line_tolerance`` of
+      its total-least-squares line. The beams of pieces with at least
+      ``line_min_points`` points are counted (a split point shared by two pieces counts
+      once).
+    - B.8/B.9: a local minimum is ``d_i <= d_{i-1}`` and ``d_i < d_{i+1}``. When several
+      beams share one of the two smallest minimum values, the pair closest in angle is
+      used (the result is then independent of the starting beam).
+    - P.4/P.5 use the area centroid; P.9 is ``minor / major`` (in [0, 1], 0 when the
+      major axis is 0).
+    - Degenerate polygons (fewer than three beams, or zero area) give 0 for the
+      features that divide by the area or perimeter (P.3, P.10-P.13) and the vertex
+      mean as the centroid. Fourier descriptors with ``|c_1| = 0`` are 0.
+
+    References
+    ----------
+    .. [1] O. Martinez Mozos, C. Stachniss and W. Burgard, "Supervised learning of
+       places from range data using AdaBoost", ICRA 2005.
+    .. [2] M.-K. Hu, "Visual pattern recognition by moment invariants", IRE Trans.
+       Information Theory, 1962.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skboostrange.features import PlaceScanFeatures
+    >>> angles = -np.pi + 2 * np.pi * np.arange(360) / 360
+    >>> # a 4 m x 4 m room seen from its centre (the corners are beam end points)
+    >>> with np.errstate(divide="ignore"):
+    ...     d = np.minimum(2 / np.abs(np.cos(angles)), 2 / np.abs(np.sin(angles)))
+    >>> feats = PlaceScanFeatures().set_output(transform="pandas").fit_transform(d[None])
+    >>> feats.shape
+    (1, 302)
+    >>> print(round(feats["P1_area"].iloc[0], 6), round(feats["P2_perimeter"].iloc[0], 6))
+    16.0 16.0
+    >>> int(feats["B7_beams_on_lines"].iloc[0])
+    360
+    """
+
+    _parameter_constraints = {
+        "max_range": [Interval(numbers.Real, 0, None, closed="neither")],
+        "angle_min": [Interval(numbers.Real, None, None, closed="neither")],
+        "max_range_values": ["array-like", None],
+        "gap_thresholds": ["array-like", None],
+        "line_min_points": [Interval(numbers.Integral, 2, None, closed="left")],
+        "line_tolerance": [Interval(numbers.Real, 0, None, closed="left")],
+        "n_fourier": [Interval(numbers.Integral, 0, None, closed="left")],
+    }
+
+    def __init__(self, *, max_range=30.0, angle_min=-np.pi, max_range_values=None,
+                 gap_thresholds=None, line_min_points=10, line_tolerance=0.05,
+                 n_fourier=200):
+        self.max_range = max_range
+        self.angle_min = angle_min
+        self.max_range_values = max_range_values
+        self.gap_thresholds = gap_thresholds
+        self.line_min_points = line_min_points
+        self.line_tolerance = line_tolerance
+        self.n_fourier = n_fourier
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.input_tags.allow_nan = True  # NaN and inf are no-returns
+        return tags
+
+    @_fit_context(prefer_skip_nested_validation=True)
+    def fit(self, X, y=None):
+        """Check the parameters and record the number of beams.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_scans, n_beams)
+            Range scans.
+        y : None
+            Ignored.
+
+        Returns
+        -------
+        self : PlaceScanFeatures
+            The fitted transformer.
+        """
+        validate_data(self, X, dtype=np.float64, ensure_all_finite=False)
+        self.max_range_values_ = _as_thresholds(
+            "max_range_values", self.max_range_values, _DEFAULT_MAX_RANGES)
+        self.gap_thresholds_ = _as_thresholds(
+            "gap_thresholds", self.gap_thresholds, _DEFAULT_GAPS)
+        self.n_features_out_ = len(self._names())
+        return self
+
+    def transform(self, X):
+        """Compute the features of each scan.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_scans, n_beams)
+            Range scans with the number of beams seen in :meth:`fit`.
+
+        Returns
+        -------
+        features : ndarray of shape (n_scans, n_features_out_)
+            The features, always finite, in the order of
+            :meth:`get_feature_names_out`.
+        """
+        check_is_fitted(self)
+        X = validate_data(self, X, dtype=np.float64, ensure_all_finite=False, reset=False)
+        out = np.empty((X.shape[0], self.n_features_out_), dtype=np.float64)
+        for start in range(0, X.shape[0], _CHUNK):
+            stop = min(start + _CHUNK, X.shape[0])
+            out[start:stop] = self._features(X[start:stop])
+        return out
+
+    def get_feature_names_out(self, input_features=None):
+        """Names of the output features.
+
+        Parameters
+        ----------
+        input_features : array-like of str, default=None
+            Only checked against the input's names; the output names do not depend on
+            them.
+
+        Returns
+        -------
+        names : ndarray of str
+            ``B1_mean_diff``, ..., ``P13_form_factor``.
+        """
+        check_is_fitted(self)
+        _check_feature_names_in(self, input_features, generate_names=False)
+        return np.asarray(self._names(), dtype=object)
+
+    # ------------------------------------------------------------------ internals
+    def _fourier_ks(self):
+        n_pos = self.n_fourier - self.n_fourier // 2
+        n_neg = self.n_fourier // 2
+        return list(range(2, n_pos + 2)) + [-k for k in range(1, n_neg + 1)]
+
+    def _names(self):
+        names = ["B1_mean_diff", "B2_std_diff"]
+        for c in self.max_range_values_:
+            names += [f"B3_mean_diff_max{_fmt(c)}m", f"B3_std_diff_max{_fmt(c)}m"]
+        names += ["B4_mean_range", "B5_std_range"]
+        names += [f"B6_gaps_{_fmt(t)}m" for t in self.gap_thresholds_]
+        names += ["B7_beams_on_lines", "B8_minima_distance", "B9_minima_angle"]
+        names += ["P1_area", "P2_perimeter", "P3_area_perimeter_ratio",
+                  "P4_mean_centroid_distance", "P5_std_centroid_distance"]
+        names += [f"P6_fourier_k{k}" for k in self._fourier_ks()]
+        names += ["P7_major_axis", "P8_minor_axis", "P9_axis_ratio"]
+        names += [f"P10_hu{i}" for i in range(1, 8)]
+        names += ["P11_compactness", "P12_eccentricity", "P13_form_factor"]
+        return names
+
+    def _features(self, X):
+        n, m = X.shape
+        max_range = float(self.max_range)
+        d = np.array(X, dtype=np.float64, order="C")
+        with np.errstate(invalid="ignore"):
+            d[~(d > 0) | ~(d <= max_range)] = max_range  # NaN, inf, <= 0, > max_range
+        cols = []
+        # ---- set B
+        diff = np.abs(d - np.roll(d, -1, axis=1))
+        cols += [diff.mean(axis=1), diff.std(axis=1)]
+        for c in self.max_range_values_:
+            dc = np.minimum(d, c)
+            dcd = np.abs(dc - np.roll(dc, -1, axis=1))
+            cols += [dcd.mean(axis=1), dcd.std(axis=1)]
+        cols += [d.mean(axis=1), d.std(axis=1)]
+        cols += list(_gap_counts(diff, self.gap_thresholds_).T)
+        angles = self.angle_min + 2.0 * np.pi * np.arange(m) / m
+        x = d * np.cos(angles)
+        y = d * np.sin(angles)
+        cols.append(beams_on_lines(d, x, y, int(self.line_min_points),
+                                   float(self.line_tolerance)))
+        pair = minima_pair(d)
+        cols += [pair[:, 0], pair[:, 1]]
+        # ---- set P
+        mom = polygon_moments(x, y)
+        area, perim = mom["area"], mom["perimeter"]
+        valid = mom["valid"]
+        safe_p = np.where(perim > 0, perim, 1.0)
+        cols += [area, perim, np.where(perim > 0, area / safe_p, 0.0)]
+        dist = np.hypot(x - mom["cx"][:, None], y - mom["cy"][:, None])
+        cols += [dist.mean(axis=1), dist.std(axis=1)]
+        coef = np.fft.fft(x + 1j * y, axis=1) / m
+        cols += list(_fourier(coef, self._fourier_ks()).T)
+        cols += list(_ellipse(coef).T)
+        cols += list(hu_invariants(mom).T)
+        mu00, mu20, mu02, mu11 = mom["mu00"], mom["mu20"], mom["mu02"], mom["mu11"]
+        trace = mu20 + mu02
+        ok = valid & (trace > 0)
+        safe_t = np.where(ok, trace, 1.0)
+        cols.append(np.where(ok, mu00 ** 2 / (2.0 * np.pi * safe_t), 0.0))
+        cols.append(np.where(ok, np.sqrt((mu20 - mu02) ** 2 + 4 * mu11 ** 2) / safe_t, 0.0))
+        cols.append(np.where(valid, 4.0 * np.pi * area / safe_p ** 2, 0.0))
+        out = np.column_stack(cols)
+        out[~np.isfinite(out)] = 0.0  # overflow of extreme inputs; features stay finite
+        return out
+
+
+def _gap_counts(diff, thresholds):
+    """``(n, T)`` counts of ``diff > t`` for each threshold, in O(n m) by binning."""
+    n = diff.shape[0]
+    n_t = thresholds.size
+    if n_t == 0:
+        return np.zeros((n, 0))
+    order = np.argsort(thresholds, kind="stable")
+    ts = thresholds[order]
+    # number of thresholds strictly below each difference
+    idx = np.searchsorted(ts, diff, side="left")
+    flat = (idx + (n_t + 1) * np.arange(n)[:, None]).ravel()
+    counts = np.bincount(flat, minlength=n * (n_t + 1)).reshape(n, n_t + 1)
+    above = np.cumsum(counts[:, ::-1], axis=1)[:, ::-1]  # above[:, j] = #(idx >= j)
+    out = np.empty((n, n_t), dtype=np.float64)
+    out[:, order] = above[:, 1:]  # diff > ts[j]  <=>  idx >= j + 1
+    return out
+
+
+def _coef(c, k):
+    """Column ``c_k`` when a scan of ``m`` beams represents frequency ``k``, else None."""
+    m = c.shape[1]
+    if (k >= 0 and k <= m // 2) or (k < 0 and -k <= (m - 1) // 2):
+        return c[:, k % m]
+    return None
+
+
+def _fourier(c, ks):
+    """Descriptors ``|c_k| / |c_1|`` from the DFT coefficients ``c`` (already / m)."""
+    out = np.zeros((c.shape[0], len(ks)))
+    if not ks:
+        return out
+    c1 = _coef(c, 1)
+    if c1 is None:
+        return out
+    a1 = np.abs(c1)
+    ok = a1 > 0
+    safe = np.where(ok, a1, 1.0)
+    for j, k in enumerate(ks):
+        ck = _coef(c, k)
+        if ck is not None:
+            out[:, j] = np.where(ok, np.abs(ck) / safe, 0.0)
+    return out
+
+
+def _ellipse(c):
+    """Major axis, minor axis and their ratio of the ellipse of ``c_1`` and ``c_-1``."""
+    n = c.shape[0]
+    c1, cm1 = _coef(c, 1), _coef(c, -1)
+    a1 = np.zeros(n) if c1 is None else np.abs(c1)
+    am1 = np.zeros(n) if cm1 is None else np.abs(cm1)
+    major = a1 + am1
+    minor = np.abs(a1 - am1)
+    ratio = np.where(major > 0, minor / np.where(major > 0, major, 1.0), 0.0)
+    return np.column_stack([major, minor, ratio])

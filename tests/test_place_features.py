@@ -1,0 +1,285 @@
+import numpy as np
+import pandas as pd
+import pytest
+from sklearn.utils._param_validation import InvalidParameterError
+
+from skboostrange.features import PlaceScanFeatures
+from skboostrange.features._polygon import polygon_moments
+from skboostrange.maps import make_floor_plan
+
+N = 360
+ANGLES = -np.pi + 2 * np.pi * np.arange(N) / N
+
+
+def features(X, **params):
+    t = PlaceScanFeatures(**params).set_output(transform="pandas")
+    return t.fit_transform(np.atleast_2d(X))
+
+
+def rectangle_scan(a, b, angles=ANGLES, cx=0.0, cy=0.0):
+    """Ranges from (cx, cy) inside the axis-aligned a x b room centred at the origin."""
+    c, s = np.cos(angles), np.sin(angles)
+    with np.errstate(divide="ignore"):
+        tx = np.where(c > 0, (a / 2 - cx) / c, np.where(c < 0, (-a / 2 - cx) / c, np.inf))
+        ty = np.where(s > 0, (b / 2 - cy) / s, np.where(s < 0, (-b / 2 - cy) / s, np.inf))
+    return np.minimum(tx, ty)
+
+
+@pytest.fixture(scope="module")
+def room_scans():
+    plan = make_floor_plan(n_rooms=4, clutter=1.0, random_state=3)
+    rng = np.random.RandomState(0)
+    poses = plan.sample_poses("random", n_poses=40, random_state=0)
+    poses[:, 2] = rng.uniform(-np.pi, np.pi, len(poses))
+    scans = plan.simulate_scans(poses, max_range=8.0)
+    # add measurement noise so that ties are as rare as in real data
+    return scans + rng.normal(0, 0.01, scans.shape)
+
+
+def test_names_and_count():
+    f = features(np.full(N, 3.0))
+    assert f.shape == (1, 302)
+    names = list(f.columns)
+    for name in ["B1_mean_diff", "B3_mean_diff_max4m", "B6_gaps_0.5m", "P6_fourier_k2",
+                 "P6_fourier_k-100", "P6_fourier_k101", "P10_hu3", "P13_form_factor"]:
+        assert name in names
+    assert len(set(names)) == 302
+    assert sum(n.startswith("B") for n in names) == 84
+
+
+def test_circular_room_closed_forms():
+    r = 4.0
+    f = features(np.full(N, r)).iloc[0]
+    assert f["B1_mean_diff"] == 0 and f["B2_std_diff"] == 0
+    assert f[[c for c in f.index if c.startswith("B6")]].sum() == 0
+    assert f["B4_mean_range"] == pytest.approx(r) and f["B5_std_range"] == pytest.approx(0)
+    # regular 360-gon inscribed in the circle
+    area = N * r**2 * np.sin(2 * np.pi / N) / 2
+    perim = 2 * N * r * np.sin(np.pi / N)
+    assert f["P1_area"] == pytest.approx(area, rel=1e-12)
+    assert f["P2_perimeter"] == pytest.approx(perim, rel=1e-12)
+    assert f["P3_area_perimeter_ratio"] == pytest.approx(area / perim, rel=1e-12)
+    assert f["P4_mean_centroid_distance"] == pytest.approx(r, rel=1e-9)
+    assert f["P5_std_centroid_distance"] == pytest.approx(0, abs=1e-9)
+    assert f["P11_compactness"] == pytest.approx(1, abs=1e-3)
+    assert f["P13_form_factor"] == pytest.approx(1, abs=1e-3)
+    assert f["P12_eccentricity"] == pytest.approx(0, abs=1e-9)
+    assert f["P10_hu1"] == pytest.approx(1 / (2 * np.pi), rel=1e-3)
+    fourier = f[[c for c in f.index if c.startswith("P6")]]
+    assert np.abs(fourier).max() < 1e-12
+    assert f["P7_major_axis"] == pytest.approx(r) and f["P8_minor_axis"] == pytest.approx(r)
+    assert f["P9_axis_ratio"] == pytest.approx(1)
+    # no local minimum on a constant scan
+    assert f["B8_minima_distance"] == 0 and f["B9_minima_angle"] == 0
+
+
+def test_square_room_from_centre():
+    f = features(rectangle_scan(4.0, 4.0)).iloc[0]
+    # the corners are beams (360 is a multiple of 8): the polygon is the square itself
+    assert f["P1_area"] == pytest.approx(16.0, rel=1e-12)
+    assert f["P2_perimeter"] == pytest.approx(16.0, rel=1e-12)
+    assert f["P12_eccentricity"] == pytest.approx(0, abs=1e-12)
+    # square: mu00 = 16, mu20 = mu02 = a^4 / 12
+    assert f["P11_compactness"] == pytest.approx(16**2 / (2 * np.pi * 2 * 4**4 / 12))
+    assert f["P10_hu1"] == pytest.approx(1 / 6, rel=1e-12)
+    assert f["B7_beams_on_lines"] == N
+    # four minima of 2 m, 90 degrees apart
+    assert f["B8_minima_distance"] == pytest.approx(2 * np.sqrt(2))
+    assert f["B9_minima_angle"] == pytest.approx(np.pi / 2)
+
+
+@pytest.mark.parametrize("a, b, off", [(4.0, 6.0, (0, 0)), (3.0, 10.0, (0.5, -2.0))])
+def test_rectangle_area_perimeter(a, b, off):
+    angles = -np.pi + 2 * np.pi * np.arange(3600) / 3600
+    f = features(rectangle_scan(a, b, angles, *off)).iloc[0]
+    assert f["P1_area"] == pytest.approx(a * b, rel=1e-3)
+    assert f["P2_perimeter"] == pytest.approx(2 * (a + b), rel=1e-3)
+    # the area centroid of the room is its centre, seen from the robot at -off
+    mom = polygon_moments(*_xy(rectangle_scan(a, b, angles, *off), angles))
+    assert mom["cx"][0] == pytest.approx(-off[0], abs=1e-3)
+    assert mom["cy"][0] == pytest.approx(-off[1], abs=1e-3)
+    assert mom["mu20"][0] == pytest.approx(b * a**3 / 12, rel=1e-3)
+    assert mom["mu02"][0] == pytest.approx(a * b**3 / 12, rel=1e-3)
+    assert mom["mu11"][0] == pytest.approx(0, abs=1e-3 * a * b * a * b)
+
+
+def _xy(d, angles):
+    d = np.atleast_2d(d)
+    return d * np.cos(angles), d * np.sin(angles)
+
+
+def test_b_features_against_plain_reference(room_scans):
+    X = room_scans[:10]
+    f = features(X, max_range=8.0).to_numpy()
+    t = PlaceScanFeatures(max_range=8.0).fit(X)
+    names = list(t.get_feature_names_out())
+    for row, d in enumerate(X):
+        d = [v if 0 < v <= 8.0 else 8.0 for v in d]  # no-returns read max_range
+        diff = [abs(d[i] - d[(i + 1) % N]) for i in range(N)]
+        assert f[row, names.index("B1_mean_diff")] == pytest.approx(np.mean(diff))
+        assert f[row, names.index("B2_std_diff")] == pytest.approx(np.std(diff))
+        for c in t.max_range_values_:
+            dc = [min(v, c) for v in d]
+            dd = [abs(dc[i] - dc[(i + 1) % N]) for i in range(N)]
+            assert f[row, names.index(f"B3_mean_diff_max{c:g}m")] == pytest.approx(
+                np.mean(dd), abs=1e-12)
+            assert f[row, names.index(f"B3_std_diff_max{c:g}m")] == pytest.approx(
+                np.std(dd), abs=1e-12)
+        for thr in t.gap_thresholds_:
+            assert f[row, names.index(f"B6_gaps_{thr:g}m")] == sum(g > thr for g in diff)
+        # B.8/B.9: plain search over minima
+        minima = [i for i in range(N) if d[i] <= d[i - 1] and d[i] < d[(i + 1) % N]]
+        lo = sorted(minima, key=lambda i: d[i])[:2]
+        i, j = lo
+        gap = min(abs(i - j), N - abs(i - j)) * 2 * np.pi / N
+        dist = np.hypot(d[i] * np.cos(ANGLES[i]) - d[j] * np.cos(ANGLES[j]),
+                        d[i] * np.sin(ANGLES[i]) - d[j] * np.sin(ANGLES[j]))
+        assert f[row, names.index("B9_minima_angle")] == pytest.approx(gap)
+        assert f[row, names.index("B8_minima_distance")] == pytest.approx(dist)
+
+
+def test_gap_thresholds_any_order():
+    d = np.tile([1.0, 1.25, 2.0, 1.0], 90)
+    f = features(d, gap_thresholds=[0.5, 0.1, 0.3]).iloc[0]
+    # differences: 0.25, 0.75, 1.0, 0 per period of four beams
+    assert f["B6_gaps_0.5m"] == 180
+    assert f["B6_gaps_0.1m"] == 270
+    assert f["B6_gaps_0.3m"] == 180
+
+
+@pytest.mark.parametrize("shift", [1, 7, 180, 359])
+def test_invariant_to_cyclic_shift(room_scans, shift):
+    a = features(room_scans, max_range=8.0)
+    b = features(np.roll(room_scans, shift, axis=1), max_range=8.0)
+    pd.testing.assert_frame_equal(a, b, rtol=1e-9, atol=1e-9)
+
+
+def test_fourier_invariant_to_scale_and_rotation(room_scans):
+    X = room_scans[:10]
+    base = features(X, max_range=100.0)
+    scaled = features(2.5 * X, max_range=100.0)
+    rotated = features(X, max_range=100.0, angle_min=0.3)
+    cols = [c for c in base.columns if c.startswith("P6")] + ["P9_axis_ratio"]
+    np.testing.assert_allclose(scaled[cols], base[cols], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(rotated[cols], base[cols], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(scaled["P7_major_axis"], 2.5 * base["P7_major_axis"])
+    # every similarity-invariant feature is rotation and scale invariant
+    inv = cols + [c for c in base.columns if c.startswith("P10")] + [
+        "P11_compactness", "P12_eccentricity", "P13_form_factor"]
+    np.testing.assert_allclose(scaled[inv], base[inv], rtol=1e-7, atol=1e-12)
+    np.testing.assert_allclose(rotated[inv], base[inv], rtol=1e-7, atol=1e-12)
+
+
+def test_hu_invariants_against_raster():
+    rng = np.random.RandomState(1)
+    m = 12
+    angles = -np.pi + 2 * np.pi * np.arange(m) / m
+    d = rng.uniform(1.0, 3.0, m)
+    x, y = _xy(d, angles)
+    mom = polygon_moments(x, y)
+    # raster of the polygon: cell-centre sums approximate the region integrals
+    from matplotlib.path import Path
+
+    h = 0.004
+    g = np.arange(-3.0, 3.0, h) + h / 2
+    gx, gy = np.meshgrid(g, g)
+    inside = Path(np.column_stack([x[0], y[0]])).contains_points(
+        np.column_stack([gx.ravel(), gy.ravel()])).reshape(gx.shape)
+    px, py = gx[inside], gy[inside]
+    area = inside.sum() * h * h
+    cx, cy = px.mean(), py.mean()
+    assert mom["area"][0] == pytest.approx(area, rel=2e-3)
+    assert mom["cx"][0] == pytest.approx(cx, abs=2e-3)
+    assert mom["cy"][0] == pytest.approx(cy, abs=2e-3)
+    u, v = px - cx, py - cy
+    scale = area * 9
+    for (p, q) in [(2, 0), (0, 2), (1, 1), (3, 0), (0, 3), (2, 1), (1, 2)]:
+        raster = (u**p * v**q).sum() * h * h
+        ours = mom[f"mu{p}{q}"][0]
+        assert ours == pytest.approx(raster, abs=5e-3 * scale * 3 ** (p + q - 2))
+    # Hu invariants from OpenCV's contour moments (an independent implementation)
+    cv2 = pytest.importorskip("cv2")
+    contour = np.column_stack([x[0], y[0]]).astype(np.float32) * 1000
+    hu_cv = cv2.HuMoments(cv2.moments(contour)).ravel()
+    hu = features(d, line_min_points=3).filter(like="P10_hu").to_numpy().ravel()
+    np.testing.assert_allclose(hu, hu_cv, rtol=1e-4, atol=1e-9 * np.abs(hu_cv).max())
+
+
+def test_no_returns_become_max_range():
+    base = np.full(N, 2.0)
+    base[:40] = 10.0
+    bad = base.copy()
+    bad[:10] = np.nan
+    bad[10:20] = np.inf
+    bad[20:25] = -1.0
+    bad[25:30] = 0.0
+    bad[30:40] = 11.0  # beyond max_range
+    a = features(base, max_range=10.0)
+    b = features(bad, max_range=10.0)
+    pd.testing.assert_frame_equal(a, b)
+
+
+@pytest.mark.parametrize("scan", [
+    np.full(N, 1.7),                       # all equal
+    np.full(N, np.nan),                    # all no-return
+    np.r_[np.full(N - 1, 1.0), 1e8],       # one beam far longer
+    np.r_[np.full(N - 1, 1e-200), 1.0],    # nearly a point
+])
+def test_degenerate_scans_are_finite(scan):
+    f = features(scan, max_range=1e9)
+    assert np.isfinite(f.to_numpy()).all()
+
+
+@pytest.mark.parametrize("m", [1, 2, 3, 5, 11])
+def test_few_beams(m):
+    rng = np.random.RandomState(m)
+    X = rng.uniform(0.5, 5, (4, m))
+    f = features(X)
+    assert f.shape == (4, 302)
+    assert np.isfinite(f.to_numpy()).all()
+    if m < 3:
+        assert (f["P1_area"] == 0).all()
+    # frequencies a scan of m beams cannot represent have descriptor 0
+    assert (f["P6_fourier_k101"] == 0).all()
+    assert (f[f"P6_fourier_k{m // 2 + 1}"] == 0).all() if m // 2 + 1 >= 2 else True
+
+
+def test_lines_closed_forms():
+    # a large circle: each 10-point chord has a sagitta above 5 cm, so no lines
+    assert features(np.full(N, 29.0))["B7_beams_on_lines"].iloc[0] == 0
+    # a huge tolerance makes the whole scan one line
+    assert features(np.full(N, 29.0), line_tolerance=100.0)["B7_beams_on_lines"].iloc[0] == N
+    # a rectangle with noise well above the tolerance: no lines at all
+    rng = np.random.RandomState(0)
+    noisy = rectangle_scan(4.0, 6.0) + rng.normal(0, 0.5, N)
+    assert features(noisy)["B7_beams_on_lines"].iloc[0] < 50
+    # room corner: two walls = every beam; one wall replaced by a circle arc
+    half = rectangle_scan(4.0, 4.0)
+    half[:N // 2] = 29.0
+    n_lines = features(half)["B7_beams_on_lines"].iloc[0]
+    assert N // 2 - 5 <= n_lines <= N // 2 + 5
+
+
+def test_parameters_and_errors():
+    with pytest.raises(InvalidParameterError, match="line_min_points"):
+        PlaceScanFeatures(line_min_points=1).fit(np.ones((2, 8)))
+    with pytest.raises(InvalidParameterError, match="max_range"):
+        PlaceScanFeatures(max_range=0).fit(np.ones((2, 8)))
+    with pytest.raises(ValueError, match="gap_thresholds"):
+        PlaceScanFeatures(gap_thresholds=[0.1, -1]).fit(np.ones((2, 8)))
+    t = PlaceScanFeatures(max_range_values=[2, 4], gap_thresholds=[1.0], n_fourier=4).fit(
+        np.ones((2, 8)))
+    assert t.n_features_out_ == 2 + 4 + 2 + 1 + 3 + 5 + 4 + 3 + 7 + 3
+    assert list(t.get_feature_names_out()[12:16]) == [
+        "P1_area", "P2_perimeter", "P3_area_perimeter_ratio", "P4_mean_centroid_distance"]
+    assert [n for n in t.get_feature_names_out() if n.startswith("P6")] == [
+        "P6_fourier_k2", "P6_fourier_k3", "P6_fourier_k-1", "P6_fourier_k-2"]
+    with pytest.raises(ValueError, match="8 features"):
+        t.transform(np.ones((2, 9)))
+
+
+def test_chunked_batches_equal_single_rows(room_scans):
+    X = np.tile(room_scans, (30, 1))[:1100]  # more than one internal chunk
+    t = PlaceScanFeatures(max_range=8.0).fit(X)
+    full = t.transform(X)
+    np.testing.assert_allclose(full[1050:1060], t.transform(X[1050:1060]), rtol=1e-12)
