@@ -1,0 +1,263 @@
+"""The weak-learner engine: repeated best-stump searches over one training set."""
+
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+
+from skboostrange._stumps import _splitter
+
+__all__ = ["StumpSearch", "HalflineSplits", "SammeStump", "stumps_decision", "stumps_sides"]
+
+#: Relative tolerance under which two candidate gains count as tied.
+RTOL = 1e-10
+
+
+@dataclass
+class HalflineSplits:
+    """Per feature and weight column, the best region and its summed weight.
+
+    All arrays have shape ``(n_features, K)``; ``total`` has shape ``(K,)``.
+    """
+
+    gain: np.ndarray
+    threshold: np.ndarray
+    right: np.ndarray
+    nan_in_region: np.ndarray
+    nan_mass: np.ndarray
+    total: np.ndarray
+
+
+@dataclass
+class SammeStump:
+    """The best two-leaf stump for class weights: leaves predict class indices."""
+
+    feature: int
+    threshold: float
+    nan_right: bool
+    left_class: int
+    right_class: int
+    correct: float
+
+
+class StumpSearch:
+    """A training set prepared once for many best-stump searches.
+
+    Parameters
+    ----------
+    X : ndarray of shape (n_samples, n_features), dtype float64
+        Finite values or NaN (validated by the caller).
+    sample_weight : ndarray of shape (n_samples,)
+        Rows with zero weight are left out of the search altogether: they create no
+        thresholds, so a zero weight is the same as removing the row.
+    splitter : {"exact", "hist"}
+        ``"exact"`` sorts every feature once (thresholds are midpoints between consecutive
+        distinct values); ``"hist"`` bins every feature once into at most ``max_bins``
+        quantile bins (thresholds are bin edges; with few distinct values the two agree).
+    max_bins : int
+        At most 255 (one more bin holds NaN).
+    n_threads : int
+        OpenMP threads over features; results do not depend on it.
+    """
+
+    rtol = RTOL
+
+    def __init__(self, X, sample_weight, *, splitter="exact", max_bins=255, n_threads=1):
+        self.X = X
+        self.n_samples, self.n_features = X.shape
+        self.splitter = splitter
+        self.n_threads = int(n_threads)
+        active = np.flatnonzero(np.asarray(sample_weight) > 0).astype(np.int32)
+        self.active = active
+        self._all_active = active.size == self.n_samples
+        Xa = X if self._all_active else X[active]
+        if splitter == "exact":
+            self._prepare_exact(Xa, active)
+        else:
+            self._prepare_hist(Xa, active, max_bins)
+
+    # -- preparation -----------------------------------------------------------------
+    def _prepare_exact(self, Xa, active):
+        Xt = np.ascontiguousarray(Xa.T)
+        order = np.empty(Xt.shape, dtype=np.int32)
+        xs = np.empty_like(Xt)
+        boundary = np.zeros(Xt.shape, dtype=np.uint8)
+
+        def sort_rows(rows):
+            # numpy's sort releases the GIL: blocks of features sort in parallel threads
+            # the order among equal values is irrelevant: only sums at boundaries count
+            o = np.argsort(Xt[rows], axis=1)  # NaN sorts last
+            xs[rows] = sorted_rows = np.take_along_axis(Xt[rows], o, axis=1)
+            order[rows] = o if self._all_active else active[o]
+            # NaN != NaN, but NaN rows sit past n_valid and are never scanned as boundaries
+            boundary[rows, :-1] = sorted_rows[:, 1:] != sorted_rows[:, :-1]
+
+        _run_blocks(sort_rows, Xt.shape[0], self.n_threads)
+        self._xs, self._order, self._boundary = xs, order, boundary
+        self._n_valid = (~np.isnan(Xt)).sum(axis=1).astype(np.int32)
+
+    def _prepare_hist(self, Xa, active, max_bins):
+        d = self.n_features
+        edges = np.full((d, 255), np.inf)
+        n_edges = np.zeros(d, dtype=np.int32)
+        for j in range(d):
+            col = Xa[:, j]
+            col = col[~np.isnan(col)]
+            e = _bin_edges(col, max_bins)
+            edges[j, : e.size] = e
+            n_edges[j] = e.size
+        self.bin_edges = edges
+        self.n_bin_edges = n_edges
+        self._binned = _splitter.bin_columns(self.X, edges, n_edges, self.n_threads)
+        self._rows = active
+        nonempty = np.zeros((d, 256), dtype=np.uint8)
+        counts_src = self._binned if self._all_active else self._binned[:, active]
+        for j in range(d):
+            nonempty[j, np.unique(counts_src[j])] = 1
+        value_bins = nonempty[:, :255]
+        last = np.where(value_bins.any(axis=1), 254 - np.argmax(value_bins[:, ::-1], axis=1), -1)
+        self._nonempty = nonempty
+        self._last_bin = last.astype(np.int32)
+
+    # -- searches --------------------------------------------------------------------
+    def _total(self, v):
+        return (v if self._all_active else v[self.active]).sum(axis=0)
+
+    def halfline(self, v):
+        """Best region ``{x > thr}`` or ``{x <= thr}`` per feature and column of ``v``."""
+        v = np.ascontiguousarray(v, dtype=np.float64)
+        if v.ndim == 1:
+            v = v[:, None]
+        d, K = self.n_features, v.shape[1]
+        total = self._total(v)
+        absv = v if self._all_active else v[self.active]
+        tol = self.rtol * np.abs(absv).sum(axis=0)
+        gain = np.empty((d, K))
+        thr = np.empty((d, K))
+        right = np.empty((d, K), dtype=np.uint8)
+        nan_mass = np.empty((d, K))
+        if self.splitter == "exact" and K == 1:
+            g, t, r, m = gain[:, 0], thr[:, 0], right[:, 0], nan_mass[:, 0]
+            _splitter.halfline_exact_1(self._xs, self._order, self._boundary,
+                                       self._n_valid, v[:, 0],
+                                       float(total[0]), float(tol[0]), self.n_threads,
+                                       g, t, r, m)
+            gain, thr, right, nan_mass = g[:, None], t[:, None], r[:, None], m[:, None]
+        elif self.splitter == "exact":
+            _splitter.halfline_exact(self._xs, self._order, self._n_valid, v, total, tol,
+                                     self.n_threads, gain, thr, right, nan_mass)
+        else:
+            _splitter.halfline_hist(self._binned, self._rows, self.bin_edges, self._nonempty,
+                                    self._last_bin, v, tol, self.n_threads,
+                                    gain, thr, right, nan_mass)
+        return HalflineSplits(gain, thr, right.astype(bool), nan_mass > 0, nan_mass, total)
+
+    def samme(self, v):
+        """Best two-leaf stump for nonnegative class weights ``v`` of shape (n, K).
+
+        Each leaf predicts its heaviest class; the stump maximises the correctly
+        classified weight. Returns None when no feature has a threshold.
+        """
+        v = np.ascontiguousarray(v, dtype=np.float64)
+        d = self.n_features
+        total = self._total(v)
+        tol = self.rtol * float(total.sum())
+        gain = np.empty(d)
+        thr = np.empty(d)
+        nan_right = np.empty(d, dtype=np.uint8)
+        if self.splitter == "exact":
+            _splitter.samme_exact(self._xs, self._order, self._n_valid, v, total, tol,
+                                  self.n_threads, gain, thr, nan_right)
+        else:
+            _splitter.samme_hist(self._binned, self._rows, self.bin_edges, self._nonempty,
+                                 self._last_bin, v, tol, self.n_threads, gain, thr, nan_right)
+        j = best_index(gain, tol)
+        if j < 0:
+            return None
+        col = self.X[:, j] if self._all_active else self.X[self.active, j]
+        va = v if self._all_active else v[self.active]
+        nan = np.isnan(col)
+        go_right = col > thr[j]
+        nan_mass = va[nan].sum(axis=0)
+        nan_r = bool(nan_right[j])
+        if not nan_mass.any():
+            mass = va.sum(axis=1)
+            nan_r = bool(mass[go_right].sum() > mass[~go_right & ~nan].sum())
+        go_right = go_right | (nan & nan_r)
+        right_w = va[go_right].sum(axis=0)
+        left_w = va[~go_right].sum(axis=0)
+        lc, rc = int(np.argmax(left_w)), int(np.argmax(right_w))
+        return SammeStump(j, float(thr[j]), nan_r, lc, rc, float(left_w[lc] + right_w[rc]))
+
+    def heavier_side(self, features, thresholds, mass):
+        """For each (feature, threshold): does ``x > thr`` carry more mass than ``x <= thr``?
+
+        NaN rows and rows with zero sample weight are ignored.
+        """
+        features = np.asarray(features, dtype=np.intp)
+        thresholds = np.asarray(thresholds, dtype=np.float64)
+        mass = np.asarray(mass, dtype=np.float64)
+        rows = self.active
+        cols = self.X[np.ix_(rows, features)]
+        m = mass[rows][:, None]
+        right = np.where(cols > thresholds, m, 0.0).sum(axis=0)
+        left = np.where(cols <= thresholds, m, 0.0).sum(axis=0)
+        return right > left
+
+
+def _run_blocks(func, n, n_threads):
+    """Call ``func(slice)`` over ``n_threads`` contiguous blocks of ``range(n)``."""
+    bounds = np.linspace(0, n, min(n_threads, max(n, 1)) + 1).astype(int)
+    blocks = [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
+    if len(blocks) <= 1:
+        for b in blocks:
+            func(b)
+        return
+    with ThreadPoolExecutor(len(blocks)) as pool:
+        list(pool.map(func, blocks))
+
+
+def best_index(gain, tol):
+    """Index of the largest gain; within ``tol`` of it the lowest index wins; -1 if none."""
+    gain = np.asarray(gain)
+    if gain.size == 0 or not np.isfinite(gain).any():
+        return -1
+    top = np.max(gain[np.isfinite(gain)])
+    return int(np.flatnonzero(gain >= top - tol)[0])
+
+
+def _bin_edges(col, max_bins):
+    """Quantile bin edges of one column's values (NaN removed): at most max_bins - 1."""
+    if col.size == 0:
+        return np.empty(0)
+    distinct = np.unique(col)
+    if distinct.size <= max_bins:
+        a, b = distinct[:-1], distinct[1:]
+        mid = a + (b - a) * 0.5
+        return np.where(mid >= b, a, mid)
+    q = np.linspace(0, 100, max_bins + 1)[1:-1]
+    edges = np.unique(np.percentile(col, q, method="midpoint"))
+    # an edge must not equal the largest value, or that bin would be empty on the right
+    return edges[edges < distinct[-1]]
+
+
+def _as_u8(mask):
+    return np.ascontiguousarray(mask, dtype=np.uint8)
+
+
+def stumps_decision(X, features, thresholds, nan_right, left_values, right_values,
+                    n_threads=1):
+    """Sum of the stumps' leaf values for every row of X: shape (n_samples, K)."""
+    return _splitter.stumps_decision(
+        X, np.ascontiguousarray(features, dtype=np.intp),
+        np.ascontiguousarray(thresholds, dtype=np.float64), _as_u8(nan_right),
+        np.ascontiguousarray(left_values, dtype=np.float64),
+        np.ascontiguousarray(right_values, dtype=np.float64), int(n_threads))
+
+
+def stumps_sides(X, features, thresholds, nan_right, n_threads=1):
+    """Boolean (n_samples, T): True where a row goes right at stump t."""
+    return _splitter.stumps_sides(
+        X, np.ascontiguousarray(features, dtype=np.intp),
+        np.ascontiguousarray(thresholds, dtype=np.float64), _as_u8(nan_right),
+        int(n_threads)).view(bool)

@@ -1,0 +1,521 @@
+# Compiled kernels of the stump engine.
+#
+# Every search is one pass of running sums per feature over rows presorted once per fit
+# (exact mode) or over per-bin sums (histogram mode). Features are independent, so the
+# outer loop runs in OpenMP threads; each feature is handled by one thread from start to
+# end, which makes the result independent of the number of threads.
+
+from cython.parallel cimport parallel, prange
+from libc.math cimport INFINITY, NAN, isnan
+from libc.stdint cimport int32_t, uint8_t
+from libc.stdlib cimport free, malloc
+
+import numpy as np
+
+ctypedef Py_ssize_t intp
+
+
+cdef inline double _midpoint(double a, double b) noexcept nogil:
+    # A threshold strictly between a < b such that a <= thr < b holds in floating point.
+    cdef double m = a + (b - a) * 0.5
+    if m >= b:
+        m = a
+    return m
+
+
+def halfline_exact(const double[:, ::1] xs, const int32_t[:, ::1] order,
+                   const int32_t[::1] n_valid, const double[:, ::1] v,
+                   const double[::1] total, const double[::1] tol, int n_threads,
+                   double[:, ::1] gain, double[:, ::1] thr, uint8_t[:, ::1] right,
+                   double[:, ::1] nan_mass):
+    """Best region {x > thr} or {x <= thr} per feature and column (see StumpSearch)."""
+    cdef intp d = xs.shape[0], n_act = xs.shape[1], K = v.shape[1]
+    cdef intp j, p, k, nv, pos
+    cdef int32_t i
+    cdef double r, l
+    cdef double* L
+    cdef double* T
+    cdef double* best
+    cdef intp* bpos
+    cdef uint8_t* bright
+    with nogil, parallel(num_threads=n_threads):
+        L = <double*> malloc(4 * K * sizeof(double))
+        T = L + K
+        best = L + 2 * K
+        bpos = <intp*> malloc(K * sizeof(intp))
+        bright = <uint8_t*> malloc(K * sizeof(uint8_t))
+        for j in prange(d, schedule="dynamic"):
+            nv = n_valid[j]
+            for k in range(K):
+                L[k] = 0.0
+                L[3 * K + k] = 0.0  # NaN mass
+                best[k] = -INFINITY
+                bpos[k] = -1
+                bright[k] = 0
+            for p in range(nv, n_act):
+                i = order[j, p]
+                for k in range(K):
+                    L[3 * K + k] += v[i, k]
+            for k in range(K):
+                T[k] = total[k] - L[3 * K + k]
+            for p in range(nv - 1):
+                i = order[j, p]
+                for k in range(K):
+                    L[k] += v[i, k]
+                if xs[j, p] != xs[j, p + 1]:
+                    for k in range(K):
+                        l = L[k]
+                        r = T[k] - l
+                        if r > best[k] + tol[k]:
+                            best[k] = r
+                            bpos[k] = p
+                            bright[k] = 1
+                        if l > best[k] + tol[k]:
+                            best[k] = l
+                            bpos[k] = p
+                            bright[k] = 0
+            for k in range(K):
+                nan_mass[j, k] = L[3 * K + k]
+                pos = bpos[k]
+                if pos < 0:
+                    gain[j, k] = -INFINITY
+                    thr[j, k] = NAN
+                    right[j, k] = 0
+                else:
+                    gain[j, k] = best[k] + (L[3 * K + k] if L[3 * K + k] > 0 else 0.0)
+                    thr[j, k] = _midpoint(xs[j, pos], xs[j, pos + 1])
+                    right[j, k] = bright[k]
+        free(L)
+        free(bpos)
+        free(bright)
+
+
+cdef struct _Best1:
+    double gain
+    intp pos
+    uint8_t right
+
+
+cdef inline _Best1 _no_best() noexcept nogil:
+    cdef _Best1 b
+    b.gain = -INFINITY
+    b.pos = -1
+    b.right = 0
+    return b
+
+
+cdef inline void _update(_Best1* b, double l, double tt, double tol, intp p) noexcept nogil:
+    cdef double r = tt - l
+    if r > b.gain + tol:
+        b.gain = r
+        b.pos = p
+        b.right = 1
+    if l > b.gain + tol:
+        b.gain = l
+        b.pos = p
+        b.right = 0
+
+
+cdef inline double _nan_mass(const int32_t* o, intp nv, intp n_act,
+                             const double* v) noexcept nogil:
+    cdef double nm = 0.0
+    cdef intp p
+    for p in range(nv, n_act):
+        nm = nm + v[o[p]]
+    return nm
+
+
+cdef inline void _finish1(_Best1* b, intp j, double nm, const double[:, ::1] xs,
+                          double[::1] gain, double[::1] thr, uint8_t[::1] right,
+                          double[::1] nan_mass) noexcept nogil:
+    nan_mass[j] = nm
+    if b.pos < 0:
+        gain[j] = -INFINITY
+        thr[j] = NAN
+        right[j] = 0
+    else:
+        gain[j] = b.gain + (nm if nm > 0 else 0.0)
+        thr[j] = _midpoint(xs[j, b.pos], xs[j, b.pos + 1])
+        right[j] = b.right
+
+
+def halfline_exact_1(const double[:, ::1] xs, const int32_t[:, ::1] order,
+                     const uint8_t[:, ::1] boundary, const int32_t[::1] n_valid,
+                     const double[::1] v, double total, double tol, int n_threads,
+                     double[::1] gain, double[::1] thr, uint8_t[::1] right,
+                     double[::1] nan_mass):
+    """halfline_exact for a single weight column (the binary estimators' hot loop).
+
+    ``boundary[j, p]`` is 1 where the sorted values p and p + 1 of feature j differ.
+    Four features with the same number of valid values are scanned together, so that
+    the four running sums overlap in the processor instead of waiting on each other.
+    """
+    cdef intp d = xs.shape[0], n_act = xs.shape[1]
+    cdef intp n_groups = (d + 3) // 4
+    cdef intp g, j, j0, p, nv, q
+    cdef double l0, l1, l2, l3, nm0, nm1, nm2, nm3
+    cdef _Best1 b0, b1, b2, b3
+    cdef const int32_t* o0
+    cdef const int32_t* o1
+    cdef const int32_t* o2
+    cdef const int32_t* o3
+    cdef const uint8_t* d0
+    cdef const uint8_t* d1
+    cdef const uint8_t* d2
+    cdef const uint8_t* d3
+    cdef const double* pv = &v[0]
+    for g in prange(n_groups, nogil=True, num_threads=n_threads, schedule="dynamic"):
+        j0 = 4 * g
+        if (j0 + 3 < d and n_valid[j0] == n_valid[j0 + 1] and
+                n_valid[j0] == n_valid[j0 + 2] and n_valid[j0] == n_valid[j0 + 3]):
+            nv = n_valid[j0]
+            o0 = &order[j0, 0]
+            o1 = &order[j0 + 1, 0]
+            o2 = &order[j0 + 2, 0]
+            o3 = &order[j0 + 3, 0]
+            d0 = &boundary[j0, 0]
+            d1 = &boundary[j0 + 1, 0]
+            d2 = &boundary[j0 + 2, 0]
+            d3 = &boundary[j0 + 3, 0]
+            nm0 = _nan_mass(o0, nv, n_act, pv)
+            nm1 = _nan_mass(o1, nv, n_act, pv)
+            nm2 = _nan_mass(o2, nv, n_act, pv)
+            nm3 = _nan_mass(o3, nv, n_act, pv)
+            # whole-struct assignments make the structs thread-private in prange
+            b0 = _no_best()
+            b1 = _no_best()
+            b2 = _no_best()
+            b3 = _no_best()
+            l0 = 0.0
+            l1 = 0.0
+            l2 = 0.0
+            l3 = 0.0
+            for p in range(nv - 1):
+                l0 = l0 + pv[o0[p]]
+                l1 = l1 + pv[o1[p]]
+                l2 = l2 + pv[o2[p]]
+                l3 = l3 + pv[o3[p]]
+                if d0[p]:
+                    _update(&b0, l0, total - nm0, tol, p)
+                if d1[p]:
+                    _update(&b1, l1, total - nm1, tol, p)
+                if d2[p]:
+                    _update(&b2, l2, total - nm2, tol, p)
+                if d3[p]:
+                    _update(&b3, l3, total - nm3, tol, p)
+            _finish1(&b0, j0, nm0, xs, gain, thr, right, nan_mass)
+            _finish1(&b1, j0 + 1, nm1, xs, gain, thr, right, nan_mass)
+            _finish1(&b2, j0 + 2, nm2, xs, gain, thr, right, nan_mass)
+            _finish1(&b3, j0 + 3, nm3, xs, gain, thr, right, nan_mass)
+        else:
+            for q in range(4):
+                j = j0 + q
+                if j >= d:
+                    break
+                nv = n_valid[j]
+                o0 = &order[j, 0]
+                d0 = &boundary[j, 0]
+                nm0 = _nan_mass(o0, nv, n_act, pv)
+                b0 = _no_best()
+                l0 = 0.0
+                for p in range(nv - 1):
+                    l0 = l0 + pv[o0[p]]
+                    if d0[p]:
+                        _update(&b0, l0, total - nm0, tol, p)
+                _finish1(&b0, j, nm0, xs, gain, thr, right, nan_mass)
+
+
+def halfline_hist(const uint8_t[:, ::1] binned, const int32_t[::1] rows,
+                  const double[:, ::1] edges, const uint8_t[:, ::1] nonempty,
+                  const int32_t[::1] last_bin, const double[:, ::1] v,
+                  const double[::1] tol, int n_threads,
+                  double[:, ::1] gain, double[:, ::1] thr, uint8_t[:, ::1] right,
+                  double[:, ::1] nan_mass):
+    """Histogram version of halfline_exact: thresholds are bin edges; bin 255 is NaN."""
+    cdef intp d = binned.shape[0], n_act = rows.shape[0], K = v.shape[1]
+    cdef intp j, q, b, k, pos, last
+    cdef int32_t i
+    cdef double l, r, tk
+    cdef double* H
+    cdef double* L
+    cdef double* T
+    cdef double* best
+    cdef intp* bpos
+    cdef uint8_t* bright
+    with nogil, parallel(num_threads=n_threads):
+        H = <double*> malloc((256 + 3) * K * sizeof(double))
+        L = H + 256 * K
+        T = L + K
+        best = L + 2 * K
+        bpos = <intp*> malloc(K * sizeof(intp))
+        bright = <uint8_t*> malloc(K * sizeof(uint8_t))
+        for j in prange(d, schedule="dynamic"):
+            for q in range(256 * K):
+                H[q] = 0.0
+            for q in range(n_act):
+                i = rows[q]
+                b = binned[j, i]
+                for k in range(K):
+                    H[b * K + k] += v[i, k]
+            last = last_bin[j]
+            for k in range(K):
+                L[k] = 0.0
+                tk = 0.0
+                for b in range(last + 1):
+                    tk = tk + H[b * K + k]
+                T[k] = tk
+                best[k] = -INFINITY
+                bpos[k] = -1
+                bright[k] = 0
+            for b in range(last):
+                for k in range(K):
+                    L[k] += H[b * K + k]
+                if nonempty[j, b]:
+                    for k in range(K):
+                        l = L[k]
+                        r = T[k] - l
+                        if r > best[k] + tol[k]:
+                            best[k] = r
+                            bpos[k] = b
+                            bright[k] = 1
+                        if l > best[k] + tol[k]:
+                            best[k] = l
+                            bpos[k] = b
+                            bright[k] = 0
+            for k in range(K):
+                nan_mass[j, k] = H[255 * K + k]
+                pos = bpos[k]
+                if pos < 0:
+                    gain[j, k] = -INFINITY
+                    thr[j, k] = NAN
+                    right[j, k] = 0
+                else:
+                    gain[j, k] = best[k] + (H[255 * K + k] if H[255 * K + k] > 0 else 0.0)
+                    thr[j, k] = edges[j, pos]
+                    right[j, k] = bright[k]
+        free(H)
+        free(bpos)
+        free(bright)
+
+
+cdef inline void _samme_candidate(intp K, double* L, double* T, double* N,
+                                  double* g_nan_left, double* g_nan_right) noexcept nogil:
+    # Correctly classified weight of the best two-leaf stump at this threshold, with the
+    # NaN rows sent left or right; each leaf predicts its heaviest class.
+    cdef intp k
+    cdef double l, r, ml = -INFINITY, mr = -INFINITY, mln = -INFINITY, mrn = -INFINITY
+    for k in range(K):
+        l = L[k]
+        r = T[k] - l
+        if l > ml:
+            ml = l
+        if r > mr:
+            mr = r
+        if l + N[k] > mln:
+            mln = l + N[k]
+        if r + N[k] > mrn:
+            mrn = r + N[k]
+    g_nan_left[0] = mln + mr
+    g_nan_right[0] = ml + mrn
+
+
+def samme_exact(const double[:, ::1] xs, const int32_t[:, ::1] order,
+                const int32_t[::1] n_valid, const double[:, ::1] v,
+                const double[::1] total, double tol, int n_threads,
+                double[::1] gain, double[::1] thr, uint8_t[::1] nan_right):
+    """Best two-leaf stump per feature for class weights v (n, K) >= 0."""
+    cdef intp d = xs.shape[0], n_act = xs.shape[1], K = v.shape[1]
+    cdef intp j, p, k, nv, pos
+    cdef int32_t i
+    cdef double g0, g1, best
+    cdef uint8_t bnan
+    cdef double* L
+    cdef double* T
+    cdef double* N
+    with nogil, parallel(num_threads=n_threads):
+        L = <double*> malloc(3 * K * sizeof(double))
+        T = L + K
+        N = L + 2 * K
+        for j in prange(d, schedule="dynamic"):
+            nv = n_valid[j]
+            for k in range(K):
+                L[k] = 0.0
+                N[k] = 0.0
+            for p in range(nv, n_act):
+                i = order[j, p]
+                for k in range(K):
+                    N[k] += v[i, k]
+            for k in range(K):
+                T[k] = total[k] - N[k]
+            best = -INFINITY
+            pos = -1
+            bnan = 0
+            for p in range(nv - 1):
+                i = order[j, p]
+                for k in range(K):
+                    L[k] += v[i, k]
+                if xs[j, p] != xs[j, p + 1]:
+                    _samme_candidate(K, L, T, N, &g0, &g1)
+                    if g0 > best + tol:
+                        best = g0
+                        pos = p
+                        bnan = 0
+                    if g1 > best + tol:
+                        best = g1
+                        pos = p
+                        bnan = 1
+            if pos < 0:
+                gain[j] = -INFINITY
+                thr[j] = NAN
+                nan_right[j] = 0
+            else:
+                gain[j] = best
+                thr[j] = _midpoint(xs[j, pos], xs[j, pos + 1])
+                nan_right[j] = bnan
+        free(L)
+
+
+def samme_hist(const uint8_t[:, ::1] binned, const int32_t[::1] rows,
+               const double[:, ::1] edges, const uint8_t[:, ::1] nonempty,
+               const int32_t[::1] last_bin, const double[:, ::1] v,
+               double tol, int n_threads,
+               double[::1] gain, double[::1] thr, uint8_t[::1] nan_right):
+    """Histogram version of samme_exact."""
+    cdef intp d = binned.shape[0], n_act = rows.shape[0], K = v.shape[1]
+    cdef intp j, q, b, k, pos, last
+    cdef int32_t i
+    cdef double g0, g1, best, tk
+    cdef uint8_t bnan
+    cdef double* H
+    cdef double* L
+    cdef double* T
+    cdef double* N
+    with nogil, parallel(num_threads=n_threads):
+        H = <double*> malloc((256 + 3) * K * sizeof(double))
+        L = H + 256 * K
+        T = L + K
+        N = L + 2 * K
+        for j in prange(d, schedule="dynamic"):
+            for q in range(256 * K):
+                H[q] = 0.0
+            for q in range(n_act):
+                i = rows[q]
+                b = binned[j, i]
+                for k in range(K):
+                    H[b * K + k] += v[i, k]
+            last = last_bin[j]
+            for k in range(K):
+                L[k] = 0.0
+                N[k] = H[255 * K + k]
+                tk = 0.0
+                for b in range(last + 1):
+                    tk = tk + H[b * K + k]
+                T[k] = tk
+            best = -INFINITY
+            pos = -1
+            bnan = 0
+            for b in range(last):
+                for k in range(K):
+                    L[k] += H[b * K + k]
+                if nonempty[j, b]:
+                    _samme_candidate(K, L, T, N, &g0, &g1)
+                    if g0 > best + tol:
+                        best = g0
+                        pos = b
+                        bnan = 0
+                    if g1 > best + tol:
+                        best = g1
+                        pos = b
+                        bnan = 1
+            if pos < 0:
+                gain[j] = -INFINITY
+                thr[j] = NAN
+                nan_right[j] = 0
+            else:
+                gain[j] = best
+                thr[j] = edges[j, pos]
+                nan_right[j] = bnan
+        free(H)
+
+
+def bin_columns(const double[:, :] X, const double[:, ::1] edges,
+                const int32_t[::1] n_edges, int n_threads):
+    """Bin every column: bin = number of edges < x; NaN goes to bin 255. Returns (d, n)."""
+    cdef intp n = X.shape[0], d = X.shape[1]
+    out_arr = np.empty((d, n), dtype=np.uint8)
+    cdef uint8_t[:, ::1] out = out_arr
+    cdef intp i, j, lo, hi, mid
+    cdef double x
+    for j in prange(d, nogil=True, num_threads=n_threads, schedule="static"):
+        for i in range(n):
+            x = X[i, j]
+            if isnan(x):
+                out[j, i] = 255
+                continue
+            lo = 0
+            hi = n_edges[j]
+            while lo < hi:
+                mid = (lo + hi) // 2
+                if edges[j, mid] < x:
+                    lo = mid + 1
+                else:
+                    hi = mid
+            out[j, i] = <uint8_t> lo
+    return out_arr
+
+
+cdef inline bint _goes_right(double x, double t, uint8_t nan_r) noexcept nogil:
+    if isnan(x):
+        return nan_r != 0
+    return x > t
+
+
+def stumps_decision(const double[:, :] X, const intp[::1] features,
+                    const double[::1] thresholds, const uint8_t[::1] nan_right,
+                    const double[:, ::1] left_values, const double[:, ::1] right_values,
+                    int n_threads=1):
+    """Sum of the stumps' leaf values for every row: (n, K)."""
+    cdef intp n = X.shape[0], T = features.shape[0], K = left_values.shape[1]
+    out_arr = np.zeros((n, K), dtype=np.float64)
+    cdef double[:, ::1] out = out_arr
+    cdef intp i, t, k, f
+    cdef const double* val
+    if n_threads <= 1 or n < 256:
+        with nogil:
+            for i in range(n):
+                for t in range(T):
+                    f = features[t]
+                    if f >= 0 and _goes_right(X[i, f], thresholds[t], nan_right[t]):
+                        val = &right_values[t, 0]
+                    else:
+                        val = &left_values[t, 0]
+                    for k in range(K):
+                        out[i, k] += val[k]
+    else:
+        for i in prange(n, nogil=True, num_threads=n_threads, schedule="static"):
+            for t in range(T):
+                f = features[t]
+                if f >= 0 and _goes_right(X[i, f], thresholds[t], nan_right[t]):
+                    val = &right_values[t, 0]
+                else:
+                    val = &left_values[t, 0]
+                for k in range(K):
+                    out[i, k] += val[k]
+    return out_arr
+
+
+def stumps_sides(const double[:, :] X, const intp[::1] features,
+                 const double[::1] thresholds, const uint8_t[::1] nan_right,
+                 int n_threads=1):
+    """(n, T) uint8: 1 where the row goes right at stump t (constant stumps: 0)."""
+    cdef intp n = X.shape[0], T = features.shape[0]
+    out_arr = np.zeros((n, T), dtype=np.uint8)
+    cdef uint8_t[:, ::1] out = out_arr
+    cdef intp i, t, f
+    for i in prange(n, nogil=True, num_threads=n_threads if n >= 256 else 1,
+                    schedule="static"):
+        for t in range(T):
+            f = features[t]
+            if f >= 0 and _goes_right(X[i, f], thresholds[t], nan_right[t]):
+                out[i, t] = 1
+    return out_arr

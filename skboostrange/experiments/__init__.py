@@ -1,0 +1,7 @@
+"""The papers' experiments as functions; ``python -m skboostrange.experiments`` runs them."""
+
+from skboostrange.experiments._report import ExperimentReport
+
+__all__ = [
+    "ExperimentReport",
+]
