@@ -60,7 +60,14 @@ def _room(rng, clutter):
     heading = rng.uniform(-0.4, 0.4)
     for _ in range(clutter):
         kind = rng.choice(["box", "chair", "bin", "pole"], p=[0.35, 0.3, 0.2, 0.15])
-        c = np.array([rng.uniform(2.0, w - 0.3), rng.uniform(0.3, h - 0.3)])
+        # furniture stands along the walls (within 1 m), people walk in between
+        side = rng.randint(3)
+        if side == 0:
+            c = np.array([rng.uniform(2.0, w - 0.3), rng.uniform(0.3, 1.0)])
+        elif side == 1:
+            c = np.array([rng.uniform(2.0, w - 0.3), rng.uniform(h - 1.0, h - 0.3)])
+        else:
+            c = np.array([rng.uniform(w - 1.0, w - 0.3), rng.uniform(0.3, h - 0.3)])
         if kind == "box":
             sx, sy = rng.uniform(0.3, 1.2), rng.uniform(0.3, 0.8)
             ang = rng.uniform(0, np.pi)
@@ -87,9 +94,9 @@ def make_people_scans(n_scans=200, n_beams=768, *, fov=1.5 * np.pi, n_sequences=
                       scan_period=0.1, leg_radius=(0.045, 0.07), random_state=None):
     """Simulate laser scans of people walking in cluttered rooms, with leg labels.
 
-    Each sequence is one rectangular room (4-10 m by 3-7 m) with a static sensor and
-    random clutter: boxes, chairs (four thin legs, a classic false positive), bins
-    and poles. Up to ``max_people`` people walk (0.3-1.4 m/s, bouncing off the walls)
+    Each sequence is one rectangular room (4-10 m by 3-7 m) with a static sensor near
+    one end and random clutter along the other walls: boxes, chairs (four thin legs,
+    a classic false positive), bins and poles. Up to ``max_people`` people walk (0.3-1.4 m/s, bouncing off the walls)
     or stand; a person is two legs, circles of radius ``leg_radius`` 0.2 m apart,
     swinging along the walking direction. Ranges are ray-cast exactly and then get
     Gaussian noise; beams without a return within ``range_max`` and random dropouts

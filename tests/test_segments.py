@@ -1,0 +1,242 @@
+"""segment_scans, Segments (sequence semantics, sklearn splitting) and label_segments."""
+
+import numpy as np
+import pytest
+from sklearn.model_selection import GroupKFold, train_test_split
+from sklearn.utils import _safe_indexing
+
+from skboostrange.datasets import make_people_scans
+from skboostrange.scans import LaserScans, Segments, label_segments, segment_scans
+
+
+def _reference_segments(r, angles, valid, jd, gap, min_points, full, range_max):
+    """Plain per-scan walk over the valid beams (the spec's rule, written as a loop)."""
+    idx = [i for i in range(len(r)) if valid[i]]
+    if not idx:
+        return []
+    B = len(r)
+
+    def pt(i):
+        return np.array([r[i] * np.cos(angles[i]), r[i] * np.sin(angles[i])])
+
+    def joined(i, j):  # j follows i
+        nb = (j - i) % B if full else j - i
+        return nb - 1 <= gap and np.linalg.norm(pt(j) - pt(i)) <= jd
+
+    segs = [[idx[0]]]
+    for i, j in zip(idx, idx[1:]):
+        if joined(i, j):
+            segs[-1].append(j)
+        else:
+            segs.append([j])
+    if full and len(segs) > 1 and len(idx) > 1 and joined(idx[-1], idx[0]):
+        segs[0] = segs.pop() + segs[0]
+    out = []
+    for s in segs:
+        if len(s) < min_points:
+            continue
+        pos = idx.index(s[0])
+        if pos > 0 or full:
+            p = idx[pos - 1]
+            nb = (s[0] - p) % B if full else s[0] - p
+            prev = r[p] if nb <= gap + 1 and (len(idx) > 1) else range_max
+        else:
+            prev = range_max
+        pos = idx.index(s[-1])
+        if pos < len(idx) - 1 or full:
+            q = idx[(pos + 1) % len(idx)]
+            nb = (q - s[-1]) % B if full else q - s[-1]
+            nxt = r[q] if nb <= gap + 1 and (len(idx) > 1) else range_max
+        else:
+            nxt = range_max
+        out.append((s, prev, nxt))
+    return out
+
+
+def _random_scans(rng, n_scans, n_beams, full):
+    inc = 2 * np.pi / n_beams if full else np.deg2rad(0.5)
+    # piecewise-constant ranges with jumps, noise and scattered no-returns
+    base = np.repeat(rng.uniform(0.5, 6, size=(n_scans, n_beams // 4 + 1)), 4, axis=1)
+    r = base[:, :n_beams] + 0.01 * rng.randn(n_scans, n_beams)
+    r[rng.rand(n_scans, n_beams) < 0.15] = np.nan
+    r[rng.rand(n_scans, n_beams) < 0.03] = 20.0  # beyond range_max
+    return LaserScans(r, angle_min=-1.0, angle_increment=inc, range_max=10.0,
+                      timestamps=0.1 * np.arange(n_scans))
+
+
+@pytest.mark.parametrize("full", [False, True])
+@pytest.mark.parametrize("params", [dict(jump_distance=0.15, max_gap_beams=3, min_points=3),
+                                    dict(jump_distance=0.3, max_gap_beams=0, min_points=1),
+                                    dict(jump_distance=0.5, max_gap_beams=5, min_points=4)])
+def test_segmentation_matches_reference_walk(full, params):
+    rng = np.random.RandomState(1 + full)
+    scans = _random_scans(rng, 12, 90, full)
+    assert scans.is_full_circle == full
+    segs = segment_scans(scans, **params)
+    valid = scans.valid_mask()
+    got = {}
+    for k in range(len(segs)):
+        beams = segs.beams[segs.offsets[k]:segs.offsets[k + 1]].tolist()
+        got.setdefault(int(segs.scan_index[k]), []).append(
+            (beams, segs.prev_range[k], segs.next_range[k]))
+    for s in range(scans.n_scans):
+        ref = _reference_segments(scans.ranges[s], scans.angles, valid[s],
+                                  params["jump_distance"], params["max_gap_beams"],
+                                  params["min_points"], full, scans.range_max)
+        mine = got.get(s, [])
+        assert [m[0] for m in mine] == [x[0] for x in ref]
+        np.testing.assert_allclose([m[1] for m in mine], [x[1] for x in ref])
+        np.testing.assert_allclose([m[2] for m in mine], [x[2] for x in ref])
+    # points, ranges and the link back to the scans agree
+    np.testing.assert_allclose(segs.ranges, scans.ranges[segs.scan_index[segs.segment_id],
+                                                         segs.beams])
+    np.testing.assert_allclose(segs.points, scans.to_points()[
+        segs.scan_index[segs.segment_id], segs.beams])
+    assert np.array_equal(segs.first_beam, segs.beams[segs.offsets[:-1]])
+    assert np.array_equal(segs.last_beam, segs.beams[segs.offsets[1:] - 1])
+
+
+def test_small_segments_still_separate_and_gaps_are_bridged():
+    r = np.array([[2.0, 2.0, 2.0, 5.0, 2.0, 2.0, 2.0, np.nan, np.nan, 2.0, 2.0, 9.0]])
+    scans = LaserScans(r, 0.0, 0.005, range_max=10.0)
+    segs = segment_scans(scans, min_points=2, max_gap_beams=2)
+    # the single beam at 5 m is dropped but splits the 2 m run; the 2-beam gap is bridged
+    assert segs.beams.tolist() == [0, 1, 2, 4, 5, 6, 9, 10]
+    assert segs.n_points.tolist() == [3, 5]
+    assert segs.next_range[0] == 5.0 and segs.prev_range[1] == 5.0
+    assert segs.next_range[1] == 9.0
+    assert segs.prev_range[0] == 10.0  # scan edge: range_max
+    assert segment_scans(scans, min_points=2, max_gap_beams=1).n_points.tolist() == [3, 3, 2]
+    assert segment_scans(scans, min_points=2, max_points=4).n_points.tolist() == [3]
+
+
+def test_full_circle_seam_joins_one_segment():
+    B = 36
+    r = np.full((1, B), 3.0)
+    r[0, 10:20] = 1.0  # an object in front; the wall runs across the seam
+    scans = LaserScans(r, 0.0, 2 * np.pi / B, range_max=10.0)
+    segs = segment_scans(scans, jump_distance=0.6)
+    assert len(segs) == 2
+    seam = int(np.flatnonzero(segs.first_beam > segs.last_beam)[0])
+    beams = segs.beams[segs.offsets[seam]:segs.offsets[seam + 1]].tolist()
+    assert beams == list(range(20, 36)) + list(range(0, 10))
+    # a closed loop (round room) is one segment
+    loop = segment_scans(LaserScans(np.full((1, B), 3.0), 0.0, 2 * np.pi / B),
+                         jump_distance=0.6)
+    assert loop.n_points.tolist() == [B]
+
+
+def test_degenerate_scans():
+    # all no-returns, one beam, empty results
+    none = segment_scans(LaserScans(np.full((3, 10), np.nan), 0.0, 0.1))
+    assert len(none) == 0 and none.points.shape == (0, 2)
+    one = segment_scans(LaserScans(np.array([[1.0]]), 0.0, 0.1), min_points=1)
+    assert one.n_points.tolist() == [1]
+    with pytest.raises(ValueError, match="jump_distance"):
+        segment_scans(LaserScans(np.ones((1, 3)), 0.0, 0.1), jump_distance=-1)
+    with pytest.raises(ValueError, match="min_points"):
+        segment_scans(LaserScans(np.ones((1, 3)), 0.0, 0.1), min_points=0)
+    with pytest.raises(TypeError, match="LaserScans"):
+        segment_scans(np.ones((1, 3)))
+
+
+def test_previous_scan_ranges_and_streaming():
+    scans = make_people_scans(n_scans=12, n_beams=200, n_sequences=2, random_state=3)
+    segs = segment_scans(scans)
+    vr = np.where(scans.valid_mask(), scans.ranges, np.nan)
+    k = segs.scan_index[segs.segment_id]
+    first_of_seq = np.r_[True, scans.sequence[1:] != scans.sequence[:-1]]
+    expect = np.where(first_of_seq[k], np.nan, vr[np.maximum(k - 1, 0), segs.beams])
+    np.testing.assert_allclose(segs.prev_scan_ranges, expect, equal_nan=True)
+    # streaming: the second half with the first half as ``previous`` matches
+    second = segment_scans(scans[3:], previous=scans[:3])
+    whole = segs[segs.scan_index >= 3]
+    np.testing.assert_allclose(second.prev_scan_ranges, whole.prev_scan_ranges,
+                               equal_nan=True)
+    np.testing.assert_allclose(second.dt, whole.dt, equal_nan=True)
+
+
+# ------------------------------------------------------------------------- collection
+@pytest.fixture(scope="module")
+def segs():
+    return segment_scans(make_people_scans(n_scans=20, n_beams=400, random_state=0))
+
+
+def _same(a, b):
+    for name in Segments._per_segment + Segments._per_point + ("offsets",):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+
+
+def test_indexing_returns_segments(segs):
+    n = len(segs)
+    idx = np.array([5, 0, n - 1, 5])
+    sub = segs[idx]
+    assert isinstance(sub, Segments) and len(sub) == 4 and sub.shape == (4,)
+    for j, i in enumerate(idx):
+        np.testing.assert_array_equal(sub.points_of(j), segs.points_of(i))
+        assert sub.scan_index[j] == segs.scan_index[i]
+    _same(segs[3], segs[[3]])
+    _same(segs[-1], segs[[n - 1]])
+    _same(segs[2:7], segs[np.arange(2, 7)])
+    mask = np.zeros(n, bool)
+    mask[[1, 4]] = True
+    _same(segs[mask], segs[[1, 4]])
+    _same(segs[np.arange(3), ...], segs[:3])
+    assert len(segs[np.array([], dtype=int)]) == 0
+    assert sum(1 for _ in segs[:3]) == 3
+    with pytest.raises(IndexError):
+        segs[n]
+    with pytest.raises(IndexError):
+        segs[np.array([0.5])]
+
+
+def test_sklearn_indexing_and_splits(segs):
+    idx = np.array([2, 4, 6])
+    _same(_safe_indexing(segs, idx), segs[idx])
+    y = np.arange(len(segs)) % 2
+    a, b, ya, yb = train_test_split(segs, y, test_size=0.25, random_state=0)
+    assert isinstance(a, Segments) and isinstance(b, Segments)
+    assert len(a) + len(b) == len(segs) and len(a) == len(ya)
+    groups = segs.scan_index
+    for train, test in GroupKFold(n_splits=4).split(segs, y, groups):
+        tr, te = segs[train], segs[test]
+        assert not set(tr.scan_index) & set(te.scan_index)
+
+
+def test_concatenate(segs):
+    both = Segments.concatenate([segs[:5], segs[5:]])
+    _same(both, segs) if segs.scans is None else None
+    np.testing.assert_array_equal(both.points, segs.points)
+    scans = segs.scans
+    two = Segments.concatenate([segs, segs])
+    assert two.scans.n_scans == 2 * scans.n_scans
+    np.testing.assert_array_equal(two.scan_index[len(segs):], segs.scan_index + scans.n_scans)
+
+
+# ---------------------------------------------------------------------------- labels
+def test_label_segments_radius_rule():
+    r = np.array([[2.0] * 5 + [6.0] * 5 + [3.0] * 5])
+    scans = LaserScans(r, -0.02, 0.003, range_max=10.0)
+    segs = segment_scans(scans)
+    cent = segs.centroids
+    ann = [np.array([cent[0] + [0.05, 0.0], cent[2] + [0.0, 0.2]])]
+    assert label_segments(segs, ann, radius=0.1).tolist() == [1, 0, 0]
+    assert label_segments(segs, ann, radius=0.25).tolist() == [1, 0, 1]
+    with_ann = LaserScans(r, -0.02, 0.003, range_max=10.0, annotations=ann)
+    assert label_segments(segment_scans(with_ann)).tolist() == [1, 0, 0]
+    # per-beam labels: positive when at least half of the beams are labelled
+    lab = np.zeros_like(r, dtype=int)
+    lab[0, 5:8] = 1
+    lab[0, 10:12] = 1
+    assert label_segments(segs, beam_labels=lab).tolist() == [0, 1, 0]
+    with pytest.raises(ValueError, match="radius"):
+        label_segments(segs, ann, radius=0)
+    with pytest.raises(ValueError, match="neither"):
+        label_segments(segs)
+
+
+def test_simulated_labels_agree(segs):
+    y_pos = label_segments(segs)
+    y_beam = label_segments(segs, beam_labels=segs.scans.beam_labels)
+    assert y_pos.sum() > 0
+    assert np.mean(y_pos == y_beam) > 0.97
