@@ -1,10 +1,10 @@
 """Per-track features of a leader candidate (Stein, Spalanzani, Santos & Laugier 2014).
 
-Everything is vectorised across all tracks at once: the rows are sorted by
-``(track, t)`` a single time, finite differences are masked at track boundaries, the
-trailing-window standard deviations come from cumulative sums and a ``searchsorted``
-over ``(track, t)`` keys, and the constant-velocity Kalman filter steps over the k-th
-observation of every track simultaneously.
+The rows are sorted by ``(track, t)`` a single time; the base features are vectorised
+numpy over all rows, and three sequential passes over the sorted rows (compiled, in
+``_leader_kernels.pyx``) give the trailing-window starts, the constant-velocity Kalman
+filter and the derivatives and running-sum window standard deviations, restarted at
+every track boundary and written straight into the input's row order.
 """
 
 from numbers import Real
@@ -14,6 +14,8 @@ import pandas as pd
 from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted, validate_data
+
+from skboostrange.features import _leader_kernels as _kernels
 
 __all__ = ["LeaderTrackFeatures"]
 
@@ -43,7 +45,7 @@ BASE_FEATURES = (
     "lateral_displacement",
     "sagittal_displacement",
 )
-_ANGLES = (1, 4)  # relative_heading, bearing
+_IS_ANGLE = np.array([0, 1, 0, 0, 1, 0, 0, 0], dtype=np.uint8)  # relative_heading, bearing
 
 #: Prior standard deviation of the velocity at a track's first observation (m/s).
 KALMAN_INITIAL_SPEED_STD = 2.0
@@ -59,6 +61,20 @@ def _wrap(angle):
     return out
 
 
+def _track_time_order(codes, t, n_tracks):
+    """Permutation sorting rows by (track, t), or None when they already are.
+
+    Timestamps are sorted first (quicksort: equal times within a track are rejected
+    later anyway), then track codes with a stable sort (a radix sort for small codes).
+    """
+    dc = np.diff(codes)
+    if (dc >= 0).all() and (np.diff(t)[dc == 0] > 0).all():
+        return None
+    by_t = np.argsort(t)
+    code_dtype = np.uint16 if n_tracks <= np.iinfo(np.uint16).max else np.int64
+    return by_t[np.argsort(codes.astype(code_dtype)[by_t], kind="stable")]
+
+
 def _as_frame(X):
     if isinstance(X, pd.DataFrame):
         return X
@@ -70,70 +86,6 @@ def _as_frame(X):
         + (f" with dtype {X.dtype}" if isinstance(X, np.ndarray) else "")
         + "."
     )
-
-
-def _kalman_velocity(t, zx, zy, starts, lengths, q, r):
-    """Constant-velocity Kalman filter per track, vectorised across tracks.
-
-    ``t, zx, zy`` are sorted by ``(track, t)``; ``starts``/``lengths`` delimit the
-    tracks. The x and y axes are filtered independently with the same (isotropic)
-    noise, so both share one 2x2 covariance per track. Returns the filtered velocity
-    after each observation's update (it uses that observation and earlier ones only).
-    """
-    n_tracks = len(starts)
-    by_len = np.argsort(-lengths, kind="stable")
-    s_sorted = starts[by_len]
-    len_sorted = lengths[by_len]
-    # number of tracks with more than k observations, for every k
-    max_len = int(len_sorted[0]) if n_tracks else 0
-    n_active = np.searchsorted(-len_sorted, -np.arange(max_len), side="left")
-
-    vx_out = np.empty_like(zx)
-    vy_out = np.empty_like(zy)
-
-    idx = s_sorted
-    px = zx[idx].copy()
-    py = zy[idx].copy()
-    vx = np.zeros(n_tracks)
-    vy = np.zeros(n_tracks)
-    p00 = np.full(n_tracks, r)
-    p01 = np.zeros(n_tracks)
-    p11 = np.full(n_tracks, KALMAN_INITIAL_SPEED_STD**2)
-    tp = t[idx].copy()
-    vx_out[idx] = 0.0
-    vy_out[idx] = 0.0
-    for k in range(1, max_len):
-        m = n_active[k]
-        if m < len(px):
-            px, py, vx, vy = px[:m], py[:m], vx[:m], vy[:m]
-            p00, p01, p11, tp = p00[:m], p01[:m], p11[:m], tp[:m]
-        idx = s_sorted[:m] + k
-        tk = t[idx]
-        dt = tk - tp
-        # predict
-        px = px + vx * dt
-        py = py + vy * dt
-        dt2 = dt * dt
-        p00 = p00 + 2.0 * dt * p01 + dt2 * p11 + q * dt2 * dt / 3.0
-        p01 = p01 + dt * p11 + q * dt2 / 2.0
-        p11 = p11 + q * dt
-        # update with the position measurement
-        s = p00 + r
-        k0 = p00 / s
-        k1 = p01 / s
-        ix = zx[idx] - px
-        iy = zy[idx] - py
-        px = px + k0 * ix
-        py = py + k0 * iy
-        vx = vx + k1 * ix
-        vy = vy + k1 * iy
-        p11 = p11 - k1 * p01
-        p01 = (1.0 - k0) * p01
-        p00 = (1.0 - k0) * p00
-        vx_out[idx] = vx
-        vy_out[idx] = vy
-        tp = tk
-    return vx_out, vy_out
 
 
 class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
@@ -220,7 +172,7 @@ class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
     the same time, missing or infinite values in a used column, and missing columns
     raise a ``ValueError``. The standard deviations use running sums of values
     centred on the track's first value; they are exact for constant features and
-    accurate to about ``1e-6`` otherwise on tables of millions of rows.
+    accurate to rounding otherwise (the sums restart on every track).
 
     Since the features of a row depend on the earlier rows of its track, split data
     by track or by run (e.g. :class:`~sklearn.model_selection.GroupKFold`), never
@@ -404,17 +356,19 @@ class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
             use["robot_vx"] = self._numeric(frame, names["robot_vx"], "robot_vx")
             use["robot_vy"] = self._numeric(frame, names["robot_vy"], "robot_vy")
 
-        order = np.lexsort((t, codes))
-        c = codes[order]
-        ts = t[order]
-        s = {role: v[order] for role, v in use.items()}
+        order = _track_time_order(codes, t, len(uniques))
+        if order is None:
+            c, ts, s = codes, t, use
+        else:
+            c = codes[order]
+            ts = t[order]
+            s = {role: v[order] for role, v in use.items()}
 
         first = np.empty(n, dtype=bool)
         first[0] = True
         np.not_equal(c[1:], c[:-1], out=first[1:])
         starts = np.flatnonzero(first)
-        lengths = np.diff(np.append(starts, n))
-        start_of = np.repeat(starts, lengths)
+        start_of = np.repeat(starts, np.diff(np.append(starts, n))).astype(np.intp)
 
         dt = np.empty(n)
         dt[0] = 1.0
@@ -444,10 +398,11 @@ class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
             vx = diff(s["x"]) * inv_dt
             vy = diff(s["y"]) * inv_dt
         else:
-            vx, vy = _kalman_velocity(
-                ts, s["x"], s["y"], starts, lengths,
+            vx, vy = _kernels.kalman_cv(
+                ts, s["x"], s["y"], start_of,
                 float(self.kalman_process_noise),
                 float(self.kalman_measurement_noise) ** 2,
+                KALMAN_INITIAL_SPEED_STD**2,
             )
         if robot_v_given:
             rvx, rvy = s["robot_vx"], s["robot_vy"]
@@ -473,10 +428,7 @@ class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
         distance = np.hypot(dx, dy)
 
         # first row of each row's trailing window (same track, t_j >= t_i - window)
-        keys = c.astype(np.float64) + 1j * ts
-        win_start = np.searchsorted(
-            keys, c.astype(np.float64) + 1j * (ts - self.window - _WINDOW_TOL), side="left"
-        )
+        win_start = _kernels.window_start(ts, start_of, float(self.window), _WINDOW_TOL)
 
         if self.displacement_frame == "track":
             j = win_start
@@ -487,30 +439,12 @@ class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
             sagittal = ch * ddx + sh * ddy
             lateral = ch * ddy - sh * ddx
 
-        base = [speed, rel_heading, rel_vx, rel_vy, bearing, distance, lateral, sagittal]
+        base = np.empty((n, 8))
+        for k, f in enumerate(
+            (speed, rel_heading, rel_vx, rel_vy, bearing, distance, lateral, sagittal)
+        ):
+            base[:, k] = f
+        dest = np.arange(n, dtype=np.intp) if order is None else order.astype(np.intp)
         out = np.empty((n, 24))
-        count = (np.arange(n) - win_start + 1).astype(np.float64)
-        for k, f in enumerate(base):
-            out[:, k] = f
-            d = diff(f)
-            if k in _ANGLES:
-                d = _wrap(d)
-            d[first] = 0.0
-            out[:, 8 + k] = d * inv_dt
-            # values centred on the track's first value (angles unwrapped along it)
-            if k in _ANGLES:
-                cs = np.cumsum(d)
-                g = cs - cs[start_of]
-            else:
-                g = f - f[start_of]
-            s1 = np.concatenate(([0.0], np.cumsum(g)))
-            s2 = np.concatenate(([0.0], np.cumsum(g * g)))
-            m1 = (s1[1:] - s1[win_start]) / count
-            m2 = (s2[1:] - s2[win_start]) / count
-            var = m2 - m1 * m1
-            np.maximum(var, 0.0, out=var)
-            out[:, 16 + k] = np.sqrt(var)
-
-        result = np.empty_like(out)
-        result[order] = out
-        return result
+        _kernels.derivatives_and_stds(base, ts, start_of, win_start, _IS_ANGLE, dest, out)
+        return out
