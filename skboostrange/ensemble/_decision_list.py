@@ -1,0 +1,487 @@
+"""A multi-class decision list of one-vs-rest binary boosted classifiers."""
+
+import itertools
+from numbers import Integral
+
+import numpy as np
+from joblib import Parallel, delayed
+from sklearn.base import BaseEstimator, ClassifierMixin, _fit_context, clone
+from sklearn.model_selection import check_cv
+from sklearn.utils import get_tags
+from sklearn.utils._param_validation import HasMethods, Interval, StrOptions
+from sklearn.utils.multiclass import check_classification_targets
+from sklearn.utils.validation import (
+    _check_sample_weight,
+    check_is_fitted,
+    has_fit_parameter,
+    validate_data,
+)
+
+__all__ = ["SequentialDecisionList"]
+
+#: Probabilities are clipped to [_P_CLIP, 1 - _P_CLIP] before taking log-odds, so a
+#: margin obtained from ``predict_proba`` lies in about [-36.04, 36.04].
+_P_CLIP = 1e-15
+
+#: The smallest positive double: an exact zero margin counts as negative and is
+#: replaced by minus this value, so that "positive" always means "margin > 0".
+_TINY = float(np.nextafter(0.0, 1.0))
+
+
+def _binary_margin(estimator, X):
+    """Signed margin of a fitted binary classifier: > 0 means "is the class" (label 1).
+
+    Uses ``decision_function`` when the classifier has one, else the log-odds of
+    ``predict_proba`` (probabilities clipped to ``[1e-15, 1 - 1e-15]`` so the margin is
+    finite). Infinite decision values are clipped to the largest finite double.
+    """
+    classes = np.asarray(estimator.classes_)
+    positive = int(np.flatnonzero(classes == 1)[0])
+    if hasattr(estimator, "decision_function"):
+        f = np.asarray(estimator.decision_function(X), dtype=np.float64)
+        if f.ndim == 2:
+            f = f[:, positive] if f.shape[1] > 1 else f[:, 0]
+        elif positive == 0:  # the classifier's classes_ are not sorted as [0, 1]
+            f = -f
+    else:
+        p = np.asarray(estimator.predict_proba(X), dtype=np.float64)[:, positive]
+        p = np.clip(p, _P_CLIP, 1.0 - _P_CLIP)
+        f = np.log(p) - np.log1p(-p)
+    f = np.nan_to_num(f, nan=0.0)
+    return np.clip(f, -np.finfo(np.float64).max, np.finfo(np.float64).max)
+
+
+def _fit_binary(estimator, X, y_bin, train, test, sample_weight):
+    """Fit one one-vs-rest classifier on ``train`` rows; return it and margins on ``test``.
+
+    A training fold holding one class only (possible for a tiny class in a cross-
+    validation fold) is not fitted: its margins are the constant +1 or -1 of that class.
+    """
+    yt = y_bin[train]
+    if np.unique(yt).size < 2:
+        return None, np.full(test.size, 1.0 if yt[0] == 1 else -1.0)
+    params = {}
+    if sample_weight is not None:
+        params["sample_weight"] = sample_weight[train]
+    estimator.fit(X[train], yt, **params)
+    return estimator, _binary_margin(estimator, X[test])
+
+
+def _effective(f):
+    """Margins with exact zeros made (barely) negative, so positive means > 0."""
+    return np.where(f == 0.0, -_TINY, f)
+
+
+def _chain_margins(g):
+    """Chain margins of a decision list from per-position margins ``g`` (n, K - 1).
+
+    Position i gets ``min(g_i, -g_0, ..., -g_{i-1})``, the default (last) position
+    ``min(-g_0, ..., -g_{K-2})``. Returns shape (n, K), in list order.
+    """
+    n, km1 = g.shape
+    out = np.empty((n, km1 + 1))
+    prefix = np.full(n, np.inf)  # min(-g_0, ..., -g_{i-1})
+    for i in range(km1):
+        out[:, i] = np.minimum(g[:, i], prefix)
+        prefix = np.minimum(prefix, -g[:, i])
+    out[:, km1] = prefix
+    return out
+
+
+def _fix_argmax(proba, winner):
+    """Make ``argmax(proba, axis=1) == winner`` where rounding made probabilities tie.
+
+    The winning probability is raised by one unit in the last place where needed;
+    rows then still sum to 1 within rounding.
+    """
+    rows = np.flatnonzero(np.argmax(proba, axis=1) != winner)
+    if rows.size:
+        top = proba[rows].max(axis=1)
+        proba[rows, winner[rows]] = np.nextafter(top, np.inf)
+    return proba
+
+
+def _walk_scores(decisions, y_idx, weights, orders):
+    """Weighted accuracy of every order, walking the list on stored binary decisions.
+
+    ``decisions`` (n, K) bool: classifier k says "positive"; ``orders`` (P, K) class
+    indices. Rows sharing (decision pattern, label) are merged first, so the cost is
+    O(P * K * U) with U <= min(n, K 2^K) distinct rows.
+    """
+    n, K = decisions.shape
+    code = np.zeros(n, dtype=np.int64)
+    for k in range(K):
+        code = code * 2 + decisions[:, k]
+    code = code * K + y_idx
+    uniq, inverse = np.unique(code, return_inverse=True)
+    w = np.bincount(inverse, weights=weights, minlength=uniq.size)
+    labels = uniq % K
+    patterns = uniq // K
+    bits = ((patterns[:, None] >> (K - 1 - np.arange(K))[None, :]) & 1).astype(bool)
+    # pred[p, u] = class the list of order p assigns to distinct row u
+    P = orders.shape[0]
+    pred = np.broadcast_to(orders[:, -1:], (P, uniq.size)).copy()
+    undecided = np.ones((P, uniq.size), dtype=bool)
+    for pos in range(K - 1):
+        cls = orders[:, pos]  # (P,)
+        fire = bits[:, cls].T & undecided  # (P, U)
+        pred[fire] = np.broadcast_to(cls[:, None], (P, uniq.size))[fire]
+        undecided &= ~fire
+    return ((pred == labels[None, :]) * w[None, :]).sum(axis=1) / w.sum()
+
+
+class SequentialDecisionList(ClassifierMixin, BaseEstimator):
+    """Multi-class classification by a decision list of one-vs-rest binary classifiers.
+
+    One binary classifier is trained per class (that class against all others). The
+    classes are arranged in a list: a sample is assigned to the first class whose
+    classifier says "positive"; the last class of the list is the default, taken when
+    every classifier before it says "negative" (Martinez Mozos et al. 2005, Sec. III-B,
+    Fig. 3). With ``order="auto"`` every order of the classes is scored by the accuracy
+    of the list on out-of-fold binary decisions and the best one is kept (Table IV).
+
+    Parameters
+    ----------
+    estimator : classifier, default=None
+        The binary classifier cloned for every class; it must have ``decision_function``
+        or ``predict_proba``. None means ``StumpAdaBoost(n_estimators=100)``.
+    order : "auto" or array-like of class labels, default="auto"
+        ``"auto"`` searches the order (see Notes); a permutation of the class labels
+        fixes it (then no cross-validation is run and ``order_scores_`` is empty).
+    cv : int, cross-validation generator, iterable or None, default=3
+        Folds for the out-of-fold decisions used to score the orders (an int means
+        ``StratifiedKFold`` on the multi-class labels, so every fold is shared by all
+        classes). None scores the orders on the training decisions of the classifiers
+        fitted on all data (optimistic, but no extra fits).
+    max_exhaustive_classes : int, default=7
+        Up to this many classes all ``K!`` orders are scored; beyond it the classes are
+        ordered greedily by ascending binary error (out-of-fold, or training error when
+        ``cv=None``), the most reliable classifier first, and only that order is scored.
+    n_jobs : int, default=None
+        Parallel jobs (joblib) over the ``K * (n_splits + 1)`` binary fits (every class,
+        every fold). None means 1 unless in a ``joblib.parallel_backend`` context, so a
+        Dask or Ray backend spreads the fits over a cluster.
+
+    Attributes
+    ----------
+    classes_ : ndarray of shape (n_classes,)
+        The class labels.
+    estimators_ : dict
+        Class label -> the binary classifier fitted on all training data (label 1 is
+        "this class").
+    order_ : ndarray of shape (n_classes,)
+        The classes in list order; the last is the default class.
+    order_scores_ : dict
+        Tuple of class labels (an order) -> its accuracy, for every order tried.
+    binary_training_errors_ : dict
+        Class label -> training error of its one-vs-rest classifier (Table V).
+    n_features_in_ : int
+        Number of features seen during fit.
+    feature_names_in_ : ndarray of shape (n_features_in_,)
+        Names of the features, when X had string column names.
+    feature_importances_ : ndarray of shape (n_features_in_,)
+        The alpha-weighted contribution ratio over the classifiers the list uses (the
+        ``"total"`` column of :func:`~skboostrange.contribution_ratio`); only for
+        binary classifiers made of stumps (the library's boosting estimators).
+
+    See Also
+    --------
+    skboostrange.StumpAdaBoost : The default binary classifier (SAMME for K > 2).
+    skboostrange.AdaBoostM2 : Multi-class boosting with a pseudo-loss.
+    skboostrange.contribution_ratio : Per-class feature contributions of the list.
+
+    Notes
+    -----
+    Margins. Classifier ``j``'s margin ``f_j`` is its ``decision_function`` (> 0 means
+    positive) or, when it has only ``predict_proba``, the log-odds ``log(p / (1 - p))``
+    with ``p`` clipped to ``[1e-15, 1 - 1e-15]`` so it stays finite (|f| <= 36.04).
+    An exact zero margin counts as negative.
+
+    Chain margins. For the class at list position ``i`` the decision function is
+    ``m_i = min(f_i, -f_1, ..., -f_{i-1})`` and for the default class
+    ``min(-f_1, ..., -f_{K-1})``: exactly one margin per sample is positive, the one of
+    the class the list assigns, so ``argmax(decision_function) == predict``.
+    ``predict_proba`` is the softmax of these margins (a ranking, not a calibrated
+    probability).
+
+    Order search. The ``K * n_splits`` out-of-fold classifiers are fitted once; their
+    binary decisions on the held-out rows are stored and every order is scored by
+    walking the list on them, without refitting. Ties between orders go to the first
+    order in lexicographic order of class indices. The classifiers kept for prediction
+    are refitted on all data.
+
+    References
+    ----------
+    .. [1] O. Martinez Mozos, C. Stachniss, W. Burgard, "Supervised Learning of Places
+       from Range Data using AdaBoost", ICRA 2005.
+    .. [2] R. L. Rivest, "Learning Decision Lists", Machine Learning 2, 1987.
+
+    Examples
+    --------
+    >>> from sklearn.datasets import make_blobs
+    >>> from sklearn.linear_model import LogisticRegression
+    >>> from skboostrange import SequentialDecisionList
+    >>> X, y = make_blobs(n_samples=150, centers=3, random_state=0)
+    >>> clf = SequentialDecisionList(LogisticRegression()).fit(X, y)
+    >>> len(clf.order_scores_)
+    6
+    >>> clf.predict(X[:3]).shape
+    (3,)
+    >>> bool((clf.decision_function(X) > 0).sum(axis=1).max() == 1)
+    True
+    """
+
+    _parameter_constraints = {
+        "estimator": [HasMethods(["fit"]), None],
+        "order": [StrOptions({"auto"}), "array-like"],
+        "cv": ["cv_object"],
+        "max_exhaustive_classes": [Interval(Integral, 1, None, closed="left")],
+        "n_jobs": [Integral, None],
+    }
+
+    def __init__(self, estimator=None, *, order="auto", cv=3, max_exhaustive_classes=7,
+                 n_jobs=None):
+        self.estimator = estimator
+        self.order = order
+        self.cv = cv
+        self.max_exhaustive_classes = max_exhaustive_classes
+        self.n_jobs = n_jobs
+
+    def _base_estimator(self):
+        if self.estimator is not None:
+            return self.estimator
+        from skboostrange.ensemble._stump_adaboost import StumpAdaBoost
+
+        return StumpAdaBoost(n_estimators=100)
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        try:
+            inner = get_tags(self._base_estimator())
+            tags.input_tags.allow_nan = inner.input_tags.allow_nan
+        except (ImportError, TypeError, AttributeError):  # pragma: no cover
+            tags.input_tags.allow_nan = False
+        return tags
+
+    @_fit_context(prefer_skip_nested_validation=False)
+    def fit(self, X, y, sample_weight=None):
+        """Fit the K one-vs-rest classifiers and choose the order of the list.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Training data (NaN allowed when the binary classifier allows it).
+        y : array-like of shape (n_samples,)
+            Class labels; at least two classes.
+        sample_weight : array-like of shape (n_samples,), default=None
+            Passed to every binary fit (the classifier must accept it) and used to
+            weight the accuracy of the orders and the binary training errors.
+
+        Returns
+        -------
+        self : SequentialDecisionList
+            The fitted decision list.
+        """
+        base = self._base_estimator()
+        if not hasattr(base, "decision_function") and not hasattr(base, "predict_proba"):
+            raise ValueError(
+                "estimator must have decision_function or predict_proba; got "
+                f"{type(base).__name__}."
+            )
+        allow_nan = get_tags(base).input_tags.allow_nan
+        X, y = validate_data(
+            self, X, y, dtype=np.float64,
+            ensure_all_finite="allow-nan" if allow_nan else True,
+        )
+        check_classification_targets(y)
+        self.classes_, y_idx = np.unique(y, return_inverse=True)
+        K = self.classes_.size
+        if K < 2:
+            raise ValueError(
+                "SequentialDecisionList needs samples of at least 2 classes; y has 1 class "
+                f"({self.classes_[0]!r})."
+            )
+        sw = None
+        if sample_weight is not None:
+            if not has_fit_parameter(base, "sample_weight"):
+                raise ValueError(
+                    f"sample_weight was given but estimator {type(base).__name__} does "
+                    "not accept sample_weight in fit."
+                )
+            sw = _check_sample_weight(sample_weight, X, ensure_non_negative=True)
+        weights = np.ones(X.shape[0]) if sw is None else sw
+        if weights.sum() <= 0:
+            raise ValueError("sample_weight sums to zero; at least one must be positive.")
+
+        fixed = None
+        if not (isinstance(self.order, str) and self.order == "auto"):
+            fixed = self._check_order(self.order)
+
+        n = X.shape[0]
+        all_rows = np.arange(n)
+        splits = [(all_rows, all_rows)]
+        if fixed is None and self.cv is not None:
+            cv = check_cv(self.cv, y, classifier=True)
+            splits += [(np.asarray(tr), np.asarray(te)) for tr, te in cv.split(X, y)]
+        y_bins = [(y_idx == k).astype(np.int64) for k in range(K)]
+        jobs = [(k, s) for k in range(K) for s in range(len(splits))]
+        results = Parallel(n_jobs=self.n_jobs)(
+            delayed(_fit_binary)(clone(base), X, y_bins[k], splits[s][0], splits[s][1], sw)
+            for k, s in jobs
+        )
+        train_margin = np.empty((n, K))
+        oof_margin = np.empty((n, K)) if len(splits) > 1 else None
+        self.estimators_ = {}
+        for (k, s), (est, margin) in zip(jobs, results):
+            if s == 0:
+                self.estimators_[self.classes_[k]] = est
+                train_margin[:, k] = margin
+            else:
+                oof_margin[splits[s][1], k] = margin
+        train_dec = train_margin > 0
+        errors = [
+            float(np.average(train_dec[:, k] != (y_idx == k), weights=weights))
+            for k in range(K)
+        ]
+        self.binary_training_errors_ = {c: e for c, e in zip(self.classes_.tolist(), errors)}
+
+        self.order_scores_ = {}
+        if fixed is not None:
+            order_idx = fixed
+        else:
+            dec = train_dec if oof_margin is None else oof_margin > 0
+            if K <= self.max_exhaustive_classes:
+                orders = np.array(list(itertools.permutations(range(K))), dtype=np.intp)
+            else:
+                oof_err = np.array([
+                    np.average(dec[:, k] != (y_idx == k), weights=weights) for k in range(K)
+                ])
+                orders = np.argsort(oof_err, kind="stable")[None, :]
+            scores = _walk_scores(dec, y_idx, weights, orders)
+            for o, s in zip(orders, scores):
+                self.order_scores_[tuple(self.classes_[o].tolist())] = float(s)
+            order_idx = orders[int(np.argmax(scores))]
+        self._order_idx = np.asarray(order_idx, dtype=np.intp)
+        self.order_ = self.classes_[self._order_idx]
+        return self
+
+    def _check_order(self, order):
+        order = np.asarray(order)
+        if order.ndim != 1 or order.size != self.classes_.size:
+            raise ValueError(
+                f"order must list each of the {self.classes_.size} classes once; got "
+                f"{order.tolist()!r}."
+            )
+        idx = np.searchsorted(self.classes_, order)
+        idx = np.clip(idx, 0, self.classes_.size - 1)
+        if (not np.all(self.classes_[idx] == order)
+                or np.unique(idx).size != self.classes_.size):
+            raise ValueError(
+                f"order must be a permutation of the classes {self.classes_.tolist()!r}; "
+                f"got {order.tolist()!r}."
+            )
+        return idx
+
+    def _validate_X(self, X):
+        allow_nan = self.__sklearn_tags__().input_tags.allow_nan
+        return validate_data(
+            self, X, reset=False, dtype=np.float64,
+            ensure_all_finite="allow-nan" if allow_nan else True,
+        )
+
+    def _list_margins(self, X):
+        """Effective margins of the classifiers at positions 1..K-1: (n, K - 1)."""
+        est = [self.estimators_[c] for c in self.order_[:-1].tolist()]
+        return np.column_stack([_effective(_binary_margin(e, X)) for e in est])
+
+    def _chain(self, X):
+        check_is_fitted(self)
+        X = self._validate_X(X)
+        chain = _chain_margins(self._list_margins(X))
+        out = np.empty_like(chain)
+        out[:, self._order_idx] = chain  # back to the order of classes_
+        return out
+
+    def decision_function(self, X):
+        """Chain margins: positive for exactly one class, the one the list assigns.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Samples.
+
+        Returns
+        -------
+        margins : ndarray of shape (n_samples, n_classes) or (n_samples,)
+            Columns in the order of ``classes_``. With two classes, the margin of
+            ``classes_[1]`` (positive means ``classes_[1]``), as scikit-learn expects.
+        """
+        m = self._chain(X)
+        return m[:, 1] if self.classes_.size == 2 else m
+
+    def predict(self, X):
+        """Walk the decision list: the first class whose classifier says positive.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Samples.
+
+        Returns
+        -------
+        y : ndarray of shape (n_samples,)
+            Predicted class labels (the last class of ``order_`` when no classifier
+            before it fires).
+        """
+        check_is_fitted(self)
+        X = self._validate_X(X)
+        g = self._list_margins(X) > 0
+        K = self.classes_.size
+        pos = np.where(g.any(axis=1), np.argmax(g, axis=1), K - 1)
+        return self.order_[pos]
+
+    def predict_proba(self, X):
+        """Softmax of the chain margins (argmax-consistent with ``predict``).
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Samples.
+
+        Returns
+        -------
+        proba : ndarray of shape (n_samples, n_classes)
+            Rows sum to 1; columns in the order of ``classes_``.
+        """
+        m = self._chain(X)
+        winner = np.argmax(m, axis=1)
+        z = np.exp(m - m[np.arange(m.shape[0]), winner][:, None])
+        proba = z / z.sum(axis=1, keepdims=True)
+        return _fix_argmax(proba, winner)
+
+    def predict_log_proba(self, X):
+        """Logarithm of :meth:`predict_proba`.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Samples.
+
+        Returns
+        -------
+        log_proba : ndarray of shape (n_samples, n_classes)
+            Log-probabilities, columns in the order of ``classes_``.
+        """
+        return np.log(self.predict_proba(X))
+
+    @property
+    def feature_importances_(self):
+        """Alpha-weighted contribution ratio of the classifiers used by the list."""
+        check_is_fitted(self)
+        from skboostrange.ensemble._importance import _decision_list_contributions
+
+        try:
+            _, total = _decision_list_contributions(self)
+        except TypeError as exc:
+            raise AttributeError(str(exc)) from exc
+        return total
