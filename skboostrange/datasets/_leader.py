@@ -173,14 +173,17 @@ def make_leader_tracks(
     speed = np.where(np.isin(sit, ("as", "fr", "st"))[:, None], (1 - ramp) * speed + ramp * target,
                      speed)
     half = corridor_width / 2.0
+    # the lateral wander follows the distance walked (a standing person stays put)
+    walked = np.concatenate([np.zeros((n_runs, 1)), np.cumsum(speed[:, :-1] * dt, axis=1)], axis=1)
+    wavelength = (v0[:, 0] * u(8.0, 15.0))[:, None]
     lateral = np.clip(u(-0.4, 0.4), -half + 0.4, half - 0.4)[:, None] + u(0.1, 0.35)[:, None] * np.sin(
-        2 * np.pi * T / u(8.0, 15.0)[:, None] + u(0, 2 * np.pi)[:, None]
+        2 * np.pi * walked / wavelength + u(0, 2 * np.pi)[:, None]
     )
     aside = _smoothstep(after / u(1.5, 2.5)[:, None])
     side = (sign * (half - 0.35))[:, None]
     lateral = np.where((sit == "as")[:, None], (1 - aside) * lateral + aside * side, lateral)
     x0 = u(1.4, 2.0)
-    cx = x0[:, None] + np.concatenate([np.zeros((n_runs, 1)), np.cumsum(speed[:, :-1] * dt, axis=1)], axis=1)
+    cx = x0[:, None] + walked
     cy = lateral
     # standing / oncoming people
     off = (sign * u(0.5, 1.2))[:, None]

@@ -1,7 +1,9 @@
 """The papers' experiments as functions; ``python -m skboostrange.experiments`` runs them."""
 
 from skboostrange.experiments._report import ExperimentReport
+from skboostrange.experiments._leader import run_leader_experiment
 
 __all__ = [
     "ExperimentReport",
+    "run_leader_experiment",
 ]
