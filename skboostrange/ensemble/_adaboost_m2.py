@@ -17,6 +17,17 @@ from skboostrange.ensemble._base import (
 from skboostrange.ensemble._decision_list import _fix_argmax
 from skboostrange.ensemble._importance import _stump_contributions
 
+#: Below this many matrix entries the kernel runs on one thread: thread start-up and
+#: synchronisation cost more than they save (results do not depend on the threads).
+MIN_ENTRIES_PER_THREADED_SEARCH = 200_000
+
+
+def _search_threads(n_jobs, X):
+    if X.shape[0] * X.shape[1] < MIN_ENTRIES_PER_THREADED_SEARCH:
+        return 1
+    return effective_n_threads(n_jobs)
+
+
 __all__ = ["AdaBoostM2"]
 
 #: The pseudo-loss used in place of 0 for a perfect hypothesis (finite weight).
@@ -226,7 +237,7 @@ class AdaBoostM2(ClassifierMixin, BaseEstimator):
         n, K = X.shape[0], self.n_classes_
         search = StumpSearch(X, sample_weight, splitter=self.splitter,
                              max_bins=self.max_bins,
-                             n_threads=effective_n_threads(self.n_jobs))
+                             n_threads=_search_threads(self.n_jobs, X))
         rows = np.arange(n)
         has_nan = np.isnan(X[sample_weight > 0]).any(axis=0)
         active = sample_weight > 0

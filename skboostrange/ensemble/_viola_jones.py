@@ -18,6 +18,17 @@ from skboostrange.ensemble._base import (
 from skboostrange.ensemble._decision_list import _TINY, _fix_argmax
 from skboostrange.ensemble._importance import _stump_contributions
 
+#: Below this many matrix entries the kernel runs on one thread: thread start-up and
+#: synchronisation cost more than they save (results do not depend on the threads).
+MIN_ENTRIES_PER_THREADED_SEARCH = 200_000
+
+
+def _search_threads(n_jobs, X):
+    if X.shape[0] * X.shape[1] < MIN_ENTRIES_PER_THREADED_SEARCH:
+        return 1
+    return effective_n_threads(n_jobs)
+
+
 __all__ = ["ViolaJonesBoost"]
 
 #: The error used in place of 0 for a perfect stump (its weight stays finite).
@@ -256,7 +267,7 @@ class ViolaJonesBoost(ClassifierMixin, BaseEstimator):
         """
         search = StumpSearch(X, sample_weight, splitter=self.splitter,
                              max_bins=self.max_bins,
-                             n_threads=effective_n_threads(self.n_jobs))
+                             n_threads=_search_threads(self.n_jobs, X))
         w0 = _initial_weights(y01, sample_weight)
         active = w0 > 0
         log_w = np.full(X.shape[0], -np.inf)
@@ -444,7 +455,7 @@ class ViolaJonesBoost(ClassifierMixin, BaseEstimator):
 
     @property
     def feature_importances_(self):
-        """The contribution ratio of every feature (sums to 1 unless all stumps are constant)."""
+        """The contribution ratio of every feature (sums to 1 unless all are constant)."""
         check_is_fitted(self)
         return _stump_contributions(self.stump_features_, self.estimator_weights_,
                                     self.n_features_in_)
