@@ -138,8 +138,9 @@ class StumpAdaBoost(ClassifierMixin, BaseEstimator):
 
     Ties between stumps are broken deterministically, independently of the order of
     the samples and of the thread count: by error (relative tolerance ``1e-10``), then
-    the lowest feature index, then the lowest threshold; a constant stump wins ties
-    with real ones.
+    the lowest feature index, then the lowest threshold. The constant stump (no feature)
+    is chosen only when it is strictly better than every real stump, or when no feature
+    has a threshold.
 
     References
     ----------
@@ -390,7 +391,7 @@ class StumpAdaBoost(ClassifierMixin, BaseEstimator):
         tol = search.rtol
         j = best_index(gain, tol)
         const = max(total, 0.0)  # region "everything" (h = +1) or nothing (h = -1)
-        if j < 0 or gain[j] <= const + tol:
+        if j < 0 or const > gain[j] + tol:
             c = int(total > 0)
             return -1, np.nan, False, c, c
         thr, right = float(res.threshold[j, 0]), bool(res.right[j, 0])
@@ -407,7 +408,7 @@ class StumpAdaBoost(ClassifierMixin, BaseEstimator):
         stump = search.samme(v)
         class_w = v.sum(axis=0)
         c = int(np.argmax(class_w))
-        if stump is None or stump.correct <= class_w[c] + search.rtol:
+        if stump is None or class_w[c] > stump.correct + search.rtol:
             return -1, np.nan, False, c, c
         return stump.feature, stump.threshold, stump.nan_right, stump.left_class, \
             stump.right_class

@@ -1,0 +1,248 @@
+"""The stump kernel against a brute-force search written plainly in numpy."""
+
+import numpy as np
+import pytest
+
+from skboostrange._stumps import StumpSearch, best_index, stumps_decision, stumps_sides
+
+
+def _thresholds(col, active, splitter, edges=None):
+    """Candidate thresholds of one feature, as the brute force sees them."""
+    x = col[active & ~np.isnan(col)]
+    u = np.unique(x)
+    if splitter == "exact":
+        mids = u[:-1] + (u[1:] - u[:-1]) / 2
+        return np.where(mids >= u[1:], u[:-1], mids)
+    # hist: every edge that has weighted values on both sides
+    return np.array([e for e in edges if (x <= e).any() and (x > e).any()])
+
+
+def brute_halfline(X, w, v, splitter="exact", search=None):
+    """Best region per feature and column by enumerating every threshold."""
+    n, d = X.shape
+    K = v.shape[1]
+    active = w > 0
+    gain = np.full((d, K), -np.inf)
+    thr = np.full((d, K), np.nan)
+    right = np.zeros((d, K), dtype=bool)
+    for j in range(d):
+        col = X[:, j]
+        edges = None
+        if splitter == "hist":
+            edges = search.bin_edges[j, : search.n_bin_edges[j]]
+        cands = _thresholds(col, active, splitter, edges)
+        nan = np.isnan(col) & active
+        for k in range(K):
+            nan_mass = v[nan, k].sum()
+            extra = max(nan_mass, 0.0)
+            best = -np.inf
+            for t in np.sort(cands):
+                for is_right in (True, False):
+                    region = (col > t) if is_right else (col <= t)
+                    s = v[region & active, k].sum() + extra
+                    if s > best + 1e-9:
+                        best, thr[j, k], right[j, k] = s, t, is_right
+            gain[j, k] = best
+    return gain, thr, right
+
+
+def brute_samme(X, w, v):
+    """Best two-leaf stump (leaves predict their heaviest class) over all features."""
+    n, d = X.shape
+    active = w > 0
+    best = (-np.inf, None, None)
+    for j in range(d):
+        col = X[:, j]
+        nan = np.isnan(col) & active
+        for t in np.sort(_thresholds(col, active, "exact")):
+            for nan_right in (False, True):
+                go_right = (col > t) | (nan & nan_right)
+                L = v[active & ~go_right].sum(axis=0)
+                R = v[active & go_right].sum(axis=0)
+                g = L.max() + R.max()
+                if g > best[0] + 1e-9:
+                    best = (g, j, t)
+    return best
+
+
+def _random_problem(rng, n, d, K, ties=False, nans=False, zeros=False, constant=False):
+    if ties:
+        X = rng.integers(0, 4, size=(n, d)).astype(float)
+    else:
+        X = rng.normal(size=(n, d))
+    if nans:
+        X[rng.random((n, d)) < 0.15] = np.nan
+    if constant:
+        X[:, 0] = 1.5
+    w = np.ones(n)
+    if zeros:
+        w[rng.random(n) < 0.3] = 0.0
+    if ties:  # small integers in eighths: every sum is exact, so ties are exact too
+        v = rng.integers(-3, 4, size=(n, K)) / 8.0
+    else:
+        v = rng.normal(size=(n, K))
+    v[w == 0] = 0.0
+    return X, w, v
+
+
+CASES = [
+    dict(),
+    dict(ties=True),
+    dict(nans=True),
+    dict(zeros=True),
+    dict(constant=True),
+    dict(ties=True, nans=True, zeros=True, constant=True),
+]
+
+
+@pytest.mark.parametrize("case", CASES, ids=lambda c: "-".join(c) or "plain")
+@pytest.mark.parametrize("K", [1, 3])
+@pytest.mark.parametrize("seed", range(8))
+def test_halfline_exact_matches_brute_force(case, K, seed):
+    rng = np.random.default_rng(seed)
+    X, w, v = _random_problem(rng, n=int(rng.integers(2, 40)), d=5, K=K, **case)
+    res = StumpSearch(X, w).halfline(v)
+    gain, thr, right = brute_halfline(X, w, v)
+    np.testing.assert_allclose(res.gain, gain, rtol=1e-12, atol=1e-12)
+    found = np.isfinite(gain)
+    np.testing.assert_array_equal(res.threshold[found], thr[found])
+    np.testing.assert_array_equal(res.right[found], right[found])
+    assert np.all(np.isnan(res.threshold[~found]))
+
+
+@pytest.mark.parametrize("case", CASES, ids=lambda c: "-".join(c) or "plain")
+@pytest.mark.parametrize("seed", range(6))
+def test_halfline_hist_matches_brute_force(case, seed):
+    rng = np.random.default_rng(100 + seed)
+    X, w, v = _random_problem(rng, n=60, d=4, K=2, **case)
+    search = StumpSearch(X, w, splitter="hist", max_bins=6)
+    res = search.halfline(v)
+    gain, thr, right = brute_halfline(X, w, v, "hist", search)
+    np.testing.assert_allclose(res.gain, gain, rtol=1e-12, atol=1e-12)
+    found = np.isfinite(gain)
+    np.testing.assert_array_equal(res.threshold[found], thr[found])
+    np.testing.assert_array_equal(res.right[found], right[found])
+
+
+@pytest.mark.parametrize("case", CASES, ids=lambda c: "-".join(c) or "plain")
+@pytest.mark.parametrize("seed", range(8))
+def test_samme_matches_brute_force(case, seed):
+    rng = np.random.default_rng(200 + seed)
+    X, w, v = _random_problem(rng, n=int(rng.integers(3, 40)), d=4, K=3, **case)
+    v = np.abs(v)  # class weights
+    stump = StumpSearch(X, w).samme(v)
+    g, j, t = brute_samme(X, w, v)
+    if j is None:
+        assert stump is None
+        return
+    assert stump.feature == j
+    assert stump.threshold == t
+    assert stump.correct == pytest.approx(g, rel=1e-12, abs=1e-12)
+
+
+def test_hist_equals_exact_with_few_distinct_values():
+    rng = np.random.default_rng(3)
+    X = rng.integers(0, 20, size=(300, 6)).astype(float)
+    X[rng.random(X.shape) < 0.1] = np.nan
+    w = np.ones(300)
+    v = rng.normal(size=(300, 2))
+    a = StumpSearch(X, w).halfline(v)
+    b = StumpSearch(X, w, splitter="hist").halfline(v)
+    np.testing.assert_allclose(a.gain, b.gain, rtol=1e-12)
+    np.testing.assert_array_equal(a.threshold, b.threshold)
+    np.testing.assert_array_equal(a.right, b.right)
+
+
+@pytest.mark.parametrize("splitter", ["exact", "hist"])
+def test_results_do_not_depend_on_threads_or_row_order(splitter):
+    rng = np.random.default_rng(7)
+    X = rng.normal(size=(500, 13)).round(1)  # rounding makes many equal values
+    X[rng.random(X.shape) < 0.05] = np.nan
+    w = rng.random(500)
+    w[:50] = 0.0
+    v1 = rng.normal(size=500)
+    vk = rng.normal(size=(500, 3))
+    ref1 = StumpSearch(X, w, splitter=splitter, n_threads=1).halfline(v1)
+    refk = StumpSearch(X, w, splitter=splitter, n_threads=1).samme(np.abs(vk))
+    for n_threads in (2, 3):
+        s = StumpSearch(X, w, splitter=splitter, n_threads=n_threads)
+        r1 = s.halfline(v1)
+        np.testing.assert_array_equal(r1.gain, ref1.gain)
+        np.testing.assert_array_equal(r1.threshold, ref1.threshold)
+        assert s.samme(np.abs(vk)) == refk
+    perm = rng.permutation(500)
+    s = StumpSearch(X[perm], w[perm], splitter=splitter)
+    r = s.halfline(v1[perm])
+    np.testing.assert_allclose(r.gain, ref1.gain, rtol=1e-12)
+    np.testing.assert_array_equal(r.threshold, ref1.threshold)
+    np.testing.assert_array_equal(r.right, ref1.right)
+
+
+def test_zero_weight_rows_are_the_same_as_removed_rows():
+    rng = np.random.default_rng(11)
+    X = rng.normal(size=(80, 5))
+    w = np.ones(80)
+    w[::3] = 0.0
+    v = rng.normal(size=80)
+    keep = w > 0
+    full = StumpSearch(X, w).halfline(np.where(keep, v, 0.0))
+    removed = StumpSearch(X[keep], w[keep]).halfline(v[keep])
+    np.testing.assert_allclose(full.gain, removed.gain, rtol=1e-12)
+    np.testing.assert_array_equal(full.threshold, removed.threshold)
+
+
+def test_best_index_prefers_the_lowest_feature_within_tolerance():
+    assert best_index(np.array([1.0, 2.0, 2.0 + 1e-13, 1.5]), 1e-10) == 1
+    assert best_index(np.array([1.0, 2.0, 2.1]), 1e-10) == 2
+    assert best_index(np.array([-np.inf, -np.inf]), 1e-10) == -1
+
+
+def test_heavier_side():
+    X = np.array([[0.0], [1.0], [2.0], [np.nan]])
+    s = StumpSearch(X, np.ones(4))
+    mass = np.array([5.0, 1.0, 1.0, 100.0])
+    assert list(s.heavier_side([0, 0], [0.5, -1.0], mass)) == [False, True]
+
+
+def test_stumps_decision_and_sides_against_numpy():
+    rng = np.random.default_rng(5)
+    X = rng.normal(size=(300, 4))
+    X[rng.random(X.shape) < 0.1] = np.nan
+    T, K = 7, 3
+    feats = rng.integers(-1, 4, size=T)
+    thr = rng.normal(size=T)
+    nan_right = rng.random(T) < 0.5
+    left, right = rng.normal(size=(T, K)), rng.normal(size=(T, K))
+    expected_sides = np.zeros((300, T), dtype=bool)
+    for t in range(T):
+        if feats[t] >= 0:
+            x = X[:, feats[t]]
+            expected_sides[:, t] = np.where(np.isnan(x), nan_right[t], x > thr[t])
+    sides = stumps_sides(X, feats, thr, nan_right)
+    np.testing.assert_array_equal(sides, expected_sides)
+    expected = np.where(expected_sides[:, :, None], right, left).sum(axis=1)
+    for n_threads in (1, 2):
+        F = stumps_decision(X, feats, thr, nan_right, left, right, n_threads=n_threads)
+        np.testing.assert_allclose(F, expected, rtol=1e-12)
+    # non-contiguous input gives the same
+    Xf = np.asfortranarray(X)
+    np.testing.assert_allclose(
+        stumps_decision(Xf, feats, thr, nan_right, left, right), expected, rtol=1e-12
+    )
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_two_class_samme_search_equals_the_signed_halfline_search(seed):
+    # SAMME with K = 2 is discrete AdaBoost: the correctly classified weight of the best
+    # two-leaf stump is (sum w + best correlation) / 2, the correlation being 2 S - T.
+    rng = np.random.default_rng(300 + seed)
+    X, w, _ = _random_problem(rng, n=50, d=4, K=1, nans=seed % 2 == 0)
+    y = rng.integers(0, 2, size=50)
+    weights = rng.random(50)
+    s = StumpSearch(X, w)
+    res = s.halfline(weights * (2 * y - 1))
+    j = best_index(res.gain[:, 0], 1e-12)
+    corr = 2 * res.gain[j, 0] - res.total[0]
+    stump = s.samme(weights[:, None] * np.eye(2)[y])
+    assert stump.correct == pytest.approx((weights.sum() + corr) / 2, rel=1e-12)
+    assert stump.feature == j
