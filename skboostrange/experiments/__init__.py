@@ -2,8 +2,10 @@
 
 from skboostrange.experiments._report import ExperimentReport
 from skboostrange.experiments._leader import run_leader_experiment
+from skboostrange.experiments._places import run_places_experiment
 
 __all__ = [
     "ExperimentReport",
     "run_leader_experiment",
+    "run_places_experiment",
 ]

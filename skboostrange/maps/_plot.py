@@ -83,7 +83,8 @@ def plot_place_map(grid, poses=None, classes=None, *, ax=None, show_labels=True,
                     f"classes has {classes.shape[0]} entries, poses has {poses.shape[0]}."
                 )
             handles = []
-            for name in dict.fromkeys(classes.tolist()):
+            present = set(classes.tolist())
+            for name in [n for n in names if n in present]:
                 sel = classes == name
                 ax.plot(poses[sel, 0], poses[sel, 1], "s", color=palette.get(name, "k"),
                         markersize=marker_size, markeredgewidth=0, linestyle="none")

@@ -1,0 +1,61 @@
+import numpy as np
+import pytest
+
+from skboostrange.experiments import run_places_experiment
+
+
+def check_report(report):
+    r = report.results
+    t4 = r["table_iv"]
+    assert len(t4) == 6  # every order of three classes
+    test_col = "test accuracy, right half [%]"
+    assert t4[test_col].between(0, 100).all()
+    # the order chosen by cross-validation is one of the table's rows, same accuracy
+    model = r["within_model"]
+    order = "-".join(model.order_[:-1]) + f" (default {model.order_[-1]})"
+    assert t4.loc[order, test_col] == pytest.approx(100 * r["within_accuracy"])
+    # the list beats always answering the majority class of the test half
+    counts = r["data"]["counts"].loc[r["within_map"], ["room", "corridor", "doorway"]]
+    assert 100 * r["within_accuracy"] > 100 * counts.max() / counts.sum() - 10
+    assert set(r["table_v"].index) == set(model.classes_)
+    assert r["table_v"]["binary training error [%]"].between(0, 100).all()
+    t6 = r["table_vi"]
+    assert {"decision list [%]", "AdaBoost.M2 [%]"} <= set(t6.columns)
+    cross = r["cross_building"]
+    conf = cross["confusion"]
+    assert conf.to_numpy().sum() == len(cross["y_true"]) == len(cross["poses"])
+    assert np.trace(conf.to_numpy()) / conf.to_numpy().sum() == pytest.approx(
+        cross["accuracy"])
+    assert cross["test_map"] not in cross["train_maps"]
+    assert list(r["table_vii"].columns)[-1] == "total"
+    assert "Table IV" in str(report) and "Why the numbers differ" in str(report)
+
+
+def test_places_experiment_simulated_quick():
+    report = run_places_experiment(simulated=True, quick=True)
+    assert report.results["data"]["simulated"]
+    assert "Generated floor plans" in str(report)
+    check_report(report)
+
+
+def test_places_experiment_real_quick(shared_data):
+    report = run_places_experiment(shared_data, simulated=False, quick=True)
+    assert not report.results["data"]["simulated"]
+    assert "ipa_room_segmentation" in str(report)
+    check_report(report)
+
+
+def test_places_experiment_plot():
+    matplotlib = pytest.importorskip("matplotlib")
+    matplotlib.use("Agg")
+    from skboostrange.maps import plot_place_map
+
+    report = run_places_experiment(simulated=True, quick=True, n_estimators=5)
+    cross = report.results["cross_building"]
+    ax = plot_place_map(cross["grid"], cross["poses"], cross["y_pred"])
+    assert len(ax.get_legend().get_texts()) >= 1
+
+
+def test_places_experiment_needs_data_when_forced(tmp_path):
+    with pytest.raises(FileNotFoundError, match="ipa maps"):
+        run_places_experiment(tmp_path, simulated=False, quick=True)
