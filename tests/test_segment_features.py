@@ -306,3 +306,15 @@ def test_pipeline_cross_validation_and_grid_search(data):
     grid.fit(segs, y, groups=groups)
     assert grid.best_params_["features__features"] in (None, ["width", "n_points"])
     assert grid.predict(segs[:10]).shape == (10,)
+
+
+def test_compiled_kernel_matches_numpy():
+    from skboostrange.features._segment import _features_compiled, _features_numpy
+
+    segs = segment_scans(make_people_scans(n_scans=30, n_beams=500, random_state=5),
+                         min_points=1)
+    degenerate = _segments_from_polylines([[[1, 0], [1, 0], [1, 0]], [[1, 0], [2, 0]],
+                                           [[3, 1]], [[1, 0], [2, 0], [3, 0], [4, 0]]])
+    for s in (segs, degenerate):
+        np.testing.assert_allclose(_features_compiled(s, 100.0),
+                                   _features_numpy(s, NAMES, 100.0), rtol=1e-7, atol=1e-9)

@@ -240,3 +240,28 @@ def test_simulated_labels_agree(segs):
     y_beam = label_segments(segs, beam_labels=segs.scans.beam_labels)
     assert y_pos.sum() > 0
     assert np.mean(y_pos == y_beam) > 0.97
+
+
+@pytest.mark.parametrize("full", [False, True])
+def test_compiled_and_numpy_segmentation_agree(monkeypatch, full):
+    import skboostrange.scans._segments as mod
+
+    rng = np.random.RandomState(7)
+    scans = _random_scans(rng, 30, 120, full)
+    for params in (dict(), dict(jump_distance=0.4, max_gap_beams=1, min_points=1),
+                   dict(min_points=2, max_points=6)):
+        fast = segment_scans(scans, **params)
+        monkeypatch.setattr(mod, "_use_compiled", False)
+        slow = segment_scans(scans, **params)
+        monkeypatch.setattr(mod, "_use_compiled", True)
+        _same(fast, slow)
+
+
+def test_numpy_path_matches_reference(monkeypatch):
+    import skboostrange.scans._segments as mod
+
+    monkeypatch.setattr(mod, "_use_compiled", False)
+    test_segmentation_matches_reference_walk(True, dict(jump_distance=0.15,
+                                                        max_gap_beams=3, min_points=3))
+    test_full_circle_seam_joins_one_segment()
+    test_degenerate_scans()

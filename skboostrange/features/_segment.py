@@ -18,7 +18,14 @@ from skboostrange.features._geometry import (
 )
 from skboostrange.scans._segments import Segments
 
+try:  # the compiled kernel; the numpy code below computes the same values
+    from skboostrange.features._segment_fast import segment_features_kernel as _kernel
+except ImportError:  # pragma: no cover - only without a build
+    _kernel = None
+
 __all__ = ["SegmentFeatures", "segment_features", "SEGMENT_FEATURE_NAMES"]
+
+_RCOND = 1e-10
 
 SEGMENT_FEATURE_NAMES = (
     "n_points",
@@ -70,9 +77,11 @@ def _resolve_features(features):
 def segment_features(segments, features=None, *, max_radius=100.0):
     """Compute the segment features of Arras et al. (2007) for every segment at once.
 
-    All features are computed with reductions over the flat point arrays of the
-    batch; there is no loop over segments or beams. See :class:`SegmentFeatures` for
-    the definitions.
+    A compiled kernel makes one pass per segment over the flat point arrays; the
+    same values are also available from a pure numpy implementation (whole-batch
+    segment reductions with ``np.add.reduceat``, used when the kernel is not built),
+    and the tests check that both agree. See :class:`SegmentFeatures` for the
+    definitions.
 
     Parameters
     ----------
@@ -103,6 +112,38 @@ def segment_features(segments, features=None, *, max_radius=100.0):
             f"segments must be a Segments (see segment_scans); got "
             f"{type(segments).__name__}.")
     names = _resolve_features(features)
+    if not (isinstance(max_radius, numbers.Real) and max_radius > 0):
+        raise ValueError(f"max_radius must be a positive number; got {max_radius!r}.")
+    if _kernel is not None and len(segments):
+        X = _features_compiled(segments, max_radius)
+        X = X[:, [SEGMENT_FEATURE_NAMES.index(k) for k in names]]
+    else:
+        X = _features_numpy(segments, names, max_radius)
+    # the spec wants finite outputs; anything non-finite here would be a bug upstream
+    # (e.g. infinite coordinates), so it is reported rather than hidden
+    if not np.all(np.isfinite(X)):
+        bad = [names[j] for j in np.flatnonzero(~np.all(np.isfinite(X), axis=0))]
+        raise ValueError(f"non-finite segment features {bad}: check the input points.")
+    return X
+
+
+def _features_compiled(segments, max_radius):
+    """All 14 features with the compiled one-pass-per-segment kernel."""
+    out = np.empty((len(segments), len(SEGMENT_FEATURE_NAMES)))
+    f64 = np.float64
+    _kernel(np.ascontiguousarray(segments.points, dtype=f64),
+            np.ascontiguousarray(segments.ranges, dtype=f64),
+            np.ascontiguousarray(segments.prev_scan_ranges, dtype=f64),
+            np.ascontiguousarray(segments.offsets, dtype=np.int64),
+            np.ascontiguousarray(segments.prev_range, dtype=f64),
+            np.ascontiguousarray(segments.next_range, dtype=f64),
+            np.ascontiguousarray(segments.dt, dtype=f64),
+            float(max_radius), _RCOND, out)
+    return out
+
+
+def _features_numpy(segments, names, max_radius):
+    """The selected features with whole-batch numpy segment reductions."""
     wanted = set(names)
     pts = segments.points
     off = segments.offsets
@@ -137,7 +178,7 @@ def segment_features(segments, features=None, *, max_radius=100.0):
             d = pts[off[1:] - 1] - pts[off[:-1]]
             cols["width"] = np.hypot(d[:, 0], d[:, 1])
         if wanted & {"circularity", "radius"}:
-            _, rad, circ = fit_circle_kasa(pts, off, max_radius=max_radius)
+            _, rad, circ = fit_circle_kasa(pts, off, max_radius=max_radius, rcond=_RCOND)
             cols["circularity"] = circ
             cols["radius"] = rad
         if wanted & {"boundary_length", "boundary_regularity"}:
@@ -182,13 +223,7 @@ def segment_features(segments, features=None, *, max_radius=100.0):
             speed[ok] = tot[ok] / cnt[ok] / segments.dt[ok]
             cols["mean_speed"] = speed
 
-    X = np.column_stack([cols[name] for name in names])
-    # the spec wants finite outputs; anything non-finite here would be a bug upstream
-    # (e.g. infinite coordinates), so it is reported rather than hidden
-    if not np.all(np.isfinite(X)):
-        bad = [names[j] for j in np.flatnonzero(~np.all(np.isfinite(X), axis=0))]
-        raise ValueError(f"non-finite segment features {bad}: check the input points.")
-    return X
+    return np.column_stack([cols[name] for name in names])
 
 
 class SegmentFeatures(TransformerMixin, BaseEstimator):

@@ -6,6 +6,13 @@ import numpy as np
 
 from skboostrange.scans._scan import LaserScans
 
+try:  # compiled per-scan walk; _segment_numpy computes the same segments
+    from skboostrange.scans._segment_fast import segment_kernel as _kernel
+except ImportError:  # pragma: no cover - only without a build
+    _kernel = None
+
+_use_compiled = True  # the tests switch it off to check the numpy implementation
+
 __all__ = ["Segments", "segment_scans", "label_segments"]
 
 
@@ -224,79 +231,11 @@ def _check_int(name, value, low):
     return int(value)
 
 
-def segment_scans(scans, *, jump_distance=0.15, max_gap_beams=3, min_points=3,
-                  max_points=None, previous=None):
-    """Split every scan of a batch into segments by jump distance.
-
-    Valid beams are walked in index order; a new segment starts when more than
-    ``max_gap_beams`` no-returns lie between a beam and the previous valid beam, or
-    when their points are more than ``jump_distance`` apart. Segments with fewer than
-    ``min_points`` points (or more than ``max_points``) are dropped after the split, so
-    they still separate their neighbours. When the scan covers the full circle, the
-    last beam neighbours the first and a segment across the seam is one segment
-    (stored with its points in angular order, ``first_beam > last_beam``).
-
-    The whole batch is processed at once with array operations (no loop over scans,
-    beams or segments).
-
-    Parameters
-    ----------
-    scans : LaserScans
-        The scans.
-    jump_distance : float, default=0.15
-        Largest distance in metres between consecutive valid points of one segment.
-    max_gap_beams : int, default=3
-        Largest run of no-returns bridged inside a segment.
-    min_points : int, default=3
-        Smallest number of points kept (at least 1).
-    max_points : int, default=None
-        Largest number of points kept (None: no limit).
-    previous : LaserScans, default=None
-        The batch read just before ``scans`` (its last scan is the predecessor of
-        ``scans[0]`` for the motion feature when streaming in batches). Ignored when
-        the sequence ids differ.
-
-    Returns
-    -------
-    segments : Segments
-        The segments, ordered by scan then beam.
-
-    See Also
-    --------
-    Segments, label_segments, SegmentFeatures
-
-    References
-    ----------
-    .. [1] K. O. Arras, O. Martinez Mozos and W. Burgard, "Using boosted features for
-       the detection of people in 2D range data", ICRA 2007.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from skboostrange.scans import LaserScans, segment_scans
-    >>> r = np.array([[2.0, 2.0, 2.0, 2.0, 5.0, 5.0, 5.0, np.nan]])
-    >>> segs = segment_scans(LaserScans(r, -0.04, 0.01, range_max=10.0))
-    >>> segs.n_points, segs.first_beam, segs.last_beam
-    (array([4, 3]), array([0, 4]), array([3, 6]))
-    """
-    if not isinstance(scans, LaserScans):
-        raise TypeError(f"scans must be a LaserScans; got {type(scans).__name__}.")
-    if not isinstance(jump_distance, numbers.Real) or not jump_distance > 0:
-        raise ValueError(f"jump_distance must be a positive number; got {jump_distance!r}.")
-    max_gap_beams = _check_int("max_gap_beams", max_gap_beams, 0)
-    min_points = _check_int("min_points", min_points, 1)
-    if max_points is not None:
-        max_points = _check_int("max_points", max_points, min_points)
-    if previous is not None and not isinstance(previous, LaserScans):
-        raise TypeError(f"previous must be a LaserScans or None; got {type(previous)}.")
-    if previous is not None and previous.n_beams != scans.n_beams:
-        raise ValueError(
-            f"previous has {previous.n_beams} beams, scans have {scans.n_beams}.")
-
+def _segment_numpy(scans, valid, full, jump_distance, max_gap_beams, min_points,
+                   max_points):
+    """The segmentation with whole-batch array operations (no loop)."""
     S, B = scans.ranges.shape
     R = scans.ranges
-    valid = scans.valid_mask()
-    full = scans.is_full_circle and B > 1
     a = scans.angles
     flat = np.flatnonzero(valid)
     s = flat // B
@@ -392,35 +331,137 @@ def segment_scans(scans, *, jump_distance=0.15, max_gap_beams=3, min_points=3,
     prev_range = neighbour_range(pv_first, pos_first)
     next_range = neighbour_range(nv_last, pos_last)
 
-    # previous scan of the same sequence, per scan
-    prev_rows = np.full((S, B), np.nan)
+    return (np.column_stack([px[pos], py[pos]]), r[pos], b[pos], offsets, s[pos_first],
+            b[pos_first], b[pos_last], prev_range, next_range)
+
+
+def segment_scans(scans, *, jump_distance=0.15, max_gap_beams=3, min_points=3,
+                  max_points=None, previous=None):
+    """Split every scan of a batch into segments by jump distance.
+
+    Valid beams are walked in index order; a new segment starts when more than
+    ``max_gap_beams`` no-returns lie between a beam and the previous valid beam, or
+    when their points are more than ``jump_distance`` apart. Segments with fewer than
+    ``min_points`` points (or more than ``max_points``) are dropped after the split, so
+    they still separate their neighbours. When the scan covers the full circle, the
+    last beam neighbours the first and a segment across the seam is one segment
+    (stored with its points in angular order, ``first_beam > last_beam``).
+
+    The whole batch is processed at once with array operations (no loop over scans,
+    beams or segments).
+
+    Parameters
+    ----------
+    scans : LaserScans
+        The scans.
+    jump_distance : float, default=0.15
+        Largest distance in metres between consecutive valid points of one segment.
+    max_gap_beams : int, default=3
+        Largest run of no-returns bridged inside a segment.
+    min_points : int, default=3
+        Smallest number of points kept (at least 1).
+    max_points : int, default=None
+        Largest number of points kept (None: no limit).
+    previous : LaserScans, default=None
+        The batch read just before ``scans`` (its last scan is the predecessor of
+        ``scans[0]`` for the motion feature when streaming in batches). Ignored when
+        the sequence ids differ.
+
+    Returns
+    -------
+    segments : Segments
+        The segments, ordered by scan then beam.
+
+    See Also
+    --------
+    Segments, label_segments, SegmentFeatures
+
+    References
+    ----------
+    .. [1] K. O. Arras, O. Martinez Mozos and W. Burgard, "Using boosted features for
+       the detection of people in 2D range data", ICRA 2007.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skboostrange.scans import LaserScans, segment_scans
+    >>> r = np.array([[2.0, 2.0, 2.0, 2.0, 5.0, 5.0, 5.0, np.nan]])
+    >>> segs = segment_scans(LaserScans(r, -0.04, 0.01, range_max=10.0))
+    >>> segs.n_points, segs.first_beam, segs.last_beam
+    (array([4, 3]), array([0, 4]), array([3, 6]))
+    """
+    if not isinstance(scans, LaserScans):
+        raise TypeError(f"scans must be a LaserScans; got {type(scans).__name__}.")
+    if not isinstance(jump_distance, numbers.Real) or not jump_distance > 0:
+        raise ValueError(f"jump_distance must be a positive number; got {jump_distance!r}.")
+    max_gap_beams = _check_int("max_gap_beams", max_gap_beams, 0)
+    min_points = _check_int("min_points", min_points, 1)
+    if max_points is not None:
+        max_points = _check_int("max_points", max_points, min_points)
+    if previous is not None and not isinstance(previous, LaserScans):
+        raise TypeError(f"previous must be a LaserScans or None; got {type(previous)}.")
+    if previous is not None and previous.n_beams != scans.n_beams:
+        raise ValueError(
+            f"previous has {previous.n_beams} beams, scans have {scans.n_beams}.")
+
+    S, B = scans.ranges.shape
+    R = scans.ranges
+    valid = scans.valid_mask()
+    full = scans.is_full_circle and B > 1
+    if _kernel is not None and _use_compiled:
+        a = scans.angles
+        (points, ranges, beams, offsets, seg_scan, first_beam, last_beam, prev_range,
+         next_range) = _kernel(np.ascontiguousarray(R, dtype=np.float64),
+                               np.cos(a), np.sin(a), scans.range_min, scans.range_max,
+                               float(jump_distance), max_gap_beams, min_points,
+                               0 if max_points is None else max_points, full,
+                               int(valid.sum()))
+    else:
+        (points, ranges, beams, offsets, seg_scan, first_beam, last_beam, prev_range,
+         next_range) = _segment_numpy(scans, valid, full, jump_distance, max_gap_beams,
+                                      min_points, max_points)
+    point_scan = np.repeat(seg_scan, np.diff(offsets))
+
+    # previous scan of the same sequence, per scan (gathered for the points only)
     prev_t = np.full(S, np.nan)
-    vr = np.where(valid, R, np.nan)
+    has_prev = np.zeros(S, dtype=bool)
     if S > 1:
-        prev_rows[1:] = vr[:-1]
         prev_t[1:] = scans.timestamps[:-1]
+        has_prev[1:] = True
         if scans.sequence is not None:
             cut = scans.sequence[1:] != scans.sequence[:-1]
-            prev_rows[1:][cut] = np.nan
+            has_prev[1:][cut] = False
             prev_t[1:][cut] = np.nan
-    if previous is not None and previous.n_scans:
+    first_prev = None
+    if previous is not None and previous.n_scans and S:
         same = (scans.sequence is None or previous.sequence is None
                 or previous.sequence[-1] == scans.sequence[0])
-        if same and S:
-            prev_rows[0] = np.where(previous.valid_mask()[-1], previous.ranges[-1], np.nan)
+        if same:
+            first_prev = np.where(previous.valid_mask()[-1], previous.ranges[-1], np.nan)
             prev_t[0] = previous.timestamps[-1]
     dt_scan = scans.timestamps - prev_t
-    seg_scan = s[pos_first]
+    prev_scan_ranges = np.full(len(beams), np.nan)
+    use = has_prev[point_scan]
+    if use.any():
+        vals = R[point_scan[use] - 1, beams[use]]
+        with np.errstate(invalid="ignore"):
+            bad = ~(np.isfinite(vals) & (vals > 0) & (vals >= scans.range_min)
+                    & (vals <= scans.range_max))
+        vals[bad] = np.nan
+        prev_scan_ranges[use] = vals
+    if first_prev is not None:
+        at0 = point_scan == 0
+        prev_scan_ranges[at0] = first_prev[beams[at0]]
 
     return Segments(
-        points=np.column_stack([px[pos], py[pos]]),
+        points=points,
         offsets=offsets,
         scan_index=seg_scan,
-        first_beam=b[pos_first],
-        last_beam=b[pos_last],
-        ranges=r[pos],
-        beams=b[pos],
-        prev_scan_ranges=prev_rows.ravel()[flat[pos]],
+        first_beam=first_beam,
+        last_beam=last_beam,
+        ranges=ranges,
+        beams=beams,
+        prev_scan_ranges=prev_scan_ranges,
         prev_range=prev_range,
         next_range=next_range,
         dt=dt_scan[seg_scan],

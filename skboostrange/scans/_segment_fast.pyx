@@ -1,0 +1,130 @@
+# cython: language_level=3
+"""Compiled jump-distance segmentation: one walk per scan over its valid beams.
+
+Produces exactly the segments of the vectorised numpy code in ``_segments.py`` (the
+tests compare both), at several times its speed.
+"""
+
+import numpy as np
+
+cimport numpy as cnp
+from libc.math cimport isfinite
+from libc.stdlib cimport malloc, free
+
+cnp.import_array()
+
+
+def segment_kernel(const double[:, ::1] R, const double[::1] cosa, const double[::1] sina,
+                   double range_min, double range_max, double jump_distance,
+                   Py_ssize_t max_gap, Py_ssize_t min_points, Py_ssize_t max_points,
+                   bint full, Py_ssize_t n_valid):
+    """Return (points, ranges, beams, offsets, scan_index, first, last, prev_r, next_r)."""
+    cdef Py_ssize_t S = R.shape[0], B = R.shape[1]
+    cdef Py_ssize_t s, i, nv, k, q, start, cnt, m = 0, npt = 0, nbrk, pstart, pos, nb, d
+    cdef double jd2 = jump_distance * jump_distance, r, dx, dy
+    cdef long long[::1] idx = np.empty(max(B, 1), dtype=np.int64)
+    cdef double[::1] px = np.empty(max(B, 1)), py = np.empty(max(B, 1))
+    cdef double[::1] rr = np.empty(max(B, 1))
+    cdef unsigned char[::1] brk = np.empty(max(B, 1), dtype=np.uint8)
+    pts_a = np.empty((n_valid, 2))
+    ran_a = np.empty(n_valid)
+    beam_a = np.empty(n_valid, dtype=np.int64)
+    off_a = np.zeros(n_valid + 1, dtype=np.int64)
+    scan_a = np.empty(n_valid, dtype=np.int64)
+    first_a = np.empty(n_valid, dtype=np.int64)
+    last_a = np.empty(n_valid, dtype=np.int64)
+    prev_a = np.empty(n_valid)
+    next_a = np.empty(n_valid)
+    cdef double[:, ::1] pts = pts_a
+    cdef double[::1] ran = ran_a, prv = prev_a, nxt = next_a
+    cdef long long[::1] beam = beam_a, off = off_a, scan = scan_a, first = first_a
+    cdef long long[::1] last = last_a
+    with nogil:
+        for s in range(S):
+            nv = 0
+            for i in range(B):
+                r = R[s, i]
+                if isfinite(r) and r > 0 and r >= range_min and r <= range_max:
+                    idx[nv] = i
+                    rr[nv] = r
+                    px[nv] = r * cosa[i]
+                    py[nv] = r * sina[i]
+                    nv += 1
+            if nv == 0:
+                continue
+            # break flags (position k starts a segment), with the seam on full circles
+            nbrk = 0
+            for k in range(nv):
+                if k == 0:
+                    if not full or nv == 1:
+                        brk[k] = 1
+                        nbrk += 1
+                        continue
+                    q = nv - 1
+                    nb = (idx[k] - idx[q]) % B
+                    if nb < 0:
+                        nb += B
+                else:
+                    q = k - 1
+                    nb = idx[k] - idx[q]
+                dx = px[k] - px[q]
+                dy = py[k] - py[q]
+                brk[k] = (nb - 1 > max_gap) or (dx * dx + dy * dy > jd2)
+                nbrk += brk[k]
+            if nbrk == 0:
+                brk[0] = 1  # a closed loop starts at its first beam
+            # walk cyclically from the last break so a seam segment comes out first
+            pstart = 0
+            if full and not brk[0]:
+                for k in range(nv - 1, -1, -1):
+                    if brk[k]:
+                        pstart = k
+                        break
+            k = 0
+            while k < nv:
+                start = k
+                cnt = 1
+                k += 1
+                while k < nv and not brk[(pstart + k) % nv]:
+                    cnt += 1
+                    k += 1
+                if cnt < min_points or (max_points > 0 and cnt > max_points):
+                    continue
+                off[m] = npt
+                for i in range(cnt):
+                    pos = (pstart + start + i) % nv
+                    pts[npt, 0] = px[pos]
+                    pts[npt, 1] = py[pos]
+                    ran[npt] = rr[pos]
+                    beam[npt] = idx[pos]
+                    npt += 1
+                scan[m] = s
+                pos = (pstart + start) % nv
+                first[m] = idx[pos]
+                # previous valid beam of the first point
+                if pos > 0 or full:
+                    q = pos - 1 if pos > 0 else nv - 1
+                    d = idx[pos] - idx[q]
+                    if d < 0:
+                        d = -d
+                    if full and B - d < d:
+                        d = B - d
+                    prv[m] = rr[q] if d <= max_gap + 1 else range_max
+                else:
+                    prv[m] = range_max
+                pos = (pstart + start + cnt - 1) % nv
+                last[m] = idx[pos]
+                if pos < nv - 1 or full:
+                    q = pos + 1 if pos < nv - 1 else 0
+                    d = idx[q] - idx[pos]
+                    if d < 0:
+                        d = -d
+                    if full and B - d < d:
+                        d = B - d
+                    nxt[m] = rr[q] if d <= max_gap + 1 else range_max
+                else:
+                    nxt[m] = range_max
+                m += 1
+        off[m] = npt
+    return (pts_a[:npt], ran_a[:npt], beam_a[:npt], off_a[:m + 1], scan_a[:m],
+            first_a[:m], last_a[:m], prev_a[:m], next_a[:m])
