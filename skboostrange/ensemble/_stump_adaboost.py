@@ -93,31 +93,31 @@ class StumpAdaBoost(ClassifierMixin, BaseEstimator):
         Number of classes.
     n_features_in_ : int
         Number of features seen during fit.
-    feature_names_in_ : ndarray of shape (n_features_in_,)
+    feature_names_in_ : ndarray of shape (`n_features_in_`,)
         Feature names, when ``X`` had string column names.
     n_estimators_ : int
         Number of rounds actually fitted; every per-stump array has this length.
-    stump_features_ : ndarray of shape (n_estimators_,), dtype intp
+    stump_features_ : ndarray of shape (`n_estimators_`,), dtype intp
         The feature of each stump; ``-1`` for a constant stump.
-    stump_thresholds_ : ndarray of shape (n_estimators_,)
+    stump_thresholds_ : ndarray of shape (`n_estimators_`,)
         A sample goes right when ``x[feature] > threshold``.
-    stump_missing_right_ : ndarray of shape (n_estimators_,), dtype bool
+    stump_missing_right_ : ndarray of shape (`n_estimators_`,), dtype bool
         Whether NaN goes right. Learned where the training data had missing values of
         that feature (the side that lowers the error); otherwise the side that carried
         more training weight.
-    stump_values_ : ndarray of shape (n_estimators_, 2), dtype intp
+    stump_values_ : ndarray of shape (`n_estimators_`, 2), dtype intp
         Index into ``classes_`` of the class predicted by the left and by the right leaf.
-    estimator_weights_ : ndarray of shape (n_estimators_,)
+    estimator_weights_ : ndarray of shape (`n_estimators_`,)
         The stumps' weights ``alpha_t``.
-    estimator_errors_ : ndarray of shape (n_estimators_,)
+    estimator_errors_ : ndarray of shape (`n_estimators_`,)
         The stumps' weighted training errors ``eps_t`` (before the ``1e-10`` floor).
-    feature_importances_ : ndarray of shape (n_features_in_,)
+    feature_importances_ : ndarray of shape (`n_features_in_`,)
         The contribution ratio of Stein et al.: the share of the total ``|alpha|`` held
         by the stumps on each feature (sums to 1 unless every stump is constant).
-    train_score_ : ndarray of shape (n_estimators_ + 1,)
+    train_score_ : ndarray of shape (`n_estimators_` + 1,)
         With early stopping: negative log-loss on the training part, before the first
         round and after each round.
-    validation_score_ : ndarray of shape (n_estimators_ + 1,)
+    validation_score_ : ndarray of shape (`n_estimators_` + 1,)
         With early stopping: the same on the validation part.
 
     See Also
