@@ -243,7 +243,7 @@ def run_people_experiment(data_home=None, *, simulated=None, quick=False, random
         return lambda: Pipeline([
             ("features", SegmentFeatures(features=features)),
             ("boost", StumpAdaBoost(n_estimators=T, class_weight=class_weight,
-                                   random_state=random_state))])
+                                   n_jobs=1, random_state=random_state))])
 
     all14 = list(SEGMENT_FEATURE_NAMES)
     no_motion = [f for f in all14 if f != "mean_speed"]

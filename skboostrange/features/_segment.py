@@ -103,7 +103,8 @@ def segment_features(segments, features=None, *, max_radius=100.0):
     >>> from skboostrange.datasets import make_people_scans
     >>> from skboostrange.scans import segment_scans
     >>> from skboostrange.features import segment_features
-    >>> segs = segment_scans(make_people_scans(n_scans=2, random_state=0))
+    >>> segs = segment_scans(make_people_scans(n_scans=2, n_sequences=1,
+    ...                                      random_state=0))
     >>> segment_features(segs, ["n_points", "width"]).shape[1]
     2
     """
@@ -291,7 +292,8 @@ class SegmentFeatures(TransformerMixin, BaseEstimator):
     >>> from skboostrange.datasets import make_people_scans
     >>> from skboostrange.scans import segment_scans
     >>> from skboostrange.features import SegmentFeatures
-    >>> segs = segment_scans(make_people_scans(n_scans=2, random_state=0))
+    >>> segs = segment_scans(make_people_scans(n_scans=2, n_sequences=1,
+    ...                                      random_state=0))
     >>> sf = SegmentFeatures(features=["width", "radius"]).fit(segs)
     >>> sf.get_feature_names_out().tolist()
     ['width', 'radius']

@@ -203,7 +203,7 @@ def read_carmen_log(path, message=None, *, max_scans=None, range_max=None, fov=N
     >>> with gzip.open(path, "wt") as fh:
     ...     _ = fh.write("FLASER 4 1.0 1.5 2.0 81.9 0 0 0 0 0 0 12.5 host 12.5\\n")
     >>> scans = read_carmen_log(path)
-    >>> scans.n_scans, scans.n_beams, scans.valid_mask().sum()
+    >>> scans.n_scans, scans.n_beams, int(scans.valid_mask().sum())
     (1, 4, 3)
     """
     batches, total, skipped = [], 0, 0

@@ -90,8 +90,8 @@ class LaserScans:
     ...                    angle_increment=0.1, range_max=5.0)
     >>> scans.valid_mask()
     array([[ True, False,  True]])
-    >>> scans.to_points()[0, 2].round(3)
-    array([1.99 , 0.2  ])
+    >>> scans.to_points()[0, 2].round(3).tolist()
+    [1.99, 0.2]
     """
 
     def __init__(self, ranges, angle_min, angle_increment, range_min=0.0,

@@ -83,7 +83,8 @@ class Segments:
     --------
     >>> from skboostrange.datasets import make_people_scans
     >>> from skboostrange.scans import segment_scans
-    >>> segs = segment_scans(make_people_scans(n_scans=3, random_state=0))
+    >>> segs = segment_scans(make_people_scans(n_scans=3, n_sequences=1,
+    ...                                      random_state=0))
     >>> sub = segs[[0, 2]]
     >>> type(sub).__name__, len(sub)
     ('Segments', 2)
