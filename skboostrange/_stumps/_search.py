@@ -11,6 +11,8 @@ __all__ = ["StumpSearch", "HalflineSplits", "SammeStump", "stumps_decision", "st
 
 #: Relative tolerance under which two candidate gains count as tied.
 RTOL = 1e-10
+#: Searches over fewer entries (rows x features) than this run on one thread.
+SMALL_PROBLEM = 50_000
 
 
 @dataclass
@@ -57,7 +59,8 @@ class StumpSearch:
     max_bins : int
         At most 255 (one more bin holds NaN).
     n_threads : int
-        OpenMP threads over features; results do not depend on it.
+        OpenMP threads over features (one thread for problems of fewer than 50,000
+        entries); results do not depend on it.
     """
 
     rtol = RTOL
@@ -66,8 +69,10 @@ class StumpSearch:
         self.X = X
         self.n_samples, self.n_features = X.shape
         self.splitter = splitter
-        self.n_threads = int(n_threads)
         active = np.flatnonzero(np.asarray(sample_weight) > 0).astype(np.int32)
+        # below this many entries a pass takes microseconds and threads only add overhead
+        small = active.size * self.n_features < SMALL_PROBLEM
+        self.n_threads = 1 if small else max(1, int(n_threads))
         self.active = active
         self._all_active = active.size == self.n_samples
         Xa = X if self._all_active else X[active]
@@ -100,20 +105,24 @@ class StumpSearch:
         d = self.n_features
         edges = np.full((d, 255), np.inf)
         n_edges = np.zeros(d, dtype=np.int32)
-        for j in range(d):
-            col = Xa[:, j]
-            col = col[~np.isnan(col)]
-            e = _bin_edges(col, max_bins)
-            edges[j, : e.size] = e
-            n_edges[j] = e.size
+        Xt = np.ascontiguousarray(self.X.T)
+        Xt_active = Xt if self._all_active else Xt[:, active]
+
+        def make_edges(rows):
+            for j, col in zip(range(rows.start, rows.stop), np.sort(Xt_active[rows], axis=1)):
+                e = _bin_edges(col[: np.searchsorted(col, np.inf, side="right")], max_bins)
+                edges[j, : e.size] = e
+                n_edges[j] = e.size
+
+        _run_blocks(make_edges, d, self.n_threads)
         self.bin_edges = edges
         self.n_bin_edges = n_edges
-        self._binned = _splitter.bin_columns(self.X, edges, n_edges, self.n_threads)
+        self._binned = _splitter.bin_columns(Xt, edges, n_edges, self.n_threads)
         self._rows = active
-        nonempty = np.zeros((d, 256), dtype=np.uint8)
         counts_src = self._binned if self._all_active else self._binned[:, active]
+        nonempty = np.zeros((d, 256), dtype=np.uint8)
         for j in range(d):
-            nonempty[j, np.unique(counts_src[j])] = 1
+            nonempty[j] = np.bincount(counts_src[j], minlength=256) > 0
         value_bins = nonempty[:, :255]
         last = np.where(value_bins.any(axis=1), 254 - np.argmax(value_bins[:, ::-1], axis=1), -1)
         self._nonempty = nonempty
@@ -142,6 +151,12 @@ class StumpSearch:
                                        self._n_valid, v[:, 0],
                                        float(total[0]), float(tol[0]), self.n_threads,
                                        g, t, r, m)
+            gain, thr, right, nan_mass = g[:, None], t[:, None], r[:, None], m[:, None]
+        elif K == 1:
+            g, t, r, m = gain[:, 0], thr[:, 0], right[:, 0], nan_mass[:, 0]
+            _splitter.halfline_hist_1(self._binned, self._rows, self._all_active,
+                                      self.bin_edges, self._nonempty, self._last_bin,
+                                      v[:, 0], float(tol[0]), self.n_threads, g, t, r, m)
             gain, thr, right, nan_mass = g[:, None], t[:, None], r[:, None], m[:, None]
         elif self.splitter == "exact":
             _splitter.halfline_exact(self._xs, self._order, self._n_valid, v, total, tol,
@@ -227,17 +242,23 @@ def best_index(gain, tol):
 
 
 def _bin_edges(col, max_bins):
-    """Quantile bin edges of one column's values (NaN removed): at most max_bins - 1."""
+    """Bin edges of one sorted column without NaN: at most ``max_bins - 1``.
+
+    Midpoints between consecutive distinct values when there are at most ``max_bins``
+    of them (then binning loses nothing), else the ``max_bins - 1`` inner quantiles
+    (method "midpoint"), deduplicated.
+    """
     if col.size == 0:
         return np.empty(0)
-    distinct = np.unique(col)
+    distinct = col[np.concatenate(([True], col[1:] != col[:-1]))]
     if distinct.size <= max_bins:
         a, b = distinct[:-1], distinct[1:]
         mid = a + (b - a) * 0.5
         return np.where(mid >= b, a, mid)
-    q = np.linspace(0, 100, max_bins + 1)[1:-1]
-    edges = np.unique(np.percentile(col, q, method="midpoint"))
-    # an edge must not equal the largest value, or that bin would be empty on the right
+    pos = np.linspace(0, 1, max_bins + 1)[1:-1] * (col.size - 1)
+    lo, hi = np.floor(pos).astype(np.intp), np.ceil(pos).astype(np.intp)
+    edges = np.unique(col[lo] + (col[hi] - col[lo]) * 0.5)
+    # an edge must lie below the largest value, or the last bin would be empty
     return edges[edges < distinct[-1]]
 
 

@@ -225,6 +225,61 @@ def halfline_exact_1(const double[:, ::1] xs, const int32_t[:, ::1] order,
                 _finish1(&b0, j, nm0, xs, gain, thr, right, nan_mass)
 
 
+def halfline_hist_1(const uint8_t[:, ::1] binned, const int32_t[::1] rows, bint all_rows,
+                    const double[:, ::1] edges, const uint8_t[:, ::1] nonempty,
+                    const int32_t[::1] last_bin, const double[::1] v, double tol,
+                    int n_threads, double[::1] gain, double[::1] thr, uint8_t[::1] right,
+                    double[::1] nan_mass):
+    """halfline_hist for a single weight column.
+
+    Two interleaved histograms (even and odd rows) halve the stalls of consecutive rows
+    falling into the same bin.
+    """
+    cdef intp d = binned.shape[0], n = binned.shape[1], n_act = rows.shape[0]
+    cdef intp j, q, b, last
+    cdef const uint8_t* col
+    cdef double* H
+    cdef double l, tt
+    cdef _Best1 bst
+    with nogil, parallel(num_threads=n_threads):
+        H = <double*> malloc(512 * sizeof(double))
+        for j in prange(d, schedule="dynamic"):
+            col = &binned[j, 0]
+            for q in range(512):
+                H[q] = 0.0
+            if all_rows:
+                for q in range(0, n - 1, 2):
+                    H[col[q]] += v[q]
+                    H[256 + col[q + 1]] += v[q + 1]
+                if n % 2:
+                    H[col[n - 1]] += v[n - 1]
+            else:
+                for q in range(n_act):
+                    H[col[rows[q]]] += v[rows[q]]
+            for b in range(256):
+                H[b] += H[256 + b]
+            last = last_bin[j]
+            tt = 0.0
+            for b in range(last + 1):
+                tt = tt + H[b]
+            bst = _no_best()
+            l = 0.0
+            for b in range(last):
+                l = l + H[b]
+                if nonempty[j, b]:
+                    _update(&bst, l, tt, tol, b)
+            nan_mass[j] = H[255]
+            if bst.pos < 0:
+                gain[j] = -INFINITY
+                thr[j] = NAN
+                right[j] = 0
+            else:
+                gain[j] = bst.gain + (H[255] if H[255] > 0 else 0.0)
+                thr[j] = edges[j, bst.pos]
+                right[j] = bst.right
+        free(H)
+
+
 def halfline_hist(const uint8_t[:, ::1] binned, const int32_t[::1] rows,
                   const double[:, ::1] edges, const uint8_t[:, ::1] nonempty,
                   const int32_t[::1] last_bin, const double[:, ::1] v,
@@ -438,17 +493,17 @@ def samme_hist(const uint8_t[:, ::1] binned, const int32_t[::1] rows,
         free(H)
 
 
-def bin_columns(const double[:, :] X, const double[:, ::1] edges,
+def bin_columns(const double[:, ::1] Xt, const double[:, ::1] edges,
                 const int32_t[::1] n_edges, int n_threads):
-    """Bin every column: bin = number of edges < x; NaN goes to bin 255. Returns (d, n)."""
-    cdef intp n = X.shape[0], d = X.shape[1]
+    """Bin every row of Xt (d, n): bin = number of edges < x; NaN goes to bin 255."""
+    cdef intp n = Xt.shape[1], d = Xt.shape[0]
     out_arr = np.empty((d, n), dtype=np.uint8)
     cdef uint8_t[:, ::1] out = out_arr
     cdef intp i, j, lo, hi, mid
     cdef double x
     for j in prange(d, nogil=True, num_threads=n_threads, schedule="static"):
         for i in range(n):
-            x = X[i, j]
+            x = Xt[j, i]
             if isnan(x):
                 out[j, i] = 255
                 continue
