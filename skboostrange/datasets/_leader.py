@@ -384,6 +384,22 @@ def load_pedestrian_tracks(
     See Also
     --------
     make_leader_tracks : Simulated runs with labels.
+
+    Examples
+    --------
+    A scene of two pedestrians walking side by side (written here; the real scenes
+    live in the data folder's ``tracks/``):
+
+    >>> import tempfile, pathlib, numpy as np
+    >>> from skboostrange.datasets import load_pedestrian_tracks
+    >>> home = pathlib.Path(tempfile.mkdtemp())
+    >>> (home / "tracks" / "ucy_zara01").mkdir(parents=True)
+    >>> k = np.arange(20)
+    >>> obs = [[10 * i, p, 0.4 * i, 0, p - 1.0, 1.0, 0, 0] for i in k for p in (1, 2)]
+    >>> np.savetxt(home / "tracks" / "ucy_zara01" / "obsmat.txt", obs)
+    >>> frame = load_pedestrian_tracks(home, scenes="ucy_zara01", delay=1.2)
+    >>> frame["run"].nunique(), int(frame["is_leader"].sum())
+    (2, 34)
     """
     home = get_data_home(data_home, required=True)
     root = Path(home) / "tracks"

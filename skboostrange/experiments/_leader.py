@@ -294,7 +294,10 @@ def run_leader_experiment(data_home=None, *, simulated=None, quick=False, random
         "so speed and the relative-velocity features take weight that the paper gives "
         "to the spatial ones; its candidates are scripted with no occlusions, identity "
         "switches or crowds, and the robot keeps to a straight corridor, so the "
-        "window stds of motion (relative velocity, heading) are clean cues here.",
+        "window stds of motion (relative velocity, heading) are clean cues here. The "
+        "simulated gait sway (3 cm at 0.9 Hz) is present only while a person walks, "
+        "which makes the derivatives of the velocity (d_speed, d_rel_vy) a "
+        "walking-or-standing cue that a smoother tracker would remove.",
     ]
     report.add("Comparison with the paper", "\n".join(lines))
 
