@@ -72,7 +72,8 @@ def main():
                      "yes" if rate >= target else "no"))
     print(f"LeaderTrackFeatures on {len(base):,} rows, {args.tracks:,} tracks, "
           f"best of {args.repeat}\n")
-    head = ("smoother", "displacement_frame", "input row order", "seconds", "rows/s", "target rows/s", "met")
+    head = ("smoother", "displacement_frame", "input row order", "seconds", "rows/s",
+            "target rows/s", "met")
     print("| " + " | ".join(head) + " |")
     print("|" + "|".join("---" for _ in head) + "|")
     for r in rows:

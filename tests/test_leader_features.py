@@ -72,9 +72,9 @@ def _reference(frame, window, frame_kind="robot"):
                 ddx, ddy = x[i] - x[j], y[i] - y[j]
                 sag = np.cos(hj) * ddx + np.sin(hj) * ddy
                 lat = -np.sin(hj) * ddx + np.cos(hj) * ddy
+            bearing = np.arctan2(-s * dx + c * dy, c * dx + s * dy)
             rows.append([speed, rh, c * (vx - rvx) + s * (vy - rvy),
-                         -s * (vx - rvx) + c * (vy - rvy), np.arctan2(-s * dx + c * dy, c * dx + s * dy),
-                         np.hypot(dx, dy), lat, sag])
+                         -s * (vx - rvx) + c * (vy - rvy), bearing, np.hypot(dx, dy), lat, sag])
         base = np.array(rows)
         unwrapped = base.copy()
         for k in ANGLE_BASE:
@@ -365,7 +365,8 @@ def test_sklearn_contract():
     feats.fit(X)
     assert feats.n_features_in_ == X.shape[1]
     names = feats.get_feature_names_out()
-    assert list(names[:8]) == NAMES and names[8] == "d_speed" and names[-1] == "std_sagittal_displacement"
+    assert list(names[:8]) == NAMES and names[8] == "d_speed"
+    assert names[-1] == "std_sagittal_displacement"
     restored = pickle.loads(pickle.dumps(feats))
     np.testing.assert_array_equal(restored.transform(X), feats.transform(X))
     out = clone(feats).set_output(transform="pandas").fit_transform(X.iloc[::-1])

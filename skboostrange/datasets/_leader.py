@@ -176,7 +176,9 @@ def make_leader_tracks(
     # the lateral wander follows the distance walked (a standing person stays put)
     walked = np.concatenate([np.zeros((n_runs, 1)), np.cumsum(speed[:, :-1] * dt, axis=1)], axis=1)
     wavelength = (v0[:, 0] * u(8.0, 15.0))[:, None]
-    lateral = np.clip(u(-0.4, 0.4), -half + 0.4, half - 0.4)[:, None] + u(0.1, 0.35)[:, None] * np.sin(
+    centre = np.clip(u(-0.4, 0.4), -half + 0.4, half - 0.4)[:, None]
+    amplitude = u(0.1, 0.35)[:, None]
+    lateral = centre + amplitude * np.sin(
         2 * np.pi * walked / wavelength + u(0, 2 * np.pi)[:, None]
     )
     aside = _smoothstep(after / u(1.5, 2.5)[:, None])
@@ -403,7 +405,9 @@ def load_pedestrian_tracks(
     """
     home = get_data_home(data_home, required=True)
     root = Path(home) / "tracks"
-    scenes = list(_SCENES) if scenes is None else [scenes] if isinstance(scenes, str) else list(scenes)
+    if scenes is None:
+        scenes = list(_SCENES)
+    scenes = [scenes] if isinstance(scenes, str) else list(scenes)
     bad = [s for s in scenes if s not in _SCENES]
     if bad or not scenes:
         raise ValueError(f"scenes must be among {list(_SCENES)}, got {scenes!r}.")
@@ -431,7 +435,8 @@ def load_pedestrian_tracks(
         head = np.arctan2(lead["vy"], lead["vx"]).where(
             np.hypot(lead["vx"], lead["vy"]) > 0.05
         )
-        lead = lead.assign(theta=head.groupby(lead["ped_id"]).ffill().groupby(lead["ped_id"]).bfill())
+        head = head.groupby(lead["ped_id"]).ffill().groupby(lead["ped_id"]).bfill()
+        lead = lead.assign(theta=head)
         robot = lead.assign(step=lead["step"] + lag)[
             ["ped_id", "step", "x", "y", "theta", "vx", "vy"]
         ].rename(columns={"ped_id": "leader_id", "x": "robot_x", "y": "robot_y",

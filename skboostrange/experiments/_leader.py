@@ -238,7 +238,8 @@ def run_leader_experiment(data_home=None, *, simulated=None, quick=False, random
     top8 = top8.join(PAPER_TOP8, how="outer").sort_values(["ours", "paper"], ascending=False)
     top8.index.name = "feature"
     report.add("Table I: the eight kept features and their contribution ratios "
-               "(8-feature model on all runs; paper's values alongside)", top8.round(3))
+               "(8-feature model on all runs; paper's values alongside)",
+               top8.round(3).astype(object).where(top8.notna(), "-"))
 
     # ---- (5) comparison with the paper
     mean = contrib["mean"]
