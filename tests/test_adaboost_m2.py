@@ -185,9 +185,9 @@ def test_accuracy_against_samme_and_decision_list(loader, capsys):
     scores = {}
     for name, est in [
         ("AdaBoostM2", AdaBoostM2(n_estimators=rounds)),
-        ("StumpAdaBoost (SAMME)", StumpAdaBoost(n_estimators=rounds)),
-        ("SequentialDecisionList", SequentialDecisionList(StumpAdaBoost(n_estimators=rounds),
-                                                          cv=None)),
+        ("StumpAdaBoost (SAMME)", StumpAdaBoost(n_estimators=rounds, n_jobs=1)),
+        ("SequentialDecisionList",
+         SequentialDecisionList(StumpAdaBoost(n_estimators=rounds, n_jobs=1), cv=None)),
     ]:
         scores[name] = est.fit(Xtr, ytr).score(Xte, yte)
     with capsys.disabled():

@@ -158,7 +158,8 @@ def test_plot_contributions(tmp_path, data):
     labels = [t.get_text() for t in ax.get_xticklabels()]
     assert labels == ratio.sort_values(ascending=False, kind="stable").index.tolist()
     ax.figure.savefig(tmp_path / "contributions.png")
-    clf = SequentialDecisionList(StumpAdaBoost(n_estimators=10, n_jobs=1), cv=None).fit(X, y)
+    base = StumpAdaBoost(n_estimators=10, n_jobs=1)
+    clf = SequentialDecisionList(base, cv=None).fit(X, y)
     ax2 = plot_contributions(clf, column=2, top=3)
     assert len(ax2.patches) == 3
     with pytest.raises(ValueError, match="column must be one of"):

@@ -1,4 +1,4 @@
-"""ViolaJonesBoost: Table I of Martinez Mozos et al. 2005, checked by hand and by brute force."""
+"""ViolaJonesBoost: Table I of Martinez Mozos et al. 2005, by hand and by brute force."""
 
 import pickle
 
@@ -227,3 +227,14 @@ def test_hist_splitter_agrees_on_few_distinct_values():
     a = ViolaJonesBoost(n_estimators=15).fit(X, y)
     b = ViolaJonesBoost(n_estimators=15, splitter="hist").fit(X, y)
     np.testing.assert_allclose(a.decision_function(X), b.decision_function(X))
+
+
+def test_tuned_threshold_classifier_cv():
+    from sklearn.model_selection import TunedThresholdClassifierCV
+
+    X, y = make_classification(n_samples=300, n_features=6, weights=[0.8], random_state=0)
+    tuned = TunedThresholdClassifierCV(ViolaJonesBoost(n_estimators=15),
+                                       response_method="decision_function",
+                                       scoring="balanced_accuracy").fit(X, y)
+    d = tuned.estimator_.decision_function(X)
+    np.testing.assert_array_equal(tuned.predict(X), (d >= tuned.best_threshold_) * 1)

@@ -343,7 +343,7 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
             float(np.average(train_dec[:, k] != (y_idx == k), weights=weights))
             for k in range(K)
         ]
-        self.binary_training_errors_ = {c: e for c, e in zip(self.classes_.tolist(), errors)}
+        self.binary_training_errors_ = dict(zip(self.classes_.tolist(), errors))
 
         self.order_scores_ = {}
         if fixed is not None:

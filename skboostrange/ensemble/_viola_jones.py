@@ -246,8 +246,10 @@ class ViolaJonesBoost(ClassifierMixin, BaseEstimator):
         self.n_classes_ = 2
         rounds = list(self._rounds(X, y01, sample_weight))
         self.stump_features_ = np.array([r["feature"] for r in rounds], dtype=np.intp)
-        self.stump_thresholds_ = np.array([r["threshold"] for r in rounds], dtype=np.float64)
-        self.stump_missing_right_ = np.array([r["missing_right"] for r in rounds], dtype=bool)
+        self.stump_thresholds_ = np.array([r["threshold"] for r in rounds],
+                                          dtype=np.float64)
+        self.stump_missing_right_ = np.array([r["missing_right"] for r in rounds],
+                                             dtype=bool)
         self.stump_values_ = np.array([r["values"] for r in rounds], dtype=np.intp).reshape(
             -1, 2)
         self.estimator_weights_ = np.array([r["alpha"] for r in rounds], dtype=np.float64)
