@@ -298,7 +298,7 @@ def test_pipeline_cross_validation_and_grid_search(data):
 
     segs, y, groups = data
     pipe = Pipeline([("features", SegmentFeatures()),
-                     ("boost", StumpAdaBoost(n_estimators=20, random_state=0))])
+                     ("boost", StumpAdaBoost(n_estimators=20, n_jobs=1, random_state=0))])
     scores = cross_val_score(pipe, segs, y, groups=groups, cv=GroupKFold(n_splits=3))
     assert scores.shape == (3,) and np.all(scores > 0.8)
     grid = GridSearchCV(pipe, {"features__features": [None, ["width", "n_points"]]},

@@ -202,7 +202,9 @@ def run_people_experiment(data_home=None, *, simulated=None, quick=False, random
         ``report.results`` holds ``summary`` (DataFrame: one row per detector),
         ``confusion`` (dict of 2x2 arrays, rows true person / no person, columns
         detected person / no person), ``contributions`` (Series), ``top_features``,
-        ``data`` ("leg_tracker" or "simulated"), ``n_persons``, ``n_no_persons``.
+        ``data`` ("leg_tracker" or "simulated"), ``n_persons``, ``n_no_persons``, and
+        the samples: ``segments`` (Segments), ``y`` (labels) and ``folds`` (the group
+        of every segment for ``GroupKFold``).
 
     References
     ----------
@@ -307,6 +309,7 @@ def run_people_experiment(data_home=None, *, simulated=None, quick=False, random
                           top_features=list(top.index),
                           data="leg_tracker" if use_real else "simulated",
                           n_persons=int(y.sum()), n_no_persons=int((y == 0).sum()),
+                          segments=segs, y=y, folds=folds,
                           seconds=time.perf_counter() - t0)
     log("done")
     return report
