@@ -345,6 +345,9 @@ def test_extra_columns_ignored_and_renamed_columns():
     renamed = X.rename(columns={"x": "px", "track_id": "id", "robot_theta": "yaw"})
     feats = LeaderTrackFeatures(columns={"x": "px", "track_id": "id", "robot_theta": "yaw"})
     np.testing.assert_array_equal(feats.fit_transform(renamed), ref)
+    np.testing.assert_array_equal(clone(feats).fit_transform(renamed), ref)
+    with pytest.raises(ValueError, match="x='px'"):
+        feats.fit(X)  # the renamed column is absent from the original table
 
 
 def test_structured_array_input():

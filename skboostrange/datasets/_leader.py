@@ -374,6 +374,10 @@ def load_pedestrian_tracks(
         followed pedestrian) and ``same_group`` (``groups.txt`` puts the candidate
         in the leader's group).
 
+    See Also
+    --------
+    make_leader_tracks : Simulated runs with labels.
+
     Notes
     -----
     Sources: UCY "Crowds by example" (A. Lerner, Y. Chrysanthou and D. Lischinski,
@@ -382,10 +386,6 @@ def load_pedestrian_tracks(
     ICCV 2009), as collected by the OpenTraj project. These annotations have no
     robot in them; the follower is virtual and the data carries no good/bad
     labels. ``is_leader`` marks who is being followed by construction.
-
-    See Also
-    --------
-    make_leader_tracks : Simulated runs with labels.
 
     Examples
     --------

@@ -295,7 +295,7 @@ class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
         return self._compute(frame, names)
 
     def get_feature_names_out(self, input_features=None):
-        """Names of the 24 output features.
+        """Get the names of the 24 output features.
 
         Parameters
         ----------
