@@ -350,6 +350,13 @@ def test_extra_columns_ignored_and_renamed_columns():
         feats.fit(X)  # the renamed column is absent from the original table
 
 
+def test_datetime_times_are_seconds():
+    X = _sim(n_runs=3)
+    ref = LeaderTrackFeatures().fit_transform(X)
+    Y = X.assign(t=pd.Timestamp("2024-05-01 12:00") + pd.to_timedelta(X["t"], unit="s"))
+    np.testing.assert_allclose(LeaderTrackFeatures().fit_transform(Y), ref, atol=1e-9)
+
+
 def test_structured_array_input():
     X = _sim(n_runs=3).drop(columns=["situation", "label"])
     rec = X.to_records(index=False)

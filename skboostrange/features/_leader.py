@@ -120,7 +120,7 @@ class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
     ----------
     columns : dict, default=None
         Overrides of the input column names, keyed by role: ``track_id``, ``t``
-        (seconds), ``x``, ``y`` (candidate position, world frame, metres),
+        (seconds, or datetime/timedelta values), ``x``, ``y`` (candidate position, world frame, metres),
         ``robot_x``, ``robot_y``, ``robot_theta`` (robot pose, world frame), and the
         optional velocities ``vx``, ``vy`` (candidate, world frame, m/s) and
         ``robot_vx``, ``robot_vy``. Unlisted roles keep their default name (the role
@@ -346,7 +346,16 @@ class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
                 f"in row {row}."
             )
         codes, uniques = pd.factorize(track_raw, sort=False)
-        t = self._numeric(frame, names["t"], "t")
+        t_col = frame[names["t"]]
+        if pd.api.types.is_datetime64_any_dtype(t_col) or pd.api.types.is_timedelta64_dtype(
+            t_col
+        ):
+            if t_col.isna().any():
+                raise ValueError(f"Column {names['t']!r} (t) has missing times.")
+            origin = t_col.min()
+            t = ((t_col - origin) / pd.Timedelta(seconds=1)).to_numpy(dtype=np.float64)
+        else:
+            t = self._numeric(frame, names["t"], "t")
         use = {role: self._numeric(frame, names[role], role) for role in _REQUIRED[2:]}
         if self.smoother == "given":
             use["vx"] = self._numeric(frame, names["vx"], "vx")
