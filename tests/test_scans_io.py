@@ -100,6 +100,23 @@ def test_csv_single_scan_without_scan_column(tmp_path):
     assert scans.ranges.shape == (1, 3) and scans.beam_labels is None
 
 
+def test_csv_one_file_per_scan(tmp_path):
+    paths = []
+    for k in range(3):
+        p = tmp_path / f"scan_{k}.csv"
+        p.write_text("theta,range,label\n" + "".join(
+            f"{-0.1 + 0.05 * i:.2f},{1.0 + k + 0.1 * i},{int(i == 2)}\n" for i in range(5)))
+        paths.append(p)
+    scans = read_scan_csv(paths, range_max=10.0)
+    assert scans.ranges.shape == (3, 5)
+    np.testing.assert_allclose(scans.ranges[2], 3.0 + 0.1 * np.arange(5))
+    assert scans.beam_labels[:, 2].tolist() == [1, 1, 1]
+    bad = tmp_path / "other.csv"
+    bad.write_text("theta,range\n0.0,1.0\n0.1,1.0\n")
+    with pytest.raises(ValueError, match="geometry|beams"):
+        read_scan_csv([paths[0], bad])
+
+
 def test_csv_errors_name_file_and_line(tmp_path):
     path = tmp_path / "bad.csv"
     path.write_text("theta,range,label\n0.0,1.0,0\n0.1,oops,0\n0.2,1.0,1\n0.3,1.0,1\n")

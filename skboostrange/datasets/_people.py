@@ -96,8 +96,8 @@ def make_people_scans(n_scans=200, n_beams=768, *, fov=1.5 * np.pi, n_sequences=
 
     Each sequence is one rectangular room (4-10 m by 3-7 m) with a static sensor near
     one end and random clutter along the other walls: boxes, chairs (four thin legs,
-    a classic false positive), bins and poles. Up to ``max_people`` people walk (0.3-1.4 m/s, bouncing off the walls)
-    or stand; a person is two legs, circles of radius ``leg_radius`` 0.2 m apart,
+    a classic false positive), bins and poles. Up to ``max_people`` people walk
+    (0.3-1.4 m/s, bouncing off the walls) or stand; a person is two legs, circles of radius ``leg_radius`` 0.2 m apart,
     swinging along the walking direction. Ranges are ray-cast exactly and then get
     Gaussian noise; beams without a return within ``range_max`` and random dropouts
     are ``inf``.

@@ -169,8 +169,8 @@ def run_people_experiment(data_home=None, *, simulated=None, quick=False, random
     :class:`~skboostrange.features.SegmentFeatures`; :class:`StumpAdaBoost` learns to
     tell leg segments from the rest, starting, as the paper's algorithm does, from
     equal total weight on both classes (``class_weight="balanced"``; a row with
-    uniform initial weights is added for comparison). On the real leg_tracker bags, positives are the
-    segments of the positive bags whose centroid lies within 0.1 m of an annotated leg
+    uniform initial weights is added for comparison). On the real leg_tracker bags,
+    positives are the segments of the positive bags whose centroid lies within 0.1 m of an annotated leg
     cluster (their other segments are unreliable and not used) and negatives are all
     segments of ``negative_2.bag``. Evaluation leaves whole bags out: fold ``f`` tests
     positive bag ``f`` together with the ``f``-th of six contiguous time blocks of the

@@ -151,8 +151,10 @@ def read_scan_csv(path, *, range_max=np.inf, range_min=0.0, errors="raise"):
 
     Parameters
     ----------
-    path : str or path-like
-        The file (see :func:`iter_scan_csv` for the format).
+    path : str, path-like or list of them
+        The file (see :func:`iter_scan_csv` for the format), or several files (for
+        example one file per scan) read in the given order and joined; they must share
+        the beam angles.
     range_max, range_min : float
         Valid range interval.
     errors : {"raise", "skip"}, default="raise"
@@ -173,8 +175,12 @@ def read_scan_csv(path, *, range_max=np.inf, range_min=0.0, errors="raise"):
     >>> scans.n_beams, scans.beam_labels.tolist()
     (3, [[0, 1, 1]])
     """
-    batches = list(iter_scan_csv(path, range_max=range_max, range_min=range_min,
-                                 errors=errors))
+    paths = [path] if isinstance(path, (str, Path)) or not hasattr(path, "__iter__") \
+        else list(path)
+    if not paths:
+        raise ValueError("path is an empty list of files.")
+    batches = [b for p in paths for b in iter_scan_csv(
+        p, range_max=range_max, range_min=range_min, errors=errors)]
     out = LaserScans.concatenate(batches) if len(batches) > 1 else batches[0]
     out.n_skipped = sum(b.n_skipped for b in batches)
     return out
