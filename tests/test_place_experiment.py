@@ -32,10 +32,18 @@ def check_report(report):
 
 
 def test_places_experiment_simulated_quick():
-    report = run_places_experiment(simulated=True, quick=True)
+    # fewer stumps than the paper's 100 keep the test fast; the code path is the same
+    report = run_places_experiment(simulated=True, quick=True, n_estimators=20)
     assert report.results["data"]["simulated"]
     assert "Generated floor plans" in str(report)
     check_report(report)
+    matplotlib = pytest.importorskip("matplotlib")
+    matplotlib.use("Agg")
+    from skboostrange.maps import plot_place_map
+
+    cross = report.results["cross_building"]
+    ax = plot_place_map(cross["grid"], cross["poses"], cross["y_pred"])
+    assert len(ax.get_legend().get_texts()) == len(set(cross["y_pred"]))
 
 
 def test_places_experiment_real_quick(shared_data):
@@ -45,17 +53,11 @@ def test_places_experiment_real_quick(shared_data):
     check_report(report)
 
 
-def test_places_experiment_plot():
-    matplotlib = pytest.importorskip("matplotlib")
-    matplotlib.use("Agg")
-    from skboostrange.maps import plot_place_map
-
-    report = run_places_experiment(simulated=True, quick=True, n_estimators=5)
-    cross = report.results["cross_building"]
-    ax = plot_place_map(cross["grid"], cross["poses"], cross["y_pred"])
-    assert len(ax.get_legend().get_texts()) >= 1
-
-
 def test_places_experiment_needs_data_when_forced(tmp_path):
     with pytest.raises(FileNotFoundError, match="ipa maps"):
         run_places_experiment(tmp_path, simulated=False, quick=True)
+
+
+def test_places_experiment_unknown_map():
+    with pytest.raises(ValueError, match="not available"):
+        run_places_experiment(simulated=True, quick=True, within_map="Fr79")

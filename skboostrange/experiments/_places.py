@@ -52,7 +52,7 @@ def _config(quick, simulated):
                 sim_rooms=8)
 
 
-def _load_maps(home, simulated, cfg, random_state):
+def _load_maps(home, simulated, cfg, random_state, wanted):
     from skboostrange.maps import make_floor_plan
 
     if simulated:
@@ -62,14 +62,25 @@ def _load_maps(home, simulated, cfg, random_state):
             maps[f"sim{i}"] = make_floor_plan(
                 n_rooms=cfg["sim_rooms"], n_corridors=1 + i % 2, clutter=1.0,
                 random_state=rng.randint(2**31 - 1))
+        _check_wanted(wanted, maps)
         return maps, "sim0", "sim0"
     from skboostrange.datasets import IPA_MAPS, load_ipa_map
 
+    _check_wanted(wanted, IPA_MAPS)
     names = list(IPA_MAPS)
-    if cfg["maps_vi"] is not None:  # quick: Fr52 and one more (small) map
+    if cfg["maps_vi"] is not None:  # quick: Fr52 and one or two more (small) maps
         names = ["Fr52", "lab_ipa", "lab_c_furnitures"][: max(cfg["maps_vi"],
                                                                cfg["cross_train"] + 1)]
+        names += [n for n in wanted if n is not None and n not in names]
     return {n: load_ipa_map(n, home) for n in names}, "Fr52", _REAL_CROSS_TEST
+
+
+def _check_wanted(wanted, available):
+    for name in wanted:
+        if name is not None and name not in available:
+            raise ValueError(
+                f"map {name!r} is not available; choose one of {sorted(available)}."
+            )
 
 
 def _scans(grid, stride, n_beams, max_range, transformer):
@@ -95,7 +106,7 @@ def _name(order):
 
 def run_places_experiment(data_home=None, *, simulated=None, quick=False, random_state=0,
                           verbose=0, n_estimators=100, n_beams=360, max_range=30.0,
-                          n_jobs=None):
+                          within_map=None, test_map=None, n_jobs=None):
     """Reproduce the place-classification experiments of Martinez Mozos et al. (2005).
 
     Scans of ``n_beams`` beams are ray-cast from the free cells of labelled floor plans
@@ -141,6 +152,11 @@ def run_places_experiment(data_home=None, *, simulated=None, quick=False, random
         Beams per simulated scan (1 degree, as in the paper).
     max_range : float, default=30.0
         Maximum range of the simulated scans, metres.
+    within_map : str, default=None
+        The building of Tables IV, V and VII; None means ``"Fr52"`` (``"sim0"`` for
+        generated plans).
+    test_map : str, default=None
+        The building never seen of Sec. V-C; None means ``"Fr52"`` (``"sim0"``).
     n_jobs : int, default=None
         Parallel jobs of the decision list's binary fits.
 
@@ -179,7 +195,10 @@ def run_places_experiment(data_home=None, *, simulated=None, quick=False, random
         if verbose:
             print(f"[places {time.perf_counter() - t_start:6.1f}s] {msg}", flush=True)
 
-    maps, within, cross_test = _load_maps(home, simulated, cfg, random_state)
+    maps, within, cross_test = _load_maps(home, simulated, cfg, random_state,
+                                          [within_map, test_map])
+    within = within if within_map is None else within_map
+    cross_test = cross_test if test_map is None else test_map
     transformer = PlaceScanFeatures(max_range=max_range).set_output(transform="pandas")
     data = {}
     for name, grid in maps.items():
@@ -241,7 +260,11 @@ def run_places_experiment(data_home=None, *, simulated=None, quick=False, random
 
     # ---- Table VI: decision list vs AdaBoost.M2 on every map
     rows = []
-    for name, dd in data.items():
+    names_vi = list(data)
+    if cfg["maps_vi"] is not None:  # quick: the building of Table IV and one more
+        names_vi = [within] + [n for n in names_vi if n != within][: cfg["maps_vi"] - 1]
+    for name in names_vi:
+        dd = data[name]
         tr_, te_ = dd["left"], ~dd["left"]
         if len(np.unique(dd["y"][tr_])) < 2 or te_.sum() == 0:
             continue
@@ -336,6 +359,8 @@ def _discussion(simulated, within, cross_test, table_iv, table_vi, acc_x, acc_m2
     sdl_mean = float(table_vi["decision list [%]"].mean())
     m2_mean = float(table_vi["AdaBoost.M2 [%]"].mean())
     src = "generated floor plans" if simulated else "the ipa maps"
+    low_sdl = table_vi["decision list [%]"].idxmin()
+    low_m2 = table_vi["AdaBoost.M2 [%]"].idxmin()
     parts = [
         "The paper's scans were simulated on the authors' own hand-labelled maps of "
         f"building 79 and the Intel lab; these are simulated on {src}, with different "
@@ -364,10 +389,9 @@ def _discussion(simulated, within, cross_test, table_iv, table_vi, acc_x, acc_m2
         + "The paper does not describe the weak learner of its AdaBoost.M2; ours chooses "
         "per round one feature with a separately thresholded stump for every class "
         "(100 rounds), a strong multi-class weak learner, while the list uses 100 stumps "
-        "per binary classifier. Both methods drop together on the same maps "
-        f"(lowest: {table_vi['decision list [%]'].idxmin()}), so the differences "
-        "between maps come from the maps (how alike their left and right halves are), "
-        "not from the learners.",
+        "per binary classifier. "
+        + (f"Both methods are lowest on the same map ({low_sdl})." if low_sdl == low_m2
+           else f"The decision list is lowest on {low_sdl}, AdaBoost.M2 on {low_m2}."),
         f"On the unseen building ({cross_test}) the decision list gets "
         f"{100 * acc_x:.2f} % and AdaBoost.M2 {100 * acc_m2x:.2f} % (paper 82.23 % on the "
         "Intel lab, trained on building 79 only); the transfer depends on how alike the "
