@@ -92,8 +92,11 @@ def plot_contributions(estimator_or_ratio, *, column="total", top=None, ax=None,
         order = order[: int(top)]
     names = [str(ratio.index[i]) for i in order]
     plt = _pyplot()
-    if ax is None:
-        _, ax = plt.subplots(figsize=(max(4.0, 0.35 * len(order) + 1.5), 3.5))
+    created = ax is None
+    if created:
+        longest = max((len(s) for s in names), default=1)
+        height = 3.0 + (0.065 * longest if len(order) > 6 else 0.3)
+        _, ax = plt.subplots(figsize=(max(4.0, 0.35 * len(order) + 1.5), height))
     pos = np.arange(len(order))
     ax.bar(pos, values[order], color=color)
     ax.set_xticks(pos)
@@ -105,4 +108,6 @@ def plot_contributions(estimator_or_ratio, *, column="total", top=None, ax=None,
         title = "Contribution ratio" if label is None else f"Contribution ratio ({label})"
     ax.set_title(title)
     ax.set_xlim(-0.6, len(order) - 0.4)
+    if created:
+        ax.figure.tight_layout()
     return ax

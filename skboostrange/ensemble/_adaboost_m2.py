@@ -116,7 +116,7 @@ class AdaBoostM2(ClassifierMixin, BaseEstimator):
         NaN for a constant class stump.
     stump_missing_right_ : ndarray of shape (n_estimators_, n_classes), dtype bool
         Whether NaN goes right, per class stump.
-    stump_values_ : ndarray of shape (n_estimators_, n_classes, 2), dtype intp
+    stump_values_ : ndarray of shape (n_estimators_, n_classes, 2), dtype int8
         ``h(x, k)`` (0 or 1) on the left and right side of class ``k``'s stump.
     estimator_weights_ : ndarray of shape (n_estimators_,)
         ``ln(1 / beta_t)``.
@@ -218,11 +218,11 @@ class AdaBoostM2(ClassifierMixin, BaseEstimator):
         self.stump_missing_right_ = np.array(
             [r["missing_right"] for r in rounds], dtype=bool).reshape(T, K)
         self.stump_values_ = np.array([r["values"] for r in rounds],
-                                      dtype=np.intp).reshape(T, K, 2)
+                                      dtype=np.int8).reshape(T, K, 2)
         self.estimator_weights_ = np.array([r["alpha"] for r in rounds], dtype=np.float64)
         self.estimator_errors_ = np.array([r["eps"] for r in rounds], dtype=np.float64)
         self.n_estimators_ = T
-        self._flat = self._flatten()
+        self._flat_cache = None
         return self
 
     def _rounds(self, X, y_idx, sample_weight):
@@ -307,6 +307,18 @@ class AdaBoostM2(ClassifierMixin, BaseEstimator):
         vals[:, 1] = np.where(real[j], right, const_one)
         return ({"feature": int(j), "thresholds": thr, "missing_right": nan_r,
                  "values": vals}, float(score[j]))
+
+    @property
+    def _flat(self):
+        """The stumps as kernel arrays, built on first use (not pickled)."""
+        if getattr(self, "_flat_cache", None) is None:
+            self._flat_cache = self._flatten()
+        return self._flat_cache
+
+    def __getstate__(self):
+        state = super().__getstate__()
+        state.pop("_flat_cache", None)
+        return state
 
     def _flatten(self):
         """One kernel stump per (round, class): value ``alpha_t`` on class k's column."""
@@ -500,4 +512,4 @@ class AdaBoostM2(ClassifierMixin, BaseEstimator):
                                     self.n_features_in_)
 
     def __sklearn_is_fitted__(self):
-        return hasattr(self, "stump_features_") and hasattr(self, "_flat")
+        return hasattr(self, "stump_features_") and hasattr(self, "estimator_weights_")

@@ -57,14 +57,15 @@ def _fit_binary(estimator, X, y_bin, train, test, sample_weight):
     A training fold holding one class only (possible for a tiny class in a cross-
     validation fold) is not fitted: its margins are the constant +1 or -1 of that class.
     """
+    n = X.shape[0]
     yt = y_bin[train]
     if np.unique(yt).size < 2:
         return None, np.full(test.size, 1.0 if yt[0] == 1 else -1.0)
     params = {}
     if sample_weight is not None:
         params["sample_weight"] = sample_weight[train]
-    estimator.fit(X[train], yt, **params)
-    return estimator, _binary_margin(estimator, X[test])
+    estimator.fit(X if train.size == n else X[train], yt, **params)
+    return estimator, _binary_margin(estimator, X if test.size == n else X[test])
 
 
 def _effective(f):
