@@ -17,7 +17,7 @@ def test_notebooks_exist():
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
-def test_notebook_runs(path, shared_data, monkeypatch, tmp_path):
+def test_notebook_runs(path, monkeypatch):
     monkeypatch.setenv("SKBOOSTRANGE_QUICK", "1")
     monkeypatch.setenv("MPLBACKEND", "Agg")
     nb = nbformat.read(path, as_version=4)
