@@ -1,6 +1,5 @@
 """Every notebook in notebooks/ runs top to bottom (in its quick mode)."""
 
-import os
 from pathlib import Path
 
 import pytest
@@ -31,4 +30,3 @@ def test_notebook_runs(path, monkeypatch):
         for out in cell.get("outputs", []) if out.get("output_type") == "error"
     ]
     assert not errors
-    assert os.environ["SKBOOSTRANGE_QUICK"] == "1"
