@@ -283,3 +283,23 @@ def test_chunked_batches_equal_single_rows(room_scans):
     t = PlaceScanFeatures(max_range=8.0).fit(X)
     full = t.transform(X)
     np.testing.assert_allclose(full[1050:1060], t.transform(X[1050:1060]), rtol=1e-12)
+
+
+def test_compiled_moments_match_numpy(room_scans):
+    from skboostrange.features._polygon import polygon_moments_fast
+
+    rng = np.random.RandomState(4)
+    cases = [room_scans, rng.uniform(0.1, 5, (20, 7)), np.full((2, 2), 3.0),
+             np.full((2, 1), 3.0)]
+    for d in cases:
+        ang = -np.pi + 2 * np.pi * np.arange(d.shape[1]) / d.shape[1]
+        x, y = d * np.cos(ang), d * np.sin(ang)
+        ref, fast = polygon_moments(x, y), polygon_moments_fast(x, y)
+        for key in ref:
+            np.testing.assert_allclose(fast[key], ref[key], rtol=1e-9, atol=1e-12,
+                                       err_msg=key)
+    # a clockwise polygon: same area and moments as its counter-clockwise twin
+    x, y = _xy(rng.uniform(1, 2, 9), -np.pi + 2 * np.pi * np.arange(9) / 9)
+    ccw, cw = polygon_moments_fast(x, y), polygon_moments_fast(x[:, ::-1], y[:, ::-1])
+    for key in ("area", "mu20", "mu02", "mu11", "mu30", "mu21"):
+        np.testing.assert_allclose(cw[key], ccw[key], rtol=1e-12)

@@ -7,8 +7,8 @@ from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
 from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import _check_feature_names_in, check_is_fitted, validate_data
 
-from skboostrange.features._lines import beams_on_lines, minima_pair
-from skboostrange.features._polygon import polygon_moments, hu_invariants
+from skboostrange.features._lines import beams_on_lines, capped_diff_stats, minima_pair
+from skboostrange.features._polygon import hu_invariants, polygon_moments_fast
 
 __all__ = ["PlaceScanFeatures"]
 
@@ -264,10 +264,7 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
         # ---- set B
         diff = np.abs(d - np.roll(d, -1, axis=1))
         cols += [diff.mean(axis=1), diff.std(axis=1)]
-        for c in self.max_range_values_:
-            dc = np.minimum(d, c)
-            dcd = np.abs(dc - np.roll(dc, -1, axis=1))
-            cols += [dcd.mean(axis=1), dcd.std(axis=1)]
+        cols += list(capped_diff_stats(d, self.max_range_values_).T)
         cols += [d.mean(axis=1), d.std(axis=1)]
         cols += list(_gap_counts(diff, self.gap_thresholds_).T)
         angles = self.angle_min + 2.0 * np.pi * np.arange(m) / m
@@ -278,7 +275,7 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
         pair = minima_pair(d)
         cols += [pair[:, 0], pair[:, 1]]
         # ---- set P
-        mom = polygon_moments(x, y)
+        mom = polygon_moments_fast(x, y)
         area, perim = mom["area"], mom["perimeter"]
         valid = mom["valid"]
         safe_p = np.where(perim > 0, perim, 1.0)

@@ -2,7 +2,21 @@
 
 import numpy as np
 
-__all__ = ["polygon_moments", "hu_invariants"]
+__all__ = ["polygon_moments", "polygon_moments_fast", "hu_invariants"]
+
+_KEYS = ("area", "perimeter", "cx", "cy", "valid", "mu00", "mu20", "mu02", "mu11",
+         "mu30", "mu03", "mu21", "mu12")
+
+
+def polygon_moments_fast(x, y):
+    """:func:`polygon_moments` computed by a compiled per-polygon loop (same output)."""
+    from skboostrange.features._lines import polygon_moment_kernel
+
+    out = polygon_moment_kernel(np.ascontiguousarray(x, dtype=np.float64),
+                                np.ascontiguousarray(y, dtype=np.float64))
+    mom = {k: out[:, i] for i, k in enumerate(_KEYS)}
+    mom["valid"] = mom["valid"] > 0
+    return mom
 
 
 def polygon_moments(x, y):
