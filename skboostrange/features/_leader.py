@@ -95,18 +95,18 @@ class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
     base features are computed in the robot frame (x forward, y left) from the
     candidate's position and velocity and the robot's pose and velocity:
 
-    1. ``speed``: the candidate's speed ``||v_c||``;
-    2. ``relative_heading``: ``atan2(v_cy, v_cx) - robot_theta``, wrapped to
-       (-pi, pi]; 0 when the candidate's velocity is exactly zero;
-    3. ``rel_vx``, 4. ``rel_vy``: ``v_c - v_robot`` rotated into the robot frame;
-    5. ``bearing``: the angle of the candidate's position in the robot frame;
-    6. ``distance``: the robot-candidate distance;
-    7. ``lateral_displacement``, 8. ``sagittal_displacement``: with
-       ``displacement_frame="robot"``, the candidate's position in the robot frame
-       (y, signed, and x); with ``displacement_frame="track"``, the candidate's
-       displacement over the trailing ``window`` split across (left positive) and
-       along its own heading at the window's first row (the robot's heading when the
-       candidate's velocity there is exactly zero).
+    * ``speed``: the candidate's speed ``||v_c||``;
+    * ``relative_heading``: ``atan2(v_cy, v_cx) - robot_theta``, wrapped to
+      (-pi, pi]; 0 when the candidate's velocity is exactly zero;
+    * ``rel_vx``, ``rel_vy``: ``v_c - v_robot`` rotated into the robot frame;
+    * ``bearing``: the angle of the candidate's position in the robot frame;
+    * ``distance``: the robot-candidate distance;
+    * ``lateral_displacement``, ``sagittal_displacement``: with
+      ``displacement_frame="robot"``, the candidate's position in the robot frame
+      (y, signed, and x); with ``displacement_frame="track"``, the candidate's
+      displacement over the trailing ``window`` split across (left positive) and
+      along its own heading at the window's first row (the robot's heading when the
+      candidate's velocity there is exactly zero).
 
     Then, per track and in time order, the time derivative of each base feature
     (``d_<name>``: backward difference divided by the time step, angle differences
