@@ -337,3 +337,35 @@ def test_real_bag_scans(shared_data):
     demo = read_rosbag(folder / "demo_stationary_simple_environment.bag", max_scans=200)
     assert demo.ranges.shape == (200, 512)
     assert np.rad2deg(demo.n_beams * demo.angle_increment) == pytest.approx(180)
+
+
+@pytest.mark.parametrize("ros2", [False, True])
+def test_fast_decoder_matches_rosbags(tmp_path, monkeypatch, ros2):
+    import skboostrange.scans._io_rosbag as mod
+
+    path = tmp_path / ("b2" if ros2 else "b.bag")
+    _write_bag(path, 4, ros2)
+    fast = read_rosbag(path)
+    monkeypatch.setattr(mod, "_fast_decode", False)
+    slow = read_rosbag(path)
+    np.testing.assert_array_equal(fast.ranges, slow.ranges)
+    np.testing.assert_array_equal(fast.timestamps, slow.timestamps)
+    assert (fast.angle_min, fast.angle_increment, fast.range_min, fast.range_max,
+            fast.frame_id) == (slow.angle_min, slow.angle_increment, slow.range_min,
+                               slow.range_max, slow.frame_id)
+
+
+def test_fast_decoder_matches_rosbags_on_real_bags(shared_data, monkeypatch):
+    import skboostrange.scans._io_rosbag as mod
+
+    folder = shared_data / "people" / "leg_tracker"
+    for name, topic in (("positive_6_extracted.bag", "/training_scan"),
+                        ("negative_2.bag", "/rear_scan"),
+                        ("demo_stationary_simple_environment.bag", "/scan")):
+        monkeypatch.setattr(mod, "_fast_decode", True)
+        fast = read_rosbag(folder / name, topic, max_scans=60)
+        monkeypatch.setattr(mod, "_fast_decode", False)
+        slow = read_rosbag(folder / name, topic, max_scans=60)
+        np.testing.assert_array_equal(fast.ranges, slow.ranges)
+        np.testing.assert_array_equal(fast.timestamps, slow.timestamps)
+        assert fast.frame_id == slow.frame_id and fast.range_max == slow.range_max

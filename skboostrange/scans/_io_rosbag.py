@@ -9,6 +9,7 @@ from skboostrange.scans._scan import LaserScans
 __all__ = ["iter_rosbag", "read_rosbag", "rosbag_topics"]
 
 _SCAN = "sensor_msgs/msg/LaserScan"
+_fast_decode = True  # decode LaserScan bytes with numpy; the tests compare with rosbags
 _POSES = "geometry_msgs/msg/PoseArray"
 
 
@@ -68,6 +69,63 @@ def _pick(reader, path, topic, msgtype, what):
     if any(c.msgtype != msgtype for c in sel):
         raise ValueError(f"{path}: topic {topic!r} is {sel[0].msgtype}, not {msgtype}.")
     return topic, sel
+
+
+_F32 = np.dtype("<f4")
+
+
+def _decode_scan_ros1(raw):
+    """Decode a ROS1 sensor_msgs/LaserScan from its bytes (little endian)."""
+    buf = memoryview(raw)
+    sec, nsec, flen = np.frombuffer(buf, "<u4", 3, 4)
+    o = 16 + int(flen)
+    frame = bytes(buf[16:o]).decode("utf-8", "replace")
+    f = np.frombuffer(buf, _F32, 7, o)
+    n = int(np.frombuffer(buf, "<u4", 1, o + 28)[0])
+    ranges = np.frombuffer(buf, _F32, n, o + 32).astype(np.float64)
+    _check_tail(buf, o + 32 + 4 * n, exact=True)
+    return f, ranges, frame, sec + 1e-9 * nsec
+
+
+def _check_tail(buf, o, exact):
+    """The intensities array must end the message (CDR may pad to 4 bytes)."""
+    m = int(np.frombuffer(buf, "<u4", 1, o)[0])
+    extra = len(buf) - (o + 4 + 4 * m)
+    if extra < 0 or (extra != 0 if exact else extra > 3):
+        raise ValueError("LaserScan byte length does not match its arrays")
+
+
+def _decode_scan_cdr(raw):
+    """Decode a ROS2 (CDR) sensor_msgs/LaserScan from its bytes."""
+    buf = memoryview(raw)
+    if buf[1] != 1:
+        raise ValueError("big-endian CDR")
+    sec = int(np.frombuffer(buf, "<i4", 1, 4)[0])
+    nsec, flen = np.frombuffer(buf, "<u4", 2, 8)
+    o = 16 + int(flen)                       # offsets below are from the payload start (4)
+    frame = bytes(buf[16:o]).rstrip(b"\0").decode("utf-8", "replace")
+    o = 4 + ((o - 4 + 3) // 4) * 4
+    f = np.frombuffer(buf, _F32, 7, o)
+    n = int(np.frombuffer(buf, "<u4", 1, o + 28)[0])
+    ranges = np.frombuffer(buf, _F32, n, o + 32).astype(np.float64)
+    _check_tail(buf, o + 32 + 4 * n, exact=False)
+    return f, ranges, frame, sec + 1e-9 * nsec
+
+
+def _decode_scan(reader, raw, msgtype, bag_ns, fast):
+    """(n, angle_min, increment, range_min, range_max, frame, ranges, stamp)."""
+    if fast:
+        try:
+            f, ranges, frame, stamp = (_decode_scan_cdr if reader.is2
+                                       else _decode_scan_ros1)(raw)
+            return (len(ranges), float(f[0]), float(f[2]), float(f[5]), float(f[6]),
+                    frame, ranges, stamp if stamp > 0 else bag_ns * 1e-9)
+        except (ValueError, IndexError, TypeError):
+            pass  # anything unusual goes through the full deserializer
+    msg = reader.deserialize(raw, msgtype)
+    return (len(msg.ranges), float(msg.angle_min), float(msg.angle_increment),
+            float(msg.range_min), float(msg.range_max), msg.header.frame_id,
+            np.asarray(msg.ranges, dtype=np.float64), _stamp(msg, bag_ns))
 
 
 def _stamp(msg, bag_ns):
@@ -181,9 +239,9 @@ def iter_rosbag(path, topic=None, *, annotation_topic="auto", batch_size=1000,
             period = float(np.median(np.diff(ann[0])))
         for i, (c, ts, raw) in enumerate(reader.messages(connections=conns)):
             try:
-                msg = reader.deserialize(raw, c.msgtype)
-                g = (len(msg.ranges), float(msg.angle_min), float(msg.angle_increment),
-                     float(msg.range_min), float(msg.range_max), msg.header.frame_id)
+                n, amin, inc, rmin, rmax, frame, row, stamp = _decode_scan(
+                    reader, raw, c.msgtype, ts, _fast_decode)
+                g = (n, amin, inc, rmin, rmax, frame)
                 if geom is None:
                     geom = g
                 elif g[0] != geom[0] or not np.isclose(g[1], geom[1]) \
@@ -192,8 +250,6 @@ def iter_rosbag(path, topic=None, *, annotation_topic="auto", batch_size=1000,
                         f"beam geometry ({g[0]} beams, angle_min {g[1]:.6g}, increment "
                         f"{g[2]:.6g}) differs from the topic's first scan ({geom[0]}, "
                         f"{geom[1]:.6g}, {geom[2]:.6g})")
-                row = np.asarray(msg.ranges, dtype=np.float64)
-                stamp = _stamp(msg, ts)
             except Exception as exc:
                 if errors == "raise":
                     raise ValueError(
