@@ -1,5 +1,6 @@
 """Read sensor_msgs/LaserScan topics (and PoseArray annotations) from ROS1/ROS2 bags."""
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -244,8 +245,9 @@ def iter_rosbag(path, topic=None, *, annotation_topic="auto", batch_size=1000,
                 g = (n, amin, inc, rmin, rmax, frame)
                 if geom is None:
                     geom = g
-                elif g[0] != geom[0] or not np.isclose(g[1], geom[1]) \
-                        or not np.isclose(g[2], geom[2]):
+                elif g[:3] != geom[:3] and (
+                        g[0] != geom[0] or not math.isclose(g[1], geom[1], abs_tol=1e-8)
+                        or not math.isclose(g[2], geom[2], rel_tol=1e-6)):
                     raise ValueError(
                         f"beam geometry ({g[0]} beams, angle_min {g[1]:.6g}, increment "
                         f"{g[2]:.6g}) differs from the topic's first scan ({geom[0]}, "
