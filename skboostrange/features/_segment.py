@@ -282,6 +282,13 @@ class SegmentFeatures(TransformerMixin, BaseEstimator):
     The input is not a 2-D array, so ``n_features_in_`` is not defined and sklearn's
     generic estimator checks are skipped (``input_tags.two_d_array = False``).
 
+    Choices where the paper is not explicit (they reproduce the values printed in its
+    Fig. 3): ``std`` is the square root of the paper's formula; the median of
+    ``mad_from_median`` is taken per Cartesian axis, which makes that one feature
+    invariant to quarter turns only (all other geometric features are invariant to
+    any rotation about the sensor); the sign of ``mean_angular_difference`` assumes
+    counter-clockwise beam order (a negative ``angle_increment`` flips it).
+
     References
     ----------
     .. [1] K. O. Arras, O. Martinez Mozos and W. Burgard, "Using boosted features for

@@ -76,6 +76,14 @@ class LaserScans:
         The batch's size.
     angles : ndarray of shape (n_beams,)
         Beam angles.
+    is_full_circle : bool
+        Whether ``n_beams * |angle_increment|`` is 2 pi (within half an increment).
+
+    Notes
+    -----
+    Indexing with an int, a slice, an integer array or a boolean mask returns a
+    ``LaserScans`` of the selected scans (an int gives a batch of one), keeping
+    timestamps, poses, sequence ids, annotations and beam labels.
 
     See Also
     --------
