@@ -125,6 +125,8 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
        places from range data using AdaBoost", ICRA 2005.
     .. [2] M.-K. Hu, "Visual pattern recognition by moment invariants", IRE Trans.
        Information Theory, 1962.
+    .. [3] D. Sack and W. Burgard, "A comparison of methods for line extraction from
+       range data", IFAC Symposium on Intelligent Autonomous Vehicles, 2004.
 
     Examples
     --------
