@@ -102,7 +102,7 @@ def _check_report(report, data):
             assert row["precision"] == pytest.approx(tp / (tp + fp))
     n_pos, n_neg = res["n_persons"], res["n_no_persons"]
     for name in res["confusion"]:
-        if not name.startswith("heuristic"):
+        if name != "heuristic (jump 0.30 m)":  # the others share the samples
             assert res["confusion"][name].sum() == n_pos + n_neg
     assert len(res["top_features"]) == 5
     assert set(res["top_features"]) <= set(SEGMENT_FEATURE_NAMES)

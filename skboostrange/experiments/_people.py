@@ -179,8 +179,9 @@ def run_people_experiment(data_home=None, *, simulated=None, quick=False, random
     the paper does, the pooled confusion matrix with percentages, false negatives,
     false positives, total error, precision and recall, for AdaBoost with T = 10 and
     T = 100, without the motion feature (14), without the jump features (4, 5), and for
-    the paper's hand-tuned heuristic (segmented at 0.30 m), plus the five features with
-    the largest contribution ratio.
+    the paper's hand-tuned heuristic (on its own 0.30 m segmentation, and on the
+    boosted detectors' 0.15 m segments), plus the five features with the largest
+    contribution ratio.
 
     Parameters
     ----------
@@ -268,11 +269,15 @@ def run_people_experiment(data_home=None, *, simulated=None, quick=False, random
             contributions = contrib.sort_values(ascending=False)
         log(f"{name}: total error {rows[name]['total_error_%']:.2f} %")
 
-    # the hand-tuned detector on its own segmentation (jump distance 0.30 m)
+    # the hand-tuned detector on its own segmentation (jump distance 0.30 m), and on
+    # the segments the boosted detectors see (same samples, same counts)
     hsegs, hy, _ = samples(0.30)
     hname = "heuristic (jump 0.30 m)"
     confusion[hname] = _confusion(hy, heuristic_people_detector(hsegs))
     rows[hname] = _rates(confusion[hname])
+    same = f"heuristic on the {jd} m segments"
+    confusion[same] = _confusion(y, heuristic_people_detector(segs))
+    rows[same] = _rates(confusion[same])
     log(f"{hname}: total error {rows[hname]['total_error_%']:.2f} %")
 
     summary = pd.DataFrame(rows).T
