@@ -357,7 +357,7 @@ class SegmentFeatures(TransformerMixin, BaseEstimator):
 
         Returns
         -------
-        features : ndarray of shape (n_segments, n_features_out_)
+        features : ndarray of shape (n_segments, n_selected)
         """
         check_is_fitted(self, "feature_names_")
         return segment_features(X, self.feature_names_, max_radius=self.max_radius)
