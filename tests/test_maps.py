@@ -134,6 +134,8 @@ def test_crop_keeps_world_coordinates():
 def test_bad_maps():
     with pytest.raises(ValueError, match="occupancy values"):
         LabelledMap(np.full((3, 3), 7))
+    with pytest.raises(ValueError, match="occupancy values"):
+        LabelledMap(np.full((3, 3), 0.5))
     with pytest.raises(ValueError, match="resolution"):
         LabelledMap(np.zeros((3, 3)), resolution=0)
     with pytest.raises(ValueError, match="yaw"):

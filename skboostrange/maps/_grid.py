@@ -200,7 +200,6 @@ class LabelledMap:
             )
         if occupancy.dtype == bool:
             occupancy = occupancy.astype(np.uint8)
-        occupancy = occupancy.astype(np.uint8)
         bad = ~np.isin(occupancy, (FREE, OCCUPIED, UNKNOWN))
         if bad.any():
             raise ValueError(
@@ -218,7 +217,7 @@ class LabelledMap:
             raise ValueError(
                 f"origin yaw={origin[2]!r} is not supported; only axis-aligned maps."
             )
-        self.occupancy = occupancy
+        self.occupancy = occupancy.astype(np.uint8)
         self.resolution = float(resolution)
         self.origin = origin
         if labels is not None:
@@ -238,7 +237,6 @@ class LabelledMap:
                 )
         self.labels = labels
         self.classes = classes
-        self._blocked = None
 
     # ------------------------------------------------------------------ geometry
     @property
