@@ -265,3 +265,11 @@ def test_numpy_path_matches_reference(monkeypatch):
                                                         max_gap_beams=3, min_points=3))
     test_full_circle_seam_joins_one_segment()
     test_degenerate_scans()
+
+
+def test_segments_pickle_round_trip(segs):
+    import pickle
+
+    back = pickle.loads(pickle.dumps(segs))
+    _same(back, segs)
+    np.testing.assert_array_equal(back.scans.ranges, segs.scans.ranges)
