@@ -29,9 +29,14 @@ from skboostrange._stumps import StumpSearch
 
 
 def timed(fn):
-    t0 = time.perf_counter()
+    """(CPU seconds of this process, wall seconds, result) of ``fn()``.
+
+    Every single-core fit is compared in CPU time, which does not depend on what else
+    runs on the machine; wall time is shown too.
+    """
+    c0, w0 = time.process_time(), time.perf_counter()
     out = fn()
-    return time.perf_counter() - t0, out
+    return time.process_time() - c0, time.perf_counter() - w0, out
 
 
 def table(header, rows):
@@ -61,8 +66,16 @@ def sklearn_samme(Xtr, ytr, Xte, yte, rounds, sk_rounds):
                              **kwargs)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FutureWarning)
-        t, _ = timed(lambda: est.fit(Xtr, ytr))
-    return t * rounds / sk_rounds, est.score(Xte, yte)
+        cpu, wall, _ = timed(lambda: est.fit(Xtr, ytr))
+    scale = rounds / sk_rounds
+    return cpu * scale, wall * scale, est.score(Xte, yte)
+
+
+def per_round_cpu(make, X, y, rounds):
+    """CPU seconds per round, without the one-off presort: (fit(T) - fit(1)) / (T - 1)."""
+    c1 = timed(lambda: make(1).fit(X, y))[0]
+    ct, _, est = timed(lambda: make(rounds).fit(X, y))
+    return (ct - c1) / max(est.n_estimators_ - 1, 1)
 
 
 def main():
@@ -78,54 +91,88 @@ def main():
     sk_T = args.sklearn_rounds or T
 
     print(f"# Boosting estimators: fit on {n:,} x {d}, {T} rounds, held-out accuracy on "
-          f"{n // 4:,} rows; every fit on one core (n_jobs=1), as scikit-learn's\n")
+          f"{n // 4:,} rows\n\nSingle-core fits (n_jobs=1, like scikit-learn's) are "
+          "compared in CPU seconds; wall seconds in brackets.\n", flush=True)
+    header = ["estimator", "K", "fit CPU s (wall)", "sklearn SAMME CPU s (wall)",
+              "speed-up", "accuracy", "sklearn accuracy"]
     rows = []
+
+    def row(name, k, res, sk, score, sk_acc):
+        cpu, wall = res
+        rows.append([name, str(k), f"{cpu:.2f} ({wall:.2f})", f"{sk[0]:.1f} ({sk[1]:.1f})",
+                     f"{sk[0] / cpu:.1f}x", f"{score:.3f}", f"{sk_acc:.3f}"])
+
     # binary: ViolaJonesBoost (and StumpAdaBoost for reference)
     Xtr, Xte, ytr, yte = make_data(n, d, 2, args.seed)
-    sk_t2, sk_acc2 = sklearn_samme(Xtr, ytr, Xte, yte, T, sk_T)
-    vj_t, vj = timed(lambda: ViolaJonesBoost(n_estimators=T, n_jobs=1).fit(Xtr, ytr))
-    sa_t, sa = timed(lambda: StumpAdaBoost(n_estimators=T, n_jobs=1).fit(Xtr, ytr))
-    rows.append(["ViolaJonesBoost", "2", f"{vj_t:.2f}", f"{sk_t2:.1f}",
-                 f"{sk_t2 / vj_t:.0f}x", f"{vj.score(Xte, yte):.3f}", f"{sk_acc2:.3f}"])
-    rows.append(["StumpAdaBoost (reference)", "2", f"{sa_t:.2f}", f"{sk_t2:.1f}",
-                 f"{sk_t2 / sa_t:.0f}x", f"{sa.score(Xte, yte):.3f}", f"{sk_acc2:.3f}"])
-    binary_round = vj_t / vj.n_estimators_
+    *sk2, sk_acc2 = sklearn_samme(Xtr, ytr, Xte, yte, T, sk_T)
+    *t_vj, vj = timed(lambda: ViolaJonesBoost(n_estimators=T, n_jobs=1).fit(Xtr, ytr))
+    *t_sa, sa = timed(lambda: StumpAdaBoost(n_estimators=T, n_jobs=1).fit(Xtr, ytr))
+    row("ViolaJonesBoost", 2, t_vj, sk2, vj.score(Xte, yte), sk_acc2)
+    row("StumpAdaBoost (reference)", 2, t_sa, sk2, sa.score(Xte, yte), sk_acc2)
+    r_vj = per_round_cpu(lambda t: ViolaJonesBoost(n_estimators=t, n_jobs=1), Xtr, ytr, T)
+    r_sa = per_round_cpu(lambda t: StumpAdaBoost(n_estimators=t, n_jobs=1), Xtr, ytr, T)
 
     # K classes: AdaBoostM2 and the decision list
     Xtr, Xte, ytr, yte = make_data(n, d, K, args.seed + 1)
-    sk_tk, sk_acck = sklearn_samme(Xtr, ytr, Xte, yte, T, sk_T)
-    m2_t, m2 = timed(lambda: AdaBoostM2(n_estimators=T, n_jobs=1).fit(Xtr, ytr))
-    sdl_t, sdl = timed(lambda: SequentialDecisionList(
+    *skk, sk_acck = sklearn_samme(Xtr, ytr, Xte, yte, T, sk_T)
+    *t_m2, m2 = timed(lambda: AdaBoostM2(n_estimators=T, n_jobs=1).fit(Xtr, ytr))
+    row("AdaBoostM2", K, t_m2, skk, m2.score(Xte, yte), sk_acck)
+    *t_sdl, sdl = timed(lambda: SequentialDecisionList(
         StumpAdaBoost(n_estimators=T, n_jobs=1), cv=3, n_jobs=1).fit(Xtr, ytr))
-    rows.append(["AdaBoostM2", str(K), f"{m2_t:.2f}", f"{sk_tk:.1f}",
-                 f"{sk_tk / m2_t:.0f}x", f"{m2.score(Xte, yte):.3f}", f"{sk_acck:.3f}"])
-    rows.append([f"SequentialDecisionList (cv=3, {len(sdl.order_scores_)} orders)", str(K),
-                 f"{sdl_t:.2f}", f"{sk_tk:.1f}", f"{sk_tk / sdl_t:.1f}x",
-                 f"{sdl.score(Xte, yte):.3f}", f"{sk_acck:.3f}"])
+    name = f"SequentialDecisionList (cv=3, {len(sdl.order_scores_)} orders)"
+    row(name, K, t_sdl, skk, sdl.score(Xte, yte), sk_acck)
+    _, w_par, _ = timed(lambda: SequentialDecisionList(
+        StumpAdaBoost(n_estimators=T, n_jobs=1), cv=3, n_jobs=-1).fit(Xtr, ytr))
+    rows.append([name.replace("orders)", "orders), n_jobs=-1"), str(K),
+                 f"(wall {w_par:.2f})", f"({skk[1]:.1f})", f"{skk[1] / w_par:.1f}x wall",
+                 "same", f"{sk_acck:.3f}"])
+    r_m2 = per_round_cpu(lambda t: AdaBoostM2(n_estimators=t, n_jobs=1), Xtr, ytr, T)
     note = "" if sk_T == T else f" (scikit-learn timed on {sk_T} rounds, scaled to {T})"
-    print(table(["estimator", "K", "fit s", "sklearn SAMME fit s", "speed-up",
-                 "accuracy", "sklearn accuracy"], rows))
+    print(table(header, rows))
     print(f"\nsklearn: AdaBoostClassifier(DecisionTreeClassifier(max_depth=1), "
           f"n_estimators={sk_T}){note}.\n")
 
-    # cost of one round: kernel pass with (n, K) weights against (n, 1)
+    # cost of one round, presort excluded
+    print(table(
+        ["CPU ms per round", "ViolaJonesBoost (binary)", "StumpAdaBoost (binary)",
+         f"AdaBoostM2 (K={K})", "M2 / binary", "target"],
+        [["", f"{1e3 * r_vj:.1f}", f"{1e3 * r_sa:.1f}", f"{1e3 * r_m2:.1f}",
+          f"{r_m2 / r_vj:.1f} / {r_m2 / r_sa:.1f}", f"<= {K}"]],
+    ))
+    # the kernel alone: one (n, K) pass against one (n,) pass, on the M2 data
     search = StumpSearch(np.ascontiguousarray(Xtr), np.ones(len(ytr)), n_threads=1)
     rng = np.random.default_rng(0)
-    v1, vk = rng.normal(size=(len(ytr), 1)), rng.normal(size=(len(ytr), K))
-    reps = 10
-    k1 = np.median([timed(lambda: search.halfline(v1))[0] for _ in range(reps)])
-    kk = np.median([timed(lambda: search.halfline(vk))[0] for _ in range(reps)])
-    m2_round = m2_t / m2.n_estimators_
-    print(table(
-        ["per round", "binary (K=1)", f"AdaBoostM2 (K={K})", "ratio", "target"],
-        [["kernel pass (ms)", f"{1e3 * k1:.1f}", f"{1e3 * kk:.1f}", f"{kk / k1:.2f}",
-          f"<= {K}"],
-         ["whole round incl. presort share (ms)", f"{1e3 * binary_round:.1f}",
-          f"{1e3 * m2_round:.1f}", f"{m2_round / binary_round:.2f}", f"<= {K}"]],
-    ))
+    v1, vk = rng.normal(size=len(ytr)), rng.normal(size=(len(ytr), K))
+    k1 = np.median([timed(lambda: search.halfline(v1))[0] for _ in range(5)])
+    kk = np.median([timed(lambda: search.halfline(vk))[0] for _ in range(5)])
+    kc = np.median([timed(lambda: [search.halfline(np.ascontiguousarray(vk[:, k]))
+                                   for k in range(K)])[0] for _ in range(5)])
+    print(f"\nKernel alone (random weights): one (n,) pass {1e3 * k1:.1f} ms, one "
+          f"(n, {K}) pass {1e3 * kk:.1f} ms ({kk / k1:.1f}x), {K} single-column passes "
+          f"{1e3 * kc:.1f} ms ({kc / k1:.1f}x).")
     print(f"\nDecision list order: {sdl.order_.tolist()}; the best out-of-fold accuracy "
           f"{max(sdl.order_scores_.values()):.3f}, the worst "
           f"{min(sdl.order_scores_.values()):.3f}.")
+
+    print("\n" + small_datasets_table(T))
+
+
+def small_datasets_table(rounds):
+    """Held-out accuracy on scikit-learn's digits and wine at the same number of rounds."""
+    from sklearn.datasets import load_digits, load_wine
+
+    rows = []
+    for loader in (load_digits, load_wine):
+        X, y = loader(return_X_y=True)
+        Xtr, Xte, ytr, yte = train_test_split(X, y, stratify=y, random_state=0)
+        accs = [est.fit(Xtr, ytr).score(Xte, yte) for est in (
+            AdaBoostM2(n_estimators=rounds, n_jobs=1),
+            StumpAdaBoost(n_estimators=rounds, n_jobs=1),
+            SequentialDecisionList(StumpAdaBoost(n_estimators=rounds, n_jobs=1)),
+        )]
+        rows.append([loader.__name__[5:], str(np.unique(y).size)] + [f"{a:.3f}" for a in accs])
+    return table(["data", "K", f"AdaBoostM2 ({rounds})", f"SAMME ({rounds})",
+                  f"SequentialDecisionList ({rounds} per class)"], rows)
 
 
 if __name__ == "__main__":

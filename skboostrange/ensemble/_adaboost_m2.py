@@ -8,7 +8,13 @@ from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import _check_sample_weight, check_is_fitted, validate_data
 
-from skboostrange._stumps import StumpSearch, best_index, stumps_decision, stumps_sides
+from skboostrange._stumps import (
+    HalflineSplits,
+    StumpSearch,
+    best_index,
+    stumps_decision,
+    stumps_sides,
+)
 from skboostrange.ensemble._base import (
     check_two_classes,
     effective_n_threads,
@@ -32,6 +38,23 @@ __all__ = ["AdaBoostM2"]
 
 #: The pseudo-loss used in place of 0 for a perfect hypothesis (finite weight).
 EPS_FLOOR = 1e-10
+
+
+#: Query the kernel one weight column at a time. The engine's (n, K) pass gives the
+#: same answer column by column, but at n = 20,000 it currently costs about 1.6 K
+#: single-column passes (a gathered row of v no longer stays in cache), so K passes of
+#: one column are faster. Set to False to use the single (n, K) pass.
+SPLIT_KERNEL_COLUMNS = True
+
+
+def _halfline(search, v):
+    """``search.halfline(v)`` for ``v`` of shape (n, K), possibly column by column."""
+    if not SPLIT_KERNEL_COLUMNS or v.shape[1] == 1:
+        return search.halfline(v)
+    parts = [search.halfline(np.ascontiguousarray(v[:, k])) for k in range(v.shape[1])]
+    return HalflineSplits(*(np.concatenate([getattr(p, f) for p in parts], axis=-1)
+                            for f in ("gain", "threshold", "right", "nan_in_region",
+                                      "nan_mass", "total")))
 
 
 def _hypothesis_outputs(X, feature, thresholds, nan_right, values):
@@ -77,8 +100,8 @@ class AdaBoostM2(ClassifierMixin, BaseEstimator):
     For a fixed feature the pseudo-loss separates over the classes: class ``k``'s stump
     maximises ``sum_{i in R} v_ik`` over its region ``R`` (where it outputs 1), with
     ``v_ik = sum_{y != y_i} D(i, y)`` if ``y_i = k`` and ``-D(i, k)`` otherwise, and
-    ``eps = 1/2 (1 - sum_k max_R sum_{i in R} v_ik)``. So one pass of the stump kernel
-    with ``(n, K)`` weights answers every round.
+    ``eps = 1/2 (1 - sum_k max_R sum_{i in R} v_ik)``. So one search of the stump
+    kernel with ``(n, K)`` weights answers every round.
 
     Read more in the :ref:`User Guide <estimators>`.
 
@@ -211,7 +234,8 @@ class AdaBoostM2(ClassifierMixin, BaseEstimator):
             raise ValueError("sample_weight sums to zero: there is nothing to learn from.")
         self.classes_ = classes
         self.n_classes_ = K = classes.shape[0]
-        rounds = list(self._rounds(X, y_idx, sample_weight))
+        keep = ("feature", "thresholds", "missing_right", "values", "alpha", "eps")
+        rounds = [{k: r[k] for k in keep} for r in self._rounds(X, y_idx, sample_weight)]
         T = len(rounds)
         self.stump_features_ = np.array([r["feature"] for r in rounds], dtype=np.intp)
         self.stump_thresholds_ = np.array([r["thresholds"] for r in rounds]).reshape(T, K)
@@ -222,7 +246,7 @@ class AdaBoostM2(ClassifierMixin, BaseEstimator):
         self.estimator_weights_ = np.array([r["alpha"] for r in rounds], dtype=np.float64)
         self.estimator_errors_ = np.array([r["eps"] for r in rounds], dtype=np.float64)
         self.n_estimators_ = T
-        self._flat_cache = None
+        self._flat_cache = self._flatten()
         return self
 
     def _rounds(self, X, y_idx, sample_weight):
@@ -249,7 +273,7 @@ class AdaBoostM2(ClassifierMixin, BaseEstimator):
             q = D.sum(axis=1)
             v = -D
             v[rows, y_idx] = q
-            hyp, _ = self._best_hypothesis(search, v, has_nan, q)
+            hyp, _ = self._best_hypothesis(search, X, v, has_nan, q)
             h = _hypothesis_outputs(X, hyp["feature"], hyp["thresholds"],
                                     hyp["missing_right"], hyp["values"])
             # evaluated directly on the chosen hypothesis (exactly 0 when perfect)
@@ -259,8 +283,10 @@ class AdaBoostM2(ClassifierMixin, BaseEstimator):
             e = max(eps, EPS_FLOOR)
             beta = e / (1.0 - e)
             alpha = max(float(-np.log(beta)), 0.0)
-            h_true = h[rows, y_idx][:, None]
-            log_d = log_d + 0.5 * (1.0 + h_true - h) * np.log(beta)
+            # D <- D beta^(1/2 (1 + h(x_i, y_i) - h(x_i, y)))
+            expo = h[rows, y_idx][:, None] + 1.0 - h
+            expo *= 0.5 * np.log(beta)
+            log_d = log_d + expo
             D_next = self._distribution(log_d, sample_weight, active)
             yield dict(hyp, D=D, h=h, eps=eps, beta=beta, alpha=alpha, D_next=D_next)
             if eps <= 0.0 or eps >= 0.5:
@@ -269,14 +295,16 @@ class AdaBoostM2(ClassifierMixin, BaseEstimator):
 
     @staticmethod
     def _distribution(log_d, sample_weight, active):
-        top = log_d[active].max()
-        D = np.exp(log_d - top) * sample_weight[:, None]
-        return D / D.sum()
+        D = log_d - log_d[active].max()
+        np.exp(D, out=D)
+        D *= sample_weight[:, None]
+        D /= D.sum()
+        return D
 
     @staticmethod
-    def _best_hypothesis(search, v, has_nan, mass):
+    def _best_hypothesis(search, X, v, has_nan, mass):
         """The per-class stumps on one shared feature maximising ``sum_k S_k``."""
-        res = search.halfline(v)
+        res = _halfline(search, v)
         d, K = res.gain.shape
         absv = np.abs(v).sum(axis=0)
         tol_k = search.rtol * absv
@@ -298,9 +326,13 @@ class AdaBoostM2(ClassifierMixin, BaseEstimator):
         if has_nan[j]:
             nan_r = res.nan_in_region[j] == right
         else:
-            ks = np.flatnonzero(real[j])
-            nan_r = np.zeros(K, dtype=bool)
-            nan_r[ks] = search.heavier_side(np.full(ks.size, j), thr[ks], mass)
+            # no NaN at fit: NaN goes to the side with more mass this round (the
+            # engine's heavier_side rule, for the K thresholds on one column at once)
+            x = X[:, j]
+            t = np.where(real[j], thr, 0.0)
+            right_mass = mass @ (x[:, None] > t[None, :])
+            left_mass = mass @ (x[:, None] <= t[None, :])
+            nan_r = right_mass > left_mass
         nan_r = nan_r & real[j]
         vals = np.empty((K, 2), dtype=np.intp)
         vals[:, 0] = np.where(real[j], ~right, const_one)

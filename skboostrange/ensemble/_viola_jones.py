@@ -244,7 +244,8 @@ class ViolaJonesBoost(ClassifierMixin, BaseEstimator):
                 )
         self.classes_ = classes
         self.n_classes_ = 2
-        rounds = list(self._rounds(X, y01, sample_weight))
+        keep = ("feature", "threshold", "missing_right", "values", "alpha", "eps")
+        rounds = [{k: r[k] for k in keep} for r in self._rounds(X, y01, sample_weight)]
         self.stump_features_ = np.array([r["feature"] for r in rounds], dtype=np.intp)
         self.stump_thresholds_ = np.array([r["threshold"] for r in rounds],
                                           dtype=np.float64)
