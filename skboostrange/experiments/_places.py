@@ -333,7 +333,9 @@ def run_places_experiment(data_home=None, *, simulated=None, quick=False, random
     comp = pd.DataFrame([
         {"result": "Table IV: best order", "paper [%]": 93.94,
          "here [%]": table_iv.iloc[0, 1], "note": best_order},
-        {"result": "Table IV: orders starting with doorway", "paper [%]": 80.4,
+        {"result": "Table IV: orders starting with doorway",
+         "paper [%]": float(np.mean([v for k, v in PAPER["table_iv"].items()
+                                     if k[0] == "doorway"])),
          "here [%]": float(door_first.mean()), "note": "mean of the two orders"},
         {"result": "Table VI: decision list, 3 classes", "paper [%]": 93.94,
          "here [%]": float(table_vi["decision list [%]"].mean()), "note": "mean over maps"},
