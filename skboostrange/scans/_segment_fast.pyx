@@ -8,26 +8,44 @@ tests compare both), at several times its speed.
 import numpy as np
 
 cimport numpy as cnp
-from libc.math cimport isfinite
+from libc.math cimport NAN, isfinite
 from libc.stdlib cimport malloc, free
 
 cnp.import_array()
 
 
+cdef inline bint _valid(double r, double range_min, double range_max) noexcept nogil:
+    return isfinite(r) and r > 0 and r >= range_min and r <= range_max
+
+
 def segment_kernel(const double[:, ::1] R, const double[::1] cosa, const double[::1] sina,
                    double range_min, double range_max, double jump_distance,
                    Py_ssize_t max_gap, Py_ssize_t min_points, Py_ssize_t max_points,
-                   bint full, Py_ssize_t n_valid):
-    """Return (points, ranges, beams, offsets, scan_index, first, last, prev_r, next_r)."""
+                   bint full, const unsigned char[::1] has_prev,
+                   const double[::1] first_prev):
+    """Segment every scan.
+
+    ``has_prev[s]``: scan ``s - 1`` is the predecessor of scan ``s``; ``first_prev``
+    (empty or one row of valid-or-NaN ranges) precedes scan 0. Returns (points,
+    ranges, beams, prev_scan_ranges, offsets, scan_index, first, last, prev_r, next_r).
+    """
     cdef Py_ssize_t S = R.shape[0], B = R.shape[1]
     cdef Py_ssize_t s, i, nv, k, q, start, cnt, m = 0, npt = 0, nbrk, pstart, pos, nb, d
-    cdef double jd2 = jump_distance * jump_distance, r, dx, dy
+    cdef Py_ssize_t n_valid = 0
+    cdef double jd2 = jump_distance * jump_distance, r, dx, dy, pr
+    cdef bint use_first = first_prev.shape[0] == B
+    with nogil:
+        for s in range(S):
+            for i in range(B):
+                if _valid(R[s, i], range_min, range_max):
+                    n_valid += 1
     cdef long long[::1] idx = np.empty(max(B, 1), dtype=np.int64)
     cdef double[::1] px = np.empty(max(B, 1)), py = np.empty(max(B, 1))
     cdef double[::1] rr = np.empty(max(B, 1))
     cdef unsigned char[::1] brk = np.empty(max(B, 1), dtype=np.uint8)
     pts_a = np.empty((n_valid, 2))
     ran_a = np.empty(n_valid)
+    pscan_a = np.empty(n_valid)
     beam_a = np.empty(n_valid, dtype=np.int64)
     off_a = np.zeros(n_valid + 1, dtype=np.int64)
     scan_a = np.empty(n_valid, dtype=np.int64)
@@ -36,7 +54,7 @@ def segment_kernel(const double[:, ::1] R, const double[::1] cosa, const double[
     prev_a = np.empty(n_valid)
     next_a = np.empty(n_valid)
     cdef double[:, ::1] pts = pts_a
-    cdef double[::1] ran = ran_a, prv = prev_a, nxt = next_a
+    cdef double[::1] ran = ran_a, prv = prev_a, nxt = next_a, pscan = pscan_a
     cdef long long[::1] beam = beam_a, off = off_a, scan = scan_a, first = first_a
     cdef long long[::1] last = last_a
     with nogil:
@@ -44,7 +62,7 @@ def segment_kernel(const double[:, ::1] R, const double[::1] cosa, const double[
             nv = 0
             for i in range(B):
                 r = R[s, i]
-                if isfinite(r) and r > 0 and r >= range_min and r <= range_max:
+                if _valid(r, range_min, range_max):
                     idx[nv] = i
                     rr[nv] = r
                     px[nv] = r * cosa[i]
@@ -97,6 +115,14 @@ def segment_kernel(const double[:, ::1] R, const double[::1] cosa, const double[
                     pts[npt, 1] = py[pos]
                     ran[npt] = rr[pos]
                     beam[npt] = idx[pos]
+                    pr = NAN
+                    if s > 0 and has_prev[s]:
+                        pr = R[s - 1, idx[pos]]
+                        if not _valid(pr, range_min, range_max):
+                            pr = NAN
+                    elif s == 0 and use_first:
+                        pr = first_prev[idx[pos]]
+                    pscan[npt] = pr
                     npt += 1
                 scan[m] = s
                 pos = (pstart + start) % nv
@@ -126,5 +152,5 @@ def segment_kernel(const double[:, ::1] R, const double[::1] cosa, const double[
                     nxt[m] = range_max
                 m += 1
         off[m] = npt
-    return (pts_a[:npt], ran_a[:npt], beam_a[:npt], off_a[:m + 1], scan_a[:m],
+    return (pts_a[:npt], ran_a[:npt], beam_a[:npt], pscan_a[:npt], off_a[:m + 1], scan_a[:m],
             first_a[:m], last_a[:m], prev_a[:m], next_a[:m])

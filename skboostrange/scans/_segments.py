@@ -407,23 +407,9 @@ def segment_scans(scans, *, jump_distance=0.15, max_gap_beams=3, min_points=3,
 
     S, B = scans.ranges.shape
     R = scans.ranges
-    valid = scans.valid_mask()
     full = scans.is_full_circle and B > 1
-    if _kernel is not None and _use_compiled:
-        a = scans.angles
-        (points, ranges, beams, offsets, seg_scan, first_beam, last_beam, prev_range,
-         next_range) = _kernel(np.ascontiguousarray(R, dtype=np.float64),
-                               np.cos(a), np.sin(a), scans.range_min, scans.range_max,
-                               float(jump_distance), max_gap_beams, min_points,
-                               0 if max_points is None else max_points, full,
-                               int(valid.sum()))
-    else:
-        (points, ranges, beams, offsets, seg_scan, first_beam, last_beam, prev_range,
-         next_range) = _segment_numpy(scans, valid, full, jump_distance, max_gap_beams,
-                                      min_points, max_points)
-    point_scan = np.repeat(seg_scan, np.diff(offsets))
 
-    # previous scan of the same sequence, per scan (gathered for the points only)
+    # the predecessor of every scan (same sequence), for the motion feature
     prev_t = np.full(S, np.nan)
     has_prev = np.zeros(S, dtype=bool)
     if S > 1:
@@ -441,18 +427,33 @@ def segment_scans(scans, *, jump_distance=0.15, max_gap_beams=3, min_points=3,
             first_prev = np.where(previous.valid_mask()[-1], previous.ranges[-1], np.nan)
             prev_t[0] = previous.timestamps[-1]
     dt_scan = scans.timestamps - prev_t
-    prev_scan_ranges = np.full(len(beams), np.nan)
-    use = has_prev[point_scan]
-    if use.any():
-        vals = R[point_scan[use] - 1, beams[use]]
-        with np.errstate(invalid="ignore"):
-            bad = ~(np.isfinite(vals) & (vals > 0) & (vals >= scans.range_min)
-                    & (vals <= scans.range_max))
-        vals[bad] = np.nan
-        prev_scan_ranges[use] = vals
-    if first_prev is not None:
-        at0 = point_scan == 0
-        prev_scan_ranges[at0] = first_prev[beams[at0]]
+
+    if _kernel is not None and _use_compiled:
+        a = scans.angles
+        (points, ranges, beams, prev_scan_ranges, offsets, seg_scan, first_beam, last_beam,
+         prev_range, next_range) = _kernel(
+            np.ascontiguousarray(R, dtype=np.float64), np.cos(a), np.sin(a),
+            scans.range_min, scans.range_max, float(jump_distance), max_gap_beams,
+            min_points, 0 if max_points is None else max_points, full,
+            has_prev.view(np.uint8),
+            np.zeros(0) if first_prev is None else np.ascontiguousarray(first_prev))
+    else:
+        (points, ranges, beams, offsets, seg_scan, first_beam, last_beam, prev_range,
+         next_range) = _segment_numpy(scans, scans.valid_mask(), full, jump_distance,
+                                      max_gap_beams, min_points, max_points)
+        point_scan = np.repeat(seg_scan, np.diff(offsets))
+        prev_scan_ranges = np.full(len(beams), np.nan)
+        use = has_prev[point_scan]
+        if use.any():
+            vals = R[point_scan[use] - 1, beams[use]]
+            with np.errstate(invalid="ignore"):
+                bad = ~(np.isfinite(vals) & (vals > 0) & (vals >= scans.range_min)
+                        & (vals <= scans.range_max))
+            vals[bad] = np.nan
+            prev_scan_ranges[use] = vals
+        if first_prev is not None:
+            at0 = point_scan == 0
+            prev_scan_ranges[at0] = first_prev[beams[at0]]
 
     return Segments(
         points=points,
