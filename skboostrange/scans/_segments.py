@@ -348,8 +348,10 @@ def segment_scans(scans, *, jump_distance=0.15, max_gap_beams=3, min_points=3,
     last beam neighbours the first and a segment across the seam is one segment
     (stored with its points in angular order, ``first_beam > last_beam``).
 
-    The whole batch is processed at once with array operations (no loop over scans,
-    beams or segments).
+    The batch is segmented by a compiled walk over each scan's beams; an equivalent
+    implementation with whole-batch numpy array operations (no Python loop over
+    scans, beams or segments) is used when the compiled module is not built, and the
+    tests check that both give the same segments.
 
     Parameters
     ----------
