@@ -273,3 +273,15 @@ def test_segments_pickle_round_trip(segs):
     back = pickle.loads(pickle.dumps(segs))
     _same(back, segs)
     np.testing.assert_array_equal(back.scans.ranges, segs.scans.ranges)
+
+
+def test_full_circle_simulation_compiled_and_numpy_agree(monkeypatch):
+    import skboostrange.scans._segments as mod
+
+    scans = make_people_scans(n_scans=8, n_beams=720, fov=2 * np.pi, n_sequences=2,
+                              random_state=11)
+    assert scans.is_full_circle
+    fast = segment_scans(scans)
+    assert np.any(fast.first_beam > fast.last_beam)  # some segment crosses the seam
+    monkeypatch.setattr(mod, "_use_compiled", False)
+    _same(fast, segment_scans(scans))
