@@ -17,7 +17,8 @@ def write_pgm(path, image, ascii=False):
         body = " ".join(str(int(v)) for v in image.ravel())
         path.write_text(f"P2\n# a comment\n{w} {h}\n255\n{body}\n")
     else:
-        path.write_bytes(f"P5\n# c\n{w} {h}\n255\n".encode() + image.astype(np.uint8).tobytes())
+        header = f"P5\n# c\n{w} {h}\n255\n".encode()
+        path.write_bytes(header + image.astype(np.uint8).tobytes())
 
 
 @pytest.mark.parametrize("ascii", [False, True])

@@ -248,7 +248,8 @@ def test_lines_closed_forms():
     # a large circle: each 10-point chord has a sagitta above 5 cm, so no lines
     assert features(np.full(N, 29.0))["B7_beams_on_lines"].iloc[0] == 0
     # a huge tolerance makes the whole scan one line
-    assert features(np.full(N, 29.0), line_tolerance=100.0)["B7_beams_on_lines"].iloc[0] == N
+    loose = features(np.full(N, 29.0), line_tolerance=100.0)
+    assert loose["B7_beams_on_lines"].iloc[0] == N
     # a rectangle with noise well above the tolerance: no lines at all
     rng = np.random.RandomState(0)
     noisy = rectangle_scan(4.0, 6.0) + rng.normal(0, 0.5, N)
@@ -303,3 +304,18 @@ def test_compiled_moments_match_numpy(room_scans):
     ccw, cw = polygon_moments_fast(x, y), polygon_moments_fast(x[:, ::-1], y[:, ::-1])
     for key in ("area", "mu20", "mu02", "mu11", "mu30", "mu21"):
         np.testing.assert_allclose(cw[key], ccw[key], rtol=1e-12)
+
+
+def test_in_a_pipeline_with_cross_validation():
+    from sklearn.model_selection import cross_val_score
+    from sklearn.pipeline import make_pipeline
+
+    from skboostrange import StumpAdaBoost
+
+    plan = make_floor_plan(n_rooms=4, random_state=7)
+    X, y, _ = plan.labelled_scans(stride=8, n_beams=120, classes=["room", "corridor"])
+    pipe = make_pipeline(PlaceScanFeatures(), StumpAdaBoost(n_estimators=20))
+    scores = cross_val_score(pipe, X, y, cv=3)
+    majority = max(np.mean(y == "room"), np.mean(y == "corridor"))
+    # rooms and corridors differ in shape: clearly better than the majority class
+    assert scores.mean() > majority + 0.5 * (1 - majority)

@@ -270,7 +270,8 @@ def run_places_experiment(data_home=None, *, simulated=None, quick=False, random
             continue
         s = sdl if name == within else make_sdl().fit(dd["F"][tr_], dd["y"][tr_])
         m2 = AdaBoostM2(n_estimators=n_estimators).fit(dd["F"][tr_], dd["y"][tr_])
-        rows.append({"map": name, "train scans": int(tr_.sum()), "test scans": int(te_.sum()),
+        rows.append({"map": name, "train scans": int(tr_.sum()),
+                     "test scans": int(te_.sum()),
                      "decision list [%]": 100 * s.score(dd["F"][te_], dd["y"][te_]),
                      "AdaBoost.M2 [%]": 100 * m2.score(dd["F"][te_], dd["y"][te_]),
                      "order": "-".join(s.order_)})

@@ -50,7 +50,9 @@ def plot_place_map(grid, poses=None, classes=None, *, ax=None, show_labels=True,
         from matplotlib.colors import to_rgb
         from matplotlib.lines import Line2D
     except ImportError as exc:  # pragma: no cover - optional dependency
-        raise ImportError("plot_place_map needs matplotlib (pip install matplotlib).") from exc
+        raise ImportError(
+            "plot_place_map needs matplotlib (pip install matplotlib)."
+        ) from exc
     palette = dict(_COLOURS)
     if colours:
         palette.update(colours)
