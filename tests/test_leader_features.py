@@ -234,6 +234,23 @@ def test_heading_derivative_unwraps_across_pi():
     np.testing.assert_allclose(res["std_bearing"][n_full:], expected, atol=1e-7)
 
 
+def test_window_std_accurate_on_a_long_drifting_track():
+    # 200,000 rows walking away from a robot at the origin: values grow to ~20 km
+    # while the spread inside a 2 s window stays ~0.2 m
+    rng = np.random.default_rng(0)
+    n, dt = 200_000, 0.1
+    t = np.arange(n) * dt
+    x = 1e3 + t + rng.normal(0, 0.05, n)
+    X = pd.DataFrame({"track_id": 0, "t": t, "x": x, "y": rng.normal(0, 0.05, n),
+                      "robot_x": 0.0, "robot_y": 0.0, "robot_theta": 0.0})
+    out = LeaderTrackFeatures(smoother="diff").set_output(transform="pandas").fit_transform(X)
+    for i in (25, 100_000, n - 1):
+        w = slice(max(0, i - 20), i + 1)  # 2 s window at 10 Hz: 21 rows
+        for name in ("distance", "sagittal_displacement", "lateral_displacement", "speed"):
+            expected = out[name].to_numpy()[w].std()
+            assert out[f"std_{name}"].iloc[i] == pytest.approx(expected, rel=1e-9)
+
+
 # ---------------------------------------------------------------- invariances
 @pytest.mark.parametrize("smoother", ["kalman", "diff"])
 @pytest.mark.parametrize("frame_kind", ["robot", "track"])

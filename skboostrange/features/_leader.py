@@ -3,8 +3,8 @@
 The rows are sorted by ``(track, t)`` a single time; the base features are vectorised
 numpy over all rows, and three sequential passes over the sorted rows (compiled, in
 ``_leader_kernels.pyx``) give the trailing-window starts, the constant-velocity Kalman
-filter and the derivatives and running-sum window standard deviations, restarted at
-every track boundary and written straight into the input's row order.
+filter and the derivatives and sliding-window standard deviations, restarted at every
+track boundary and written straight into the input's row order.
 """
 
 from numbers import Real
@@ -170,9 +170,10 @@ class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
     and zero standard deviations. Gaps in time are allowed: derivatives divide by the
     actual time step and the window is measured in time. Two rows of one track with
     the same time, missing or infinite values in a used column, and missing columns
-    raise a ``ValueError``. The standard deviations use running sums of values
-    centred on the track's first value; they are exact for constant features and
-    accurate to rounding otherwise (the sums restart on every track).
+    raise a ``ValueError``. The standard deviations come from a sliding (Welford)
+    update of the window's mean and sum of squared deviations, restarted on every
+    track: constant features get exactly 0, and the rounding error scales with the
+    spread inside the window, not with the values' magnitude or the track's length.
 
     Since the features of a row depend on the earlier rows of its track, split data
     by track or by run (e.g. :class:`~sklearn.model_selection.GroupKFold`), never
@@ -448,11 +449,11 @@ class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
             sagittal = ch * ddx + sh * ddy
             lateral = ch * ddy - sh * ddx
 
-        base = np.empty((n, 8))
+        base = np.empty((8, n))
         for k, f in enumerate(
             (speed, rel_heading, rel_vx, rel_vy, bearing, distance, lateral, sagittal)
         ):
-            base[:, k] = f
+            base[k] = f
         dest = np.arange(n, dtype=np.intp) if order is None else order.astype(np.intp)
         out = np.empty((n, 24))
         _kernels.derivatives_and_stds(base, ts, start_of, win_start, _IS_ANGLE, dest, out)

@@ -7,9 +7,15 @@ from libc.math cimport sqrt, fmod, M_PI
 
 ctypedef Py_ssize_t intp
 
+# rows between two exact recomputations of a sliding window's mean and squared
+# deviations (also at least the window's length, so the cost stays O(1) per row)
+cdef intp _REFRESH = 64
+
 
 cdef inline double _wrap(double a) noexcept nogil:
     """Wrap an angle to (-pi, pi]."""
+    if -M_PI < a <= M_PI:
+        return a
     a = fmod(a + M_PI, 2.0 * M_PI)
     if a < 0:
         a += 2.0 * M_PI
@@ -89,19 +95,25 @@ def derivatives_and_stds(const double[:, ::1] base, const double[::1] ts,
                          double[:, ::1] out):
     """Fill ``out[dest[i]]`` with the base features, derivatives and window stds.
 
-    ``base`` is (n, m) in (track, t) order; ``out`` is (n, 3 m) in the caller's row
+    ``base`` is (m, n), its columns in (track, t) order; ``out`` is (n, 3 m) in the caller's row
     order. Derivatives are backward differences over the time step (angle differences
-    wrapped; 0 on a track's first row). Window stds (ddof=0) use running sums,
-    restarted on every track, of the values centred on the track's first value
-    (angles: the sum of the wrapped differences, i.e. the unwrapped angle).
+    wrapped; 0 on a track's first row). Window stds (ddof=0) come from a sliding
+    Welford update (add the new row, remove the rows that left the window), restarted
+    on every track; angles enter unwrapped (the running sum of wrapped differences).
+    The update works with deviations from the window's mean, and every
+    ``max(64, window rows)`` rows the mean and squared deviations are recomputed
+    exactly (two passes over the window), so rounding cannot drift along long tracks;
+    a window holding one row has std exactly 0.
     """
-    cdef intp n = base.shape[0], m = base.shape[1], i, k, s0, j, r
-    p1_arr = np.empty((n, m))
-    p2_arr = np.empty((n, m))
-    g_arr = np.zeros(m)
-    cdef double[:, ::1] p1 = p1_arr, p2 = p2_arr
-    cdef double[::1] g = g_arr
-    cdef double f, d, inv_dt, a1, a2, w1, w2, cnt, mean, var
+    cdef intp n = base.shape[1], m = base.shape[0], i, k, s0, j, r, jprev = 0
+    cdef intp n_in = 0, since = 0, q
+    cdef double ref, acc, mu
+    vals_arr = np.empty((n, m))
+    mean_arr = np.zeros(m)
+    m2_arr = np.zeros(m)
+    cdef double[:, ::1] vals = vals_arr
+    cdef double[::1] mean = mean_arr, m2 = m2_arr
+    cdef double f, d, inv_dt, v, delta, new_mean, var, inv_n
     cdef bint first
     with nogil:
         for i in range(n):
@@ -110,34 +122,68 @@ def derivatives_and_stds(const double[:, ::1] base, const double[::1] ts,
             first = s0 == i
             r = dest[i]
             inv_dt = 0.0 if first else 1.0 / (ts[i] - ts[i - 1])
-            cnt = <double>(i - j + 1)
             for k in range(m):
-                f = base[i, k]
+                f = base[k, i]
                 out[r, k] = f
                 if first:
                     d = 0.0
-                    g[k] = 0.0
-                    a1 = 0.0
-                    a2 = 0.0
+                    v = f
                 else:
-                    d = f - base[i - 1, k]
+                    d = f - base[k, i - 1]
                     if is_angle[k]:
                         d = _wrap(d)
-                        g[k] = g[k] + d
+                        v = vals[i - 1, k] + d
                     else:
-                        g[k] = f - base[s0, k]
-                    a1 = p1[i - 1, k] + g[k]
-                    a2 = p2[i - 1, k] + g[k] * g[k]
-                p1[i, k] = a1
-                p2[i, k] = a2
+                        v = f
+                vals[i, k] = v
                 out[r, m + k] = d * inv_dt
-                if j > s0:
-                    w1 = a1 - p1[j - 1, k]
-                    w2 = a2 - p2[j - 1, k]
-                else:
-                    w1 = a1
-                    w2 = a2
-                mean = w1 / cnt
-                var = w2 / cnt - mean * mean
+            if first:
+                for k in range(m):
+                    mean[k] = vals[i, k]
+                    m2[k] = 0.0
+                n_in = 1
+                jprev = i
+                since = 0
+            else:
+                n_in += 1
+                inv_n = 1.0 / n_in
+                for k in range(m):
+                    v = vals[i, k]
+                    delta = v - mean[k]
+                    mean[k] += delta * inv_n
+                    m2[k] += delta * (v - mean[k])
+                while jprev < j:
+                    n_in -= 1
+                    inv_n = 1.0 / n_in
+                    for k in range(m):
+                        v = vals[jprev, k]
+                        delta = v - mean[k]
+                        new_mean = mean[k] - delta * inv_n
+                        m2[k] -= delta * (v - new_mean)
+                        mean[k] = new_mean
+                    jprev += 1
+                since += 1
+                if n_in == 1:
+                    for k in range(m):
+                        mean[k] = vals[i, k]
+                        m2[k] = 0.0
+                elif since >= _REFRESH and since >= n_in:
+                    # two-pass recomputation over the window: stops the slow drift
+                    # of the updates (amortised O(1) per row)
+                    for k in range(m):
+                        ref = vals[j, k]
+                        acc = 0.0
+                        for q in range(j, i + 1):
+                            acc += vals[q, k] - ref
+                        mu = ref + acc / n_in
+                        acc = 0.0
+                        for q in range(j, i + 1):
+                            acc += (vals[q, k] - mu) * (vals[q, k] - mu)
+                        mean[k] = mu
+                        m2[k] = acc
+                    since = 0
+            inv_n = 1.0 / n_in
+            for k in range(m):
+                var = m2[k] * inv_n
                 out[r, 2 * m + k] = sqrt(var) if var > 0 else 0.0
     return out
