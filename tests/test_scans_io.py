@@ -223,7 +223,7 @@ def test_real_carmen_logs(shared_data, name, n_scans, n_beams):
 rosbags = pytest.importorskip("rosbags")
 
 
-def _write_bag(path, n, ros2, annotate=True, bad_at=None):
+def _write_bag(path, n, ros2, annotate=True, bad_at=None, skip_annotations=()):
     from rosbags.typesys import Stores, get_typestore
 
     store = get_typestore(Stores.ROS2_HUMBLE if ros2 else Stores.ROS1_NOETIC)
@@ -260,7 +260,7 @@ def _write_bag(path, n, ros2, annotate=True, bad_at=None):
                        range_min=0.1, range_max=30.0, ranges=ranges,
                        intensities=np.zeros(0, np.float32))
             t = (1_000 + k) * 10**9
-            if annotate:
+            if annotate and k not in skip_annotations:
                 poses = [Pose(position=Point(x=float(k), y=float(j), z=0.0),
                               orientation=Quat(x=0.0, y=0.0, z=0.0, w=1.0))
                          for j in range(k % 3)]
@@ -286,6 +286,17 @@ def test_rosbag_round_trip(tmp_path, ros2):
     assert [b.n_scans for b in batches] == [3, 3, 1]
     assert [len(a) for a in batches[2].annotations] == [0]
     assert read_rosbag(path, annotation_topic=None).annotations is None
+
+
+def test_rosbag_annotations_matched_by_time(tmp_path):
+    # annotations missing for scans 2 and 5: pairing by order is impossible, so each
+    # scan takes the annotation message nearest in bag time (within half a period)
+    path = tmp_path / "gaps.bag"
+    _write_bag(path, 7, False, skip_annotations=(2, 5))
+    scans = read_rosbag(path)
+    counts = [len(a) for a in scans.annotations]
+    assert counts == [0, 1, 0, 0, 1, 0, 0]
+    np.testing.assert_allclose(scans.annotations[4], [[4, 0]])
 
 
 def test_rosbag_bad_message_is_named(tmp_path):
