@@ -1,6 +1,7 @@
 """LaserScans data model and the readers (CSV, CARMEN, ROS bags)."""
 
 import gzip
+import importlib.util
 
 import numpy as np
 import pytest
@@ -220,7 +221,9 @@ def test_real_carmen_logs(shared_data, name, n_scans, n_beams):
 
 
 # ---------------------------------------------------------------------------- ROS bags
-rosbags = pytest.importorskip("rosbags")
+needs_rosbags = pytest.mark.skipif(
+    importlib.util.find_spec("rosbags") is None,
+    reason="the optional 'rosbags' package (the 'ros' extra) is not installed")
 
 
 def _write_bag(path, n, ros2, annotate=True, bad_at=None, skip_annotations=()):
@@ -269,6 +272,7 @@ def _write_bag(path, n, ros2, annotate=True, bad_at=None, skip_annotations=()):
             writer.write(sc, t, ser(msg, Scan.__msgtype__))
 
 
+@needs_rosbags
 @pytest.mark.parametrize("ros2", [False, True])
 def test_rosbag_round_trip(tmp_path, ros2):
     path = tmp_path / ("bag2" if ros2 else "one.bag")
@@ -288,6 +292,7 @@ def test_rosbag_round_trip(tmp_path, ros2):
     assert read_rosbag(path, annotation_topic=None).annotations is None
 
 
+@needs_rosbags
 def test_rosbag_annotations_matched_by_time(tmp_path):
     # annotations missing for scans 2 and 5: pairing by order is impossible, so each
     # scan takes the annotation message nearest in bag time (within half a period)
@@ -299,6 +304,7 @@ def test_rosbag_annotations_matched_by_time(tmp_path):
     np.testing.assert_allclose(scans.annotations[4], [[4, 0]])
 
 
+@needs_rosbags
 def test_rosbag_bad_message_is_named(tmp_path):
     path = tmp_path / "bad.bag"
     _write_bag(path, 5, False, annotate=False, bad_at=2)
@@ -310,6 +316,7 @@ def test_rosbag_bad_message_is_named(tmp_path):
         read_rosbag(path, "/nope")
 
 
+@needs_rosbags
 def test_real_bag_counts(shared_data):
     folder = shared_data / "people" / "leg_tracker"
     expected = {"positive_1_extracted.bag": 197, "positive_2_extracted.bag": 83,
@@ -327,6 +334,7 @@ def test_real_bag_counts(shared_data):
     assert demo["/scan"][1] == 1265
 
 
+@needs_rosbags
 def test_real_bag_scans(shared_data):
     folder = shared_data / "people" / "leg_tracker"
     scans = read_rosbag(folder / "positive_2_extracted.bag")  # 83 scans, all of it
@@ -350,6 +358,7 @@ def test_real_bag_scans(shared_data):
     assert np.rad2deg(demo.n_beams * demo.angle_increment) == pytest.approx(180)
 
 
+@needs_rosbags
 @pytest.mark.parametrize("ros2", [False, True])
 def test_fast_decoder_matches_rosbags(tmp_path, monkeypatch, ros2):
     import skboostrange.scans._io_rosbag as mod
@@ -366,6 +375,7 @@ def test_fast_decoder_matches_rosbags(tmp_path, monkeypatch, ros2):
                                slow.range_max, slow.frame_id)
 
 
+@needs_rosbags
 def test_fast_decoder_matches_rosbags_on_real_bags(shared_data, monkeypatch):
     import skboostrange.scans._io_rosbag as mod
 

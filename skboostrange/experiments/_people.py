@@ -1,5 +1,6 @@
 """People detection in 2D range data (Arras, Martinez Mozos & Burgard, ICRA 2007, Sec. V)."""
 
+import importlib.util
 import time
 
 import numpy as np
@@ -226,6 +227,13 @@ def run_people_experiment(data_home=None, *, simulated=None, quick=False, random
     use_real = home is not None and (home / "people" / "leg_tracker").is_dir()
     if simulated is False and not use_real:
         raise FileNotFoundError(f"no people/leg_tracker folder under {str(home)!r}.")
+    no_rosbags = use_real and importlib.util.find_spec("rosbags") is None
+    if no_rosbags:
+        if simulated is False:
+            raise ImportError(
+                "Reading the leg_tracker bags needs the optional package 'rosbags': "
+                "pip install 'skboostrange[ros]'.")
+        use_real = False  # simulated=None: fall back to the simulator, and say so
     jd, radius = 0.15, 0.1
     n_folds = 6 if (use_real or not quick) else 3
 
@@ -291,7 +299,9 @@ def run_people_experiment(data_home=None, *, simulated=None, quick=False, random
               "/leg_cluster_positions), negatives from negative_2.bag (3 lasers)"
               if use_real else
               "simulated data: skboostrange.datasets.make_people_scans (legs walking in "
-              "cluttered rooms; the recorded leg_tracker bags were not found)")
+              "cluttered rooms; " + ("the 'rosbags' package needed to read the recorded "
+                                     "bags is not installed)" if no_rosbags else
+                                     "the recorded leg_tracker bags were not found)"))
     report = ExperimentReport("People detection with boosted features (Arras et al. 2007)")
     report.add("Data", f"{source}. {'Quick run (subset). ' if quick else ''}"
                f"{int(y.sum())} person segments and {int((y == 0).sum())} others, "
