@@ -47,7 +47,8 @@ def test_places_experiment_simulated_quick():
 
 
 def test_places_experiment_real_quick(shared_data):
-    report = run_places_experiment(shared_data, simulated=False, quick=True)
+    report = run_places_experiment(shared_data, simulated=False, quick=True,
+                                   n_estimators=30)
     assert not report.results["data"]["simulated"]
     assert "ipa_room_segmentation" in str(report)
     check_report(report)

@@ -28,9 +28,10 @@ PAPER = {
         ("doorway", "room", "corridor"): 80.49,
         ("corridor", "doorway", "room"): 80.10,
     },
-    "table_vi": [("building 79, 4 classes", 92.10, 91.83), ("building 79, 3 classes", 93.94,
-                                                            83.89),
-                 ("building 79, corridor-hallway-doorway", 89.52, 82.33)],
+    # Table VI rows as printed: (decision list, AdaBoost.M2); the second is the
+    # three-class building-79 result of Table IV, the third the four-class one.
+    "table_vi": [("first row", 92.10, 91.83), ("3 classes, building 79", 93.94, 83.89),
+                 ("4 classes, corridor-hallway-doorway", 89.52, 82.33)],
     "intel": 82.23,
 }
 
@@ -280,6 +281,10 @@ def run_places_experiment(data_home=None, *, simulated=None, quick=False, random
     table_vi = pd.DataFrame(rows).set_index("map")
     report.add("Table VI: sequential decision list vs AdaBoost.M2 (train left half, "
                "test right half)", table_vi)
+    paper_vi = pd.DataFrame(PAPER["table_vi"], columns=[
+        "paper's Table VI", "decision list [%]", "AdaBoost.M2 [%]"])
+    report.add("The paper's Table VI, for comparison",
+               paper_vi.set_index("paper's Table VI"))
     report.results["table_vi"] = table_vi
 
     # ---- Sec. V-C: a building never seen
@@ -347,13 +352,15 @@ def run_places_experiment(data_home=None, *, simulated=None, quick=False, random
     ]).set_index("result")
     report.add("Comparison with the paper's printed numbers", comp)
     report.add("Why the numbers differ", _discussion(simulated, within, cross_test,
-                                                     table_iv, table_vi, acc_x, acc_m2x))
+                                                     table_iv, table_vi, acc_x, acc_m2x,
+                                                     n_estimators))
     report.results["comparison"] = comp
     report.results["seconds"] = time.perf_counter() - t_start
     return report
 
 
-def _discussion(simulated, within, cross_test, table_iv, table_vi, acc_x, acc_m2x):
+def _discussion(simulated, within, cross_test, table_iv, table_vi, acc_x, acc_m2x,
+                n_estimators):
     test_col = "test accuracy, right half [%]"
     best = float(table_iv[test_col].max())
     door = table_iv.loc[[i for i in table_iv.index if i.startswith("doorway")], test_col]
@@ -391,15 +398,15 @@ def _discussion(simulated, within, cross_test, table_iv, table_vi, acc_x, acc_m2
            f"within {abs(sdl_mean - m2_mean):.1f} points. ")
         + "The paper does not describe the weak learner of its AdaBoost.M2; ours chooses "
         "per round one feature with a separately thresholded stump for every class "
-        "(100 rounds), a strong multi-class weak learner, while the list uses 100 stumps "
-        "per binary classifier. "
+        f"({n_estimators} rounds), a strong multi-class weak learner, while the list uses "
+        f"{n_estimators} stumps per binary classifier. "
         + (f"Both methods are lowest on the same map ({low_sdl})." if low_sdl == low_m2
            else f"The decision list is lowest on {low_sdl}, AdaBoost.M2 on {low_m2}."),
         f"On the unseen building ({cross_test}) the decision list gets "
         f"{100 * acc_x:.2f} % and AdaBoost.M2 {100 * acc_m2x:.2f} % (paper 82.23 % on the "
-        "Intel lab, trained on building 79 only); the transfer depends on how alike the "
-        "buildings' room and corridor widths are, and training on several buildings "
-        "helps.",
+        "Intel lab, trained on building 79 only), trained here on "
+        + ("the other generated plans" if simulated else "the five other ipa maps")
+        + ".",
         "The paper's four-class experiment (corridor, hallway, room, doorway) needs a "
         "hallway label that none of these maps has, so it is not reproduced.",
     ]
