@@ -1,6 +1,8 @@
 """The people simulator, the leg_tracker loader, the heuristic detector and the
 people-detection experiment (quick mode)."""
 
+import importlib.util
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -9,6 +11,10 @@ from skboostrange.datasets import LEG_TRACKER_BAGS, load_leg_tracker, make_peopl
 from skboostrange.experiments import heuristic_people_detector, run_people_experiment
 from skboostrange.features import SEGMENT_FEATURE_NAMES, segment_features
 from skboostrange.scans import Segments, label_segments, segment_scans
+
+needs_rosbags = pytest.mark.skipif(
+    importlib.util.find_spec("rosbags") is None,
+    reason="the optional 'rosbags' package (the 'ros' extra) is not installed")
 
 
 def test_simulator_shapes_and_determinism():
@@ -120,6 +126,7 @@ def test_experiment_quick_simulated():
     assert "simulated" in report.sections[0][1]
 
 
+@needs_rosbags
 def test_experiment_quick_real(shared_data):
     report = run_people_experiment(shared_data, simulated=False, quick=True)
     _check_report(report, "leg_tracker")
@@ -127,6 +134,7 @@ def test_experiment_quick_real(shared_data):
     assert report.results["n_persons"] > 300
 
 
+@needs_rosbags
 def test_load_leg_tracker(shared_data):
     data = load_leg_tracker(shared_data, bags=["positive_2", "negative_2"], max_scans=20)
     assert data.names == ["positive_2", "negative_2:/left_scan", "negative_2:/right_scan",
@@ -140,6 +148,7 @@ def test_load_leg_tracker(shared_data):
                                      "positive_6", "positive_7", "negative_2"}
 
 
+@needs_rosbags
 def test_positive_bag_labels_match_annotations(shared_data):
     data = load_leg_tracker(shared_data, bags=["positive_1"], max_scans=100)
     scans = data.scans[0]
