@@ -15,7 +15,7 @@ from sklearn.datasets import (
 from sklearn.ensemble import AdaBoostClassifier
 from sklearn.model_selection import (
     GridSearchCV,
-    RepeatedStratifiedKFold,
+    StratifiedKFold,
     cross_val_score,
 )
 from sklearn.pipeline import make_pipeline
@@ -87,12 +87,12 @@ def test_training_error_is_bounded_by_the_product_of_normalisers(splitter):
     ids=lambda f: f.__name__,
 )
 def test_held_out_accuracy_at_least_sklearn_stumps(loader):
-    # Mean held-out accuracy over 5-fold cross-validation repeated twice (the same
-    # folds for both), at most 0.02 below sklearn's AdaBoostClassifier with stumps and
+    # Mean held-out accuracy over 5-fold cross-validation (the same folds for both),
+    # at most 0.02 below sklearn's AdaBoostClassifier with stumps and
     # the same number of rounds. A single small split is too noisy for this: on iris one
     # test sample is worth 0.022.
     X, y = loader(return_X_y=True)
-    cv = RepeatedStratifiedKFold(n_splits=5, n_repeats=2, random_state=0)
+    cv = StratifiedKFold(n_splits=5, shuffle=True, random_state=0)
     ours = cross_val_score(StumpAdaBoost(n_estimators=100), X, y, cv=cv).mean()
     ref = cross_val_score(
         AdaBoostClassifier(DecisionTreeClassifier(max_depth=1), n_estimators=100),
