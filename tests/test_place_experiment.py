@@ -20,6 +20,11 @@ def check_report(report):
     assert set(r["table_v"].index) == set(model.classes_)
     assert r["table_v"]["binary training error [%]"].between(0, 100).all()
     t6 = r["table_vi"]
+    all_orders = r["table_iv_all_maps"]
+    assert len(all_orders) == 6 and set(t6.index) <= set(all_orders.columns)
+    # the within-building column repeats Table IV's test accuracies
+    np.testing.assert_allclose(all_orders[r["within_map"]].sort_index(),
+                               t4[test_col].sort_index())
     assert {"decision list [%]", "AdaBoost.M2 [%]"} <= set(t6.columns)
     cross = r["cross_building"]
     conf = cross["confusion"]

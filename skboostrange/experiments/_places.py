@@ -261,6 +261,7 @@ def run_places_experiment(data_home=None, *, simulated=None, quick=False, random
 
     # ---- Table VI: decision list vs AdaBoost.M2 on every map
     rows = []
+    orders_by_map = {}
     names_vi = list(data)
     if cfg["maps_vi"] is not None:  # quick: the building of Table IV and one more
         names_vi = [within] + [n for n in names_vi if n != within][: cfg["maps_vi"] - 1]
@@ -276,6 +277,9 @@ def run_places_experiment(data_home=None, *, simulated=None, quick=False, random
                      "decision list [%]": 100 * s.score(dd["F"][te_], dd["y"][te_]),
                      "AdaBoost.M2 [%]": 100 * m2.score(dd["F"][te_], dd["y"][te_]),
                      "order": "-".join(s.order_)})
+        orders_by_map[name] = pd.Series({
+            _name(o): 100 * _order_accuracy(s, dd["F"][te_], dd["y"][te_], list(o))[0]
+            for o in itertools.permutations(s.classes_)})
         log(f"Table VI {name}: {rows[-1]['decision list [%]']:.2f} vs "
             f"{rows[-1]['AdaBoost.M2 [%]']:.2f}")
     table_vi = pd.DataFrame(rows).set_index("map")
@@ -286,6 +290,14 @@ def run_places_experiment(data_home=None, *, simulated=None, quick=False, random
     report.add("The paper's Table VI, for comparison",
                paper_vi.set_index("paper's Table VI"))
     report.results["table_vi"] = table_vi
+    orders_all = pd.DataFrame(orders_by_map)
+    orders_all.index.name = "order (test accuracy, right half [%])"
+    orders_all["paper [%]"] = [
+        PAPER["table_iv"].get(next((o for o in itertools.permutations(
+            ("room", "corridor", "doorway")) if _name(o) == idx), None), np.nan)
+        if not simulated else np.nan for idx in orders_all.index]
+    report.add("Table IV on every map: test accuracy of each order", orders_all)
+    report.results["table_iv_all_maps"] = orders_all
 
     # ---- Sec. V-C: a building never seen
     train_names = [n for n in maps if n != cross_test]
