@@ -15,7 +15,7 @@ from sklearn.datasets import (
 from sklearn.ensemble import AdaBoostClassifier
 from sklearn.model_selection import (
     GridSearchCV,
-    StratifiedKFold,
+    RepeatedStratifiedKFold,
     cross_val_score,
 )
 from sklearn.pipeline import make_pipeline
@@ -83,16 +83,17 @@ def test_training_error_is_bounded_by_the_product_of_normalisers(splitter):
 
 
 @pytest.mark.parametrize(
-    "loader", [load_breast_cancer, load_digits, load_wine, load_iris],
-    ids=lambda f: f.__name__,
+    "loader, n_repeats",
+    [(load_breast_cancer, 3), (load_digits, 1), (load_wine, 4), (load_iris, 4)],
+    ids=["breast_cancer", "digits", "wine", "iris"],
 )
-def test_held_out_accuracy_at_least_sklearn_stumps(loader):
-    # Mean held-out accuracy over 5-fold cross-validation (the same folds for both),
-    # at most 0.02 below sklearn's AdaBoostClassifier with stumps and
-    # the same number of rounds. A single small split is too noisy for this: on iris one
-    # test sample is worth 0.022.
+def test_held_out_accuracy_at_least_sklearn_stumps(loader, n_repeats):
+    # Mean held-out accuracy over repeated 5-fold cross-validation (the same folds for
+    # both), at most 0.02 below sklearn's AdaBoostClassifier with stumps and the same
+    # number of rounds. Small data sets get more repeats: on wine one test sample is
+    # worth 0.03 of a fold's accuracy, so a single split is too noisy for 0.02.
     X, y = loader(return_X_y=True)
-    cv = StratifiedKFold(n_splits=5, shuffle=True, random_state=0)
+    cv = RepeatedStratifiedKFold(n_splits=5, n_repeats=n_repeats, random_state=0)
     ours = cross_val_score(StumpAdaBoost(n_estimators=100), X, y, cv=cv).mean()
     ref = cross_val_score(
         AdaBoostClassifier(DecisionTreeClassifier(max_depth=1), n_estimators=100),
