@@ -390,3 +390,13 @@ def test_fast_decoder_matches_rosbags_on_real_bags(shared_data, monkeypatch):
         np.testing.assert_array_equal(fast.ranges, slow.ranges)
         np.testing.assert_array_equal(fast.timestamps, slow.timestamps)
         assert fast.frame_id == slow.frame_id and fast.range_max == slow.range_max
+
+
+def test_missing_rosbags_names_the_extra(tmp_path, monkeypatch):
+    import sys
+
+    path = tmp_path / "x.bag"
+    path.write_bytes(b"")
+    monkeypatch.setitem(sys.modules, "rosbags.highlevel", None)  # import fails
+    with pytest.raises(ImportError, match=r"skboostrange\[ros\]"):
+        read_rosbag(path)
