@@ -198,6 +198,14 @@ def test_carmen_malformed_line_is_named(tmp_path):
     path.write_text(_flaser([1, 2, 3]) + _flaser([1, 2, 3, 4]))
     with pytest.raises(ValueError, match="line 2"):
         read_carmen_log(path)
+    # a reading count that does not match the number of readings on the line
+    good = _flaser([1, 2, 3])
+    path.write_text(good + good.replace("FLASER 3 ", "FLASER 2 ", 1))
+    with pytest.raises(ValueError, match="line 2.*count"):
+        read_carmen_log(path)
+    path.write_text(good + good.replace("FLASER 3 ", "FLASER 4 ", 1))
+    with pytest.raises(ValueError, match="line 2"):
+        read_carmen_log(path)
 
 
 @pytest.mark.parametrize("name, n_scans, n_beams", [

@@ -35,7 +35,14 @@ def _parse_old(tok, fov):
     ranges = np.array(tok[2:2 + n], dtype=np.float64)
     pose = np.array(tok[2 + n:2 + n + 3], dtype=np.float64)
     rest = tok[2 + n + 6:]
-    ts = float(rest[0]) if rest else np.nan  # ipc timestamp (new) or timestamp (old)
+    # tail: nothing, "timestamp" (old) or "ipc_timestamp hostname logger_timestamp"
+    if len(rest) not in (0, 1, 3):
+        raise ValueError(
+            f"{len(rest)} fields after the pose, expected 0, 1 or 3 (does the reading "
+            f"count {n} match the line?)")
+    ts = float(rest[0]) if rest else np.nan
+    if len(rest) == 3:
+        float(rest[2])
     # 180-degree field of view centred on the heading (CARMEN's FLASER convention)
     span = np.pi if fov is None else fov
     inc = span / (n - 1) if n % 2 == 1 else span / n
