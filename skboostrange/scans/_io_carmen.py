@@ -61,14 +61,17 @@ def _parse_new(tok):
     n_rem = int(tok[9 + n])
     rest = tok[10 + n + n_rem:]
     pose = np.full(3, np.nan)
+    # tails: ROBOTLASER laser pose, robot pose, tv rv 3 distances, ts [host logger_ts];
+    # RAWLASER ts [host logger_ts]
+    expected = (12, 14) if tok[0].startswith("ROBOTLASER") else (1, 3)
+    if len(rest) not in expected:
+        raise ValueError(
+            f"{len(rest)} fields after the remission values, expected {expected[0]} or "
+            f"{expected[1]} (do the reading and remission counts match the line?)")
     if tok[0].startswith("ROBOTLASER"):
-        if len(rest) < 6 + 5 + 1:
-            raise ValueError("too few fields after the remission values")
         pose = np.array(rest[3:6], dtype=np.float64)  # robot pose
         ts = float(rest[11])
     else:
-        if len(rest) < 1:
-            raise ValueError("missing timestamp")
         ts = float(rest[0])
     if res <= 0 and n > 1:
         res = fov / (n - 1)
