@@ -186,8 +186,11 @@ def test_carmen_robotlaser_and_rawlaser(tmp_path):
     assert raws.angle_min == -0.5 and raws.angle_increment == 0.5
     assert raws.valid_mask().tolist() == [[True, False, True]]  # 25 > max range 20
     assert raws.timestamps.tolist() == [8.5]
-    path.write_text(raw.replace(" 3 1.0 25.0 3.0 2 ", " 2 1.0 25.0 3.0 2 "))
+    path.write_text(raw.replace(" 2 7 7 ", " 1 7 7 "))  # one remission too many
     with pytest.raises(ValueError, match="line 1.*remission"):
+        read_carmen_log(path)
+    path.write_text(raw.replace(" 3 1.0 25.0 3.0 2 ", " 2 1.0 25.0 3.0 2 "))
+    with pytest.raises(ValueError, match="line 1: malformed RAWLASER2"):
         read_carmen_log(path)
 
 
