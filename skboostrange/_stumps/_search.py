@@ -145,22 +145,23 @@ class StumpSearch:
         thr = np.empty((d, K))
         right = np.empty((d, K), dtype=np.uint8)
         nan_mass = np.empty((d, K))
-        if self.splitter == "exact" and K == 1:
-            g, t, r, m = gain[:, 0], thr[:, 0], right[:, 0], nan_mass[:, 0]
-            _splitter.halfline_exact_1(self._xs, self._order, self._boundary,
-                                       self._n_valid, v[:, 0],
-                                       float(total[0]), float(tol[0]), self.n_threads,
-                                       g, t, r, m)
-            gain, thr, right, nan_mass = g[:, None], t[:, None], r[:, None], m[:, None]
+        if self.splitter == "exact":
+            # one pass per column: the single-column kernel interleaves four features,
+            # which beats a pass carrying K running sums per feature
+            for k in range(K):
+                g, t, r, m = (np.empty(d), np.empty(d), np.empty(d, dtype=np.uint8),
+                              np.empty(d))
+                _splitter.halfline_exact_1(self._xs, self._order, self._boundary,
+                                           self._n_valid, np.ascontiguousarray(v[:, k]),
+                                           float(total[k]), float(tol[k]),
+                                           self.n_threads, g, t, r, m)
+                gain[:, k], thr[:, k], right[:, k], nan_mass[:, k] = g, t, r, m
         elif K == 1:
             g, t, r, m = gain[:, 0], thr[:, 0], right[:, 0], nan_mass[:, 0]
             _splitter.halfline_hist_1(self._binned, self._rows, self._all_active,
                                       self.bin_edges, self._nonempty, self._last_bin,
                                       v[:, 0], float(tol[0]), self.n_threads, g, t, r, m)
             gain, thr, right, nan_mass = g[:, None], t[:, None], r[:, None], m[:, None]
-        elif self.splitter == "exact":
-            _splitter.halfline_exact(self._xs, self._order, self._n_valid, v, total, tol,
-                                     self.n_threads, gain, thr, right, nan_mass)
         else:
             _splitter.halfline_hist(self._binned, self._rows, self.bin_edges, self._nonempty,
                                     self._last_bin, v, tol, self.n_threads,
