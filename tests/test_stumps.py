@@ -155,14 +155,14 @@ def test_hist_equals_exact_with_few_distinct_values():
 
 @pytest.mark.parametrize("splitter", ["exact", "hist"])
 def test_results_do_not_depend_on_threads_or_row_order(splitter):
-    # big enough (65,000 entries) that the search really runs on several threads
+    # big enough (22,000 weighted rows x 13 = 286,000 entries) that the search really runs on several threads
     rng = np.random.default_rng(7)
-    X = rng.normal(size=(5000, 13)).round(1)  # rounding makes many equal values
+    X = rng.normal(size=(24000, 13)).round(1)  # rounding makes many equal values
     X[rng.random(X.shape) < 0.05] = np.nan
-    w = rng.random(5000)
-    w[:500] = 0.0
-    v1 = rng.normal(size=5000)
-    vk = rng.normal(size=(5000, 3))
+    w = rng.random(24000)
+    w[:2000] = 0.0
+    v1 = rng.normal(size=24000)
+    vk = rng.normal(size=(24000, 3))
     ref1 = StumpSearch(X, w, splitter=splitter, n_threads=1).halfline(v1)
     refk = StumpSearch(X, w, splitter=splitter, n_threads=1).samme(np.abs(vk))
     for n_threads in (2, 3):
@@ -172,7 +172,7 @@ def test_results_do_not_depend_on_threads_or_row_order(splitter):
         np.testing.assert_array_equal(r1.gain, ref1.gain)
         np.testing.assert_array_equal(r1.threshold, ref1.threshold)
         assert s.samme(np.abs(vk)) == refk
-    perm = rng.permutation(5000)
+    perm = rng.permutation(24000)
     s = StumpSearch(X[perm], w[perm], splitter=splitter)
     r = s.halfline(v1[perm])
     np.testing.assert_allclose(r.gain, ref1.gain, rtol=1e-12)

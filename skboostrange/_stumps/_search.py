@@ -11,8 +11,9 @@ __all__ = ["StumpSearch", "HalflineSplits", "SammeStump", "stumps_decision", "st
 
 #: Relative tolerance under which two candidate gains count as tied.
 RTOL = 1e-10
-#: Searches over fewer entries (rows x features) than this run on one thread.
-SMALL_PROBLEM = 50_000
+#: Searches over fewer entries (rows x features) than this run on one thread: below
+#: it a pass takes well under a millisecond and thread start-up and imbalance dominate.
+SMALL_PROBLEM = 250_000
 
 
 @dataclass
@@ -59,7 +60,7 @@ class StumpSearch:
     max_bins : int
         At most 255 (one more bin holds NaN).
     n_threads : int
-        OpenMP threads over features (one thread for problems of fewer than 50,000
+        OpenMP threads over features (one thread for problems of fewer than 250,000
         entries); results do not depend on it.
     """
 
