@@ -1,10 +1,10 @@
 """Per-track features of a leader candidate (Stein, Spalanzani, Santos & Laugier 2014).
 
-The rows are sorted by ``(track, t)`` a single time; the base features are vectorised
-numpy over all rows, and three sequential passes over the sorted rows (compiled, in
-``_leader_kernels.pyx``) give the trailing-window starts, the constant-velocity Kalman
-filter and the derivatives and sliding-window standard deviations, restarted at every
-track boundary and written straight into the input's row order.
+The rows are sorted by ``(track, t)`` a single time (vectorised numpy, as are the
+checks and the finite-difference velocities); compiled passes over the sorted rows
+(``_leader_kernels.pyx``) give the trailing-window starts, the constant-velocity Kalman
+filter, the base features, and the derivatives and sliding-window standard deviations,
+restarted at every track boundary; one gather of whole rows restores the input's order.
 """
 
 from numbers import Real
@@ -52,13 +52,6 @@ KALMAN_INITIAL_SPEED_STD = 2.0
 
 # Rows whose time lies within this tolerance (seconds) of the window start are inside.
 _WINDOW_TOL = 1e-9
-
-
-def _wrap(angle):
-    """Wrap angles to (-pi, pi]."""
-    out = np.remainder(angle + np.pi, 2 * np.pi) - np.pi
-    out[out == -np.pi] = np.pi
-    return out
 
 
 def _track_time_order(codes, t, n_tracks):
@@ -420,41 +413,21 @@ class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
             rvx = diff(s["robot_x"]) * inv_dt
             rvy = diff(s["robot_y"]) * inv_dt
 
-        theta = s["robot_theta"]
-        cos_t, sin_t = np.cos(theta), np.sin(theta)
-        speed = np.hypot(vx, vy)
-        moving = speed > 0
-        heading = np.where(moving, np.arctan2(vy, vx), theta)
-        rel_heading = _wrap(heading - theta)
-        dvx = vx - rvx
-        dvy = vy - rvy
-        rel_vx = cos_t * dvx + sin_t * dvy
-        rel_vy = cos_t * dvy - sin_t * dvx
-        dx = s["x"] - s["robot_x"]
-        dy = s["y"] - s["robot_y"]
-        sagittal = cos_t * dx + sin_t * dy
-        lateral = cos_t * dy - sin_t * dx
-        bearing = np.arctan2(lateral, sagittal)
-        distance = np.hypot(dx, dy)
-
         # first row of each row's trailing window (same track, t_j >= t_i - window)
         win_start = _kernels.window_start(ts, start_of, float(self.window), _WINDOW_TOL)
-
-        if self.displacement_frame == "track":
-            j = win_start
-            ddx = s["x"] - s["x"][j]
-            ddy = s["y"] - s["y"][j]
-            h0 = heading[j]
-            ch, sh = np.cos(h0), np.sin(h0)
-            sagittal = ch * ddx + sh * ddy
-            lateral = ch * ddy - sh * ddx
-
-        base = np.empty((8, n))
-        for k, f in enumerate(
-            (speed, rel_heading, rel_vx, rel_vy, bearing, distance, lateral, sagittal)
-        ):
-            base[k] = f
-        dest = np.arange(n, dtype=np.intp) if order is None else order.astype(np.intp)
+        base = _kernels.base_features(
+            s["x"], s["y"], s["robot_x"], s["robot_y"], s["robot_theta"],
+            np.ascontiguousarray(vx), np.ascontiguousarray(vy),
+            np.ascontiguousarray(rvx), np.ascontiguousarray(rvy),
+            win_start, self.displacement_frame == "track",
+        )
         out = np.empty((n, 24))
-        _kernels.derivatives_and_stds(base, ts, start_of, win_start, _IS_ANGLE, dest, out)
-        return out
+        _kernels.derivatives_and_stds(
+            base, ts, start_of, win_start, _IS_ANGLE, np.arange(n, dtype=np.intp), out
+        )
+        if order is None:
+            return out
+        # back to the input's row order (a gather of whole rows beats a scatter)
+        inverse = np.empty(n, dtype=np.intp)
+        inverse[order] = np.arange(n, dtype=np.intp)
+        return np.take(out, inverse, axis=0)

@@ -3,7 +3,7 @@
 
 import numpy as np
 
-from libc.math cimport sqrt, fmod, M_PI
+from libc.math cimport atan2, cos, fmod, sin, sqrt, M_PI
 
 ctypedef Py_ssize_t intp
 
@@ -87,6 +87,61 @@ def kalman_cv(const double[::1] ts, const double[::1] zx, const double[::1] zy,
             vx_out[i] = vx
             vy_out[i] = vy
     return vx_arr, vy_arr
+
+
+def base_features(const double[::1] x, const double[::1] y, const double[::1] rx,
+                  const double[::1] ry, const double[::1] th, const double[::1] vx,
+                  const double[::1] vy, const double[::1] rvx, const double[::1] rvy,
+                  const intp[::1] win_start, bint track_frame):
+    """The 8 base features, (8, n), of rows in (track, t) order.
+
+    Robot frame x forward, y left: speed, relative heading (0 for a zero velocity),
+    relative velocity (x, y), bearing, distance, lateral and sagittal displacement
+    (robot frame, or along/across the candidate's heading at the window's first row
+    when ``track_frame``; the robot's heading there if that velocity is zero).
+    """
+    cdef intp n = x.shape[0], i, j
+    out_arr = np.empty((8, n))
+    cdef double[:, ::1] out = out_arr
+    cdef double c, s, sp, dvx, dvy, dx, dy, lat, sag, ch, sh, spj, h
+    with nogil:
+        for i in range(n):
+            c = cos(th[i])
+            s = sin(th[i])
+            sp = sqrt(vx[i] * vx[i] + vy[i] * vy[i])
+            out[0, i] = sp
+            if sp > 0:
+                h = atan2(c * vy[i] - s * vx[i], c * vx[i] + s * vy[i])
+                out[1, i] = M_PI if h == -M_PI else h
+            else:
+                out[1, i] = 0.0
+            dvx = vx[i] - rvx[i]
+            dvy = vy[i] - rvy[i]
+            out[2, i] = c * dvx + s * dvy
+            out[3, i] = c * dvy - s * dvx
+            dx = x[i] - rx[i]
+            dy = y[i] - ry[i]
+            sag = c * dx + s * dy
+            lat = c * dy - s * dx
+            h = atan2(lat, sag)
+            out[4, i] = M_PI if h == -M_PI else h
+            out[5, i] = sqrt(dx * dx + dy * dy)
+            if track_frame:
+                j = win_start[i]
+                spj = sqrt(vx[j] * vx[j] + vy[j] * vy[j])
+                if spj > 0:
+                    ch = vx[j] / spj
+                    sh = vy[j] / spj
+                else:
+                    ch = cos(th[j])
+                    sh = sin(th[j])
+                dx = x[i] - x[j]
+                dy = y[i] - y[j]
+                sag = ch * dx + sh * dy
+                lat = ch * dy - sh * dx
+            out[6, i] = lat
+            out[7, i] = sag
+    return out_arr
 
 
 def derivatives_and_stds(const double[:, ::1] base, const double[::1] ts,
