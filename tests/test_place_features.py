@@ -197,11 +197,17 @@ def test_hu_invariants_against_raster():
         raster = (u**p * v**q).sum() * h * h
         ours = mom[f"mu{p}{q}"][0]
         assert ours == pytest.approx(raster, abs=5e-3 * scale * 3 ** (p + q - 2))
-    # Hu invariants from OpenCV's contour moments (an independent implementation)
+    # the first two Hu invariants from the raster's normalised moments
+    hu = features(d, line_min_points=3).filter(like="P10_hu").to_numpy().ravel()
+    eta = {pq: (u**pq[0] * v**pq[1]).sum() * h * h / area ** (1 + sum(pq) / 2)
+           for pq in [(2, 0), (0, 2), (1, 1)]}
+    assert hu[0] == pytest.approx(eta[2, 0] + eta[0, 2], rel=2e-3)
+    assert hu[1] == pytest.approx((eta[2, 0] - eta[0, 2]) ** 2 + 4 * eta[1, 1] ** 2,
+                                  rel=2e-2, abs=1e-6)
+    # all seven from OpenCV's contour moments (an independent implementation)
     cv2 = pytest.importorskip("cv2")
     contour = np.column_stack([x[0], y[0]]).astype(np.float32) * 1000
     hu_cv = cv2.HuMoments(cv2.moments(contour)).ravel()
-    hu = features(d, line_min_points=3).filter(like="P10_hu").to_numpy().ravel()
     np.testing.assert_allclose(hu, hu_cv, rtol=1e-4, atol=1e-9 * np.abs(hu_cv).max())
 
 
