@@ -62,18 +62,21 @@ def main():
     for smoother, frame, how, target in configs:
         X = ordered(base, how)
         feats = LeaderTrackFeatures(smoother=smoother, displacement_frame=frame).fit(X)
-        best = np.inf
+        best = best_cpu = np.inf
         for _ in range(args.repeat):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             feats.transform(X)
             best = min(best, time.perf_counter() - t0)
+            best_cpu = min(best_cpu, time.process_time() - c0)
         rate = len(X) / best
-        rows.append((smoother, frame, how, f"{best:.3f}", f"{rate:,.0f}", f"{target:,}",
-                     "yes" if rate >= target else "no"))
+        rate_cpu = len(X) / best_cpu
+        rows.append((smoother, frame, how, f"{best:.3f}", f"{rate:,.0f}", f"{best_cpu:.3f}",
+                     f"{rate_cpu:,.0f}", f"{target:,}", "yes" if rate >= target else "no"))
     print(f"LeaderTrackFeatures on {len(base):,} rows, {args.tracks:,} tracks, "
-          f"best of {args.repeat}\n")
-    head = ("smoother", "displacement_frame", "input row order", "seconds", "rows/s",
-            "target rows/s", "met")
+          f"best of {args.repeat} (single-threaded: CPU time is robust on a busy machine; "
+          "'met' judges the wall-clock rate)\n")
+    head = ("smoother", "displacement_frame", "input row order", "wall s", "rows/s",
+            "CPU s", "rows/CPU-s", "target rows/s", "met")
     print("| " + " | ".join(head) + " |")
     print("|" + "|".join("---" for _ in head) + "|")
     for r in rows:
