@@ -259,3 +259,14 @@ def test_default_estimator_pipeline_gridsearch_persistence(tmp_path, four_classe
     path = tmp_path / "sdl.joblib"
     joblib.dump(grid.best_estimator_, path)
     np.testing.assert_array_equal(joblib.load(path).predict(X), grid.predict(X))
+
+
+def test_cv_must_partition_the_samples(four_classes):
+    from sklearn.model_selection import ShuffleSplit
+
+    X, y = four_classes
+    with pytest.raises(ValueError, match="exactly one test fold"):
+        SequentialDecisionList(LogisticRegression(),
+                               cv=ShuffleSplit(3, random_state=0)).fit(X, y)
+    with pytest.raises(ValueError, match="permutation of the classes"):
+        SequentialDecisionList(LogisticRegression(), order=[0, 1, 2, 3]).fit(X, y)

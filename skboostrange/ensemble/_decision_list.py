@@ -324,6 +324,13 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         if fixed is None and self.cv is not None:
             cv = check_cv(self.cv, y, classifier=True)
             splits += [(np.asarray(tr), np.asarray(te)) for tr, te in cv.split(X, y)]
+            covered = np.bincount(np.concatenate([te for _, te in splits[1:]]),
+                                  minlength=n)
+            if np.any(covered != 1):
+                raise ValueError(
+                    f"cv={self.cv!r} does not put every sample in exactly one test fold; "
+                    "out-of-fold decisions need a partition (e.g. KFold, StratifiedKFold)."
+                )
         y_bins = [(y_idx == k).astype(np.int64) for k in range(K)]
         jobs = [(k, s) for k in range(K) for s in range(len(splits))]
         results = Parallel(n_jobs=self.n_jobs)(
@@ -373,10 +380,13 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
                 f"order must list each of the {self.classes_.size} classes once; got "
                 f"{order.tolist()!r}."
             )
-        idx = np.searchsorted(self.classes_, order)
-        idx = np.clip(idx, 0, self.classes_.size - 1)
-        if (not np.all(self.classes_[idx] == order)
-                or np.unique(idx).size != self.classes_.size):
+        try:
+            idx = np.searchsorted(self.classes_, order)
+            idx = np.clip(idx, 0, self.classes_.size - 1)
+            valid = bool(np.all(self.classes_[idx] == order))
+        except (TypeError, ValueError):
+            valid = False
+        if not valid or np.unique(idx).size != self.classes_.size:
             raise ValueError(
                 f"order must be a permutation of the classes {self.classes_.tolist()!r}; "
                 f"got {order.tolist()!r}."
