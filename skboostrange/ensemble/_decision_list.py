@@ -178,9 +178,9 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         Class label -> training error of its one-vs-rest classifier (Table V).
     n_features_in_ : int
         Number of features seen during fit.
-    feature_names_in_ : ndarray of shape (n_features_in_,)
+    feature_names_in_ : ndarray of shape (``n_features_in_``,)
         Names of the features, when X had string column names.
-    feature_importances_ : ndarray of shape (n_features_in_,)
+    feature_importances_ : ndarray of shape (``n_features_in_``,)
         The alpha-weighted contribution ratio over the classifiers the list uses (the
         ``"total"`` column of :func:`~skboostrange.contribution_ratio`); only for
         binary classifiers made of stumps (the library's boosting estimators).
@@ -195,7 +195,8 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
     -----
     Margins. Classifier ``j``'s margin ``f_j`` is its ``decision_function`` (> 0 means
     positive) or, when it has only ``predict_proba``, the log-odds ``log(p / (1 - p))``
-    with ``p`` clipped to ``[1e-15, 1 - 1e-15]`` so it stays finite (|f| <= 36.04).
+    with ``p`` clipped to ``[1e-15, 1 - 1e-15]`` so it stays finite (at most 36.04 in
+    absolute value).
     An exact zero margin counts as negative.
 
     Chain margins. For the class at list position ``i`` the decision function is
