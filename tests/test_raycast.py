@@ -110,3 +110,30 @@ def test_bad_inputs():
         m.simulate_scans(np.zeros((3, 4)))
     with pytest.raises(ValueError, match="max_range"):
         m.simulate_scans([[0.5, 0.5]], max_range=-1)
+
+
+def test_against_fine_ray_marching():
+    """An independent reference: march along each ray in steps of 1/200 cell."""
+    plan = make_floor_plan(n_rooms=3, clutter=2.0, random_state=4)
+    poses = plan.sample_poses("random", n_poses=15, random_state=3)
+    poses[:, 2] = np.random.RandomState(5).uniform(-np.pi, np.pi, len(poses))
+    n_beams, max_range, res = 37, 6.0, plan.resolution
+    scans = plan.simulate_scans(poses, n_beams=n_beams, max_range=max_range)
+    step = res / 200
+    t = np.arange(1, int(max_range / step) + 1) * step
+    blocked = plan.occupancy != 0
+    for i, (x, y, theta) in enumerate(poses):
+        ang = theta - np.pi + 2 * np.pi * np.arange(n_beams) / n_beams
+        px = x + t[None, :] * np.cos(ang)[:, None]
+        py = y + t[None, :] * np.sin(ang)[:, None]
+        rows, cols = plan.world_to_cell(px, py)
+        inside = (rows >= 0) & (rows < plan.shape[0]) & (cols >= 0) & (cols < plan.shape[1])
+        hit = np.zeros_like(inside)
+        hit[inside] = blocked[rows[inside], cols[inside]]
+        stop = hit | ~inside
+        k = np.argmax(stop, axis=1)
+        # a ray that leaves the map before hitting anything reads max_range
+        wall = stop.any(axis=1) & hit[np.arange(n_beams), k]
+        first = np.where(wall, t[k], max_range)
+        # the marcher overshoots the cell boundary by less than one step
+        np.testing.assert_allclose(scans[i], np.minimum(first, max_range), atol=1.01 * step)
