@@ -37,12 +37,12 @@ def load_ipa_map(name, data_home=None):
 
     Returns
     -------
-    grid : skboostrange.maps.LabelledMap
+    grid : skboostrange.LabelledMap
         The map with classes ``["room", "corridor", "doorway"]``, origin ``(0, 0)``.
 
     See Also
     --------
-    skboostrange.maps.make_floor_plan : A generated floor plan of the same format.
+    skboostrange.make_floor_plan : A generated floor plan of the same format.
 
     Examples
     --------

@@ -112,7 +112,7 @@ def run_places_experiment(data_home=None, *, simulated=None, quick=False, random
 
     Scans of ``n_beams`` beams are ray-cast from the free cells of labelled floor plans
     (every ``stride`` cells: 6 cells = 0.3 m, 16 with ``quick``) and turned into the
-    302 :class:`~skboostrange.features.PlaceScanFeatures`. Then:
+    302 :class:`~skboostrange.PlaceScanFeatures`. Then:
 
     1. within one building (Fr52, a Freiburg building like the paper's building 79),
        train on the scans of the left half and test on the right half with a
@@ -126,7 +126,7 @@ def run_places_experiment(data_home=None, *, simulated=None, quick=False, random
     3. train on the other buildings and test on one never seen (Sec. V-C): accuracy,
        confusion matrix, and the predictions per pose for a Fig. 8 style map
        (``results["cross_building"]``, drawn by
-       :func:`skboostrange.maps.plot_place_map`);
+       :func:`skboostrange.plot_place_map`);
     4. the five features with the largest contribution ratio per binary classifier
        (Table VII);
 
@@ -136,10 +136,10 @@ def run_places_experiment(data_home=None, *, simulated=None, quick=False, random
     ----------
     data_home : str or path-like, default=None
         The recorded data folder (``places/ipa_maps``); see
-        :func:`~skboostrange.datasets.get_data_home`.
+        :func:`~skboostrange.get_data_home`.
     simulated : bool or None, default=None
         None: the ipa maps when the data folder is found, else generated floor plans
-        (:func:`~skboostrange.maps.make_floor_plan`); True/False forces.
+        (:func:`~skboostrange.make_floor_plan`); True/False forces.
     quick : bool, default=False
         Fewer maps and a coarser pose grid (well under a minute).
     random_state : int, default=0
@@ -167,6 +167,16 @@ def run_places_experiment(data_home=None, *, simulated=None, quick=False, random
         Printed tables; ``report.results`` holds the raw numbers (``"table_iv"``,
         ``"table_v"``, ``"table_vi"``, ``"cross_building"``, ``"table_vii"``,
         ``"data"``).
+
+    See Also
+    --------
+    skboostrange.PlaceScanFeatures : The 302 features.
+    skboostrange.SequentialDecisionList : The decision list with order search.
+
+    References
+    ----------
+    .. [1] O. Martinez Mozos, C. Stachniss and W. Burgard, "Supervised learning of
+       places from range data using AdaBoost", ICRA 2005.
 
     Examples
     --------

@@ -97,7 +97,7 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
 
     See Also
     --------
-    skboostrange.maps.LabelledMap.simulate_scans : Scans ray-cast from a labelled map.
+    skboostrange.LabelledMap.simulate_scans : Scans ray-cast from a labelled map.
 
     Notes
     -----

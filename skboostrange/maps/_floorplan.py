@@ -40,10 +40,13 @@ def make_floor_plan(n_rooms=8, *, n_corridors=1, corridor_width=(1.6, 2.6),
         length is ``n_rooms`` mean room widths).
     n_corridors : int, default=1
         Number of horizontal corridors.
-    corridor_width, room_width, room_depth, door_width : float or (float, float)
-        Sizes in metres; a pair draws uniformly in that range.
+    corridor_width, room_width, room_depth : float or (float, float)
+        Sizes in metres (defaults (1.6, 2.6), (3, 6), (3, 6)); a pair draws uniformly
+        in that range.
     wall_thickness : float, default=0.15
         Wall thickness in metres (at least one cell).
+    door_width : float or (float, float), default=(0.8, 1.1)
+        Width of the doors in metres.
     doorway_depth : float, default=0.4
         How far the doorway label extends from the door into both sides, metres.
     inner_door_prob : float, default=0.3
@@ -65,6 +68,12 @@ def make_floor_plan(n_rooms=8, *, n_corridors=1, corridor_width=(1.6, 2.6),
     See Also
     --------
     LabelledMap.simulate_scans : Ray-cast scans from the free cells.
+
+    References
+    ----------
+    .. [1] O. Martinez Mozos, C. Stachniss and W. Burgard, "Supervised learning of
+       places from range data using AdaBoost", ICRA 2005 (training on simulated
+       scans of labelled maps).
 
     Examples
     --------

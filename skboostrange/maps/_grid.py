@@ -81,6 +81,10 @@ def read_image(path):
     image : ndarray of shape (height, width)
         Pixel values as stored (uint8 for 8-bit images), row 0 at the top.
 
+    See Also
+    --------
+    load_labelled_map : Read an occupancy grid and a label image into a map.
+
     Examples
     --------
     >>> import numpy as np, tempfile, os
@@ -178,6 +182,11 @@ class LabelledMap:
     --------
     load_labelled_map : Read a map from image files.
     make_floor_plan : Generate a labelled floor plan.
+
+    References
+    ----------
+    .. [1] J. Amanatides and A. Woo, "A fast voxel traversal algorithm for ray
+       tracing", Eurographics 1987 (the grid traversal of :meth:`simulate_scans`).
 
     Examples
     --------
@@ -508,12 +517,12 @@ def load_labelled_map(occupancy, labels=None, *, class_values=None, resolution=N
     origin : sequence of float, default=None
         Overrides the YAML's origin; ``(0, 0, 0)`` when neither gives it.
     occupied_thresh, free_thresh : float, default=None
-        map_server thresholds on the occupancy probability
+        The map_server thresholds on the occupancy probability
         ``p = (255 - value) / 255`` (``value / 255`` with ``negate``): occupied when
         ``p > occupied_thresh`` (default 0.65), free when ``p < free_thresh`` (default
         0.196), unknown otherwise.
     negate : bool, default=None
-        map_server's ``negate`` flag (default False).
+        The map_server ``negate`` flag (default False).
     obstacle_value : int, default=0
         The label-image value of obstacles when ``occupancy`` is None.
 
@@ -522,6 +531,15 @@ def load_labelled_map(occupancy, labels=None, *, class_values=None, resolution=N
     grid : LabelledMap
         The map; a cell labelled ``obstacle_value`` in the label image is occupied even
         when the occupancy image calls it free.
+
+    See Also
+    --------
+    LabelledMap.save : Write a map in the same formats.
+    skboostrange.load_ipa_map : The labelled maps of ipa_room_segmentation.
+
+    References
+    ----------
+    .. [1] ROS ``map_server`` map format, https://wiki.ros.org/map_server.
 
     Examples
     --------

@@ -36,6 +36,15 @@ def plot_place_map(grid, poses=None, classes=None, *, ax=None, show_labels=True,
     ax : matplotlib Axes
         The axes drawn on.
 
+    See Also
+    --------
+    LabelledMap.labels_at : True classes at poses.
+
+    References
+    ----------
+    .. [1] O. Martinez Mozos, C. Stachniss and W. Burgard, "Supervised learning of
+       places from range data using AdaBoost", ICRA 2005, Fig. 8.
+
     Examples
     --------
     >>> import matplotlib
