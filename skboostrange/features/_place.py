@@ -205,7 +205,7 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
 
         Returns
         -------
-        features : ndarray of shape (n_scans, n_features_out_)
+        features : ndarray of shape (n_scans, `n_features_out_`)
             The features, always finite, in the order of
             :meth:`get_feature_names_out`.
         """
