@@ -238,3 +238,20 @@ def test_column_by_column_kernel_queries_match_the_single_pass(monkeypatch):
     b = AdaBoostM2(n_estimators=15).fit(X, y)
     np.testing.assert_array_equal(a.stump_features_, b.stump_features_)
     np.testing.assert_allclose(a.decision_function(X), b.decision_function(X))
+
+
+def test_nan_goes_to_the_heavier_side_for_a_feature_without_nan_at_fit():
+    rng = np.random.default_rng(3)
+    X = rng.normal(size=(200, 2))
+    y = np.digitize(X[:, 0], [-1.0, 0.2])
+    clf = AdaBoostM2(n_estimators=1).fit(X, y)  # first round: mass uniform over rows
+    j = clf.stump_features_[0]
+    for k in range(3):
+        thr = clf.stump_thresholds_[0, k]
+        if np.isnan(thr):
+            continue
+        more_right = np.sum(X[:, j] > thr) > np.sum(X[:, j] <= thr)
+        assert clf.stump_missing_right_[0, k] == more_right
+    Xn = X[:3].copy()
+    Xn[:, j] = np.nan
+    assert np.isfinite(clf.decision_function(Xn)).all()

@@ -330,9 +330,9 @@ class AdaBoostM2(ClassifierMixin, BaseEstimator):
             # engine's heavier_side rule, for the K thresholds on one column at once)
             x = X[:, j]
             t = np.where(real[j], thr, 0.0)
-            right_mass = mass @ (x[:, None] > t[None, :])
-            left_mass = mass @ (x[:, None] <= t[None, :])
-            nan_r = right_mass > left_mass
+            # (the column has no NaN among weighted rows: left is the complement)
+            right_mass = mass @ (x[:, None] > t[None, :]).astype(np.float64)
+            nan_r = right_mass > mass.sum() - right_mass
         nan_r = nan_r & real[j]
         vals = np.empty((K, 2), dtype=np.intp)
         vals[:, 0] = np.where(real[j], ~right, const_one)
