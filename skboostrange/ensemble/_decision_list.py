@@ -17,6 +17,8 @@ from sklearn.utils.validation import (
     validate_data,
 )
 
+from skboostrange.ensemble._base import validate_predict_input
+
 __all__ = ["SequentialDecisionList"]
 
 #: Probabilities are clipped to [_P_CLIP, 1 - _P_CLIP] before taking log-odds, so a
@@ -47,8 +49,10 @@ def _binary_margin(estimator, X):
         p = np.asarray(estimator.predict_proba(X), dtype=np.float64)[:, positive]
         p = np.clip(p, _P_CLIP, 1.0 - _P_CLIP)
         f = np.log(p) - np.log1p(-p)
-    f = np.nan_to_num(f, nan=0.0)
-    return np.clip(f, -np.finfo(np.float64).max, np.finfo(np.float64).max)
+    if not np.isfinite(f).all():
+        big = np.finfo(np.float64).max
+        f = np.clip(np.nan_to_num(f, nan=0.0), -big, big)
+    return f
 
 
 def _fit_binary(estimator, X, y_bin, train, test, sample_weight):
@@ -291,6 +295,7 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
                 f"{type(base).__name__}."
             )
         allow_nan = get_tags(base).input_tags.allow_nan
+        self._allow_nan = bool(allow_nan)
         X, y = validate_data(
             self, X, y, dtype=np.float64,
             ensure_all_finite="allow-nan" if allow_nan else True,
@@ -395,11 +400,10 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         return idx
 
     def _validate_X(self, X):
-        allow_nan = self.__sklearn_tags__().input_tags.allow_nan
-        return validate_data(
-            self, X, reset=False, dtype=np.float64,
-            ensure_all_finite="allow-nan" if allow_nan else True,
-        )
+        check_is_fitted(self)
+        if self._allow_nan:  # fast path for a plain float64 array (inf still refused)
+            return validate_predict_input(self, X)
+        return validate_data(self, X, reset=False, dtype=np.float64)
 
     def _list_margins(self, X):
         """Effective margins of the classifiers at positions 1..K-1: (n, K - 1)."""
@@ -407,7 +411,6 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         return np.column_stack([_effective(_binary_margin(e, X)) for e in est])
 
     def _chain(self, X):
-        check_is_fitted(self)
         X = self._validate_X(X)
         chain = _chain_margins(self._list_margins(X))
         out = np.empty_like(chain)
@@ -445,7 +448,6 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
             Predicted class labels (the last class of ``order_`` when no classifier
             before it fires).
         """
-        check_is_fitted(self)
         X = self._validate_X(X)
         g = self._list_margins(X) > 0
         K = self.classes_.size
