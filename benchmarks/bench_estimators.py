@@ -19,6 +19,7 @@ import argparse
 import time
 
 import numpy as np
+from joblib import parallel_backend
 from sklearn.datasets import make_classification
 from sklearn.ensemble import AdaBoostClassifier
 from sklearn.model_selection import train_test_split
@@ -121,11 +122,15 @@ def main():
         StumpAdaBoost(n_estimators=T, n_jobs=1), cv=3, n_jobs=1).fit(Xtr, ytr))
     name = f"SequentialDecisionList (cv=3, {len(sdl.order_scores_)} orders)"
     row(name, K, t_sdl, skk, sdl.score(Xte, yte), sk_acck)
-    _, w_par, _ = timed(lambda: SequentialDecisionList(
-        StumpAdaBoost(n_estimators=T, n_jobs=1), cv=3, n_jobs=-1).fit(Xtr, ytr))
-    rows.append([name.replace("orders)", "orders), n_jobs=-1"), str(K),
-                 f"(wall {w_par:.2f})", f"({skk[1]:.1f})", f"{skk[1] / w_par:.1f}x wall",
-                 "same", f"{sk_acck:.3f}"])
+    # the 16 binary fits in parallel: joblib processes (loky, the default) and threads
+    # (the stump kernel releases the GIL)
+    for label, backend in (("loky", "loky"), ("threads", "threading")):
+        with parallel_backend(backend, n_jobs=-1):
+            _, w_par, _ = timed(lambda: SequentialDecisionList(
+                StumpAdaBoost(n_estimators=T, n_jobs=1), cv=3).fit(Xtr, ytr))
+        rows.append([name.replace("orders)", f"orders), n_jobs=-1 {label}"), str(K),
+                     f"(wall {w_par:.2f})", f"({skk[1]:.1f})",
+                     f"{skk[1] / w_par:.1f}x wall", "same", f"{sk_acck:.3f}"])
     r_m2 = per_round_cpu(lambda t: AdaBoostM2(n_estimators=t, n_jobs=1), Xtr, ytr, T)
     note = "" if sk_T == T else f" (scikit-learn timed on {sk_T} rounds, scaled to {T})"
     print(table(header, rows))

@@ -22,17 +22,7 @@ from skboostrange.ensemble._base import (
 )
 from skboostrange.ensemble._decision_list import _fix_argmax
 from skboostrange.ensemble._importance import _stump_contributions
-
-#: Below this many matrix entries the kernel runs on one thread: thread start-up and
-#: synchronisation cost more than they save (results do not depend on the threads).
-MIN_ENTRIES_PER_THREADED_SEARCH = 200_000
-
-
-def _search_threads(n_jobs, X):
-    if X.shape[0] * X.shape[1] < MIN_ENTRIES_PER_THREADED_SEARCH:
-        return 1
-    return effective_n_threads(n_jobs)
-
+from skboostrange.ensemble._viola_jones import _search_threads
 
 __all__ = ["AdaBoostM2"]
 
