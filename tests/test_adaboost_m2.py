@@ -226,13 +226,14 @@ def test_column_by_column_kernel_queries_match_the_single_pass(monkeypatch):
     X[rng.random((300, 5)) < 0.1] = np.nan
     v = rng.normal(size=(300, 3))
     search = StumpSearch(X, np.ones(300))
-    one, split = search.halfline(v), _adaboost_m2._halfline(search, v)
+    one = search.halfline(v)
+    monkeypatch.setattr(_adaboost_m2, "SPLIT_KERNEL_COLUMNS", True)
+    split = _adaboost_m2._halfline(search, v)
     np.testing.assert_allclose(split.gain, one.gain, rtol=1e-12)
     np.testing.assert_allclose(split.total, one.total, rtol=1e-12)
     for field in ("threshold", "right", "nan_in_region"):
         np.testing.assert_array_equal(getattr(split, field), getattr(one, field))
-    y = np.digitize(np.nan_to_num(X[:, 1]) + X[:, 3] * 0, [-0.5, 0.5])
-    y[np.isnan(X[:, 3])] = 0
+    y = np.digitize(np.nan_to_num(X[:, 1]), [-0.5, 0.5])
     a = AdaBoostM2(n_estimators=15).fit(X, y)
     monkeypatch.setattr(_adaboost_m2, "SPLIT_KERNEL_COLUMNS", False)
     b = AdaBoostM2(n_estimators=15).fit(X, y)

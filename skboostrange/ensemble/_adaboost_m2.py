@@ -30,11 +30,11 @@ __all__ = ["AdaBoostM2"]
 EPS_FLOOR = 1e-10
 
 
-#: Query the kernel one weight column at a time. The engine's (n, K) pass gives the
-#: same answer column by column, but at n = 20,000 it currently costs about 1.6 K
-#: single-column passes (a gathered row of v no longer stays in cache), so K passes of
-#: one column are faster. Set to False to use the single (n, K) pass.
-SPLIT_KERNEL_COLUMNS = True
+#: Query the kernel one weight column at a time instead of with one (n, K) pass. Both
+#: give the same answer; on a quiet machine they cost the same at n = 20,000, while
+#: under heavy cache contention the single-column passes were up to 1.6x faster in
+#: some runs and slower in others. The default is the one (n, K) pass per round.
+SPLIT_KERNEL_COLUMNS = False
 
 
 def _halfline(search, v):
