@@ -270,3 +270,24 @@ def test_cv_must_partition_the_samples(four_classes):
                                cv=ShuffleSplit(3, random_state=0)).fit(X, y)
     with pytest.raises(ValueError, match="permutation of the classes"):
         SequentialDecisionList(LogisticRegression(), order=[0, 1, 2, 3]).fit(X, y)
+
+
+def test_parallel_jobs_fit_inner_kernels_on_one_thread(four_classes, monkeypatch):
+    X, y = four_classes
+    seen = []
+    original = StumpAdaBoost.fit
+
+    def recording_fit(self, *args, **kwargs):
+        seen.append(self.n_jobs)
+        return original(self, *args, **kwargs)
+
+    monkeypatch.setattr(StumpAdaBoost, "fit", recording_fit)
+    base = StumpAdaBoost(n_estimators=5)  # n_jobs=None: all cores for its own kernel
+    with parallel_backend("threading", n_jobs=2):
+        par = SequentialDecisionList(base).fit(X, y)
+    assert seen and set(seen) == {1}
+    assert all(e.n_jobs is None for e in par.estimators_.values())
+    seen.clear()
+    seq = SequentialDecisionList(base, n_jobs=1).fit(X, y)
+    assert set(seen) == {None}
+    np.testing.assert_array_equal(par.decision_function(X), seq.decision_function(X))

@@ -4,7 +4,7 @@ import itertools
 from numbers import Integral
 
 import numpy as np
-from joblib import Parallel, delayed
+from joblib import Parallel, delayed, effective_n_jobs
 from sklearn.base import BaseEstimator, ClassifierMixin, _fit_context, clone
 from sklearn.model_selection import check_cv
 from sklearn.utils import get_tags
@@ -55,11 +55,14 @@ def _binary_margin(estimator, X):
     return f
 
 
-def _fit_binary(estimator, X, y_bin, train, test, sample_weight):
+def _fit_binary(estimator, X, y_bin, train, test, sample_weight, single_thread=False):
     """Fit one one-vs-rest classifier on ``train`` rows; return it and margins on ``test``.
 
     A training fold holding one class only (possible for a tiny class in a cross-
     validation fold) is not fitted: its margins are the constant +1 or -1 of that class.
+    ``single_thread``: fit with ``n_jobs=1`` and restore ``n_jobs=None`` afterwards, so
+    parallel jobs do not each start a full set of kernel threads (nested threads made
+    fits several times slower); the fitted model does not depend on ``n_jobs``.
     """
     n = X.shape[0]
     yt = y_bin[train]
@@ -68,7 +71,11 @@ def _fit_binary(estimator, X, y_bin, train, test, sample_weight):
     params = {}
     if sample_weight is not None:
         params["sample_weight"] = sample_weight[train]
+    if single_thread:
+        estimator.set_params(n_jobs=1)
     estimator.fit(X if train.size == n else X[train], yt, **params)
+    if single_thread:
+        estimator.set_params(n_jobs=None)
     return estimator, _binary_margin(estimator, X if test.size == n else X[test])
 
 
@@ -165,7 +172,9 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
     n_jobs : int, default=None
         Parallel jobs (joblib) over the ``K * (n_splits + 1)`` binary fits (every class,
         every fold). None means 1 unless in a ``joblib.parallel_backend`` context, so a
-        Dask or Ray backend spreads the fits over a cluster.
+        Dask or Ray backend spreads the fits over a cluster. With more than one job, a
+        binary classifier whose own ``n_jobs`` is None is fitted with ``n_jobs=1`` (then
+        reset to None), so the jobs do not each start threads on every core.
 
     Attributes
     ----------
@@ -339,8 +348,13 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
                 )
         y_bins = [(y_idx == k).astype(np.int64) for k in range(K)]
         jobs = [(k, s) for k in range(K) for s in range(len(splits))]
+        # parallel jobs and a classifier left at n_jobs=None (all cores for its own
+        # threads): let each job's classifier use one thread
+        single = (effective_n_jobs(self.n_jobs) > 1
+                  and base.get_params().get("n_jobs", "absent") is None)
         results = Parallel(n_jobs=self.n_jobs)(
-            delayed(_fit_binary)(clone(base), X, y_bins[k], splits[s][0], splits[s][1], sw)
+            delayed(_fit_binary)(clone(base), X, y_bins[k], splits[s][0], splits[s][1], sw,
+                                 single)
             for k, s in jobs
         )
         train_margin = np.empty((n, K))
