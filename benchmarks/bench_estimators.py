@@ -175,7 +175,8 @@ def small_datasets_table(rounds):
             StumpAdaBoost(n_estimators=rounds, n_jobs=1),
             SequentialDecisionList(StumpAdaBoost(n_estimators=rounds, n_jobs=1)),
         )]
-        rows.append([loader.__name__[5:], str(np.unique(y).size)] + [f"{a:.3f}" for a in accs])
+        rows.append([loader.__name__[5:], str(np.unique(y).size)]
+                    + [f"{a:.3f}" for a in accs])
     return table(["data", "K", f"AdaBoostM2 ({rounds})", f"SAMME ({rounds})",
                   f"SequentialDecisionList ({rounds} per class)"], rows)
 
