@@ -1,6 +1,7 @@
 """Loaders for recorded range data and simulators that generate labelled data."""
 
 from skboostrange.datasets._base import get_data_home
+from skboostrange.datasets._places import IPA_MAPS, load_ipa_map
 from skboostrange.datasets._people import (
     LEG_TRACKER_BAGS,
     load_leg_tracker,
@@ -11,16 +12,15 @@ from skboostrange.datasets._leader import (
     load_pedestrian_tracks,
     make_leader_tracks,
 )
-from skboostrange.datasets._places import IPA_MAPS, load_ipa_map
 
 __all__ = [
     "get_data_home",
+    "IPA_MAPS",
+    "load_ipa_map",
     "LEG_TRACKER_BAGS",
     "load_leg_tracker",
     "make_people_scans",
     "LEADER_SITUATIONS",
     "load_pedestrian_tracks",
     "make_leader_tracks",
-    "IPA_MAPS",
-    "load_ipa_map",
 ]
