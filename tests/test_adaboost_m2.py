@@ -217,30 +217,6 @@ def test_hist_splitter_matches_exact_on_few_values():
     np.testing.assert_allclose(a.decision_function(X), b.decision_function(X))
 
 
-def test_column_by_column_kernel_queries_match_the_single_pass(monkeypatch):
-    from skboostrange._stumps import StumpSearch
-    from skboostrange.ensemble import _adaboost_m2
-
-    rng = np.random.default_rng(0)
-    X = np.round(rng.normal(size=(300, 5)), 1)
-    X[rng.random((300, 5)) < 0.1] = np.nan
-    v = rng.normal(size=(300, 3))
-    search = StumpSearch(X, np.ones(300))
-    one = search.halfline(v)
-    monkeypatch.setattr(_adaboost_m2, "SPLIT_KERNEL_COLUMNS", True)
-    split = _adaboost_m2._halfline(search, v)
-    np.testing.assert_allclose(split.gain, one.gain, rtol=1e-12)
-    np.testing.assert_allclose(split.total, one.total, rtol=1e-12)
-    for field in ("threshold", "right", "nan_in_region"):
-        np.testing.assert_array_equal(getattr(split, field), getattr(one, field))
-    y = np.digitize(np.nan_to_num(X[:, 1]), [-0.5, 0.5])
-    a = AdaBoostM2(n_estimators=15).fit(X, y)
-    monkeypatch.setattr(_adaboost_m2, "SPLIT_KERNEL_COLUMNS", False)
-    b = AdaBoostM2(n_estimators=15).fit(X, y)
-    np.testing.assert_array_equal(a.stump_features_, b.stump_features_)
-    np.testing.assert_allclose(a.decision_function(X), b.decision_function(X))
-
-
 def test_nan_goes_to_the_heavier_side_for_a_feature_without_nan_at_fit():
     rng = np.random.default_rng(3)
     X = rng.normal(size=(200, 2))

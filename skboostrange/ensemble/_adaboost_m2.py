@@ -9,7 +9,6 @@ from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import _check_sample_weight, check_is_fitted, validate_data
 
 from skboostrange._stumps import (
-    HalflineSplits,
     StumpSearch,
     best_index,
     stumps_decision,
@@ -22,29 +21,11 @@ from skboostrange.ensemble._base import (
 )
 from skboostrange.ensemble._decision_list import _fix_argmax
 from skboostrange.ensemble._importance import _stump_contributions
-from skboostrange.ensemble._viola_jones import _search_threads
 
 __all__ = ["AdaBoostM2"]
 
 #: The pseudo-loss used in place of 0 for a perfect hypothesis (finite weight).
 EPS_FLOOR = 1e-10
-
-
-#: Query the kernel one weight column at a time instead of with one (n, K) pass. Both
-#: give the same answer; on a quiet machine they cost the same at n = 20,000, while
-#: under heavy cache contention the single-column passes were up to 1.6x faster in
-#: some runs and slower in others. The default is the one (n, K) pass per round.
-SPLIT_KERNEL_COLUMNS = False
-
-
-def _halfline(search, v):
-    """``search.halfline(v)`` for ``v`` of shape (n, K), possibly column by column."""
-    if not SPLIT_KERNEL_COLUMNS or v.shape[1] == 1:
-        return search.halfline(v)
-    parts = [search.halfline(np.ascontiguousarray(v[:, k])) for k in range(v.shape[1])]
-    return HalflineSplits(*(np.concatenate([getattr(p, f) for p in parts], axis=-1)
-                            for f in ("gain", "threshold", "right", "nan_in_region",
-                                      "nan_mass", "total")))
 
 
 def _hypothesis_outputs(X, feature, thresholds, nan_right, values):
@@ -154,8 +135,8 @@ class AdaBoostM2(ClassifierMixin, BaseEstimator):
     exactly when ``classes_[1]`` is predicted.
 
     Ties between hypotheses go to the lower pseudo-loss within a relative tolerance of
-    ``1e-10``, then to the lowest feature index; per class, a constant stump wins ties
-    with a real one.
+    ``1e-10``, then to the lowest feature index; per class, a real stump wins ties with
+    the constant one, as in :class:`StumpAdaBoost`.
 
     References
     ----------
@@ -251,7 +232,7 @@ class AdaBoostM2(ClassifierMixin, BaseEstimator):
         n, K = X.shape[0], self.n_classes_
         search = StumpSearch(X, sample_weight, splitter=self.splitter,
                              max_bins=self.max_bins,
-                             n_threads=_search_threads(self.n_jobs, X))
+                             n_threads=effective_n_threads(self.n_jobs))
         rows = np.arange(n)
         has_nan = np.isnan(X[sample_weight > 0]).any(axis=0)
         active = sample_weight > 0
@@ -294,19 +275,20 @@ class AdaBoostM2(ClassifierMixin, BaseEstimator):
     @staticmethod
     def _best_hypothesis(search, X, v, has_nan, mass):
         """The per-class stumps on one shared feature maximising ``sum_k S_k``."""
-        res = _halfline(search, v)
+        res = search.halfline(v)  # one (n, K) query per round
         d, K = res.gain.shape
         absv = np.abs(v).sum(axis=0)
         tol_k = search.rtol * absv
         const = np.maximum(res.total, 0.0)  # region "everything" or empty, per class
         const_one = res.total > 0
-        real = res.gain > (const + tol_k)[None, :]
+        # a real stump wins ties with the constant one (kept only when strictly better)
+        real = np.isfinite(res.gain) & ~(const[None, :] > res.gain + tol_k[None, :])
         G = np.where(real, res.gain, const[None, :])
         score = G.sum(axis=1)
         tol = search.rtol * float(absv.sum())
         j = best_index(score, tol)
         const_score = float(const.sum())
-        if j < 0 or score[j] <= const_score + tol or not real[j].any():
+        if j < 0 or const_score > score[j] + tol or not real[j].any():
             vals = np.repeat(const_one.astype(np.intp)[:, None], 2, axis=1)
             return ({"feature": -1, "thresholds": np.full(K, np.nan),
                      "missing_right": np.zeros(K, dtype=bool), "values": vals},
@@ -316,13 +298,8 @@ class AdaBoostM2(ClassifierMixin, BaseEstimator):
         if has_nan[j]:
             nan_r = res.nan_in_region[j] == right
         else:
-            # no NaN at fit: NaN goes to the side with more mass this round (the
-            # engine's heavier_side rule, for the K thresholds on one column at once)
-            x = X[:, j]
-            t = np.where(real[j], thr, 0.0)
-            # (the column has no NaN among weighted rows: left is the complement)
-            right_mass = mass @ (x[:, None] > t[None, :]).astype(np.float64)
-            nan_r = right_mass > mass.sum() - right_mass
+            # no NaN at fit: NaN goes to the side with more mass this round
+            nan_r = search.heavier_side(np.full(K, j), np.where(real[j], thr, 0.0), mass)
         nan_r = nan_r & real[j]
         vals = np.empty((K, 2), dtype=np.intp)
         vals[:, 0] = np.where(real[j], ~right, const_one)

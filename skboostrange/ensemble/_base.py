@@ -5,6 +5,8 @@ import os
 import numpy as np
 from sklearn.utils.validation import check_is_fitted, validate_data
 
+from skboostrange._stumps import best_index
+
 __all__ = []
 
 
@@ -57,3 +59,36 @@ def check_two_classes(classes, name):
             f"{name} needs samples of at least two classes in y; got only one class: "
             f"{classes[0]!r}."
         )
+
+
+def best_region_stump(search, v, w):
+    """The stump that is +1 on a half-line region and -1 (or 0) elsewhere.
+
+    Maximises ``S = sum_{i in R} v_i`` over the regions ``R`` of ``search.halfline``
+    and the two constant stumps (``R`` everything: ``S = sum v``; ``R`` empty:
+    ``S = 0``). With ``v = w y``, ``y`` in {-1, +1}, this is discrete AdaBoost's
+    minimum-error stump; with ``v = w (2 y - 1)``, ``y`` in {0, 1}, the Viola-Jones
+    stump. A real stump wins ties with the constant one, which is kept only when
+    strictly better. NaN joins the region when its summed ``v`` is positive; a feature
+    without NaN mass sends NaN to the side holding more of the weights ``w``.
+
+    Returns
+    -------
+    feature, threshold, nan_right, left, right
+        ``left`` and ``right`` are 1 where the leaf is the region, else 0; a constant
+        stump has feature -1 and ``left == right``.
+    """
+    res = search.halfline(v)
+    gain, total = res.gain[:, 0], float(res.total[0])
+    tol = search.rtol * float(np.abs(v).sum())
+    j = best_index(gain, tol)
+    if j < 0 or max(total, 0.0) > gain[j] + tol:
+        c = int(total > 0)
+        return -1, np.nan, False, c, c
+    thr, right = float(res.threshold[j, 0]), bool(res.right[j, 0])
+    if res.nan_mass[j, 0] != 0.0:
+        nan_r = bool(res.nan_in_region[j, 0]) == right
+    else:
+        nan_r = bool(search.heavier_side([j], [thr], w)[0])
+    lc, rc = (0, 1) if right else (1, 0)
+    return j, thr, nan_r, lc, rc

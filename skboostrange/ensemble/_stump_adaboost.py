@@ -12,8 +12,9 @@ from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import _check_sample_weight, check_is_fitted, validate_data
 
-from skboostrange._stumps import StumpSearch, best_index, stumps_decision, stumps_sides
+from skboostrange._stumps import StumpSearch, stumps_decision, stumps_sides
 from skboostrange.ensemble._base import (
+    best_region_stump,
     check_two_classes,
     effective_n_threads,
     validate_predict_input,
@@ -334,7 +335,8 @@ class StumpAdaBoost(ClassifierMixin, BaseEstimator):
             w = swtr * np.exp(log_w - log_w.max())
             w /= w.sum()
             if K == 2:
-                stump = self._best_binary_stump(search, w * yy, w)
+                # h = +1 (classes_[1]) on the region, -1 (classes_[0]) elsewhere
+                stump = best_region_stump(search, w * yy, w)
             else:
                 stump = self._best_samme_stump(search, w[:, None] * onehot)
             feature, thr, nan_r, lc, rc = stump
@@ -383,25 +385,6 @@ class StumpAdaBoost(ClassifierMixin, BaseEstimator):
         if scoring:
             self.train_score_ = np.asarray(train_scores)
             self.validation_score_ = np.asarray(val_scores)
-
-    def _best_binary_stump(self, search, v, w):
-        """Discrete AdaBoost's stump: maximise the weighted correlation ``sum w y h``."""
-        res = search.halfline(v)
-        gain, total = res.gain[:, 0], float(res.total[0])
-        tol = search.rtol
-        j = best_index(gain, tol)
-        const = max(total, 0.0)  # region "everything" (h = +1) or nothing (h = -1)
-        if j < 0 or const > gain[j] + tol:
-            c = int(total > 0)
-            return -1, np.nan, False, c, c
-        thr, right = float(res.threshold[j, 0]), bool(res.right[j, 0])
-        if res.nan_mass[j, 0] != 0.0:
-            nan_r = bool(res.nan_in_region[j, 0]) == right
-        else:
-            nan_r = bool(search.heavier_side([j], [thr], w)[0])
-        # h = +1 (class 1) on the region, -1 (class 0) elsewhere
-        lc, rc = (0, 1) if right else (1, 0)
-        return j, thr, nan_r, lc, rc
 
     def _best_samme_stump(self, search, v):
         """SAMME's stump: each leaf predicts its heaviest class."""

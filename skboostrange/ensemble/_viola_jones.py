@@ -9,25 +9,15 @@ from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.multiclass import check_classification_targets, type_of_target
 from sklearn.utils.validation import _check_sample_weight, check_is_fitted, validate_data
 
-from skboostrange._stumps import StumpSearch, best_index, stumps_decision, stumps_sides
+from skboostrange._stumps import StumpSearch, stumps_decision, stumps_sides
 from skboostrange.ensemble._base import (
+    best_region_stump,
     check_two_classes,
     effective_n_threads,
     validate_predict_input,
 )
 from skboostrange.ensemble._decision_list import _TINY, _fix_argmax
 from skboostrange.ensemble._importance import _stump_contributions
-
-#: Below this many matrix entries the kernel runs on one thread: thread start-up and
-#: synchronisation cost more than they save (results do not depend on the threads).
-MIN_ENTRIES_PER_THREADED_SEARCH = 200_000
-
-
-def _search_threads(n_jobs, X):
-    if X.shape[0] * X.shape[1] < MIN_ENTRIES_PER_THREADED_SEARCH:
-        return 1
-    return effective_n_threads(n_jobs)
-
 
 __all__ = ["ViolaJonesBoost"]
 
@@ -52,32 +42,6 @@ def _stump_output(X, feature, threshold, nan_right, left, right):
     x = X[:, feature]
     go_right = np.where(np.isnan(x), nan_right, x > threshold)
     return np.where(go_right, right, left)
-
-
-def _best_01_stump(search, w, y01):
-    """The stump ``h in {0, 1}`` minimising ``eps = sum w |h - y|``.
-
-    ``eps = sum_i w_i y_i - sum_{i in R} w_i (2 y_i - 1)`` with ``R`` the region where
-    ``h = 1``, so the best ``R`` maximises the summed ``v = w (2y - 1)``: one half-line
-    search. The constant stumps are ``R`` = everything (gain ``sum v``) and ``R`` empty
-    (gain 0); they win ties with real stumps.
-    """
-    v = w * (2.0 * y01 - 1.0)
-    res = search.halfline(v)
-    gain, total = res.gain[:, 0], float(res.total[0])
-    tol = search.rtol * float(np.abs(v).sum())
-    j = best_index(gain, tol)
-    const = max(total, 0.0)
-    if j < 0 or gain[j] <= const + tol:
-        c = int(total > 0)
-        return -1, np.nan, False, c, c
-    thr, right = float(res.threshold[j, 0]), bool(res.right[j, 0])
-    if res.nan_mass[j, 0] != 0.0:
-        nan_r = bool(res.nan_in_region[j, 0]) == right
-    else:
-        nan_r = bool(search.heavier_side([j], [thr], w)[0])
-    left, right_v = (0, 1) if right else (1, 0)
-    return j, thr, nan_r, left, right_v
 
 
 class ViolaJonesBoost(ClassifierMixin, BaseEstimator):
@@ -270,7 +234,7 @@ class ViolaJonesBoost(ClassifierMixin, BaseEstimator):
         """
         search = StumpSearch(X, sample_weight, splitter=self.splitter,
                              max_bins=self.max_bins,
-                             n_threads=_search_threads(self.n_jobs, X))
+                             n_threads=effective_n_threads(self.n_jobs))
         w0 = _initial_weights(y01, sample_weight)
         active = w0 > 0
         log_w = np.full(X.shape[0], -np.inf)
@@ -278,7 +242,8 @@ class ViolaJonesBoost(ClassifierMixin, BaseEstimator):
         for t in range(self.n_estimators):
             w = np.exp(log_w - log_w[active].max())
             w /= w.sum()
-            feature, thr, nan_r, left, right = _best_01_stump(search, w, y01)
+            # eps = sum w y - sum_{i in R} w (2y - 1): h = 1 on the best region R
+            feature, thr, nan_r, left, right = best_region_stump(search, w * (2.0 * y01 - 1.0), w)
             h = _stump_output(X, feature, thr, nan_r, left, right)
             wrong = h != y01
             eps = float(w[wrong].sum())
