@@ -99,24 +99,24 @@ class AdaBoostM2(ClassifierMixin, BaseEstimator):
         Number of classes.
     n_features_in_ : int
         Number of features seen during fit.
-    feature_names_in_ : ndarray of shape (``n_features_in_``,)
+    feature_names_in_ : ndarray of shape (`n_features_in_`,)
         Feature names, when ``X`` had string column names.
     n_estimators_ : int
         Rounds actually fitted.
-    stump_features_ : ndarray of shape (``n_estimators_``,), dtype intp
+    stump_features_ : ndarray of shape (`n_estimators_`,), dtype intp
         The feature shared by the round's class stumps; -1 when all are constant.
-    stump_thresholds_ : ndarray of shape (``n_estimators_``, n_classes)
+    stump_thresholds_ : ndarray of shape (`n_estimators_`, n_classes)
         Class ``k``'s stump outputs its right value when ``x[feature] > threshold``;
         NaN for a constant class stump.
-    stump_missing_right_ : ndarray of shape (``n_estimators_``, n_classes), dtype bool
+    stump_missing_right_ : ndarray of shape (`n_estimators_`, n_classes), dtype bool
         Whether NaN goes right, per class stump.
-    stump_values_ : ndarray of shape (``n_estimators_``, n_classes, 2), dtype int8
+    stump_values_ : ndarray of shape (`n_estimators_`, n_classes, 2), dtype int8
         ``h(x, k)`` (0 or 1) on the left and right side of class ``k``'s stump.
-    estimator_weights_ : ndarray of shape (``n_estimators_``,)
+    estimator_weights_ : ndarray of shape (`n_estimators_`,)
         ``ln(1 / beta_t)``.
-    estimator_errors_ : ndarray of shape (``n_estimators_``,)
+    estimator_errors_ : ndarray of shape (`n_estimators_`,)
         The pseudo-loss ``eps_t`` of each round (before the ``1e-10`` floor).
-    feature_importances_ : ndarray of shape (``n_features_in_``,)
+    feature_importances_ : ndarray of shape (`n_features_in_`,)
         The contribution ratio (Stein et al.) with ``alpha_t = ln(1 / beta_t)``.
 
     See Also

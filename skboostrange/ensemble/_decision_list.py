@@ -191,9 +191,9 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         Class label -> training error of its one-vs-rest classifier (Table V).
     n_features_in_ : int
         Number of features seen during fit.
-    feature_names_in_ : ndarray of shape (``n_features_in_``,)
+    feature_names_in_ : ndarray of shape (`n_features_in_`,)
         Names of the features, when X had string column names.
-    feature_importances_ : ndarray of shape (``n_features_in_``,)
+    feature_importances_ : ndarray of shape (`n_features_in_`,)
         The alpha-weighted contribution ratio over the classifiers the list uses (the
         ``"total"`` column of :func:`~skboostrange.contribution_ratio`); only for
         binary classifiers made of stumps (the library's boosting estimators).

@@ -88,25 +88,25 @@ class ViolaJonesBoost(ClassifierMixin, BaseEstimator):
         Always 2.
     n_features_in_ : int
         Number of features seen during fit.
-    feature_names_in_ : ndarray of shape (``n_features_in_``,)
+    feature_names_in_ : ndarray of shape (`n_features_in_`,)
         Feature names, when ``X`` had string column names.
     n_estimators_ : int
         Rounds actually fitted (the length of every per-stump array).
-    stump_features_ : ndarray of shape (``n_estimators_``,), dtype intp
+    stump_features_ : ndarray of shape (`n_estimators_`,), dtype intp
         Feature of each stump; -1 for a constant stump.
-    stump_thresholds_ : ndarray of shape (``n_estimators_``,)
+    stump_thresholds_ : ndarray of shape (`n_estimators_`,)
         A sample goes right when ``x[feature] > threshold``.
-    stump_missing_right_ : ndarray of shape (``n_estimators_``,), dtype bool
+    stump_missing_right_ : ndarray of shape (`n_estimators_`,), dtype bool
         Whether NaN goes right (learned where the feature had missing values at fit,
         otherwise the side with more training weight in that round).
-    stump_values_ : ndarray of shape (``n_estimators_``, 2), dtype intp
+    stump_values_ : ndarray of shape (`n_estimators_`, 2), dtype intp
         ``h_t`` (0 or 1, also the index into ``classes_``) on the left and right leaf;
         ``(0, 1)`` or ``(1, 0)`` is the polarity.
-    estimator_weights_ : ndarray of shape (``n_estimators_``,)
+    estimator_weights_ : ndarray of shape (`n_estimators_`,)
         ``alpha_t = ln(1 / beta_t)``.
-    estimator_errors_ : ndarray of shape (``n_estimators_``,)
+    estimator_errors_ : ndarray of shape (`n_estimators_`,)
         ``eps_t`` (before the ``1e-10`` floor).
-    feature_importances_ : ndarray of shape (``n_features_in_``,)
+    feature_importances_ : ndarray of shape (`n_features_in_`,)
         The contribution ratio (Stein et al.), see
         :func:`~skboostrange.contribution_ratio`.
 
