@@ -275,13 +275,13 @@ def test_cv_must_partition_the_samples(four_classes):
 def test_parallel_jobs_fit_inner_kernels_on_one_thread(four_classes, monkeypatch):
     X, y = four_classes
     seen = []
-    original = StumpAdaBoost.fit
+    original = StumpAdaBoost._fit  # behind fit and the shared-search fit
 
     def recording_fit(self, *args, **kwargs):
         seen.append(self.n_jobs)
         return original(self, *args, **kwargs)
 
-    monkeypatch.setattr(StumpAdaBoost, "fit", recording_fit)
+    monkeypatch.setattr(StumpAdaBoost, "_fit", recording_fit)
     base = StumpAdaBoost(n_estimators=5)  # n_jobs=None: all cores for its own kernel
     with parallel_backend("threading", n_jobs=2):
         par = SequentialDecisionList(base).fit(X, y)
@@ -291,3 +291,27 @@ def test_parallel_jobs_fit_inner_kernels_on_one_thread(four_classes, monkeypatch
     seq = SequentialDecisionList(base, n_jobs=1).fit(X, y)
     assert set(seen) == {None}
     np.testing.assert_array_equal(par.decision_function(X), seq.decision_function(X))
+
+
+def test_shared_presorted_search_gives_the_same_list_as_separate_fits(
+    four_classes, monkeypatch
+):
+    # the decision list sorts the features once and filters them for every fold; a
+    # classifier without that path (a subclass hiding it) sorts in every fit
+    from skboostrange._stumps import StumpSearch
+
+    X, y = four_classes
+    subsets = []
+    original = StumpSearch.subset
+    monkeypatch.setattr(StumpSearch, "subset",
+                        lambda self, *a: subsets.append(1) or original(self, *a))
+
+    class Plain(StumpAdaBoost):
+        _fit_with_search = property()  # hasattr(...) is False
+
+    shared = SequentialDecisionList(StumpAdaBoost(n_estimators=15)).fit(X, y)
+    assert len(subsets) == 3  # one filtered search per cross-validation fold
+    plain = SequentialDecisionList(Plain(n_estimators=15)).fit(X, y)
+    assert len(subsets) == 3
+    assert shared.order_scores_ == plain.order_scores_
+    np.testing.assert_array_equal(shared.decision_function(X), plain.decision_function(X))

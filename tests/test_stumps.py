@@ -248,3 +248,25 @@ def test_two_class_samme_search_equals_the_signed_halfline_search(seed):
     stump = s.samme(weights[:, None] * np.eye(2)[y])
     assert stump.correct == pytest.approx((weights.sum() + corr) / 2, rel=1e-12)
     assert stump.feature == j
+
+
+def test_subset_search_equals_a_fresh_search_on_the_rows():
+    rng = np.random.default_rng(21)
+    X = rng.normal(size=(400, 6)).round(1)
+    X[rng.random(X.shape) < 0.1] = np.nan
+    w = np.ones(400)
+    w[:20] = 0.0
+    parent = StumpSearch(X, w)
+    rows = 20 + rng.permutation(380)[:250]  # rows weighted in the parent
+    sw = rng.random(250)
+    sw[:10] = 0.0
+    v = rng.normal(size=250)
+    child = parent.subset(rows, sw).halfline(v)
+    fresh = StumpSearch(X[rows], sw).halfline(v)
+    np.testing.assert_allclose(child.gain, fresh.gain, rtol=1e-12)
+    np.testing.assert_array_equal(child.threshold, fresh.threshold)
+    np.testing.assert_array_equal(child.right, fresh.right)
+    vk = np.abs(rng.normal(size=(250, 3)))
+    assert parent.subset(rows, sw).samme(vk) == StumpSearch(X[rows], sw).samme(vk)
+    with pytest.raises(ValueError, match="without weight"):
+        parent.subset(np.arange(30), np.ones(30))

@@ -129,6 +129,44 @@ class StumpSearch:
         self._nonempty = nonempty
         self._last_bin = last.astype(np.int32)
 
+    def subset(self, rows, sample_weight):
+        """The search over ``X[rows]`` with ``sample_weight``, without sorting again.
+
+        Exact mode only: the presorted order of this search is filtered to the rows
+        kept (and weighted), which is O(n d) instead of the O(n d log n) of a fresh
+        sort and gives the same search as ``StumpSearch(X[rows], sample_weight)``.
+        ``rows`` must not repeat, and a row with zero weight here cannot get a weight
+        in the subset (it was never sorted).
+        """
+        if self.splitter != "exact":
+            raise ValueError("subset needs splitter='exact'.")
+        rows = np.asarray(rows, dtype=np.intp)
+        child = object.__new__(StumpSearch)
+        child.X = self.X[rows]
+        child.n_samples, child.n_features = child.X.shape
+        child.splitter = "exact"
+        child.active = np.flatnonzero(np.asarray(sample_weight) > 0).astype(np.int32)
+        child._all_active = child.active.size == child.n_samples
+        small = child.active.size * child.n_features < SMALL_PROBLEM
+        child.n_threads = 1 if small else self.n_threads
+        parent_active = np.zeros(self.n_samples, dtype=bool)
+        parent_active[self.active] = True
+        if not parent_active[rows[child.active]].all():
+            raise ValueError("subset: a row without weight in this search got a weight.")
+        # parent row -> child row, -1 for rows left out or without weight
+        new_index = np.full(self.n_samples, -1, dtype=np.int32)
+        new_index[rows[child.active]] = child.active
+        mapped = new_index[self._order]
+        keep = mapped >= 0
+        d = self.n_features
+        child._order = np.ascontiguousarray(mapped[keep].reshape(d, -1))
+        xs = np.ascontiguousarray(self._xs[keep].reshape(d, -1))
+        child._xs = xs
+        child._boundary = np.zeros(xs.shape, dtype=np.uint8)
+        child._boundary[:, :-1] = xs[:, 1:] != xs[:, :-1]
+        child._n_valid = (~np.isnan(xs)).sum(axis=1).astype(np.int32)
+        return child
+
     # -- searches --------------------------------------------------------------------
     def _total(self, v):
         return (v if self._all_active else v[self.active]).sum(axis=0)

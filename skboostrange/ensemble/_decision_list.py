@@ -17,7 +17,8 @@ from sklearn.utils.validation import (
     validate_data,
 )
 
-from skboostrange.ensemble._base import validate_predict_input
+from skboostrange._stumps import StumpSearch
+from skboostrange.ensemble._base import effective_n_threads, validate_predict_input
 
 __all__ = ["SequentialDecisionList"]
 
@@ -55,7 +56,25 @@ def _binary_margin(estimator, X):
     return f
 
 
-def _fit_binary(estimator, X, y_bin, train, test, sample_weight, single_thread=False):
+def _shared_searches(base, X, weights, splits, n_threads):
+    """One StumpSearch per split, shared by the K one-vs-rest fits on it, or None.
+
+    Only for classifiers of this library that can reuse a prepared search (exact
+    splitter, no validation split): the features are then sorted once for the whole
+    data and filtered, not re-sorted, for every cross-validation fold.
+    """
+    if not hasattr(base, "_fit_with_search"):
+        return None
+    params = base.get_params()
+    if params.get("splitter") != "exact" or params.get("early_stopping"):
+        return None
+    full = StumpSearch(X, weights, n_threads=n_threads)
+    return [full if train.size == X.shape[0] else full.subset(train, weights[train])
+            for train, _ in splits]
+
+
+def _fit_binary(estimator, X, y_bin, train, test, sample_weight, single_thread=False,
+                search=None):
     """Fit one one-vs-rest classifier on ``train`` rows; return it and margins on ``test``.
 
     A training fold holding one class only (possible for a tiny class in a cross-
@@ -73,7 +92,11 @@ def _fit_binary(estimator, X, y_bin, train, test, sample_weight, single_thread=F
         params["sample_weight"] = sample_weight[train]
     if single_thread:
         estimator.set_params(n_jobs=1)
-    estimator.fit(X if train.size == n else X[train], yt, **params)
+    Xt = X if train.size == n else X[train]
+    if search is not None:
+        estimator._fit_with_search(Xt, yt, params.get("sample_weight"), search)
+    else:
+        estimator.fit(Xt, yt, **params)
     if single_thread:
         estimator.set_params(n_jobs=None)
     return estimator, _binary_margin(estimator, X if test.size == n else X[test])
@@ -352,9 +375,13 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         # threads): let each job's classifier use one thread
         single = (effective_n_jobs(self.n_jobs) > 1
                   and base.get_params().get("n_jobs", "absent") is None)
+        searches = _shared_searches(
+            base, X, weights, splits,
+            1 if single else effective_n_threads(base.get_params().get("n_jobs")),
+        )
         results = Parallel(n_jobs=self.n_jobs)(
             delayed(_fit_binary)(clone(base), X, y_bins[k], splits[s][0], splits[s][1], sw,
-                                 single)
+                                 single, None if searches is None else searches[s])
             for k, s in jobs
         )
         train_margin = np.empty((n, K))

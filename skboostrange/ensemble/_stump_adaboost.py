@@ -241,6 +241,20 @@ class StumpAdaBoost(ClassifierMixin, BaseEstimator):
         self : StumpAdaBoost
             The fitted estimator.
         """
+        return self._fit(X, y, sample_weight)
+
+    def _fit_with_search(self, X, y, sample_weight, search):
+        """Fit reusing ``search``, a StumpSearch already prepared on these rows.
+
+        Several classifiers fitted on the same rows (the one-vs-rest classifiers of a
+        decision list) then sort the features once between them. The search is used
+        only when it fits this fit exactly (exact splitter, same weighted rows, no
+        validation split, no warm start); otherwise the fit prepares its own.
+        """
+        self._validate_params()
+        return self._fit(X, y, sample_weight, search)
+
+    def _fit(self, X, y, sample_weight, search=None):
         warm = self.warm_start and hasattr(self, "stump_features_")
         X, y = validate_data(
             self, X, y, reset=not warm, dtype=np.float64, ensure_all_finite="allow-nan",
@@ -278,7 +292,13 @@ class StumpAdaBoost(ClassifierMixin, BaseEstimator):
             return self
 
         train, val = self._train_validation_split(y_enc, sample_weight)
-        self._boost(X, y_enc, sample_weight, train, val)
+        if search is not None and (
+            warm or val is not None or self.splitter != "exact"
+            or search.n_samples != X.shape[0]
+            or not np.array_equal(search.active, np.flatnonzero(sample_weight > 0))
+        ):
+            search = None
+        self._boost(X, y_enc, sample_weight, train, val, search)
         return self
 
     def _init_state(self):
@@ -307,12 +327,13 @@ class StumpAdaBoost(ClassifierMixin, BaseEstimator):
             ) from exc
         return np.sort(train), np.sort(val)
 
-    def _boost(self, X, y_enc, sample_weight, train, val):
+    def _boost(self, X, y_enc, sample_weight, train, val, search=None):
         K = self.n_classes_
         Xtr, ytr, swtr = X[train], y_enc[train], sample_weight[train]
-        n_threads = effective_n_threads(self.n_jobs)
-        search = StumpSearch(Xtr, swtr, splitter=self.splitter, max_bins=self.max_bins,
-                             n_threads=n_threads)
+        if search is None:
+            search = StumpSearch(Xtr, swtr, splitter=self.splitter,
+                                 max_bins=self.max_bins,
+                                 n_threads=effective_n_threads(self.n_jobs))
         # boosting weights, in log space relative to sample_weight
         log_w = self._log_boost_weights(Xtr, ytr)
         onehot = np.eye(K)[ytr]
