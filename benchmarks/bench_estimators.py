@@ -124,6 +124,11 @@ def main():
     row(name, K, t_sdl, skk, sdl.score(Xte, yte), sk_acck)
     # the 16 binary fits in parallel: joblib processes (loky, the default) and threads
     # (the stump kernel releases the GIL)
+    _, w_def, _ = timed(lambda: SequentialDecisionList(
+        StumpAdaBoost(n_estimators=T), cv=3).fit(Xtr, ytr))
+    rows.append([name.replace("orders)", "orders), defaults: kernel threads"), str(K),
+                 f"(wall {w_def:.2f})", f"({skk[1]:.1f})", f"{skk[1] / w_def:.1f}x wall",
+                 "same", f"{sk_acck:.3f}"])
     for label, backend in (("loky", "loky"), ("threads", "threading")):
         with parallel_backend(backend, n_jobs=-1):
             _, w_par, _ = timed(lambda: SequentialDecisionList(

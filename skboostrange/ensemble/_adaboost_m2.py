@@ -6,7 +6,7 @@ import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin, _fit_context
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.multiclass import check_classification_targets
-from sklearn.utils.validation import _check_sample_weight, check_is_fitted, validate_data
+from sklearn.utils.validation import _check_sample_weight, validate_data
 
 from skboostrange._stumps import (
     StumpSearch,
@@ -15,12 +15,12 @@ from skboostrange._stumps import (
     stumps_sides,
 )
 from skboostrange.ensemble._base import (
+    StumpEnsembleMixin,
     check_two_classes,
     effective_n_threads,
     validate_predict_input,
 )
 from skboostrange.ensemble._decision_list import _fix_argmax
-from skboostrange.ensemble._importance import _stump_contributions
 
 __all__ = ["AdaBoostM2"]
 
@@ -54,7 +54,7 @@ def pseudo_loss(D, h, y_idx):
     return 0.5 * float((D * (1.0 - h_true + h)).sum())
 
 
-class AdaBoostM2(ClassifierMixin, BaseEstimator):
+class AdaBoostM2(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
     """Freund & Schapire's AdaBoost.M2 (pseudo-loss) with per-class decision stumps.
 
     Boosting keeps a *mislabel distribution* ``D(i, y)`` over the pairs of a sample
@@ -481,34 +481,6 @@ class AdaBoostM2(ClassifierMixin, BaseEstimator):
         """
         for S in self._staged_scores(X):
             yield self._to_proba(S)
-
-    def staged_score(self, X, y, sample_weight=None):
-        """Accuracy after each round.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-        y : array-like of shape (n_samples,)
-            True labels.
-        sample_weight : array-like of shape (n_samples,), default=None
-            Sample weights.
-
-        Yields
-        ------
-        score : float
-            Accuracy of the first ``t`` rounds.
-        """
-        y = np.asarray(y)
-        for pred in self.staged_predict(X):
-            yield float(np.average(pred == y, weights=sample_weight))
-
-    @property
-    def feature_importances_(self):
-        """The contribution ratio with ``alpha_t = ln(1 / beta_t)`` (sums to 1)."""
-        check_is_fitted(self)
-        return _stump_contributions(self.stump_features_, self.estimator_weights_,
-                                    self.n_features_in_)
 
     def __sklearn_is_fitted__(self):
         return hasattr(self, "stump_features_") and hasattr(self, "estimator_weights_")

@@ -6,6 +6,7 @@ import numpy as np
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from skboostrange._stumps import best_index
+from skboostrange.ensemble._importance import _stump_contributions
 
 __all__ = []
 
@@ -92,3 +93,39 @@ def best_region_stump(search, v, w):
         nan_r = bool(search.heavier_side([j], [thr], w)[0])
     lc, rc = (0, 1) if right else (1, 0)
     return j, thr, nan_r, lc, rc
+
+
+class StumpEnsembleMixin:
+    """What every boosted-stump classifier shares, given ``staged_predict`` and the
+    fitted ``stump_features_`` and ``estimator_weights_``."""
+
+    def staged_score(self, X, y, sample_weight=None):
+        """Accuracy after each round.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Input samples.
+        y : array-like of shape (n_samples,)
+            True labels.
+        sample_weight : array-like of shape (n_samples,), default=None
+            Sample weights.
+
+        Yields
+        ------
+        score : float
+            Accuracy of the first ``t`` rounds.
+        """
+        y = np.asarray(y)
+        for pred in self.staged_predict(X):
+            yield float(np.average(pred == y, weights=sample_weight))
+
+    @property
+    def feature_importances_(self):
+        """The contribution ratio of Stein et al.: each feature's share of ``sum |alpha_t|``.
+
+        Sums to 1 unless every stump is constant (then all zeros).
+        """
+        check_is_fitted(self)
+        return _stump_contributions(self.stump_features_, self.estimator_weights_,
+                                    self.n_features_in_)

@@ -10,16 +10,16 @@ from sklearn.model_selection import train_test_split
 from sklearn.utils import check_random_state, compute_sample_weight
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.multiclass import check_classification_targets
-from sklearn.utils.validation import _check_sample_weight, check_is_fitted, validate_data
+from sklearn.utils.validation import _check_sample_weight, validate_data
 
 from skboostrange._stumps import StumpSearch, stumps_decision, stumps_sides
 from skboostrange.ensemble._base import (
+    StumpEnsembleMixin,
     best_region_stump,
     check_two_classes,
     effective_n_threads,
     validate_predict_input,
 )
-from skboostrange.ensemble._importance import _stump_contributions
 
 __all__ = ["StumpAdaBoost"]
 
@@ -27,7 +27,7 @@ __all__ = ["StumpAdaBoost"]
 EPS_FLOOR = 1e-10
 
 
-class StumpAdaBoost(ClassifierMixin, BaseEstimator):
+class StumpAdaBoost(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
     """Discrete AdaBoost with decision stumps, SAMME for more than two classes.
 
     Each round fits the decision stump (one feature, one threshold) that minimises the
@@ -628,34 +628,6 @@ class StumpAdaBoost(ClassifierMixin, BaseEstimator):
         """
         for F in self._staged_raw_scores(X):
             yield self._scores_to_proba(F)
-
-    def staged_score(self, X, y, sample_weight=None):
-        """Accuracy after each round.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-        y : array-like of shape (n_samples,)
-            True labels.
-        sample_weight : array-like of shape (n_samples,), default=None
-            Sample weights.
-
-        Yields
-        ------
-        score : float
-            Accuracy of the first ``t`` stumps.
-        """
-        y = np.asarray(y)
-        for pred in self.staged_predict(X):
-            yield float(np.average(pred == y, weights=sample_weight))
-
-    @property
-    def feature_importances_(self):
-        """The contribution ratio of every feature (sums to 1), see Notes of the class."""
-        check_is_fitted(self)
-        return _stump_contributions(self.stump_features_, self.estimator_weights_,
-                                    self.n_features_in_)
 
     def __sklearn_is_fitted__(self):
         return hasattr(self, "stump_features_") and hasattr(self, "_leaf_scores")

@@ -7,17 +7,17 @@ from scipy.special import expit
 from sklearn.base import BaseEstimator, ClassifierMixin, _fit_context
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.multiclass import check_classification_targets, type_of_target
-from sklearn.utils.validation import _check_sample_weight, check_is_fitted, validate_data
+from sklearn.utils.validation import _check_sample_weight, validate_data
 
 from skboostrange._stumps import StumpSearch, stumps_decision, stumps_sides
 from skboostrange.ensemble._base import (
+    StumpEnsembleMixin,
     best_region_stump,
     check_two_classes,
     effective_n_threads,
     validate_predict_input,
 )
 from skboostrange.ensemble._decision_list import _TINY, _fix_argmax
-from skboostrange.ensemble._importance import _stump_contributions
 
 __all__ = ["ViolaJonesBoost"]
 
@@ -44,7 +44,7 @@ def _stump_output(X, feature, threshold, nan_right, left, right):
     return np.where(go_right, right, left)
 
 
-class ViolaJonesBoost(ClassifierMixin, BaseEstimator):
+class ViolaJonesBoost(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
     """Binary AdaBoost with the asymmetric weights and 0/1 stumps of Viola & Jones.
 
     Exactly Table I of Martinez Mozos et al. (2005): with ``y = 1`` for
@@ -399,34 +399,6 @@ class ViolaJonesBoost(ClassifierMixin, BaseEstimator):
         """
         for d in self.staged_decision_function(X):
             yield self._to_proba(d)
-
-    def staged_score(self, X, y, sample_weight=None):
-        """Accuracy after each round.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-        y : array-like of shape (n_samples,)
-            True labels.
-        sample_weight : array-like of shape (n_samples,), default=None
-            Sample weights.
-
-        Yields
-        ------
-        score : float
-            Accuracy of the first ``t`` stumps.
-        """
-        y = np.asarray(y)
-        for pred in self.staged_predict(X):
-            yield float(np.average(pred == y, weights=sample_weight))
-
-    @property
-    def feature_importances_(self):
-        """The contribution ratio of every feature (sums to 1 unless all are constant)."""
-        check_is_fitted(self)
-        return _stump_contributions(self.stump_features_, self.estimator_weights_,
-                                    self.n_features_in_)
 
     def __sklearn_is_fitted__(self):
         return hasattr(self, "stump_features_") and hasattr(self, "_leaf_scores")
