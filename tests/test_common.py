@@ -17,7 +17,8 @@ EXPECTED_FAILED_CHECKS = {
             "With class_weight={0: 1000, 1: 1e-4} the minimum-weighted-error first stump "
             "still isolates a tail of one feature that holds only class-1 training points "
             "(weighted error 9e-8, below the constant stump's 1e-7) and predicts class 1 "
-            "there, so 82 % rather than the check's 87 % of the test points are class 0. "
+            "there, so 82 % (two classes) and 84 % (three) rather than the check's 87 % of "
+            "the test points are class 0. "
             "That stump is the exact weighted-error minimiser AdaBoost asks for; "
             "class_weight itself is tested against the equivalent sample_weight."
         ),
