@@ -85,21 +85,19 @@ class StumpSearch:
     # -- preparation -----------------------------------------------------------------
     def _prepare_exact(self, Xa, active):
         Xt = np.ascontiguousarray(Xa.T)
-        order = np.empty(Xt.shape, dtype=np.int32)
-        xs = np.empty_like(Xt)
-        boundary = np.zeros(Xt.shape, dtype=np.uint8)
+        o = np.empty(Xt.shape, dtype=np.intp)
 
         def sort_rows(rows):
-            # numpy's sort releases the GIL: blocks of features sort in parallel threads
-            # the order among equal values is irrelevant: only sums at boundaries count
-            o = np.argsort(Xt[rows], axis=1)  # NaN sorts last
-            xs[rows] = sorted_rows = np.take_along_axis(Xt[rows], o, axis=1)
-            order[rows] = o if self._all_active else active[o]
-            # NaN != NaN, but NaN rows sit past n_valid and are never scanned as boundaries
-            boundary[rows, :-1] = sorted_rows[:, 1:] != sorted_rows[:, :-1]
+            # numpy's sort releases the GIL: blocks of features sort in parallel threads;
+            # the order among equal values is irrelevant, only sums at boundaries count
+            o[rows] = np.argsort(Xt[rows], axis=1)  # NaN sorts last
 
         _run_blocks(sort_rows, Xt.shape[0], self.n_threads)
-        self._xs, self._order, self._boundary = xs, order, boundary
+        self._xs = np.empty_like(Xt)
+        self._order = np.empty(Xt.shape, dtype=np.int32)
+        self._boundary = np.empty(Xt.shape, dtype=np.uint8)
+        _splitter.finish_presort(Xt, o, active, not self._all_active, self.n_threads,
+                                 self._xs, self._order, self._boundary)
         self._n_valid = (~np.isnan(Xt)).sum(axis=1).astype(np.int32)
 
     def _prepare_hist(self, Xa, active, max_bins):

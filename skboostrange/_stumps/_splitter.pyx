@@ -426,6 +426,27 @@ def samme_hist(const uint8_t[:, ::1] binned, const int32_t[::1] rows,
         free(H)
 
 
+def finish_presort(const double[:, ::1] Xt, const intp[:, ::1] o,
+                   const int32_t[::1] rows, bint remap, int n_threads,
+                   double[:, ::1] xs, int32_t[:, ::1] order, uint8_t[:, ::1] boundary):
+    """From ``o = argsort(Xt, axis=1)``: sorted values, row indices and boundaries.
+
+    ``order[j, p] = rows[o[j, p]]`` when ``remap`` (Xt holds only the weighted rows),
+    else ``o[j, p]``; ``boundary[j, p]`` is 1 where sorted values p and p + 1 differ.
+    """
+    cdef intp d = Xt.shape[0], n = Xt.shape[1]
+    cdef intp j, p, i
+    for j in prange(d, nogil=True, num_threads=n_threads, schedule="static"):
+        for p in range(n):
+            i = o[j, p]
+            xs[j, p] = Xt[j, i]
+            order[j, p] = rows[i] if remap else <int32_t> i
+        for p in range(n - 1):
+            boundary[j, p] = xs[j, p] != xs[j, p + 1]
+        if n > 0:
+            boundary[j, n - 1] = 0
+
+
 def bin_columns(const double[:, ::1] Xt, const double[:, ::1] edges,
                 const int32_t[::1] n_edges, int n_threads):
     """Bin every row of Xt (d, n): bin = number of edges < x; NaN goes to bin 255."""
