@@ -270,3 +270,21 @@ def test_subset_search_equals_a_fresh_search_on_the_rows():
     assert parent.subset(rows, sw).samme(vk) == StumpSearch(X[rows], sw).samme(vk)
     with pytest.raises(ValueError, match="without weight"):
         parent.subset(np.arange(30), np.ones(30))
+
+
+@pytest.mark.parametrize("splitter", ["exact", "hist"])
+def test_goes_right_reads_the_prepared_data_like_the_column(splitter):
+    rng = np.random.default_rng(22)
+    X = rng.integers(0, 9, size=(300, 4)).astype(float)
+    X[rng.random(X.shape) < 0.1] = np.nan
+    w = np.ones(300)
+    w[:30] = 0.0
+    s = StumpSearch(X, w, splitter=splitter)
+    weighted = w > 0
+    for j in range(4):
+        for thr in (2.5, 5.5):
+            for nan_right in (False, True):
+                x = X[:, j]
+                expected = np.where(np.isnan(x), nan_right, x > thr)
+                got = s.goes_right(j, thr, nan_right)
+                np.testing.assert_array_equal(got[weighted], expected[weighted])

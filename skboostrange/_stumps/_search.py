@@ -154,15 +154,13 @@ class StumpSearch:
         # parent row -> child row, -1 for rows left out or without weight
         new_index = np.full(self.n_samples, -1, dtype=np.int32)
         new_index[rows[child.active]] = child.active
-        mapped = new_index[self._order]
-        keep = mapped >= 0
-        d = self.n_features
-        child._order = np.ascontiguousarray(mapped[keep].reshape(d, -1))
-        xs = np.ascontiguousarray(self._xs[keep].reshape(d, -1))
-        child._xs = xs
-        child._boundary = np.zeros(xs.shape, dtype=np.uint8)
-        child._boundary[:, :-1] = xs[:, 1:] != xs[:, :-1]
-        child._n_valid = (~np.isnan(xs)).sum(axis=1).astype(np.int32)
+        shape = (self.n_features, child.active.size)
+        child._xs = np.empty(shape)
+        child._order = np.empty(shape, dtype=np.int32)
+        child._boundary = np.empty(shape, dtype=np.uint8)
+        _splitter.filter_presort(self._xs, self._order, new_index, child.n_threads,
+                                 child._xs, child._order, child._boundary)
+        child._n_valid = (~np.isnan(child._xs)).sum(axis=1).astype(np.int32)
         return child
 
     # -- searches --------------------------------------------------------------------
@@ -242,20 +240,41 @@ class StumpSearch:
         lc, rc = int(np.argmax(left_w)), int(np.argmax(right_w))
         return SammeStump(j, float(thr[j]), nan_r, lc, rc, float(left_w[lc] + right_w[rc]))
 
+    def goes_right(self, feature, threshold, nan_right):
+        """Boolean (n_samples,): the rows that go right at one stump.
+
+        Read from the prepared (sorted or binned) data instead of the column of X,
+        which in a C-ordered X is a strided, cache-unfriendly read. In exact mode rows
+        with zero sample weight are not in the prepared data and come out False.
+        """
+        if self.splitter == "exact":
+            out = np.zeros(self.n_samples, dtype=np.uint8)
+            _splitter.presorted_sides(self._xs, self._order, self._n_valid, int(feature),
+                                      float(threshold), bool(nan_right), out)
+            return out.view(bool)
+        col = self._binned[feature]
+        b = np.searchsorted(self.bin_edges[feature, : self.n_bin_edges[feature]],
+                            threshold)
+        return np.where(col == 255, bool(nan_right), col > b)
+
     def heavier_side(self, features, thresholds, mass):
         """For each (feature, threshold): does ``x > thr`` carry more mass than ``x <= thr``?
 
         NaN rows and rows with zero sample weight are ignored.
         """
-        features = np.asarray(features, dtype=np.intp)
-        thresholds = np.asarray(thresholds, dtype=np.float64)
-        mass = np.asarray(mass, dtype=np.float64)
-        rows = self.active
-        cols = self.X[np.ix_(rows, features)]
-        m = mass[rows][:, None]
-        right = np.where(cols > thresholds, m, 0.0).sum(axis=0)
-        left = np.where(cols <= thresholds, m, 0.0).sum(axis=0)
-        return right > left
+        mass = np.where(self._weighted_mask(), np.asarray(mass, dtype=np.float64), 0.0)
+        out = []
+        for j, t in zip(np.asarray(features, dtype=np.intp),
+                        np.asarray(thresholds, dtype=np.float64)):
+            right = self.goes_right(j, t, False)
+            nan = self.goes_right(j, t, True) & ~right
+            out.append(mass[right].sum() > mass[~right & ~nan].sum())
+        return np.array(out, dtype=bool)
+
+    def _weighted_mask(self):
+        mask = np.zeros(self.n_samples, dtype=bool)
+        mask[self.active] = True
+        return mask
 
 
 def _run_blocks(func, n, n_threads):

@@ -361,7 +361,10 @@ class StumpAdaBoost(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
             else:
                 stump = self._best_samme_stump(search, w[:, None] * onehot)
             feature, thr, nan_r, lc, rc = stump
-            pred = self._stump_predict(Xtr, feature, thr, nan_r, lc, rc)
+            # the search reads the sides from its sorted copy (rows without weight,
+            # which it does not hold, come out "left": they weigh nothing)
+            pred = (np.full(ytr.shape[0], lc, dtype=np.intp) if feature < 0 else
+                    np.where(search.goes_right(feature, thr, nan_r), rc, lc))
             wrong = pred != ytr
             eps = float(w[wrong].sum())
             perfect = eps <= 0.0
