@@ -1,7 +1,8 @@
 """StumpAdaBoost against its peers: fit time, accuracy, scaling, latency, model size.
 
-Every peer is measured in the same run on the same data; the tables give times and
-ratios (peer time / our time). Run ``python benchmarks/bench_stump_adaboost.py``
+Every peer is measured in the same run on the same data; the tables give wall times
+(best of three for fits under 5 s, one run for slower ones) and ratios (peer time /
+our time). Run ``python benchmarks/bench_stump_adaboost.py``
 (``--quick`` for a smaller problem). Peers that are not installed are skipped:
 ``pip install -e ".[benchmarks]"`` brings OpenCV and LightGBM.
 """
@@ -23,6 +24,7 @@ N_THREADS = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") els
 
 
 def timed(fn, repeat=1):
+    """Best wall time of ``repeat`` runs (the least disturbed by the rest of the machine)."""
     best = np.inf
     out = None
     for _ in range(repeat):
@@ -30,6 +32,15 @@ def timed(fn, repeat=1):
         out = fn()
         best = min(best, time.perf_counter() - t)
     return best, out
+
+
+def timed_fit(fn):
+    """Best of three runs for fits under 5 s, one run for slower ones."""
+    seconds, out = timed(fn)
+    if seconds < 5.0:
+        again, out = timed(fn, repeat=2)
+        seconds = min(seconds, again)
+    return seconds, out
 
 
 def ours(splitter):
@@ -105,7 +116,7 @@ def fit_table(X, y, T, title):
     Xtr, Xte, ytr, yte = train_test_split(X, y, test_size=0.25, random_state=0, stratify=y)
     results = {}
     for name, (fit, predict) in peers().items():
-        seconds, model = timed(lambda: fit(Xtr, ytr, T))
+        seconds, model = timed_fit(lambda: fit(Xtr, ytr, T))
         acc = np.mean(predict(model, Xte) == yte)
         results[name] = (seconds, acc)
         print(f"  {name}: {seconds:.3f} s, accuracy {acc:.4f}", flush=True)
