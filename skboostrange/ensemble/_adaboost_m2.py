@@ -28,20 +28,19 @@ __all__ = ["AdaBoostM2"]
 EPS_FLOOR = 1e-10
 
 
-def _hypothesis_outputs(X, feature, thresholds, nan_right, values):
-    """``h(x_i, k)`` in {0, 1} of one round's hypothesis: shape (n, K), dtype intp.
-
-    ``thresholds`` (K,) is NaN for a constant class stump; ``values`` (K, 2) holds each
-    class stump's left and right output.
-    """
-    n, K = X.shape[0], values.shape[0]
-    if feature < 0:
-        return np.broadcast_to(values[:, 0], (n, K)).copy()
-    x = X[:, feature][:, None]
-    const = np.isnan(thresholds)
-    go_right = np.where(np.isnan(x), nan_right[None, :], x > thresholds[None, :])
-    go_right &= ~const[None, :]
-    return np.where(go_right, values[:, 1][None, :], values[:, 0][None, :])
+def _search_outputs(search, hyp):
+    """``h(x_i, k)`` of one round's hypothesis on the training rows, read from the
+    search's prepared data (rows without weight come out as the left leaf: they weigh
+    nothing in the pseudo-loss or the update)."""
+    values = hyp["values"]
+    n, K = search.n_samples, values.shape[0]
+    h = np.broadcast_to(values[:, 0], (n, K)).copy()
+    if hyp["feature"] >= 0:
+        for k in np.flatnonzero(~np.isnan(hyp["thresholds"])):
+            go = search.goes_right(hyp["feature"], hyp["thresholds"][k],
+                                   hyp["missing_right"][k])
+            h[go, k] = values[k, 1]
+    return h
 
 
 def pseudo_loss(D, h, y_idx):
@@ -245,8 +244,7 @@ class AdaBoostM2(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
             v = -D
             v[rows, y_idx] = q
             hyp, _ = self._best_hypothesis(search, X, v, has_nan, q)
-            h = _hypothesis_outputs(X, hyp["feature"], hyp["thresholds"],
-                                    hyp["missing_right"], hyp["values"])
+            h = _search_outputs(search, hyp)
             # evaluated directly on the chosen hypothesis (exactly 0 when perfect)
             eps = min(max(pseudo_loss(D, h, y_idx), 0.0), 1.0)
             if eps >= 0.5 and t > 0:
