@@ -99,6 +99,12 @@ class StumpEnsembleMixin:
     """What every boosted-stump classifier shares, given ``staged_predict`` and the
     fitted ``stump_features_`` and ``estimator_weights_``."""
 
+    def __sklearn_tags__(self):
+        # the stumps learn where missing values go
+        tags = super().__sklearn_tags__()
+        tags.input_tags.allow_nan = True
+        return tags
+
     def staged_score(self, X, y, sample_weight=None):
         """Accuracy after each round.
 

@@ -164,8 +164,7 @@ class ViolaJonesBoost(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
         self.n_jobs = n_jobs
 
     def __sklearn_tags__(self):
-        tags = super().__sklearn_tags__()
-        tags.input_tags.allow_nan = True
+        tags = super().__sklearn_tags__()  # allow_nan from StumpEnsembleMixin
         tags.classifier_tags.multi_class = False
         return tags
 
