@@ -16,19 +16,45 @@ RTOL = 1e-10
 SMALL_PROBLEM = 250_000
 
 
-@dataclass
 class HalflineSplits:
     """Per feature and weight column, the best region and its summed weight.
 
-    All arrays have shape ``(n_features, K)``; ``total`` has shape ``(K,)``.
+    ``gain``, ``nan_in_region`` and ``nan_mass`` have shape ``(n_features, K)``,
+    ``total`` shape ``(K,)``. Where the region lies (``threshold``, and ``right``: True
+    for ``{x > thr}``) is found by :meth:`locate` for the features that need it, since
+    a boosting round uses one; the ``threshold`` and ``right`` arrays locate all.
     """
 
-    gain: np.ndarray
-    threshold: np.ndarray
-    right: np.ndarray
-    nan_in_region: np.ndarray
-    nan_mass: np.ndarray
-    total: np.ndarray
+    def __init__(self, gain, nan_mass, total, threshold=None, right=None, locate=None):
+        self.gain = gain
+        self.nan_mass = nan_mass
+        self.nan_in_region = nan_mass > 0
+        self.total = total
+        self._threshold, self._right, self._locate = threshold, right, locate
+
+    def locate(self, j, k=0):
+        """``(threshold, right)`` of feature ``j``'s best region for column ``k``."""
+        if self._threshold is not None:
+            return float(self._threshold[j, k]), bool(self._right[j, k])
+        return self._locate(j, k)
+
+    def _locate_all(self):
+        if self._threshold is None:
+            d, K = self.gain.shape
+            thr, right = np.full((d, K), np.nan), np.zeros((d, K), dtype=bool)
+            for j, k in zip(*np.nonzero(np.isfinite(self.gain))):
+                thr[j, k], right[j, k] = self._locate(j, k)
+            self._threshold, self._right = thr, right
+
+    @property
+    def threshold(self):
+        self._locate_all()
+        return self._threshold
+
+    @property
+    def right(self):
+        self._locate_all()
+        return self._right
 
 
 @dataclass
@@ -177,21 +203,29 @@ class StumpSearch:
         absv = v if self._all_active else v[self.active]
         tol = self.rtol * np.abs(absv).sum(axis=0)
         gain = np.empty((d, K))
-        thr = np.empty((d, K))
-        right = np.empty((d, K), dtype=np.uint8)
         nan_mass = np.empty((d, K))
         if self.splitter == "exact":
-            # one pass per column: the single-column kernel interleaves four features,
-            # which beats a pass carrying K running sums per feature
+            # per column, one pass for the gains of every feature (no positions: the
+            # fastest loop), then the threshold only where it is asked for
+            cols = [np.ascontiguousarray(v[:, k]) for k in range(K)]
+            g_right, g_left, m = np.empty(d), np.empty(d), np.empty(d)
             for k in range(K):
-                g, t, r, m = (np.empty(d), np.empty(d), np.empty(d, dtype=np.uint8),
-                              np.empty(d))
-                _splitter.halfline_exact_1(self._xs, self._order, self._boundary,
-                                           self._n_valid, np.ascontiguousarray(v[:, k]),
-                                           float(total[k]), float(tol[k]),
-                                           self.n_threads, g, t, r, m)
-                gain[:, k], thr[:, k], right[:, k], nan_mass[:, k] = g, t, r, m
-        elif K == 1:
+                _splitter.halfline_gains_1(self._order, self._boundary, self._n_valid,
+                                           cols[k], float(total[k]), self.n_threads,
+                                           g_right, g_left, m)
+                gain[:, k] = np.maximum(g_right, g_left) + np.maximum(m, 0.0)
+                nan_mass[:, k] = m
+
+            def locate(j, k):
+                _, t, r = _splitter.locate_1(self._xs, self._order, self._boundary,
+                                             self._n_valid, cols[k], float(total[k]),
+                                             float(tol[k]), int(j))
+                return t, r
+
+            return HalflineSplits(gain, nan_mass, total, locate=locate)
+        thr = np.empty((d, K))
+        right = np.empty((d, K), dtype=np.uint8)
+        if K == 1:
             g, t, r, m = gain[:, 0], thr[:, 0], right[:, 0], nan_mass[:, 0]
             _splitter.halfline_hist_1(self._binned, self._rows, self._all_active,
                                       self.bin_edges, self._nonempty, self._last_bin,
@@ -201,7 +235,7 @@ class StumpSearch:
             _splitter.halfline_hist(self._binned, self._rows, self.bin_edges, self._nonempty,
                                     self._last_bin, v, tol, self.n_threads,
                                     gain, thr, right, nan_mass)
-        return HalflineSplits(gain, thr, right.astype(bool), nan_mass > 0, nan_mass, total)
+        return HalflineSplits(gain, nan_mass, total, thr, right.astype(bool))
 
     def samme(self, v):
         """Best two-leaf stump for nonnegative class weights ``v`` of shape (n, K).

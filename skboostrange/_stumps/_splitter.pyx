@@ -58,36 +58,23 @@ cdef inline double _nan_mass(const int32_t* o, intp nv, intp n_act,
     return nm
 
 
-cdef inline void _finish1(_Best1* b, intp j, double nm, const double[:, ::1] xs,
-                          double[::1] gain, double[::1] thr, uint8_t[::1] right,
-                          double[::1] nan_mass) noexcept nogil:
-    nan_mass[j] = nm
-    if b.pos < 0:
-        gain[j] = -INFINITY
-        thr[j] = NAN
-        right[j] = 0
-    else:
-        gain[j] = b.gain + (nm if nm > 0 else 0.0)
-        thr[j] = _midpoint(xs[j, b.pos], xs[j, b.pos + 1])
-        right[j] = b.right
-
-
-def halfline_exact_1(const double[:, ::1] xs, const int32_t[:, ::1] order,
-                     const uint8_t[:, ::1] boundary, const int32_t[::1] n_valid,
-                     const double[::1] v, double total, double tol, int n_threads,
-                     double[::1] gain, double[::1] thr, uint8_t[::1] right,
+def halfline_gains_1(const int32_t[:, ::1] order, const uint8_t[:, ::1] boundary,
+                     const int32_t[::1] n_valid, const double[::1] v, double total,
+                     int n_threads, double[::1] gain_right, double[::1] gain_left,
                      double[::1] nan_mass):
-    """halfline_exact for a single weight column (the binary estimators' hot loop).
+    """The best summed weight of {x > thr} and of {x <= thr} per feature, no positions.
 
-    ``boundary[j, p]`` is 1 where the sorted values p and p + 1 of feature j differ.
-    Four features with the same number of valid values are scanned together, so that
-    the four running sums overlap in the processor instead of waiting on each other.
+    Without positions the inner loop is a running sum with a running min and max (the
+    best right region is ``total - min``, the best left one ``max``), which the
+    compiler keeps in registers without branches on the bests; ``locate_1`` finds the
+    threshold afterwards, for the features that need one. -inf where a feature has no
+    threshold. Four features with equal valid counts are scanned together.
     """
-    cdef intp d = xs.shape[0], n_act = xs.shape[1]
+    cdef intp d = order.shape[0], n_act = order.shape[1]
     cdef intp n_groups = (d + 3) // 4
     cdef intp g, j, j0, p, nv, q
-    cdef double l0, l1, l2, l3, nm0, nm1, nm2, nm3
-    cdef _Best1 b0, b1, b2, b3
+    cdef double l0, l1, l2, l3, mn0, mn1, mn2, mn3, mx0, mx1, mx2, mx3
+    cdef double nm0, nm1, nm2, nm3
     cdef const int32_t* o0
     cdef const int32_t* o1
     cdef const int32_t* o2
@@ -110,36 +97,43 @@ def halfline_exact_1(const double[:, ::1] xs, const int32_t[:, ::1] order,
             d1 = &boundary[j0 + 1, 0]
             d2 = &boundary[j0 + 2, 0]
             d3 = &boundary[j0 + 3, 0]
-            nm0 = _nan_mass(o0, nv, n_act, pv)
-            nm1 = _nan_mass(o1, nv, n_act, pv)
-            nm2 = _nan_mass(o2, nv, n_act, pv)
-            nm3 = _nan_mass(o3, nv, n_act, pv)
-            # whole-struct assignments make the structs thread-private in prange
-            b0 = _no_best()
-            b1 = _no_best()
-            b2 = _no_best()
-            b3 = _no_best()
             l0 = 0.0
             l1 = 0.0
             l2 = 0.0
             l3 = 0.0
+            mn0 = INFINITY
+            mn1 = INFINITY
+            mn2 = INFINITY
+            mn3 = INFINITY
+            mx0 = -INFINITY
+            mx1 = -INFINITY
+            mx2 = -INFINITY
+            mx3 = -INFINITY
             for p in range(nv - 1):
                 l0 = l0 + pv[o0[p]]
                 l1 = l1 + pv[o1[p]]
                 l2 = l2 + pv[o2[p]]
                 l3 = l3 + pv[o3[p]]
                 if d0[p]:
-                    _update(&b0, l0, total - nm0, tol, p)
+                    mn0 = l0 if l0 < mn0 else mn0
+                    mx0 = l0 if l0 > mx0 else mx0
                 if d1[p]:
-                    _update(&b1, l1, total - nm1, tol, p)
+                    mn1 = l1 if l1 < mn1 else mn1
+                    mx1 = l1 if l1 > mx1 else mx1
                 if d2[p]:
-                    _update(&b2, l2, total - nm2, tol, p)
+                    mn2 = l2 if l2 < mn2 else mn2
+                    mx2 = l2 if l2 > mx2 else mx2
                 if d3[p]:
-                    _update(&b3, l3, total - nm3, tol, p)
-            _finish1(&b0, j0, nm0, xs, gain, thr, right, nan_mass)
-            _finish1(&b1, j0 + 1, nm1, xs, gain, thr, right, nan_mass)
-            _finish1(&b2, j0 + 2, nm2, xs, gain, thr, right, nan_mass)
-            _finish1(&b3, j0 + 3, nm3, xs, gain, thr, right, nan_mass)
+                    mn3 = l3 if l3 < mn3 else mn3
+                    mx3 = l3 if l3 > mx3 else mx3
+            nm0 = _nan_mass(o0, nv, n_act, pv)
+            nm1 = _nan_mass(o1, nv, n_act, pv)
+            nm2 = _nan_mass(o2, nv, n_act, pv)
+            nm3 = _nan_mass(o3, nv, n_act, pv)
+            _gains_out(j0, nm0, mn0, mx0, total, gain_right, gain_left, nan_mass)
+            _gains_out(j0 + 1, nm1, mn1, mx1, total, gain_right, gain_left, nan_mass)
+            _gains_out(j0 + 2, nm2, mn2, mx2, total, gain_right, gain_left, nan_mass)
+            _gains_out(j0 + 3, nm3, mn3, mx3, total, gain_right, gain_left, nan_mass)
         else:
             for q in range(4):
                 j = j0 + q
@@ -148,14 +142,55 @@ def halfline_exact_1(const double[:, ::1] xs, const int32_t[:, ::1] order,
                 nv = n_valid[j]
                 o0 = &order[j, 0]
                 d0 = &boundary[j, 0]
-                nm0 = _nan_mass(o0, nv, n_act, pv)
-                b0 = _no_best()
                 l0 = 0.0
+                mn0 = INFINITY
+                mx0 = -INFINITY
                 for p in range(nv - 1):
                     l0 = l0 + pv[o0[p]]
                     if d0[p]:
-                        _update(&b0, l0, total - nm0, tol, p)
-                _finish1(&b0, j, nm0, xs, gain, thr, right, nan_mass)
+                        mn0 = l0 if l0 < mn0 else mn0
+                        mx0 = l0 if l0 > mx0 else mx0
+                nm0 = _nan_mass(o0, nv, n_act, pv)
+                _gains_out(j, nm0, mn0, mx0, total, gain_right, gain_left, nan_mass)
+
+
+cdef inline void _gains_out(intp j, double nm, double mn, double mx, double total,
+                            double[::1] gain_right, double[::1] gain_left,
+                            double[::1] nan_mass) noexcept nogil:
+    nan_mass[j] = nm
+    if mx == -INFINITY:  # no boundary: no threshold
+        gain_right[j] = -INFINITY
+        gain_left[j] = -INFINITY
+    else:
+        gain_right[j] = total - nm - mn
+        gain_left[j] = mx
+
+
+def locate_1(const double[:, ::1] xs, const int32_t[:, ::1] order,
+             const uint8_t[:, ::1] boundary, const int32_t[::1] n_valid,
+             const double[::1] v, double total, double tol, intp j):
+    """The threshold of feature j's best region by the engine's tie rule: scanning the
+    thresholds upwards, a region replaces the best so far only when it beats it by
+    more than ``tol``, and {x > thr} is tried before {x <= thr} (so the lowest
+    threshold wins ties, right before left).
+
+    Returns (gain without the NaN mass, threshold, right); gain -inf when none.
+    """
+    cdef intp nv = n_valid[j], n_act = xs.shape[1]
+    cdef const int32_t* o = &order[j, 0]
+    cdef const double* pv = &v[0]
+    cdef _Best1 b = _no_best()
+    cdef double l = 0.0, tt
+    cdef intp p
+    with nogil:
+        tt = total - _nan_mass(o, nv, n_act, pv)
+        for p in range(nv - 1):
+            l = l + pv[o[p]]
+            if boundary[j, p]:
+                _update(&b, l, tt, tol, p)
+    if b.pos < 0:
+        return -INFINITY, NAN, False
+    return b.gain, _midpoint(xs[j, b.pos], xs[j, b.pos + 1]), bool(b.right)
 
 
 def halfline_hist_1(const uint8_t[:, ::1] binned, const int32_t[::1] rows, bint all_rows,

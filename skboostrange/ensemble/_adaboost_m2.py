@@ -286,8 +286,9 @@ class AdaBoostM2(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
             return ({"feature": -1, "thresholds": np.full(K, np.nan),
                      "missing_right": np.zeros(K, dtype=bool), "values": vals},
                     const_score)
-        thr = np.where(real[j], res.threshold[j], np.nan)
-        right = res.right[j]
+        located = [res.locate(j, k) if real[j, k] else (np.nan, False) for k in range(K)]
+        thr = np.array([t for t, _ in located])
+        right = np.array([r for _, r in located], dtype=bool)
         if has_nan[j]:
             nan_r = res.nan_in_region[j] == right
         else:

@@ -86,7 +86,7 @@ def best_region_stump(search, v, w):
     if j < 0 or max(total, 0.0) > gain[j] + tol:
         c = int(total > 0)
         return -1, np.nan, False, c, c
-    thr, right = float(res.threshold[j, 0]), bool(res.right[j, 0])
+    thr, right = res.locate(j, 0)
     if res.nan_mass[j, 0] != 0.0:
         nan_r = bool(res.nan_in_region[j, 0]) == right
     else:
