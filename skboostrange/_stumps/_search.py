@@ -208,13 +208,28 @@ class StumpSearch:
             # per column, one pass for the gains of every feature (no positions: the
             # fastest loop), then the threshold only where it is asked for
             cols = [np.ascontiguousarray(v[:, k]) for k in range(K)]
-            g_right, g_left, m = np.empty(d), np.empty(d), np.empty(d)
-            for k in range(K):
+            if K == 1:
+                g_right, g_left, m = np.empty(d), np.empty(d), np.empty(d)
                 _splitter.halfline_gains_1(self._order, self._boundary, self._n_valid,
-                                           cols[k], float(total[k]), self.n_threads,
+                                           cols[0], float(total[0]), self.n_threads,
                                            g_right, g_left, m)
-                gain[:, k] = np.maximum(g_right, g_left) + np.maximum(m, 0.0)
-                nan_mass[:, k] = m
+                gain[:, 0] = np.maximum(g_right, g_left) + np.maximum(m, 0.0)
+                nan_mass[:, 0] = m
+            else:
+                # four columns per pass, the last group padded with zero columns
+                for k0 in range(0, K, 4):
+                    width = min(4, K - k0)
+                    v4 = np.zeros((v.shape[0], 4))
+                    v4[:, :width] = v[:, k0:k0 + width]
+                    low, high, m = np.empty((d, 4)), np.empty((d, 4)), np.empty((d, 4))
+                    _splitter.halfline_gains_4(self._order, self._boundary, self._n_valid,
+                                               v4, self.n_threads, low, high, m)
+                    ks = slice(k0, k0 + width)
+                    low, high, m = low[:, :width], high[:, :width], m[:, :width]
+                    best = np.maximum(total[ks] - m - low, high)  # right, left regions
+                    gain[:, ks] = np.where(np.isfinite(high), best + np.maximum(m, 0.0),
+                                           -np.inf)
+                    nan_mass[:, ks] = m
 
             def locate(j, k):
                 _, t, r = _splitter.locate_1(self._xs, self._order, self._boundary,

@@ -154,6 +154,78 @@ def halfline_gains_1(const int32_t[:, ::1] order, const uint8_t[:, ::1] boundary
                 _gains_out(j, nm0, mn0, mx0, total, gain_right, gain_left, nan_mass)
 
 
+def halfline_gains_4(const int32_t[:, ::1] order, const uint8_t[:, ::1] boundary,
+                     const int32_t[::1] n_valid, const double[:, ::1] v4, int n_threads,
+                     double[:, ::1] low, double[:, ::1] high, double[:, ::1] nan_mass):
+    """halfline_gains_1 for four weight columns at once (``v4`` of shape (n, 4)).
+
+    The four weights of a row share a cache line and their running sums are
+    independent, so one pass costs far less than four. Per feature and column: the
+    lowest and highest partial sum at a threshold (+inf / -inf without threshold) and
+    the NaN rows' summed weight.
+    """
+    cdef intp d = order.shape[0], n_act = order.shape[1]
+    cdef intp j, p, nv
+    cdef double l0, l1, l2, l3, a0, a1, a2, a3, b0, b1, b2, b3
+    cdef const int32_t* o
+    cdef const uint8_t* bd
+    cdef const double* pv = &v4[0, 0]
+    cdef const double* row
+    for j in prange(d, nogil=True, num_threads=n_threads, schedule="dynamic"):
+        nv = n_valid[j]
+        o = &order[j, 0]
+        bd = &boundary[j, 0]
+        l0 = 0.0
+        l1 = 0.0
+        l2 = 0.0
+        l3 = 0.0
+        a0 = INFINITY
+        a1 = INFINITY
+        a2 = INFINITY
+        a3 = INFINITY
+        b0 = -INFINITY
+        b1 = -INFINITY
+        b2 = -INFINITY
+        b3 = -INFINITY
+        for p in range(nv - 1):
+            row = pv + 4 * o[p]
+            l0 = l0 + row[0]
+            l1 = l1 + row[1]
+            l2 = l2 + row[2]
+            l3 = l3 + row[3]
+            if bd[p]:
+                a0 = l0 if l0 < a0 else a0
+                a1 = l1 if l1 < a1 else a1
+                a2 = l2 if l2 < a2 else a2
+                a3 = l3 if l3 < a3 else a3
+                b0 = l0 if l0 > b0 else b0
+                b1 = l1 if l1 > b1 else b1
+                b2 = l2 if l2 > b2 else b2
+                b3 = l3 if l3 > b3 else b3
+        low[j, 0] = a0
+        low[j, 1] = a1
+        low[j, 2] = a2
+        low[j, 3] = a3
+        high[j, 0] = b0
+        high[j, 1] = b1
+        high[j, 2] = b2
+        high[j, 3] = b3
+        l0 = 0.0
+        l1 = 0.0
+        l2 = 0.0
+        l3 = 0.0
+        for p in range(nv, n_act):
+            row = pv + 4 * o[p]
+            l0 = l0 + row[0]
+            l1 = l1 + row[1]
+            l2 = l2 + row[2]
+            l3 = l3 + row[3]
+        nan_mass[j, 0] = l0
+        nan_mass[j, 1] = l1
+        nan_mass[j, 2] = l2
+        nan_mass[j, 3] = l3
+
+
 cdef inline void _gains_out(intp j, double nm, double mn, double mx, double total,
                             double[::1] gain_right, double[::1] gain_left,
                             double[::1] nan_mass) noexcept nogil:
