@@ -194,7 +194,12 @@ class StumpSearch:
         return (v if self._all_active else v[self.active]).sum(axis=0)
 
     def halfline(self, v):
-        """Best region ``{x > thr}`` or ``{x <= thr}`` per feature and column of ``v``."""
+        """Best region ``{x > thr}`` or ``{x <= thr}`` per feature and column of ``v``.
+
+        The gains of every feature come from one pass per column (per four columns for
+        an (n, K) query); the threshold of a feature is located when asked for
+        (``HalflineSplits.locate``), as a boosting round needs only its winner's.
+        """
         v = np.ascontiguousarray(v, dtype=np.float64)
         if v.ndim == 1:
             v = v[:, None]
