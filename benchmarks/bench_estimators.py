@@ -72,10 +72,15 @@ def sklearn_samme(Xtr, ytr, Xte, yte, rounds, sk_rounds):
     return cpu * scale, wall * scale, est.score(Xte, yte)
 
 
-def per_round_cpu(make, X, y, rounds):
-    """CPU seconds per round, without the one-off presort: (fit(T) - fit(1)) / (T - 1)."""
-    c1 = timed(lambda: make(1).fit(X, y))[0]
-    ct, _, est = timed(lambda: make(rounds).fit(X, y))
+def per_round_cpu(make, X, y, rounds, repeat=3):
+    """CPU seconds per round, without the one-off presort: (fit(T) - fit(1)) / (T - 1).
+
+    Each fit is timed ``repeat`` times and the fastest kept, so that one disturbed run
+    does not decide the ratio of two such differences.
+    """
+    c1 = min(timed(lambda: make(1).fit(X, y))[0] for _ in range(repeat))
+    runs = [timed(lambda: make(rounds).fit(X, y)) for _ in range(repeat)]
+    ct, est = min(r[0] for r in runs), runs[0][2]
     return (ct - c1) / max(est.n_estimators_ - 1, 1)
 
 
@@ -153,10 +158,10 @@ def main():
     search = StumpSearch(np.ascontiguousarray(Xtr), np.ones(len(ytr)), n_threads=1)
     rng = np.random.default_rng(0)
     v1, vk = rng.normal(size=len(ytr)), rng.normal(size=(len(ytr), K))
-    k1 = np.median([timed(lambda: search.halfline(v1))[0] for _ in range(5)])
-    kk = np.median([timed(lambda: search.halfline(vk))[0] for _ in range(5)])
-    kc = np.median([timed(lambda: [search.halfline(np.ascontiguousarray(vk[:, k]))
-                                   for k in range(K)])[0] for _ in range(5)])
+    k1 = min(timed(lambda: search.halfline(v1))[0] for _ in range(7))
+    kk = min(timed(lambda: search.halfline(vk))[0] for _ in range(7))
+    kc = min(timed(lambda: [search.halfline(np.ascontiguousarray(vk[:, k]))
+                            for k in range(K)])[0] for _ in range(7))
     print(f"\nKernel alone (random weights): one (n,) pass {1e3 * k1:.1f} ms, one "
           f"(n, {K}) pass {1e3 * kk:.1f} ms ({kk / k1:.1f}x), {K} single-column passes "
           f"{1e3 * kc:.1f} ms ({kc / k1:.1f}x).")
