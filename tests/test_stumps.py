@@ -288,3 +288,21 @@ def test_goes_right_reads_the_prepared_data_like_the_column(splitter):
                 expected = np.where(np.isnan(x), nan_right, x > thr)
                 got = s.goes_right(j, thr, nan_right)
                 np.testing.assert_array_equal(got[weighted], expected[weighted])
+
+
+@pytest.mark.parametrize("splitter", ["exact", "hist"])
+def test_heavier_side_against_numpy(splitter):
+    rng = np.random.default_rng(23)
+    X = rng.integers(0, 9, size=(200, 3)).astype(float)
+    X[rng.random(X.shape) < 0.1] = np.nan
+    w = np.ones(200)
+    w[:20] = 0.0
+    mass = rng.random(200)
+    s = StumpSearch(X, w, splitter=splitter)
+    feats = np.array([0, 1, 2, 2])
+    thrs = np.array([2.5, 4.5, 0.5, 7.5])
+    expected = []
+    for j, t in zip(feats, thrs):
+        x, keep = X[:, j], w > 0
+        expected.append(mass[keep & (x > t)].sum() > mass[keep & (x <= t)].sum())
+    np.testing.assert_array_equal(s.heavier_side(feats, thrs, mass), expected)

@@ -316,10 +316,21 @@ class StumpSearch:
 
         NaN rows and rows with zero sample weight are ignored.
         """
-        mass = np.where(self._weighted_mask(), np.asarray(mass, dtype=np.float64), 0.0)
+        mass = np.asarray(mass, dtype=np.float64)
+        features = np.asarray(features, dtype=np.intp)
+        thresholds = np.asarray(thresholds, dtype=np.float64)
+        if self.splitter == "exact":
+            # the sorted order holds the weighted rows, NaN last: x > thr is a suffix
+            out = []
+            for j, t in zip(features, thresholds):
+                nv = self._n_valid[j]
+                m = mass[self._order[j, :nv]]
+                pos = np.searchsorted(self._xs[j, :nv], t, side="right")
+                out.append(m[pos:].sum() > m[:pos].sum())
+            return np.array(out, dtype=bool)
+        mass = np.where(self._weighted_mask(), mass, 0.0)
         out = []
-        for j, t in zip(np.asarray(features, dtype=np.intp),
-                        np.asarray(thresholds, dtype=np.float64)):
+        for j, t in zip(features, thresholds):
             right = self.goes_right(j, t, False)
             nan = self.goes_right(j, t, True) & ~right
             out.append(mass[right].sum() > mass[~right & ~nan].sum())
