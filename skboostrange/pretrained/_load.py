@@ -1,0 +1,90 @@
+"""Load skops model files while trusting only skboostrange, scikit-learn and numpy."""
+
+from importlib import resources
+from pathlib import Path
+
+__all__ = ["available_pretrained", "load_model", "load_pretrained"]
+
+# a type is trusted when its module is one of these packages (or below them)
+TRUSTED_PACKAGES = ("skboostrange", "sklearn", "numpy")
+
+
+def _trusted(type_name):
+    return type_name.split(".", 1)[0] in TRUSTED_PACKAGES
+
+
+def available_pretrained():
+    """Names of the models shipped with the library.
+
+    Returns
+    -------
+    names : list of str
+        Sorted names accepted by :func:`load_pretrained`.
+    """
+    root = resources.files(__package__)
+    return sorted(p.name[: -len(".skops")] for p in root.iterdir()
+                  if p.name.endswith(".skops"))
+
+
+def load_model(path):
+    """Load a model saved with ``skops.io.dump``, trusting only known packages.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The ``.skops`` file.
+
+    Returns
+    -------
+    estimator : object
+        The fitted model.
+
+    Raises
+    ------
+    ValueError
+        If the file is missing, is not a skops file, or holds a type from a package
+        other than skboostrange, scikit-learn and numpy (the message names the file
+        and the types).
+    """
+    try:
+        import skops.io as sio
+    except ImportError as exc:  # pragma: no cover - skops is a dependency
+        raise ImportError("loading model files needs skops: pip install skops") from exc
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"model file {str(path)!r} does not exist.")
+    try:
+        untrusted = sio.get_untrusted_types(file=path)
+    except Exception as exc:  # skops raises several types for a damaged file
+        raise ValueError(
+            f"model file {str(path)!r} is not a readable skops file: {exc}") from exc
+    refused = sorted(t for t in untrusted if not _trusted(t))
+    if refused:
+        raise ValueError(
+            f"model file {str(path)!r} holds types outside "
+            f"{', '.join(TRUSTED_PACKAGES)}: {refused}; load it with skops.io.load "
+            "after checking them if you trust its origin.")
+    try:
+        return sio.load(path, trusted=list(untrusted))
+    except Exception as exc:
+        raise ValueError(f"model file {str(path)!r} could not be loaded: {exc}") from exc
+
+
+def load_pretrained(name):
+    """Load one of the models shipped with the library.
+
+    Parameters
+    ----------
+    name : str
+        One of :func:`available_pretrained`.
+
+    Returns
+    -------
+    estimator : object
+        The fitted model; its model card in the user guide says what it takes.
+    """
+    names = available_pretrained()
+    if name not in names:
+        raise ValueError(f"unknown pretrained model {name!r}; available: {names}.")
+    with resources.as_file(resources.files(__package__) / f"{name}.skops") as path:
+        return load_model(path)

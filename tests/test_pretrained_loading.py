@@ -1,0 +1,58 @@
+"""Safe loading of model files: only skboostrange, sklearn and numpy types are trusted."""
+
+import json
+
+import numpy as np
+import pytest
+
+skops_io = pytest.importorskip("skops.io")
+
+from sklearn.linear_model import LogisticRegression  # noqa: E402
+from sklearn.preprocessing import FunctionTransformer  # noqa: E402
+from sklearn.pipeline import make_pipeline  # noqa: E402
+
+from skboostrange import StumpAdaBoost  # noqa: E402
+from skboostrange.pretrained import available_pretrained, load_model, load_pretrained  # noqa: E402
+
+
+def test_round_trip_of_a_trusted_model(tmp_path):
+    rng = np.random.default_rng(0)
+    X = rng.normal(size=(60, 3))
+    y = (X[:, 0] > 0).astype(int)
+    model = make_pipeline(StumpAdaBoost(n_estimators=5)).fit(X, y)
+    path = tmp_path / "m.skops"
+    skops_io.dump(model, path)
+    back = load_model(path)
+    np.testing.assert_array_equal(back.decision_function(X), model.decision_function(X))
+
+
+def test_a_foreign_type_is_refused_with_the_file_name(tmp_path):
+    X = np.arange(6.0).reshape(3, 2)
+    # json.dumps would run on load-and-use: a function outside the trusted packages
+    model = make_pipeline(FunctionTransformer(json.dumps), LogisticRegression())
+    path = tmp_path / "foreign.skops"
+    skops_io.dump(model, path)
+    assert "json.dumps" in skops_io.get_untrusted_types(file=path)
+    with pytest.raises(ValueError, match=r"foreign\.skops.*json\.dumps"):
+        load_model(path)
+    # the same pipeline with a numpy function is trusted
+    model = make_pipeline(FunctionTransformer(np.sqrt), LogisticRegression())
+    model.fit(X, [0, 1, 1])
+    skops_io.dump(model, path)
+    np.testing.assert_array_equal(load_model(path).predict(X), model.predict(X))
+
+
+@pytest.mark.parametrize("content", [b"", b"not a zip file", b"PK\x03\x04garbage"])
+def test_damaged_files_name_the_file(tmp_path, content):
+    path = tmp_path / "bad.skops"
+    path.write_bytes(content)
+    with pytest.raises(ValueError, match="bad.skops"):
+        load_model(path)
+
+
+def test_missing_file_and_unknown_name():
+    with pytest.raises(ValueError, match="does not exist"):
+        load_model("no/such/model.skops")
+    with pytest.raises(ValueError, match="unknown pretrained model 'nope'"):
+        load_pretrained("nope")
+    assert isinstance(available_pretrained(), list)
