@@ -13,9 +13,8 @@ import time
 
 import numpy as np
 
-from skboostrange.datasets import get_data_home
+from skboostrange.datasets import get_data_home, make_floor_plan
 from skboostrange.features import PlaceScanFeatures
-from skboostrange.maps import make_floor_plan
 
 
 def best_time(fn, repeat):

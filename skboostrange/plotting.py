@@ -1,12 +1,22 @@
 """Optional matplotlib helpers (``pip install skboostrange[plots]``).
 
-matplotlib is imported only when a plotting function is called, so the rest of the
-library works without it.
+Every plot of the library lives here: :func:`plot_contributions` (which features
+matter) and :func:`plot_place_map` (a labelled map with the classes of scan poses).
+``import skboostrange`` does not import this module, and matplotlib is imported only
+when a plotting function is called, so the rest of the library works without it.
 """
 
 import numpy as np
+import pandas as pd
 
-__all__ = ["plot_contributions"]
+from skboostrange.ensemble import contribution_ratio
+from skboostrange.scans import LaserScans
+
+__all__ = ["plot_contributions", "plot_place_map"]
+
+_PLACE_COLOURS = {"room": "#4c72b0", "corridor": "#dd8452", "doorway": "#c44e52",
+                  "hallway": "#55a868"}
+_FALLBACK_COLOURS = ["#8172b3", "#937860", "#da8bc3", "#8c8c8c", "#ccb974", "#64b5cd"]
 
 
 def _pyplot():
@@ -68,10 +78,6 @@ def plot_contributions(estimator_or_ratio, *, column="total", top=None, ax=None,
     >>> [t.get_text() for t in ax.get_xticklabels()]
     ['speed', 'angle', 'dist']
     """
-    import pandas as pd
-
-    from skboostrange.ensemble._importance import contribution_ratio
-
     ratio = estimator_or_ratio
     if not isinstance(ratio, (pd.Series, pd.DataFrame)):
         ratio = contribution_ratio(ratio)
@@ -110,4 +116,108 @@ def plot_contributions(estimator_or_ratio, *, column="total", top=None, ax=None,
     ax.set_xlim(-0.6, len(order) - 0.4)
     if created:
         ax.figure.tight_layout()
+    return ax
+
+
+def plot_place_map(grid, poses=None, classes=None, *, ax=None, show_labels=True,
+                   marker_size=4.0, colours=None):
+    """Draw a map with the class of each pose (e.g. predicted places, Fig. 8 of the paper).
+
+    Parameters
+    ----------
+    grid : LabelledMap
+        The map; occupied cells are drawn black, free cells white, or light colours of
+        their true class when ``show_labels`` and the map has labels.
+    poses : array-like of shape (n, 2) or (n, 3) or LaserScans, default=None
+        World positions to mark, or scans whose ``poses`` are marked (e.g. from
+        :meth:`LabelledMap.labelled_scans <skboostrange.LabelledMap.labelled_scans>`).
+    classes : array-like of shape (n,), default=None
+        The class name of each pose (e.g. the predictions), which picks its colour.
+    ax : matplotlib Axes, default=None
+        Where to draw; a new figure when None.
+    show_labels : bool, default=True
+        Tint free cells with their true class.
+    marker_size : float, default=4.0
+        Marker size of the poses.
+    colours : dict of str -> colour, default=None
+        Colour per class name.
+
+    Returns
+    -------
+    ax : matplotlib Axes
+        The axes drawn on.
+
+    See Also
+    --------
+    skboostrange.LabelledMap.labels_at : True classes at poses.
+    skboostrange.LabelledMap.labelled_scans : Scans with their poses and classes.
+
+    References
+    ----------
+    .. [1] O. Martinez Mozos, C. Stachniss and W. Burgard, "Supervised learning of
+       places from range data using AdaBoost", ICRA 2005, Fig. 8.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> from skboostrange.datasets import make_floor_plan
+    >>> from skboostrange.plotting import plot_place_map
+    >>> plan = make_floor_plan(n_rooms=2, random_state=0)
+    >>> poses = plan.sample_poses(stride=20)
+    >>> ax = plot_place_map(plan, poses, plan.labels_at(poses))
+    >>> scans = plan.labelled_scans(stride=20, n_beams=36)
+    >>> ax = plot_place_map(plan, scans, scans.labels)
+    """
+    if isinstance(poses, LaserScans):
+        if poses.poses is None:
+            raise ValueError("poses is a LaserScans without poses.")
+        poses = poses.poses
+    plt = _pyplot()
+    from matplotlib.colors import to_rgb
+    from matplotlib.lines import Line2D
+
+    palette = dict(_PLACE_COLOURS)
+    if colours:
+        palette.update(colours)
+    names = [] if grid.classes is None else list(grid.classes)
+    if classes is not None:
+        names += [c for c in dict.fromkeys(np.asarray(classes, dtype=object).tolist())
+                  if c not in names and c is not None]
+    for i, name in enumerate(n for n in names if n not in palette):
+        palette[name] = _FALLBACK_COLOURS[i % len(_FALLBACK_COLOURS)]
+    if ax is None:
+        _, ax = plt.subplots(figsize=(8, 8 * grid.shape[0] / max(grid.shape[1], 1)))
+    rgb = np.ones(grid.shape + (3,))
+    rgb[grid.occupancy != 0] = 0.0
+    if show_labels and grid.labels is not None:
+        for i, name in enumerate(grid.classes):
+            tint = 0.75 + 0.25 * np.asarray(to_rgb(palette[name]))
+            rgb[(grid.labels == i) & grid.free] = tint
+    h, w = grid.shape
+    x0, y0 = grid.origin[:2]
+    extent = (x0, x0 + w * grid.resolution, y0, y0 + h * grid.resolution)
+    ax.imshow(rgb, extent=extent, origin="upper", interpolation="nearest")
+    if poses is not None:
+        poses = np.asarray(poses, dtype=np.float64)
+        if classes is None:
+            ax.plot(poses[:, 0], poses[:, 1], ".", color="k", markersize=marker_size)
+        else:
+            classes = np.asarray(classes, dtype=object)
+            if classes.shape[0] != poses.shape[0]:
+                raise ValueError(
+                    f"classes has {classes.shape[0]} entries, poses has {poses.shape[0]}."
+                )
+            handles = []
+            present = set(classes.tolist())
+            for name in [n for n in names if n in present]:
+                sel = classes == name
+                ax.plot(poses[sel, 0], poses[sel, 1], "s", color=palette.get(name, "k"),
+                        markersize=marker_size, markeredgewidth=0, linestyle="none")
+                handles.append(Line2D([], [], marker="s", linestyle="none",
+                                      color=palette.get(name, "k"), label=str(name)))
+            ax.legend(handles=handles, loc="upper right", fontsize="small")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal")
     return ax

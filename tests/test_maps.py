@@ -1,14 +1,14 @@
 import numpy as np
 import pytest
 
+from skboostrange.datasets import make_floor_plan
 from skboostrange.maps import (
     IPA_CLASS_VALUES,
     LabelledMap,
     load_labelled_map,
-    make_floor_plan,
-    plot_place_map,
     read_image,
 )
+from skboostrange.scans import LaserScans
 
 
 def write_pgm(path, image, ascii=False):
@@ -113,8 +113,46 @@ def test_floor_plan_structure_and_roundtrip(tmp_path):
     # same seed, same plan; scans and labels from it
     again = make_floor_plan(n_rooms=4, n_corridors=2, clutter=1.0, random_state=5)
     np.testing.assert_array_equal(again.occupancy, plan.occupancy)
-    X, y, poses = plan.labelled_scans(stride=25, n_beams=90)
-    assert X.shape == (len(poses), 90) and set(y) <= set(IPA_CLASS_VALUES.values())
+    scans = plan.labelled_scans(stride=25, n_beams=90)
+    assert scans.shape == (len(scans.poses), 90)
+    assert set(scans.labels) <= set(IPA_CLASS_VALUES.values())
+
+
+def test_simulated_scans_carry_geometry_poses_and_labels():
+    plan = make_floor_plan(n_rooms=3, random_state=1)
+    poses = plan.sample_poses("random", n_poses=12, random_state=0)
+    poses[:, 2] = np.linspace(-3, 3, len(poses))
+    scans = plan.simulate_scans(poses, n_beams=72, max_range=6.0, angle_min=0.5)
+    assert isinstance(scans, LaserScans) and scans.shape == (12, 72)
+    assert scans.angle_min == 0.5 and scans.range_max == 6.0
+    np.testing.assert_allclose(scans.angles, 0.5 + 2 * np.pi * np.arange(72) / 72)
+    assert scans.is_full_circle
+    np.testing.assert_array_equal(scans.poses, poses)
+    np.testing.assert_array_equal(scans.labels, plan.labels_at(poses))
+    # every beam end point, turned by the pose, lies on (or next to) a blocking cell
+    pts = scans.to_points()
+    theta = poses[:, 2:3] + scans.angles
+    r = scans.ranges
+    wx = poses[:, :1] + r * np.cos(theta)
+    wy = poses[:, 1:2] + r * np.sin(theta)
+    hit = r < 6.0
+    rows, cols = plan.world_to_cell(wx[hit] + 1e-3 * np.cos(theta[hit]),
+                                    wy[hit] + 1e-3 * np.sin(theta[hit]))
+    assert np.all(plan.occupancy[rows, cols] != 0)
+    assert np.isfinite(pts).all()
+    # the same scans as an array, and per pose
+    np.testing.assert_array_equal(np.asarray(scans), scans.ranges)
+    one = plan.simulate_scans(poses[3:4], n_beams=72, max_range=6.0, angle_min=0.5)
+    np.testing.assert_array_equal(one.ranges, scans[3].ranges)
+    # a map without labels: poses, no labels; labelled_scans: str labels, 2-D poses padded
+    bare = LabelledMap(plan.occupancy, resolution=plan.resolution)
+    assert bare.simulate_scans(poses[:, :2], n_beams=8).labels is None
+    np.testing.assert_array_equal(bare.simulate_scans(poses[:, :2], n_beams=8).poses[:, 2], 0)
+    lab = plan.labelled_scans("random", n_poses=20, random_state=0, n_beams=36)
+    assert lab.labels.dtype.kind == "U" and len(lab.labels) == len(lab) == 20
+    np.testing.assert_array_equal(lab.labels, plan.labels_at(lab.poses).astype(str))
+    sub = lab[lab.labels == lab.labels[0]]
+    assert set(sub.labels) == {lab.labels[0]} and len(sub.poses) == len(sub)
 
 
 def test_crop_keeps_world_coordinates():
@@ -123,8 +161,8 @@ def test_crop_keeps_world_coordinates():
     poses = sub.sample_poses(stride=9)
     np.testing.assert_array_equal(sub.labels_at(poses), plan.labels_at(poses))
     # 17 beams: no ray runs exactly through cell corners (where rounding decides)
-    a = sub.simulate_scans(poses, n_beams=17, max_range=3.0)
-    b = plan.simulate_scans(poses, n_beams=17, max_range=3.0)
+    a = sub.simulate_scans(poses, n_beams=17, max_range=3.0).ranges
+    b = plan.simulate_scans(poses, n_beams=17, max_range=3.0).ranges
     # rays that hit a wall inside the crop agree; rays leaving the crop read max_range
     hit = a < 3.0
     assert hit.mean() > 0.5
@@ -150,12 +188,34 @@ def test_bad_maps():
 def test_plot_place_map():
     matplotlib = pytest.importorskip("matplotlib")
     matplotlib.use("Agg")
+    from skboostrange.plotting import plot_place_map
+
     plan = make_floor_plan(n_rooms=2, random_state=0)
     poses = plan.sample_poses(stride=20)
     ax = plot_place_map(plan, poses, plan.labels_at(poses))
     assert {t.get_text() for t in ax.get_legend().get_texts()} <= set(plan.classes)
     with pytest.raises(ValueError, match="classes"):
         plot_place_map(plan, poses, ["room"], ax=ax)
+    # scans stand for their poses
+    scans = plan.labelled_scans(stride=20, n_beams=16)
+    ax2 = plot_place_map(plan, scans, scans.labels)
+    marked = np.concatenate([line.get_xydata() for line in ax2.get_lines()])
+    assert sorted(map(tuple, marked)) == sorted(map(tuple, scans.poses[:, :2]))
+    with pytest.raises(ValueError, match="without poses"):
+        plot_place_map(plan, LaserScans(np.ones((1, 4)), 0.0, 0.1))
+
+
+def test_moved_names_still_resolve_with_a_warning():
+    import skboostrange.datasets
+    import skboostrange.maps
+    import skboostrange.plotting
+
+    with pytest.warns(FutureWarning, match="skboostrange.datasets.make_floor_plan"):
+        assert skboostrange.maps.make_floor_plan is skboostrange.datasets.make_floor_plan
+    with pytest.warns(FutureWarning, match="skboostrange.plotting.plot_place_map"):
+        assert skboostrange.maps.plot_place_map is skboostrange.plotting.plot_place_map
+    with pytest.raises(AttributeError, match="no attribute"):
+        skboostrange.maps.not_a_name
 
 
 def test_ipa_maps(shared_data):
@@ -167,7 +227,9 @@ def test_ipa_maps(shared_data):
         # every free pixel is labelled
         assert np.all(grid.labels[grid.free] >= 0)
     grid = load_ipa_map("Fr52", shared_data)
-    X, y, _ = grid.labelled_scans("random", n_poses=30, random_state=0)
+    scans = grid.labelled_scans("random", n_poses=30, random_state=0)
+    X = scans.ranges
     assert X.shape == (30, 360) and np.all(X > 0) and np.all(X <= 30)
+    assert set(scans.labels) <= set(grid.classes)
     with pytest.raises(ValueError, match="name"):
         load_ipa_map("Fr79", shared_data)

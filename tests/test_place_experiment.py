@@ -44,7 +44,7 @@ def test_places_experiment_simulated_quick():
     check_report(report)
     matplotlib = pytest.importorskip("matplotlib")
     matplotlib.use("Agg")
-    from skboostrange.maps import plot_place_map
+    from skboostrange.plotting import plot_place_map
 
     cross = report.results["cross_building"]
     ax = plot_place_map(cross["grid"], cross["poses"], cross["y_pred"])

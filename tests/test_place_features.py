@@ -5,7 +5,7 @@ from sklearn.utils._param_validation import InvalidParameterError
 
 from skboostrange.features import PlaceScanFeatures
 from skboostrange.features._polygon import polygon_moments
-from skboostrange.maps import make_floor_plan
+from skboostrange.datasets import make_floor_plan
 
 N = 360
 ANGLES = -np.pi + 2 * np.pi * np.arange(N) / N
@@ -319,7 +319,8 @@ def test_in_a_pipeline_with_cross_validation():
     from skboostrange import StumpAdaBoost
 
     plan = make_floor_plan(n_rooms=4, random_state=7)
-    X, y, _ = plan.labelled_scans(stride=8, n_beams=120, classes=["room", "corridor"])
+    scans = plan.labelled_scans(stride=8, n_beams=120, classes=["room", "corridor"])
+    X, y = scans.ranges, scans.labels
     pipe = make_pipeline(PlaceScanFeatures(), StumpAdaBoost(n_estimators=20))
     scores = cross_val_score(pipe, X, y, cv=3)
     majority = max(np.mean(y == "room"), np.mean(y == "corridor"))

@@ -13,11 +13,17 @@ from sklearn.utils import check_random_state
 
 from skboostrange.datasets._base import get_data_home
 
-__all__ = ["make_leader_tracks", "load_pedestrian_tracks", "LEADER_SITUATIONS"]
+__all__ = [
+    "make_leader_tracks",
+    "load_pedestrian_tracks",
+    "LEADER_SITUATIONS",
+    "LEADER_SITUATION_NAMES",
+]
 
 #: The paper's six situations, in its order.
 LEADER_SITUATIONS = ("gd", "as", "fr", "st", "nm", "od")
-_SITUATION_NAMES = {
+#: What each situation code means.
+LEADER_SITUATION_NAMES = {
     "gd": "good leader",
     "as": "moved aside",
     "fr": "too far or fast",

@@ -42,7 +42,7 @@ def load_ipa_map(name, data_home=None):
 
     See Also
     --------
-    skboostrange.make_floor_plan : A generated floor plan of the same format.
+    make_floor_plan : A generated floor plan of the same format.
 
     Examples
     --------

@@ -2,9 +2,13 @@
 
 With the recorded data present (``--data``, ``SKBOOSTRANGE_DATA`` or
 ``../shared/data``) the experiments run on it; otherwise on the library's simulators.
+The reports (Markdown) go to stdout, progress (the ``skboostrange.experiments``
+logger) to stderr: which experiment runs and how long it took, and with ``-v`` the
+experiments' own progress messages (``-vv`` adds DEBUG messages).
 """
 
 import argparse
+import logging
 import sys
 import time
 from pathlib import Path
@@ -14,6 +18,7 @@ from skboostrange.experiments import (
     run_people_experiment,
     run_places_experiment,
 )
+from skboostrange.experiments._report import logger
 
 EXPERIMENTS = {
     "people": run_people_experiment,
@@ -40,28 +45,38 @@ def main(argv=None):
     parser.add_argument("--output", metavar="FILE", default=None,
                         help="also write the reports to this Markdown file")
     parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    parser.add_argument("-v", "--verbose", action="count", default=0)
+    parser.add_argument("-v", "--verbose", action="count", default=0,
+                        help="log the experiments' progress to stderr (-vv: debug)")
     args = parser.parse_args(argv)
 
     names = args.names or list(EXPERIMENTS)
     unknown = [n for n in names if n not in EXPERIMENTS]
     if unknown:
         parser.error(f"unknown experiment {unknown[0]!r}; choose from {', '.join(EXPERIMENTS)}")
-    texts = []
-    for name in names:
-        start = time.perf_counter()
-        print(f"== running the {name} experiment ...", flush=True)
-        report = EXPERIMENTS[name](
-            data_home=args.data, simulated=True if args.simulated else None,
-            quick=args.quick, random_state=args.seed, verbose=args.verbose,
-        )
-        text = report.to_markdown()
-        print(text)
-        print(f"== {name}: {time.perf_counter() - start:.1f} s", flush=True)
-        texts.append(text)
-    if args.output:
-        Path(args.output).write_text("\n\n".join(texts) + "\n")
-        print(f"reports written to {args.output}")
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("%(message)s"))
+    logger.addHandler(handler)
+    old_level = logger.level
+    logger.setLevel(logging.DEBUG if args.verbose > 1 else logging.INFO)
+    try:
+        texts = []
+        for name in names:
+            start = time.perf_counter()
+            logger.info("== running the %s experiment ...", name)
+            report = EXPERIMENTS[name](
+                data_home=args.data, simulated=True if args.simulated else None,
+                quick=args.quick, random_state=args.seed, verbose=args.verbose,
+            )
+            text = report.to_markdown()
+            print(text, flush=True)
+            logger.info("== %s: %.1f s", name, time.perf_counter() - start)
+            texts.append(text)
+        if args.output:
+            Path(args.output).write_text("\n\n".join(texts) + "\n")
+            logger.info("reports written to %s", args.output)
+    finally:
+        logger.removeHandler(handler)
+        logger.setLevel(old_level)
     return 0
 
 

@@ -8,15 +8,15 @@ from sklearn.base import clone
 from sklearn.feature_selection import RFE
 from sklearn.model_selection import GroupKFold
 
-from skboostrange.datasets import get_data_home
-from skboostrange.datasets._leader import (
+from skboostrange.datasets import (
+    LEADER_SITUATION_NAMES,
     LEADER_SITUATIONS,
-    _SITUATION_NAMES,
+    get_data_home,
     load_pedestrian_tracks,
     make_leader_tracks,
 )
 from skboostrange.ensemble import StumpAdaBoost, contribution_ratio
-from skboostrange.experiments._report import ExperimentReport
+from skboostrange.experiments._report import ExperimentReport, progress_logger
 from skboostrange.features import LeaderTrackFeatures
 
 __all__ = ["run_leader_experiment", "PAPER_TOP8"]
@@ -67,7 +67,7 @@ def _errors(y_true, y_pred, situation):
     ]
     per["error"] = per["false_good"] + per["false_bad"]
     per["rows"] = per["rows"].astype(int)
-    per.insert(0, "name", [_SITUATION_NAMES.get(s, "all situations") for s in per.index])
+    per.insert(0, "name", [LEADER_SITUATION_NAMES.get(s, "all situations") for s in per.index])
     per.index.name = "situation"
     return per
 
@@ -135,7 +135,9 @@ def run_leader_experiment(data_home=None, *, simulated=None, quick=False, random
     random_state : int, default=0
         Seed of the simulation and of the boosting.
     verbose : int, default=0
-        Print progress when positive.
+        Progress goes to the ``skboostrange.experiments`` logger at level INFO when
+        > 0 (DEBUG otherwise); without logging configured, INFO progress is printed
+        to stderr.
 
     Returns
     -------
@@ -161,7 +163,7 @@ def run_leader_experiment(data_home=None, *, simulated=None, quick=False, random
     True
     """
     start = time.perf_counter()
-    log = print if verbose else (lambda *a, **k: None)
+    log = progress_logger("leader", verbose)
     home = None
     if simulated is not True:
         home = get_data_home(data_home)
@@ -195,7 +197,7 @@ def run_leader_experiment(data_home=None, *, simulated=None, quick=False, random
     )
 
     # ---- (1)-(3): cross-validation with the elimination redone in every fold
-    log("[leader] cross-validating")
+    log("cross-validating")
     cv = GroupKFold(n_splits=n_splits)
     pred = {size: np.empty(len(y), dtype=object) for size in _SIZES}
     fold_contrib = []
@@ -219,7 +221,7 @@ def run_leader_experiment(data_home=None, *, simulated=None, quick=False, random
     report.add("Fig. 8: contribution ratios of the 24 features (mean over the folds)",
                contrib[["mean"]].round(4))
 
-    log("[leader] eliminating on all runs")
+    log("eliminating on all runs")
     selected = _eliminate(booster, X, y)
     rows = []
     for size in _SIZES:
@@ -305,7 +307,7 @@ def run_leader_experiment(data_home=None, *, simulated=None, quick=False, random
     # ---- (6) real trajectories with a virtual follower
     real_table = real_features = None
     if home is not None:
-        log("[leader] real trajectories")
+        log("real trajectories")
         sim04 = make_leader_tracks(n_runs=n_runs, dt=0.4, position_noise=0.02,
                                    dropout=0.0, random_state=random_state + 1)
         X04 = features.fit_transform(sim04)

@@ -8,13 +8,11 @@ import pandas as pd
 from sklearn.model_selection import GroupKFold
 from sklearn.pipeline import Pipeline
 
-from skboostrange.datasets._base import get_data_home
-from skboostrange.datasets._people import load_leg_tracker, make_people_scans
+from skboostrange.datasets import get_data_home, load_leg_tracker, make_people_scans
 from skboostrange.ensemble import StumpAdaBoost
-from skboostrange.experiments._report import ExperimentReport
-from skboostrange.features._geometry import group_sum
-from skboostrange.features._segment import SEGMENT_FEATURE_NAMES, SegmentFeatures
-from skboostrange.scans._segments import Segments, label_segments, segment_scans
+from skboostrange.experiments._report import ExperimentReport, progress_logger
+from skboostrange.features import SEGMENT_FEATURE_NAMES, SegmentFeatures
+from skboostrange.scans import Segments, label_segments, segment_scans
 
 __all__ = ["run_people_experiment", "heuristic_people_detector"]
 
@@ -73,9 +71,10 @@ def heuristic_people_detector(segments, *, min_width=0.05, max_width=0.5, min_po
     width, n, std = sf.transform(segments).T
     prev = segments.prev_scan_ranges
     ok = np.isfinite(prev)
-    off = segments.offsets
-    moved = group_sum(np.where(ok, np.abs(segments.ranges - np.where(ok, prev, 0)), 0), off)
-    cnt = group_sum(ok.astype(np.float64), off)
+    starts = segments.offsets[:-1].astype(np.intp)  # no segment is empty
+    moved = np.add.reduceat(
+        np.where(ok, np.abs(segments.ranges - np.where(ok, prev, 0)), 0), starts)
+    cnt = np.add.reduceat(ok.astype(np.float64), starts)
     motion = np.where(cnt > 0, moved / np.maximum(cnt, 1), 0.0)
     return ((width >= min_width) & (width <= max_width) & (n >= min_points)
             & (std < max_std) & (motion > min_motion)).astype(np.int64)
@@ -196,7 +195,9 @@ def run_people_experiment(data_home=None, *, simulated=None, quick=False, random
     random_state : int, default=0
         Seed of the simulator and the boosting.
     verbose : int, default=0
-        Print progress.
+        Progress goes to the ``skboostrange.experiments`` logger at level INFO when
+        > 0 (DEBUG otherwise); without logging configured, INFO progress is printed
+        to stderr.
 
     Returns
     -------
@@ -237,9 +238,7 @@ def run_people_experiment(data_home=None, *, simulated=None, quick=False, random
     jd, radius = 0.15, 0.1
     n_folds = 6 if (use_real or not quick) else 3
 
-    def log(msg):
-        if verbose:
-            print(f"[people {time.perf_counter() - t0:6.1f}s] {msg}")
+    log = progress_logger("people", verbose)
 
     def samples(jump):
         if use_real:

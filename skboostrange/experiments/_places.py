@@ -13,8 +13,15 @@ import time
 import numpy as np
 import pandas as pd
 
-from skboostrange.datasets import get_data_home
-from skboostrange.experiments._report import ExperimentReport
+from skboostrange.datasets import IPA_MAPS, get_data_home, load_ipa_map, make_floor_plan
+from skboostrange.ensemble import (
+    AdaBoostM2,
+    SequentialDecisionList,
+    StumpAdaBoost,
+    contribution_ratio,
+)
+from skboostrange.experiments._report import ExperimentReport, progress_logger
+from skboostrange.features import PlaceScanFeatures
 
 __all__ = ["run_places_experiment"]
 
@@ -54,8 +61,6 @@ def _config(quick, simulated):
 
 
 def _load_maps(home, simulated, cfg, random_state, wanted):
-    from skboostrange.maps import make_floor_plan
-
     if simulated:
         rng = np.random.RandomState(random_state)
         maps = {}
@@ -65,8 +70,6 @@ def _load_maps(home, simulated, cfg, random_state, wanted):
                 random_state=rng.randint(2**31 - 1))
         _check_wanted(wanted, maps)
         return maps, "sim0", "sim0"
-    from skboostrange.datasets import IPA_MAPS, load_ipa_map
-
     _check_wanted(wanted, IPA_MAPS)
     names = list(IPA_MAPS)
     if cfg["maps_vi"] is not None:  # quick: Fr52 and one or two more (small) maps
@@ -85,10 +88,10 @@ def _check_wanted(wanted, available):
 
 
 def _scans(grid, stride, n_beams, max_range, transformer):
-    X, y, poses = grid.labelled_scans(stride=stride, n_beams=n_beams, max_range=max_range)
-    F = transformer.fit_transform(X)
+    scans = grid.labelled_scans(stride=stride, n_beams=n_beams, max_range=max_range)
+    F = transformer.fit_transform(scans)
     x_mid = grid.origin[0] + grid.shape[1] * grid.resolution / 2
-    return dict(F=F, y=y, poses=poses, left=poses[:, 0] < x_mid)
+    return dict(F=F, y=scans.labels, poses=scans.poses, left=scans.poses[:, 0] < x_mid)
 
 
 def _order_accuracy(sdl, F, y, order):
@@ -126,7 +129,7 @@ def run_places_experiment(data_home=None, *, simulated=None, quick=False, random
     3. train on the other buildings and test on one never seen (Sec. V-C): accuracy,
        confusion matrix, and the predictions per pose for a Fig. 8 style map
        (``results["cross_building"]``, drawn by
-       :func:`skboostrange.plot_place_map`);
+       :func:`skboostrange.plotting.plot_place_map`);
     4. the five features with the largest contribution ratio per binary classifier
        (Table VII);
 
@@ -139,13 +142,15 @@ def run_places_experiment(data_home=None, *, simulated=None, quick=False, random
         :func:`~skboostrange.get_data_home`.
     simulated : bool or None, default=None
         None: the ipa maps when the data folder is found, else generated floor plans
-        (:func:`~skboostrange.make_floor_plan`); True/False forces.
+        (:func:`~skboostrange.datasets.make_floor_plan`); True/False forces.
     quick : bool, default=False
         Fewer maps and a coarser pose grid (well under a minute).
     random_state : int, default=0
         Seed of the generated floor plans and the boosting.
     verbose : int, default=0
-        Print progress when > 0.
+        Progress goes to the ``skboostrange.experiments`` logger at level INFO when
+        > 0 (DEBUG otherwise); without logging configured, INFO progress is printed
+        to stderr.
     n_estimators : int, default=100
         Weak classifiers per binary classifier (and rounds of AdaBoost.M2), as in the
         paper.
@@ -184,10 +189,6 @@ def run_places_experiment(data_home=None, *, simulated=None, quick=False, random
     >>> report = run_places_experiment(simulated=True, quick=True)  # doctest: +SKIP
     >>> print(report)  # doctest: +SKIP
     """
-    from skboostrange import AdaBoostM2, SequentialDecisionList, StumpAdaBoost
-    from skboostrange import contribution_ratio
-    from skboostrange.features import PlaceScanFeatures
-
     t_start = time.perf_counter()
     home = None
     if simulated is not True:
@@ -202,9 +203,7 @@ def run_places_experiment(data_home=None, *, simulated=None, quick=False, random
     simulated = home is None
     cfg = _config(quick, simulated)
 
-    def log(msg):
-        if verbose:
-            print(f"[places {time.perf_counter() - t_start:6.1f}s] {msg}", flush=True)
+    log = progress_logger("places", verbose)
 
     maps, within, cross_test = _load_maps(home, simulated, cfg, random_state,
                                           [within_map, test_map])
@@ -224,7 +223,7 @@ def run_places_experiment(data_home=None, *, simulated=None, quick=False, random
     counts.index.name = "map"
     stride_m = cfg["stride"] * next(iter(maps.values())).resolution
     if simulated:
-        report.add("Data", "Generated floor plans (skboostrange.maps.make_floor_plan, "
+        report.add("Data", "Generated floor plans (skboostrange.datasets.make_floor_plan, "
                    f"seed {random_state}); the recorded ipa maps were not used. Scans of "
                    f"{n_beams} beams, max range {max_range:g} m, every {stride_m:g} m.")
     else:

@@ -1,10 +1,16 @@
-"""A small container for the printed results of an experiment."""
+"""The report of an experiment and the progress messages the experiments log."""
 
+import logging
+import sys
+import time
 from dataclasses import dataclass, field
 
 import pandas as pd
 
 __all__ = ["ExperimentReport"]
+
+#: The experiments' logger; ``python -m skboostrange.experiments`` sends it to stderr.
+logger = logging.getLogger("skboostrange.experiments")
 
 
 @dataclass
@@ -23,6 +29,23 @@ class ExperimentReport:
         The printed parts, in order.
     results : dict
         Raw values (scores, confusion matrices, fitted models) keyed by name.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> from skboostrange.experiments import ExperimentReport
+    >>> report = ExperimentReport("Demo").add(
+    ...     "Scores", pd.DataFrame({"model": ["a", "b"], "accuracy": [0.91234, 1.0]}))
+    >>> print(report.to_markdown())
+    # Demo
+    <BLANKLINE>
+    ## Scores
+    <BLANKLINE>
+    | model   | accuracy   |
+    |:--------|:-----------|
+    | a       | 0.9123     |
+    | b       | 1.0        |
+    <BLANKLINE>
     """
 
     title: str
@@ -35,7 +58,12 @@ class ExperimentReport:
         return self
 
     def to_markdown(self):
-        """Return the report as Markdown text."""
+        """Return the report as Markdown text.
+
+        Tables are written by :meth:`pandas.DataFrame.to_markdown` (GitHub pipe
+        tables); a named or non-default index becomes the first column, floats are
+        printed with 4 significant digits (no decimals from 10,000 on).
+        """
         parts = [f"# {self.title}", ""]
         for heading, content in self.sections:
             parts += [f"## {heading}", ""]
@@ -51,20 +79,37 @@ class ExperimentReport:
 
 
 def _frame_to_markdown(frame):
-    frame = frame.reset_index() if frame.index.name or not isinstance(
-        frame.index, pd.RangeIndex
-    ) else frame
-    cols = [str(c) for c in frame.columns]
-    rows = [[_fmt(v) for v in row] for row in frame.itertuples(index=False)]
-    widths = [max(len(c), *(len(r[i]) for r in rows)) if rows else len(c)
-              for i, c in enumerate(cols)]
-    line = lambda cells: "| " + " | ".join(c.ljust(w) for c, w in zip(cells, widths)) + " |"
-    out = [line(cols), "|" + "|".join("-" * (w + 2) for w in widths) + "|"]
-    out += [line(r) for r in rows]
-    return "\n".join(out)
+    if frame.index.name or not isinstance(frame.index, pd.RangeIndex):
+        frame = frame.reset_index()
+    cells = frame.map(_fmt)
+    cells.columns = [str(c) for c in frame.columns]
+    # every cell already formatted: tabulate must not re-parse numbers
+    return cells.to_markdown(index=False, disable_numparse=True, stralign="left")
 
 
 def _fmt(value):
     if isinstance(value, float):
         return f"{value:.4g}" if abs(value) < 1e4 else f"{value:.0f}"
     return str(value)
+
+
+def progress_logger(name, verbose):
+    """Return ``log(message)``, which reports the progress of experiment ``name``.
+
+    Messages go to the ``skboostrange.experiments`` logger, prefixed with the name and
+    the seconds since this call, at level INFO when ``verbose > 0`` and DEBUG
+    otherwise. When logging is not configured (no handler on the logger or its
+    parents), INFO messages are written to stderr, as logging's last-resort handler
+    does for warnings, so that ``verbose=1`` shows progress in a plain session.
+    """
+    level = logging.INFO if verbose and verbose > 0 else logging.DEBUG
+    start = time.perf_counter()
+
+    def log(message):
+        text = f"[{name} {time.perf_counter() - start:6.1f}s] {message}"
+        if level == logging.INFO and not logger.hasHandlers():
+            print(text, file=sys.stderr, flush=True)
+        else:
+            logger.log(level, "%s", text)
+
+    return log

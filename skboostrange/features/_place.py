@@ -9,6 +9,7 @@ from sklearn.utils.validation import _check_feature_names_in, check_is_fitted, v
 
 from skboostrange.features._lines import beams_on_lines, capped_diff_stats, minima_pair
 from skboostrange.features._polygon import hu_invariants, polygon_moments_fast
+from skboostrange.scans import LaserScans
 
 __all__ = ["PlaceScanFeatures"]
 
@@ -39,9 +40,17 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
 
     Turns 360-degree range scans into the features of sets B (raw beams) and P (the
     polygon of the beam end points) of Martinez Mozos, Stachniss & Burgard (2005).
-    One row of ``X`` is one scan: ``n_beams`` ranges evenly spaced over the full circle,
-    beam ``k`` at angle ``angle_min + 2 pi k / n_beams``. A no-return (NaN, inf,
-    a value ``<= 0`` or ``> max_range``) is read as ``max_range``. Every feature is
+    ``X`` is a :class:`~skboostrange.LaserScans` (e.g. from
+    :meth:`LabelledMap.simulate_scans <skboostrange.LabelledMap.simulate_scans>`) or
+    an array of shape ``(n_scans, n_beams)``, one scan per row: ``n_beams`` ranges
+    evenly spaced over the full circle, beam ``k`` at angle
+    ``angle_min + 2 pi k / n_beams``. The beams of a ``LaserScans`` must have that
+    geometry (``angle_increment = 2 pi / n_beams`` and the transformer's
+    ``angle_min``, both to a thousandth of an increment), else a ``ValueError`` says
+    what differs; its ranges then give the same features as the array of its ranges,
+    except that its own no-returns (see :class:`~skboostrange.LaserScans`, e.g. beams
+    below ``range_min``) are no-returns here too. A no-return (NaN, inf, a value
+    ``<= 0`` or ``> max_range``) is read as ``max_range``. Every feature is
     invariant to a cyclic shift of the beams (a rotation of the robot by a multiple of
     the beam increment). With the defaults the columns are:
 
@@ -143,6 +152,14 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
     16.0 16.0
     >>> int(feats["B7_beams_on_lines"].iloc[0])
     360
+
+    The same from a :class:`~skboostrange.LaserScans` of that geometry:
+
+    >>> from skboostrange.scans import LaserScans
+    >>> scans = LaserScans(d[None], angle_min=-np.pi, angle_increment=2 * np.pi / 360)
+    >>> bool(np.array_equal(PlaceScanFeatures().fit_transform(scans),
+    ...                     PlaceScanFeatures().fit_transform(d[None])))
+    True
     """
 
     _parameter_constraints = {
@@ -177,8 +194,8 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
 
         Parameters
         ----------
-        X : array-like of shape (n_scans, n_beams)
-            Range scans.
+        X : LaserScans or array-like of shape (n_scans, n_beams)
+            Range scans over the full circle.
         y : None
             Ignored.
 
@@ -187,7 +204,7 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
         self : PlaceScanFeatures
             The fitted transformer.
         """
-        validate_data(self, X, dtype=np.float64, ensure_all_finite=False)
+        validate_data(self, self._ranges(X), dtype=np.float64, ensure_all_finite=False)
         self.max_range_values_ = _as_thresholds(
             "max_range_values", self.max_range_values, _DEFAULT_MAX_RANGES)
         self.gap_thresholds_ = _as_thresholds(
@@ -200,7 +217,7 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
 
         Parameters
         ----------
-        X : array-like of shape (n_scans, n_beams)
+        X : LaserScans or array-like of shape (n_scans, n_beams)
             Range scans with the number of beams seen in :meth:`fit`.
 
         Returns
@@ -210,7 +227,8 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
             :meth:`get_feature_names_out`.
         """
         check_is_fitted(self)
-        X = validate_data(self, X, dtype=np.float64, ensure_all_finite=False, reset=False)
+        X = validate_data(self, self._ranges(X), dtype=np.float64, ensure_all_finite=False,
+                          reset=False)
         out = np.empty((X.shape[0], self.n_features_out_), dtype=np.float64)
         for start in range(0, X.shape[0], _CHUNK):
             stop = min(start + _CHUNK, X.shape[0])
@@ -236,6 +254,27 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
         return np.asarray(self._names(), dtype=object)
 
     # ------------------------------------------------------------------ internals
+    def _ranges(self, X):
+        """The ranges of a LaserScans (its no-returns as NaN), after a geometry check."""
+        if not isinstance(X, LaserScans):
+            return X
+        inc = 2.0 * np.pi / X.n_beams
+        tol = 1e-3 * inc
+        if abs(X.angle_increment - inc) * X.n_beams > tol:
+            raise ValueError(
+                f"PlaceScanFeatures needs scans whose {X.n_beams} beams cover the full "
+                f"circle counter-clockwise (angle_increment = 2 pi / n_beams = {inc:.6g}); "
+                f"got angle_increment={X.angle_increment:.6g}."
+            )
+        offset = (X.angle_min - self.angle_min + np.pi) % (2.0 * np.pi) - np.pi
+        if abs(offset) > tol:
+            raise ValueError(
+                f"the scans' angle_min={X.angle_min:.6g} differs from the transformer's "
+                f"angle_min={self.angle_min:.6g}; set PlaceScanFeatures(angle_min="
+                f"{X.angle_min:.6g})."
+            )
+        return np.where(X.valid_mask(), X.ranges, np.nan)
+
     def _fourier_ks(self):
         n_pos = self.n_fourier - self.n_fourier // 2
         n_neg = self.n_fourier // 2

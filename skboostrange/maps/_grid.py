@@ -181,7 +181,7 @@ class LabelledMap:
     See Also
     --------
     load_labelled_map : Read a map from image files.
-    make_floor_plan : Generate a labelled floor plan.
+    skboostrange.datasets.make_floor_plan : Generate a labelled floor plan.
 
     References
     ----------
@@ -198,6 +198,8 @@ class LabelledMap:
     >>> scans = m.simulate_scans(poses, n_beams=8)
     >>> scans.shape
     (4, 8)
+    >>> scans.ranges.min().round(3), scans.poses.shape
+    (0.05, (4, 3))
     """
 
     def __init__(self, occupancy, *, resolution=0.05, origin=(0.0, 0.0, 0.0), labels=None,
@@ -428,20 +430,28 @@ class LabelledMap:
 
         Returns
         -------
-        X : ndarray of shape (n_poses, n_beams)
-            The simulated scans.
-        y : ndarray of shape (n_poses,) of str
-            The class of the cell under each pose.
-        poses : ndarray of shape (n_poses, 3)
-            The poses.
+        scans : LaserScans
+            The simulated scans (see :meth:`simulate_scans`) with ``scans.poses`` the
+            sampled poses and ``scans.labels`` (str) the class of the cell under each
+            pose: ``scans`` and ``scans.labels`` are the ``X`` and ``y`` of
+            :class:`~skboostrange.PlaceScanFeatures` and a classifier.
+
+        Examples
+        --------
+        >>> from skboostrange.datasets import make_floor_plan
+        >>> plan = make_floor_plan(n_rooms=3, random_state=0)
+        >>> scans = plan.labelled_scans(stride=40, n_beams=90)
+        >>> scans.shape == (len(scans.labels), 90), scans.poses.shape[1]
+        (True, 3)
         """
         if self.labels is None:
             raise ValueError("labelled_scans needs a map with labels.")
         poses = self.sample_poses(method, stride=stride, n_poses=n_poses, classes=classes,
                                   mask=mask, random_state=random_state)
-        X = self.simulate_scans(poses, n_beams=n_beams, max_range=max_range,
-                                angle_min=angle_min, n_jobs=n_jobs)
-        return X, self.labels_at(poses).astype(str), poses
+        scans = self.simulate_scans(poses, n_beams=n_beams, max_range=max_range,
+                                    angle_min=angle_min, n_jobs=n_jobs)
+        scans.labels = scans.labels.astype(str)
+        return scans
 
     def simulate_scans(self, poses, *, n_beams=360, max_range=30.0, angle_min=-np.pi,
                        unknown_blocks=True, n_jobs=None):
@@ -466,10 +476,17 @@ class LabelledMap:
 
         Returns
         -------
-        ranges : ndarray of shape (n_poses, n_beams)
-            Distance from the pose to the boundary of the first blocking cell.
+        scans : LaserScans
+            ``scans.ranges`` (n_poses, n_beams) is the distance from each pose to the
+            boundary of the first blocking cell; beam ``k`` at ``angle_min + 2 pi k /
+            n_beams`` in the robot frame (``angle_increment = 2 pi / n_beams``),
+            ``range_max = max_range``, ``scans.poses`` the poses ``(x, y, theta)`` and,
+            when the map has labels, ``scans.labels`` the class under each pose
+            (:meth:`labels_at`: None outside the labelled cells). ``np.asarray(scans)``
+            is the array of ranges.
         """
         from skboostrange.maps._raycast import cast_rays
+        from skboostrange.scans import LaserScans
 
         poses = np.asarray(poses, dtype=np.float64)
         if poses.ndim != 2 or poses.shape[1] not in (2, 3):
@@ -487,11 +504,15 @@ class LabelledMap:
         gy = (poses[:, 1] - self.origin[1]) / self.resolution
         angles = angle_min + 2.0 * np.pi * np.arange(n_beams) / n_beams
         n_threads = 0 if n_jobs is None or n_jobs < 0 else int(n_jobs)
-        return cast_rays(
+        ranges = cast_rays(
             blocked, np.ascontiguousarray(gx), np.ascontiguousarray(gy),
             np.ascontiguousarray(poses[:, 2]), np.ascontiguousarray(angles),
             float(max_range) / self.resolution, self.resolution, n_threads,
         )
+        return LaserScans(
+            ranges, angle_min=float(angle_min), angle_increment=2.0 * np.pi / n_beams,
+            range_max=float(max_range), poses=poses,
+            labels=None if self.labels is None else self.labels_at(poses))
 
 
 def load_labelled_map(occupancy, labels=None, *, class_values=None, resolution=None,

@@ -69,11 +69,16 @@ class LaserScans:
         per scan; also accepted in flat form ``(points (m, 2), offsets (n_scans + 1,))``.
     beam_labels : array-like of int of shape (n_scans, n_beams), default=None
         Optional per-beam labels (0 = background, > 0 = the labelled class).
+    labels : array-like of shape (n_scans,), default=None
+        Optional label of every scan (e.g. the place class under its pose); kept with
+        its dtype (strings stay strings), usable as ``y``.
 
     Attributes
     ----------
     n_scans, n_beams : int
         The batch's size.
+    shape : tuple of int
+        ``(n_scans, n_beams)``, the shape of ``ranges``.
     angles : ndarray of shape (n_beams,)
         Beam angles.
     is_full_circle : bool
@@ -83,7 +88,10 @@ class LaserScans:
     -----
     Indexing with an int, a slice, an integer array or a boolean mask returns a
     ``LaserScans`` of the selected scans (an int gives a batch of one), keeping
-    timestamps, poses, sequence ids, annotations and beam labels.
+    timestamps, poses, sequence ids, annotations, beam labels and labels. Like
+    scikit-learn's arrays it also takes ``scans[idx, ...]``, so the splitters of
+    ``cross_val_score`` and ``GridSearchCV`` hand a ``LaserScans`` to every fold.
+    ``np.asarray(scans)`` is the ``(n_scans, n_beams)`` array of ranges.
 
     See Also
     --------
@@ -100,11 +108,15 @@ class LaserScans:
     array([[ True, False,  True]])
     >>> scans.to_points()[0, 2].round(3).tolist()
     [1.99, 0.2]
+    >>> two = LaserScans(np.ones((2, 3)), angle_min=0.0, angle_increment=0.1,
+    ...                  labels=["room", "corridor"])
+    >>> len(two), two[1:].labels.tolist(), np.asarray(two).shape
+    (2, ['corridor'], (2, 3))
     """
 
     def __init__(self, ranges, angle_min, angle_increment, range_min=0.0,
                  range_max=np.inf, timestamps=None, frame_id="", poses=None,
-                 sequence=None, annotations=None, beam_labels=None):
+                 sequence=None, annotations=None, beam_labels=None, labels=None):
         ranges = np.asarray(ranges, dtype=np.float64)
         if ranges.ndim == 1:
             ranges = ranges[None, :]
@@ -150,6 +162,7 @@ class LaserScans:
                 )
             beam_labels = beam_labels.astype(np.int64, copy=False)
         self.beam_labels = beam_labels
+        self.labels = None if labels is None else self._check_rows(labels, "labels", None)
 
     def _check_rows(self, values, name, dtype, trailing=()):
         values = np.asarray(values, dtype=dtype)
@@ -167,8 +180,19 @@ class LaserScans:
     def n_beams(self):
         return self.ranges.shape[1]
 
+    @property
+    def shape(self):
+        return self.ranges.shape
+
     def __len__(self):
         return self.n_scans
+
+    def __array__(self, dtype=None, copy=None):
+        """The ranges as an ndarray of shape (n_scans, n_beams)."""
+        if copy is False and dtype is not None and np.dtype(dtype) != self.ranges.dtype:
+            raise ValueError("the ranges cannot be converted to another dtype without a copy")
+        out = self.ranges if dtype is None else self.ranges.astype(dtype, copy=False)
+        return out.copy() if copy else out
 
     @property
     def angles(self):
@@ -217,6 +241,11 @@ class LaserScans:
                     frame_id=self.frame_id)
 
     def __getitem__(self, key):
+        if isinstance(key, tuple):  # scikit-learn's X[idx, ...]
+            rest = [k for k in key[1:] if k is not Ellipsis]
+            if len(key) == 0 or rest:
+                raise IndexError(f"LaserScans support one index (the scans); got {key!r}.")
+            key = key[0]
         if isinstance(key, numbers.Integral):
             if not -self.n_scans <= key < self.n_scans:
                 raise IndexError(f"scan index {key} out of range for {self.n_scans} scans")
@@ -245,6 +274,7 @@ class LaserScans:
             sequence=None if self.sequence is None else self.sequence[idx],
             annotations=ann,
             beam_labels=None if self.beam_labels is None else self.beam_labels[idx],
+            labels=None if self.labels is None else self.labels[idx],
             **self._meta())
 
     @classmethod
@@ -289,11 +319,14 @@ class LaserScans:
             pts = np.concatenate([b._ann_points for b in batches])
             counts = np.concatenate([np.diff(b._ann_offsets) for b in batches])
             ann = (pts, np.concatenate([[0], np.cumsum(counts)]))
-        labels = (np.concatenate([b.beam_labels for b in batches])
-                  if all(b.beam_labels is not None for b in batches) else None)
+        beam_labels = (np.concatenate([b.beam_labels for b in batches])
+                       if all(b.beam_labels is not None for b in batches) else None)
+        labels = (np.concatenate([b.labels for b in batches])
+                  if all(b.labels is not None for b in batches) else None)
         return cls(np.concatenate([b.ranges for b in batches]),
                    timestamps=np.concatenate([b.timestamps for b in batches]),
-                   poses=poses, sequence=seq, annotations=ann, beam_labels=labels,
+                   poses=poses, sequence=seq, annotations=ann, beam_labels=beam_labels,
+                   labels=labels,
                    angle_min=first.angle_min, angle_increment=first.angle_increment,
                    range_min=min(b.range_min for b in batches),
                    range_max=max(b.range_max for b in batches), frame_id=first.frame_id)

@@ -5,7 +5,8 @@ import numbers
 import numpy as np
 from sklearn.utils import check_random_state
 
-from skboostrange.maps._grid import FREE, IPA_CLASS_VALUES, OCCUPIED, LabelledMap
+from skboostrange.maps import IPA_CLASS_VALUES, LabelledMap
+from skboostrange.maps._grid import FREE, OCCUPIED
 
 __all__ = ["make_floor_plan"]
 
@@ -77,7 +78,7 @@ def make_floor_plan(n_rooms=8, *, n_corridors=1, corridor_width=(1.6, 2.6),
 
     Examples
     --------
-    >>> from skboostrange.maps import make_floor_plan
+    >>> from skboostrange.datasets import make_floor_plan
     >>> plan = make_floor_plan(n_rooms=3, random_state=0)
     >>> list(plan.classes)
     ['room', 'corridor', 'doorway']
