@@ -1,5 +1,6 @@
 """Sphinx configuration. The API page is generated from the package's ``__all__``."""
 
+import importlib
 import inspect
 from pathlib import Path
 
@@ -35,41 +36,51 @@ SECTIONS = [
     ("features", "Feature transformers", "Range data to the features of the three papers."),
     ("scans", "Scans, readers and segmentation", "The scan data model and its I/O."),
     ("maps", "Maps and simulated scans", "Labelled occupancy grids and ray casting."),
-    ("datasets", "Datasets and simulators", "Loaders for recorded data and simulators."),
-    ("experiments", "Experiments", "The papers' experiments as functions."),
+    ("datasets", "Datasets and generators", "Loaders for recorded data and generators."),
+    ("experiments", "Experiments", "The papers' experiments as functions "
+     "(``python -m skboostrange.experiments``); imported on first use."),
+    ("plotting", "Plotting", "Optional matplotlib helpers; imported on first use."),
 ]
 
 
+def _is_documented(obj):
+    return inspect.isclass(obj) or inspect.isfunction(obj)
+
+
+def _autosummary(module, names):
+    lines = [f".. currentmodule:: {module}", "", ".. autosummary::",
+             "   :toctree: generated/", ""]
+    return lines + [f"   {name}" for name in names] + [""]
+
+
 def _write_api_page():
+    top = set(skboostrange.__all__)
     lines = [
         ".. _api:", "", "API reference", "=============", "",
-        "Every public name is importable from the top-level package, e.g.",
-        "``from skboostrange import StumpAdaBoost``.", "",
+        "The names a model is built from (estimators, transformers, the data model, "
+        "readers, loaders and generators) are importable from the top-level package, "
+        "e.g. ``from skboostrange import StumpAdaBoost``; the others from their "
+        "subpackage, e.g. ``from skboostrange.experiments import "
+        "run_places_experiment``. :doc:`architecture` tells which module owns what.", "",
     ]
     for sub, title, blurb in SECTIONS:
-        module = getattr(skboostrange, sub)
+        module = importlib.import_module(f"skboostrange.{sub}")
         names = sorted(module.__all__)
         if not names:
             continue
-        lines += [title, "-" * len(title), "", blurb, "",
-                  f".. currentmodule:: skboostrange", "",
-                  ".. autosummary::", "   :toctree: generated/", ""]
-        lines += [f"   {name}" for name in names
-                  if inspect.isclass(getattr(module, name))
-                  or inspect.isfunction(getattr(module, name))]
-        lines.append("")
-        data = [n for n in names if not (inspect.isclass(getattr(module, n))
-                                         or inspect.isfunction(getattr(module, n)))]
+        lines += [title, "-" * len(title), "", blurb, ""]
+        shared = [n for n in names if n in top and _is_documented(getattr(module, n))]
+        own = [n for n in names if n not in top and _is_documented(getattr(module, n))]
+        if shared:
+            lines += _autosummary("skboostrange", shared)
+        if own:
+            if shared:
+                lines += [f"In ``skboostrange.{sub}`` only:", ""]
+            lines += _autosummary(f"skboostrange.{sub}", own)
+        data = [n for n in names if not _is_documented(getattr(module, n))]
         if data:
-            lines += ["Constants: " + ", ".join(f"``{n}``" for n in data), ""]
-    plotting = [n for n in dir(__import__("skboostrange.plotting").plotting)
-                if n.startswith("plot_")]
-    if plotting:
-        lines += ["Plotting", "--------", "", "Optional helpers (need matplotlib).", "",
-                  ".. currentmodule:: skboostrange.plotting", "",
-                  ".. autosummary::", "   :toctree: generated/", ""]
-        lines += [f"   {name}" for name in sorted(plotting)]
-        lines.append("")
+            lines += [f"Constants (``skboostrange.{sub}``): "
+                      + ", ".join(f"``{n}``" for n in data), ""]
     (Path(__file__).parent / "api.rst").write_text("\n".join(lines))
 
 
