@@ -1,5 +1,6 @@
 """Every notebook in notebooks/ runs top to bottom (in its quick mode)."""
 
+import os
 from pathlib import Path
 
 import pytest
@@ -7,7 +8,8 @@ import pytest
 nbformat = pytest.importorskip("nbformat")
 nbclient = pytest.importorskip("nbclient")
 
-NOTEBOOKS = sorted((Path(__file__).parents[1] / "notebooks").glob("*.ipynb"))
+ROOT = Path(__file__).parents[1]
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
 
 
 def test_notebooks_exist():
@@ -19,6 +21,9 @@ def test_notebooks_exist():
 def test_notebook_runs(path, monkeypatch):
     monkeypatch.setenv("SKBOOSTRANGE_QUICK", "1")
     monkeypatch.setenv("MPLBACKEND", "Agg")
+    # the kernel imports the checkout under test, as pytest does, not another install
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join(
+        [str(ROOT)] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
     nb = nbformat.read(path, as_version=4)
     client = nbclient.NotebookClient(
         nb, timeout=300, kernel_name="python3",

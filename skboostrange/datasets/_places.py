@@ -1,6 +1,7 @@
 """Loader for the labelled floor plans of ipa_room_segmentation (place classification)."""
 
 from skboostrange.datasets._base import get_data_home
+from skboostrange.maps import load_labelled_map
 
 __all__ = ["IPA_MAPS", "load_ipa_map"]
 
@@ -50,8 +51,6 @@ def load_ipa_map(name, data_home=None):
     >>> if get_data_home() is not None:  # doctest: +SKIP
     ...     grid = load_ipa_map("Fr52")
     """
-    from skboostrange.maps import load_labelled_map
-
     if name not in IPA_MAPS:
         raise ValueError(f"name must be one of {sorted(IPA_MAPS)}, got {name!r}.")
     home = get_data_home(data_home, required=True)

@@ -44,7 +44,7 @@ class ExperimentReport:
     | model   | accuracy   |
     |:--------|:-----------|
     | a       | 0.9123     |
-    | b       | 1.0        |
+    | b       | 1          |
     <BLANKLINE>
     """
 

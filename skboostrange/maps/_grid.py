@@ -198,7 +198,7 @@ class LabelledMap:
     >>> scans = m.simulate_scans(poses, n_beams=8)
     >>> scans.shape
     (4, 8)
-    >>> scans.ranges.min().round(3), scans.poses.shape
+    >>> float(scans.ranges.min().round(3)), scans.poses.shape
     (0.05, (4, 3))
     """
 
