@@ -3,6 +3,7 @@ import pandas as pd
 import pytest
 
 from skboostrange.datasets import (
+    LEADER_SITUATION_NAMES,
     LEADER_SITUATIONS,
     load_pedestrian_tracks,
     make_leader_tracks,
@@ -163,3 +164,9 @@ def test_pedestrian_loader_real_data(shared_data):
     lead = F[frame["is_leader"].to_numpy()]
     assert lead["sagittal_displacement"].median() > 0.5
     assert lead["relative_heading"].abs().median() < 0.3
+
+
+def test_every_situation_has_a_name():
+    assert tuple(LEADER_SITUATION_NAMES) == LEADER_SITUATIONS
+    assert LEADER_SITUATION_NAMES["gd"] == "good leader"
+    assert len(set(LEADER_SITUATION_NAMES.values())) == len(LEADER_SITUATIONS)
