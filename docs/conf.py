@@ -37,6 +37,9 @@ SECTIONS = [
     ("scans", "Scans, readers and segmentation", "The scan data model and its I/O."),
     ("maps", "Maps and simulated scans", "Labelled occupancy grids and ray casting."),
     ("datasets", "Datasets and generators", "Loaders for recorded data and generators."),
+    ("model_selection", "Validation across domains",
+     "Hold out whole recordings, sensors or buildings."),
+    ("pretrained", "Shipped models", "Pretrained models and safe loading of model files."),
     ("experiments", "Experiments", "The papers' experiments as functions "
      "(``python -m skboostrange.experiments``); imported on first use."),
     ("plotting", "Plotting", "Optional matplotlib helpers; imported on first use."),

@@ -12,7 +12,7 @@ imported only when used, so ``import skboostrange`` loads neither them nor matpl
 
 import importlib
 
-from skboostrange import datasets, ensemble, features, maps, scans
+from skboostrange import datasets, ensemble, features, maps, model_selection, pretrained, scans
 from skboostrange.datasets import (
     get_data_home,
     load_ipa_map,
@@ -31,6 +31,8 @@ from skboostrange.ensemble import (
 )
 from skboostrange.features import LeaderTrackFeatures, PlaceScanFeatures, SegmentFeatures
 from skboostrange.maps import LabelledMap, load_labelled_map
+from skboostrange.model_selection import leave_one_domain_out
+from skboostrange.pretrained import load_model, load_pretrained
 from skboostrange.scans import (
     LaserScans,
     Segments,
@@ -76,6 +78,10 @@ __all__ = [
     "make_people_scans",
     "make_floor_plan",
     "make_leader_tracks",
+    # validation across domains and the shipped models
+    "leave_one_domain_out",
+    "load_pretrained",
+    "load_model",
 ]
 
 # imported on first use: ``skboostrange.experiments``, ``skboostrange.plotting``
