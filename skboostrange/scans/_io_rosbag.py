@@ -1,10 +1,19 @@
 """Read sensor_msgs/LaserScan topics (and PoseArray annotations) from ROS1/ROS2 bags."""
 
+import contextlib
 import math
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
 
+from skboostrange.scans._io_common import (
+    Report,
+    check_batch_size,
+    check_errors,
+    check_max_scans,
+    collect,
+)
 from skboostrange.scans._scan import LaserScans
 
 __all__ = ["iter_rosbag", "read_rosbag", "rosbag_topics"]
@@ -25,11 +34,50 @@ def _any_reader():
     return AnyReader
 
 
-def _open(path):
+def _cause(exc):
+    return f"{type(exc).__name__}: {exc}"
+
+
+@contextlib.contextmanager
+def _opened(path, errors="raise", recover=False):
+    reader = _open(path, errors, recover)
+    try:
+        yield reader
+    finally:
+        try:
+            reader.close()
+        except Exception:  # pragma: no cover - closing a damaged bag
+            pass
+
+
+def _open(path, errors="raise", recover=False):
+    """An open reader: rosbags' AnyReader, or (errors="skip") the recovery reader when
+    rosbags cannot open a damaged bag (``recover=True``: the recovery reader at once).
+    Any failure is a ValueError naming the file."""
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"bag {str(path)!r} does not exist.")
-    return _any_reader()([path])
+    AnyReader = _any_reader()
+    first = "the bag's index could not be read"
+    if not recover:
+        try:
+            reader = AnyReader([path])
+            reader.open()
+            reader.damage = None
+            return reader
+        except Exception as exc:  # rosbags raises its own errors, or worse, on damage
+            if errors == "raise":
+                raise ValueError(
+                    f"{path}: not a readable ROS bag ({_cause(exc)}).") from exc
+            first = _cause(exc)
+    try:
+        from skboostrange.scans._io_rosbag_recover import recover as recover_bag
+
+        return recover_bag(path)
+    except Exception as exc:
+        raise ValueError(
+            f"{path}: not a readable ROS bag ({first}); nothing could be "
+            f"recovered from it ({_cause(exc)}).") from exc
 
 
 def rosbag_topics(path):
@@ -44,8 +92,14 @@ def rosbag_topics(path):
     -------
     topics : dict
         ``{topic: (msgtype, msgcount)}`` (counts from the bag's index).
+
+    Raises
+    ------
+    ValueError
+        When the bag cannot be opened (cut, damaged, not a bag); the message names
+        the file and rosbags' error.
     """
-    with _open(path) as reader:
+    with _opened(path) as reader:
         out = {}
         for c in reader.connections:
             t, n = out.get(c.topic, (c.msgtype, 0))
@@ -135,9 +189,38 @@ def _stamp(msg, bag_ns):
     return t if t > 0 else bag_ns * 1e-9
 
 
+def _messages(reader, conns, path, topic, errors, report, last=True):
+    """(index, conn, bag time, raw) of the topic's messages; damage ends the stream
+    ("skip", recorded in ``report``) or raises a ValueError naming the file."""
+    i = -1
+    it = reader.messages(connections=conns)
+    while True:
+        try:
+            c, ts, raw = next(it)
+        except StopIteration:
+            break
+        except Exception as exc:  # rosbags' own errors, struct, lz4, sqlite ...
+            where = f"after {topic} message {i}" if i >= 0 else f"before any {topic} message"
+            if errors == "raise":
+                raise ValueError(f"{path}: the bag is damaged {where} ({_cause(exc)}).") \
+                    from exc
+            report.damage = f"{where} ({_cause(exc)})"
+            if not getattr(reader, "recovered", False):
+                report.lost = sum(c.msgcount for c in conns) - (i + 1)
+            return
+        i += 1
+        yield i, c, ts, raw
+    damage = getattr(reader, "damage", None)
+    if last and damage is not None and report.damage is None:
+        report.damage = damage  # where the recovery reader met the damage
+
+
 def _read_annotations(reader, path, conns, errors):
-    times, poses, skipped = [], [], 0
-    for i, (c, ts, raw) in enumerate(reader.messages(connections=conns)):
+    times, poses = [], []
+    report = Report(path, "message(s)")
+    topic = conns[0].topic
+    for i, c, ts, raw in _messages(reader, conns, path, topic, errors, report,
+                                   last=False):
         try:
             msg = reader.deserialize(raw, c.msgtype)
             pts = np.array([[p.position.x, p.position.y] for p in msg.poses],
@@ -146,56 +229,35 @@ def _read_annotations(reader, path, conns, errors):
             if errors == "raise":
                 raise ValueError(
                     f"{path}: {c.topic} message {i} could not be read: {exc}") from exc
-            skipped += 1
+            report.n_skipped += 1
             continue
         times.append(ts)
         poses.append(pts)
-    return np.array(times, dtype=np.int64), poses, skipped
+    return np.array(times, dtype=np.int64), poses, report
 
 
-def iter_rosbag(path, topic=None, *, annotation_topic="auto", batch_size=1000,
-                errors="raise"):
-    """Stream the LaserScan messages of one topic of a bag as LaserScans batches.
+def _check_geometry(g):
+    """Why a scan's geometry (n, angle_min, increment, range_min, range_max) is unusable."""
+    n, amin, inc, rmin, rmax = g[:5]
+    if n < 1:
+        return "0 beams"
+    if not math.isfinite(inc) or inc == 0:
+        return f"angle_increment {inc!r} (must be finite and non-zero)"
+    if not math.isfinite(amin):
+        return f"angle_min {amin!r} (must be finite)"
+    if math.isnan(rmin) or math.isnan(rmax) or not rmax > rmin:
+        return f"range_min {rmin!r} and range_max {rmax!r} (need range_max > range_min)"
+    return None
 
-    Works for ROS1 bags and ROS2 bags (sqlite3 or mcap) through the optional
-    ``rosbags`` package, without a ROS installation. Only ``batch_size`` scans are in
-    memory at a time.
 
-    Parameters
-    ----------
-    path : str or path-like
-        A ROS1 ``.bag`` file or a ROS2 bag folder.
-    topic : str, default=None
-        The sensor_msgs/LaserScan topic; None takes the only one (an error if there
-        are several).
-    annotation_topic : str, "auto" or None, default="auto"
-        A geometry_msgs/PoseArray topic of positions (x, y of every pose, in the
-        laser frame) attached to the scans as ``annotations``. "auto" uses the only
-        PoseArray topic when there is exactly one, None reads none. Annotation
-        message ``i`` goes with scan ``i`` when both topics have the same number of
-        messages; otherwise every scan takes the annotation message nearest in bag
-        time if it is within half the median scan period (else no positions).
-    batch_size : int, default=1000
-        Scans per yielded batch.
-    errors : {"raise", "skip"}, default="raise"
-        What to do with a message that cannot be decoded or does not match the
-        topic's beam geometry: raise an error naming the file, topic and message
-        number, or skip it (the batch's ``n_skipped`` attribute counts them).
+_SURVEY = 50  # the topic's beam geometry: the most common among its first messages
 
-    Yields
-    ------
-    scans : LaserScans
-        Consecutive batches (one ``sequence`` id per bag topic: 0).
 
-    See Also
-    --------
-    read_rosbag : Read everything into one batch.
-    """
-    if errors not in ("raise", "skip"):
-        raise ValueError(f"errors must be 'raise' or 'skip'; got {errors!r}.")
-    if not isinstance(batch_size, int) or batch_size < 1:
-        raise ValueError(f"batch_size must be a positive int; got {batch_size!r}.")
-    with _open(path) as reader:
+def _rosbag_batches(path, topic, annotation_topic, batch_size, errors, recover=False):
+    report = Report(path, "message(s)")
+    yielded = False
+    with _opened(path, errors, recover) as reader:
+        recovered = getattr(reader, "recovered", False)
         topic, conns = _pick(reader, path, topic, _SCAN, "topic")
         ann = None
         if annotation_topic is not None:
@@ -211,13 +273,15 @@ def iter_rosbag(path, topic=None, *, annotation_topic="auto", batch_size=1000,
                     aconns = None
                 if aconns is not None:
                     ann = _read_annotations(reader, path, aconns, errors)
+                    report.n_skipped += ann[2].n_skipped
+                    if ann[2].damage is not None:
+                        report.damage = f"in {aconns[0].topic}: {ann[2].damage}"
         n_scan_msgs = sum(c.msgcount for c in conns)
-        by_order = ann is not None and len(ann[1]) == n_scan_msgs
+        by_order = ann is not None and len(ann[1]) == n_scan_msgs \
+            and ann[2].damage is None
 
         geom = None
         rows, stamps, bag_times, skipped = [], [], [], 0
-        if ann is not None:
-            skipped += ann[2]
 
         def flush():
             nonlocal rows, stamps, bag_times, skipped
@@ -238,37 +302,130 @@ def iter_rosbag(path, topic=None, *, annotation_topic="auto", batch_size=1000,
         period = None
         if ann is not None and not by_order and len(ann[0]) > 1:
             period = float(np.median(np.diff(ann[0])))
-        for i, (c, ts, raw) in enumerate(reader.messages(connections=conns)):
-            try:
-                n, amin, inc, rmin, rmax, frame, row, stamp = _decode_scan(
-                    reader, raw, c.msgtype, ts, _fast_decode)
-                g = (n, amin, inc, rmin, rmax, frame)
-                if geom is None:
-                    geom = g
-                elif g[:3] != geom[:3] and (
+
+        def decoded():
+            for i, c, ts, raw in _messages(reader, conns, path, topic, errors, report):
+                try:
+                    d = _decode_scan(reader, raw, c.msgtype, ts, _fast_decode)
+                    why = _check_geometry(d[:5])
+                    if why is not None:
+                        raise ValueError(f"unusable beam geometry: {why}")
+                except Exception as exc:
+                    yield i, ts, None, exc
+                    continue
+                yield i, ts, d, None
+
+        stream = decoded()
+        head = []
+        for item in stream:
+            head.append(item)
+            if len(head) == _SURVEY:
+                break
+        tally = Counter((d[0], d[1], d[2]) for _, _, d, _ in head if d is not None)
+        if tally:
+            key = tally.most_common(1)[0][0]
+            geom = next(d[:3] + (d[3], d[4], d[5]) for _, _, d, _ in head
+                        if d is not None and (d[0], d[1], d[2]) == key)
+
+        def all_items():
+            yield from head
+            yield from stream
+
+        for i, ts, d, exc in all_items():
+            if exc is None:
+                n, amin, inc, rmin, rmax, frame, row, stamp = d
+                g = (n, amin, inc)
+                if g != geom[:3] and (
                         g[0] != geom[0] or not math.isclose(g[1], geom[1], abs_tol=1e-8)
                         or not math.isclose(g[2], geom[2], rel_tol=1e-6)):
-                    raise ValueError(
+                    exc = ValueError(
                         f"beam geometry ({g[0]} beams, angle_min {g[1]:.6g}, increment "
-                        f"{g[2]:.6g}) differs from the topic's first scan ({geom[0]}, "
-                        f"{geom[1]:.6g}, {geom[2]:.6g})")
-            except Exception as exc:
+                        f"{g[2]:.6g}) differs from the topic's ({geom[0]}, "
+                        f"{geom[1]:.6g}, {geom[2]:.6g}: the most common among its first "
+                        f"{_SURVEY} messages)")
+            if exc is not None:
                 if errors == "raise":
                     raise ValueError(
                         f"{path}: {topic} message {i} could not be read: {exc}") from exc
                 skipped += 1
+                report.n_skipped += 1
                 continue
             rows.append(row)
             stamps.append(stamp)
             bag_times.append((i, ts))
             if len(rows) == batch_size:
+                yielded = True
                 yield flush()
         if rows:
+            yielded = True
             yield flush()
+    if errors == "skip" and not yielded and report.damage is not None and not recovered:
+        # the index read failed before the first scan: read the records in file order
+        try:
+            return (yield from _rosbag_batches(path, topic, annotation_topic, batch_size,
+                                               errors, recover=True))
+        except ValueError:
+            pass
+    return report
+
+
+def iter_rosbag(path, topic=None, *, annotation_topic="auto", batch_size=1000,
+                errors="raise"):
+    """Stream the LaserScan messages of one topic of a bag as LaserScans batches.
+
+    Works for ROS1 bags and ROS2 bags (sqlite3 or mcap) through the optional
+    ``rosbags`` package, without a ROS installation. Only ``batch_size`` scans are in
+    memory at a time.
+
+    The topic's beam geometry (beam count, angle_min, angle_increment) is the most
+    common one among its first 50 messages; a message with another one, with 0
+    beams, a zero or non-finite increment, or range limits that are NaN or not
+    ordered is malformed.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A ROS1 ``.bag`` file or a ROS2 bag folder.
+    topic : str, default=None
+        The sensor_msgs/LaserScan topic; None takes the only one (an error if there
+        are several).
+    annotation_topic : str, "auto" or None, default="auto"
+        A geometry_msgs/PoseArray topic of positions (x, y of every pose, in the
+        laser frame) attached to the scans as ``annotations``. "auto" uses the only
+        PoseArray topic when there is exactly one, None reads none. Annotation
+        message ``i`` goes with scan ``i`` when both topics have the same number of
+        messages; otherwise every scan takes the annotation message nearest in bag
+        time if it is within half the median scan period (else no positions).
+    batch_size : int, default=1000
+        Scans per yielded batch.
+    errors : {"raise", "skip"}, default="raise"
+        "raise": a bag that cannot be opened, a damaged chunk or page, or a
+        malformed message raises a ValueError naming the file (and the topic and
+        message number). "skip": malformed messages are left out and counted in
+        each batch's ``n_skipped``; damage ends the stream after the last message
+        read before it; a bag that rosbags cannot open at all (a cut ROS1 bag has
+        lost its index, a cut sqlite3 file its last pages) is read record by record
+        up to the damage, in file order. At the end one ``UserWarning`` names the
+        file, the number of skipped messages, the damage and, when the bag's index
+        tells, how many messages of the topic were lost.
+
+    Yields
+    ------
+    scans : LaserScans
+        Consecutive batches (one ``sequence`` id per bag topic: 0).
+
+    See Also
+    --------
+    read_rosbag : Read everything into one batch.
+    """
+    check_errors(errors)
+    batch_size = check_batch_size(batch_size)
+    report = yield from _rosbag_batches(path, topic, annotation_topic, batch_size, errors)
+    report.warn()
 
 
 def _match(ann, k, bag_time, by_order, period):
-    times, poses, _ = ann
+    times, poses = ann[0], ann[1]
     if by_order:
         return poses[k]
     if len(times) == 0:
@@ -294,33 +451,27 @@ def read_rosbag(path, topic=None, *, annotation_topic="auto", max_scans=None,
     annotation_topic : str, "auto" or None, default="auto"
         PoseArray positions to attach (see :func:`iter_rosbag`).
     max_scans : int, default=None
-        Stop after this many scans.
+        Stop after this many scans (None: all; 0 gives an empty batch with the
+        topic's geometry).
     errors : {"raise", "skip"}, default="raise"
-        Handling of unreadable messages (see :func:`iter_rosbag`).
+        "raise": an unreadable bag or message raises a ValueError naming the file.
+        "skip": returns every well-formed scan readable before the damage (see
+        :func:`iter_rosbag`); ``n_skipped`` counts the malformed messages left out,
+        ``truncated`` tells whether damage ended the read, and a ``UserWarning``
+        names the file, the counts and the damage. A bag without a single readable
+        scan raises.
 
     Returns
     -------
     scans : LaserScans
-        With ``n_skipped`` (number of skipped messages).
+        With ``n_skipped`` (number of skipped messages) and ``truncated`` (bool).
 
     See Also
     --------
     iter_rosbag : The streaming reader.
     """
-    batches, total = [], 0
-    skipped = 0
-    size = 1000 if max_scans is None else max(1, min(1000, int(max_scans)))
-    for batch in iter_rosbag(path, topic, annotation_topic=annotation_topic,
-                             batch_size=size, errors=errors):
-        skipped += batch.n_skipped
-        if max_scans is not None and total + batch.n_scans > max_scans:
-            batch = batch[: max_scans - total]
-        batches.append(batch)
-        total += batch.n_scans
-        if max_scans is not None and total >= max_scans:
-            break
-    if not batches:
-        raise ValueError(f"{path}: no readable LaserScan message on the topic.")
-    out = LaserScans.concatenate(batches) if len(batches) > 1 else batches[0]
-    out.n_skipped = skipped
-    return out
+    check_errors(errors)
+    max_scans = check_max_scans(max_scans)
+    size = 1000 if max_scans is None else max(1, min(1000, max_scans))
+    return collect(_rosbag_batches(path, topic, annotation_topic, size, errors),
+                   max_scans, path, "no readable LaserScan message on the topic")

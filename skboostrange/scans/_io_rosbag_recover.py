@@ -1,0 +1,188 @@
+"""Read what is left of a damaged ROS bag that rosbags cannot open.
+
+ROS1: the bag's index sits at its end, so a cut bag has none; its records are read in
+file order instead (chunks decompressed as far as their data goes) until the first
+record that is cut or does not parse. ROS2 sqlite3: a cut database is padded with empty
+pages up to the size its header declares, so that SQLite reads every row stored before
+the cut, in insertion order, until the first damaged page.
+"""
+
+import bz2
+import shutil
+import sqlite3
+import struct
+import tempfile
+from pathlib import Path
+from types import SimpleNamespace
+
+__all__ = ["recover"]
+
+
+class _Damage(Exception):
+    pass
+
+
+class Recovered:
+    """The part of AnyReader's interface the readers use, over recovered messages."""
+
+    def __init__(self, is2, conns, messages, damage):
+        from rosbags.typesys import Stores, get_typestore
+
+        self.is2 = is2
+        self.connections = conns
+        self._messages = messages  # (conn, bag time ns, raw) in file order
+        self.damage = damage
+        self.recovered = True
+        store = get_typestore(Stores.ROS2_HUMBLE if is2 else Stores.ROS1_NOETIC)
+        self._deser = store.deserialize_cdr if is2 else store.deserialize_ros1
+
+    def messages(self, connections=()):
+        ids = {id(c) for c in connections} if connections else None
+        for m in self._messages:
+            if ids is None or id(m[0]) in ids:
+                yield m
+
+    def deserialize(self, raw, msgtype):
+        return self._deser(raw, msgtype)
+
+    def close(self):
+        self._messages = []
+
+
+def _fields(buf):
+    """A ROS1 record header: length-prefixed ``name=value`` fields."""
+    out, pos = {}, 0
+    while pos < len(buf):
+        if pos + 4 > len(buf):
+            raise _Damage("header field cut")
+        (size,) = struct.unpack_from("<I", buf, pos)
+        pos += 4
+        if pos + size > len(buf):
+            raise _Damage("header field longer than its header")
+        name, sep, value = bytes(buf[pos:pos + size]).partition(b"=")
+        if not sep:
+            raise _Damage("header field without '='")
+        out[name.decode("utf-8", "replace")] = value
+        pos += size
+    return out
+
+
+def _records(buf, pos=0):
+    """(fields, data) of the records in ``buf`` from ``pos``; _Damage where one is cut."""
+    while pos < len(buf):
+        if pos + 4 > len(buf):
+            raise _Damage(f"record cut at byte {pos}")
+        (hlen,) = struct.unpack_from("<I", buf, pos)
+        if pos + 8 + hlen > len(buf):
+            raise _Damage(f"record header cut at byte {pos}")
+        fields = _fields(memoryview(buf)[pos + 4:pos + 4 + hlen])
+        (dlen,) = struct.unpack_from("<I", buf, pos + 4 + hlen)
+        start = pos + 8 + hlen
+        yield fields, start, dlen
+        pos = start + dlen
+
+
+def _decompress(kind, data):
+    """As much of a chunk's data as decompresses (a cut stream gives its start)."""
+    if kind == "none":
+        return data
+    if kind == "bz2":
+        return bz2.BZ2Decompressor().decompress(data)
+    if kind == "lz4":
+        import lz4.frame
+
+        return lz4.frame.LZ4FrameDecompressor().decompress(data)
+    raise _Damage(f"unknown chunk compression {kind!r}")
+
+
+def _recover_ros1(path):
+    from rosbags.typesys.msg import normalize_msgtype
+
+    data = Path(path).read_bytes()
+    magic = b"#ROSBAG V2.0\n"
+    if not data.startswith(magic):
+        raise ValueError("no ROS1 bag v2.0 magic line")
+    conns, messages, damage = {}, [], None
+
+    def take(buf, pos, inside):
+        for fields, start, dlen in _records(buf, pos):
+            op = fields.get("op", b"\0")[:1]
+            cut = start + dlen > len(buf)
+            body = buf[start:start + dlen]
+            if op == b"\x07":  # connection
+                cid = struct.unpack("<I", fields["conn"])[0]
+                if cid not in conns and not cut:
+                    info = _fields(memoryview(body))
+                    conns[cid] = SimpleNamespace(
+                        id=cid, topic=fields["topic"].decode("utf-8", "replace"),
+                        msgtype=normalize_msgtype(info["type"].decode()), msgcount=0)
+            elif op == b"\x02" and not cut:  # message data
+                cid = struct.unpack("<I", fields["conn"])[0]
+                sec, nsec = struct.unpack("<II", fields["time"])
+                if cid in conns:
+                    conns[cid].msgcount += 1
+                    messages.append((conns[cid], sec * 10**9 + nsec, bytes(body)))
+            elif op == b"\x05" and not inside:  # chunk: its records, as far as they go
+                take(_decompress(fields["compression"].decode(), body), 0, True)
+            if cut:
+                raise _Damage(f"the record at byte {start} is cut")
+
+    try:
+        take(data, len(magic), False)
+    except (_Damage, KeyError, struct.error, ValueError, OSError, EOFError) as exc:
+        damage = f"at a record that is cut or does not parse ({type(exc).__name__}: {exc})"
+    if not messages:
+        raise ValueError(f"no message could be recovered ({damage})")
+    return Recovered(False, list(conns.values()), messages, damage)
+
+
+def _padded(db, tmp):
+    """The database, padded with zero bytes to the page count its header declares."""
+    head = db.read_bytes()[:100]
+    if not head.startswith(b"SQLite format 3\0"):
+        raise ValueError(f"{db.name} is not an SQLite database")
+    psz = struct.unpack(">H", head[16:18])[0]
+    psz = 65536 if psz == 1 else psz
+    pages = struct.unpack(">I", head[28:32])[0]
+    size = db.stat().st_size
+    if pages * psz <= size:
+        return db
+    out = Path(tmp) / db.name
+    shutil.copyfile(db, out)
+    with open(out, "r+b") as fh:
+        fh.truncate(pages * psz)
+    return out
+
+
+def _recover_ros2(path):
+    files = sorted(Path(path).glob("*.db3"))
+    if not files:
+        raise ValueError("no sqlite3 (.db3) file in the bag folder")
+    conns, messages, damage = {}, [], None
+    with tempfile.TemporaryDirectory() as tmp:
+        for db in files:
+            con = sqlite3.connect(f"file:{_padded(db, tmp)}?immutable=1", uri=True)
+            try:
+                for tid, name, typ in con.execute("SELECT id, name, type FROM topics"):
+                    conns.setdefault((db, tid), SimpleNamespace(
+                        id=tid, topic=name, msgtype=typ, msgcount=0))
+                for tid, ts, raw in con.execute(
+                        "SELECT topic_id, timestamp, data FROM messages ORDER BY id"):
+                    c = conns.get((db, tid))
+                    if c is not None:
+                        c.msgcount += 1
+                        messages.append((c, int(ts), bytes(raw)))
+            except sqlite3.DatabaseError as exc:
+                damage = f"in {db.name} ({type(exc).__name__}: {exc})"
+                break
+            finally:
+                con.close()
+    if not messages:
+        raise ValueError(f"no message could be recovered ({damage})")
+    return Recovered(True, list(conns.values()), messages, damage)
+
+
+def recover(path):
+    """A Recovered reader of what is readable in the bag at ``path``."""
+    path = Path(path)
+    return _recover_ros2(path) if path.is_dir() else _recover_ros1(path)
