@@ -43,6 +43,7 @@ class Report:
         self.n_skipped = 0
         self.damage = None
         self.lost = None
+        self.subject = None  # e.g. the bag topic, for the empty-result error
 
     def warn(self, stacklevel=3):
         if not self.n_skipped and self.damage is None:
@@ -85,6 +86,8 @@ def collect(batches, max_scans, path, empty_message):
     if report is not None:
         skipped = report.n_skipped
     if not out:
+        if report is not None and report.subject:
+            empty_message = f"{empty_message} {report.subject}"
         detail = ""
         if report is not None and (report.n_skipped or report.damage is not None):
             detail = " (" + "; ".join(

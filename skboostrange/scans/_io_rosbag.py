@@ -259,6 +259,7 @@ def _rosbag_batches(path, topic, annotation_topic, batch_size, errors, recover=F
     with _opened(path, errors, recover) as reader:
         recovered = getattr(reader, "recovered", False)
         topic, conns = _pick(reader, path, topic, _SCAN, "topic")
+        report.subject = topic
         ann = None
         if annotation_topic is not None:
             has_pose = any(c.msgtype == _POSES for c in reader.connections)

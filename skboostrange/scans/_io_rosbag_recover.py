@@ -166,12 +166,21 @@ def _recover_ros2(path):
                 for tid, name, typ in con.execute("SELECT id, name, type FROM topics"):
                     conns.setdefault((db, tid), SimpleNamespace(
                         id=tid, topic=name, msgtype=typ, msgcount=0))
-                for tid, ts, raw in con.execute(
-                        "SELECT topic_id, timestamp, data FROM messages ORDER BY id"):
-                    c = conns.get((db, tid))
+                # row by row in insertion order (a table scan would stop at the first
+                # damaged page even where later rows sit in earlier pages)
+                rowid, misses = 0, 0
+                while misses < 1000:
+                    rowid += 1
+                    row = con.execute("SELECT topic_id, timestamp, data FROM messages "
+                                      "WHERE id = ?", (rowid,)).fetchone()
+                    if row is None:
+                        misses += 1
+                        continue
+                    misses = 0
+                    c = conns.get((db, row[0]))
                     if c is not None:
                         c.msgcount += 1
-                        messages.append((c, int(ts), bytes(raw)))
+                        messages.append((c, int(row[1]), bytes(row[2])))
             except sqlite3.DatabaseError as exc:
                 damage = f"in {db.name} ({type(exc).__name__}: {exc})"
                 break
