@@ -161,26 +161,30 @@ def _recover_ros2(path):
     conns, messages, damage = {}, [], None
     with tempfile.TemporaryDirectory() as tmp:
         for db in files:
-            con = sqlite3.connect(f"file:{_padded(db, tmp)}?immutable=1", uri=True)
+            padded = _padded(db, tmp)
+            con = sqlite3.connect(f"file:{padded}?immutable=1", uri=True)
             try:
                 for tid, name, typ in con.execute("SELECT id, name, type FROM topics"):
                     conns.setdefault((db, tid), SimpleNamespace(
                         id=tid, topic=name, msgtype=typ, msgcount=0))
-                # row by row in insertion order (a table scan would stop at the first
-                # damaged page even where later rows sit in earlier pages)
-                rowid, misses = 0, 0
-                while misses < 1000:
+                # row by row in insertion order, up to the first row that is not
+                # there (ids count up from 1): a table scan would stop at the first
+                # damaged page even where later rows sit in earlier pages
+                rowid = 0
+                while True:
                     rowid += 1
                     row = con.execute("SELECT topic_id, timestamp, data FROM messages "
                                       "WHERE id = ?", (rowid,)).fetchone()
                     if row is None:
-                        misses += 1
-                        continue
-                    misses = 0
+                        break
                     c = conns.get((db, row[0]))
                     if c is not None:
                         c.msgcount += 1
                         messages.append((c, int(row[1]), bytes(row[2])))
+                if padded is not db:
+                    damage = (f"in {db.name}, cut at byte {db.stat().st_size} (message "
+                              f"{rowid} is the first one missing)")
+                    break
             except sqlite3.DatabaseError as exc:
                 damage = f"in {db.name} ({type(exc).__name__}: {exc})"
                 break
