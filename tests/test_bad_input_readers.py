@@ -17,6 +17,7 @@ from skboostrange.scans import (
     LaserScans,
     iter_carmen_log,
     iter_rosbag,
+    iter_scan_csv,
     read_carmen_log,
     read_rosbag,
     read_scan_csv,
@@ -427,3 +428,28 @@ def test_rosbag_damaged_chunk_reports_the_lost_count(tmp_path):
         return
     assert scans.n_scans <= 40
     np.testing.assert_array_equal(scans.ranges[0], np.arange(1, 6))
+
+
+@pytest.mark.parametrize("chunk", [3, 7, 45, 1 << 18])
+def test_csv_bad_rows_across_parse_chunks(tmp_path, monkeypatch, chunk):
+    import skboostrange.scans._io_csv as csv_module
+
+    monkeypatch.setattr(csv_module, "_CHUNK", chunk)
+    rng = np.random.default_rng(0)
+    scans = LaserScans(rng.uniform(1, 2, (9, 5)), 0.0, 0.1,
+                       beam_labels=rng.integers(0, 3, (9, 5)))
+    path = tmp_path / "chunks.csv"
+    write_scan_csv(scans, path)
+    lines = path.read_text().splitlines(keepends=True)
+    lines.insert(2 + 5 * 6, "junk,junk\n")        # a value error after the first chunks
+    lines.insert(2 + 5 * 3, "0,0,0.1,1,1,9,9\n")  # and a row with too many fields
+    path.write_text("".join(lines))
+    with pytest.raises(ValueError, match=r"chunks\.csv.*line 18"):
+        read_scan_csv(path)
+    back, _ = _quiet(read_scan_csv, path, errors="skip")
+    assert back.n_skipped == 2
+    np.testing.assert_array_equal(back.ranges, scans.ranges)
+    np.testing.assert_array_equal(back.beam_labels, scans.beam_labels)
+    batches, _ = _quiet(lambda: list(iter_scan_csv(path, batch_size=4, errors="skip")))
+    assert [b.n_scans for b in batches] == [4, 4, 1]
+    assert sum(b.n_skipped for b in batches) == 2

@@ -164,11 +164,17 @@ _HAND = b"# a scan\ntheta,range,label\n-0.1,2.0,0\n0.0,2.1,1\n0.1,2.2,1\n0.2,nan
 
 
 @given(data=st.one_of(damaged(_CSV), damaged(_HAND)),
-       errors=st.sampled_from(["raise", "skip"]))
-def test_csv_reader_on_damaged_files(workdir, data, errors):
+       errors=st.sampled_from(["raise", "skip"]), chunk=st.sampled_from([2, 5, 1 << 18]))
+def test_csv_reader_on_damaged_files(workdir, data, errors, chunk):
+    import skboostrange.scans._io_csv as csv_module
+
     path = workdir / "hostile.csv"
     path.write_bytes(data)
-    scans = _read(read_scan_csv, path, errors=errors)
+    saved, csv_module._CHUNK = csv_module._CHUNK, chunk  # damage across parse chunks
+    try:
+        scans = _read(read_scan_csv, path, errors=errors)
+    finally:
+        csv_module._CHUNK = saved
     if scans is not None:
         _valid(scans)
         if errors == "raise":

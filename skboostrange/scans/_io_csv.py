@@ -407,7 +407,7 @@ def iter_scan_csv(path, *, batch_size=1000, range_max=None, range_min=None,
     ``range_min``, ``range_max`` and ``frame_id``; when present, the scans take that
     geometry (theta must fit it) and those range limits.
 
-    The file is parsed by :func:`pandas.read_csv`, ``_CHUNK`` rows at a time.
+    The file is parsed by :func:`pandas.read_csv`, 262,144 rows at a time.
 
     Parameters
     ----------
