@@ -84,11 +84,12 @@ def test_csv_round_trip(tmp_path):
                        beam_labels=(r > 2).astype(int))
     path = tmp_path / "scans.csv"
     write_scan_csv(scans, path)
-    back = read_scan_csv(path, range_max=8.0)
-    np.testing.assert_allclose(back.ranges, r, rtol=1e-8, equal_nan=True)
-    assert back.angle_min == pytest.approx(-0.3)
-    assert back.angle_increment == pytest.approx(0.1)
-    np.testing.assert_allclose(back.timestamps, [0.0, 0.1, 0.2])
+    back = read_scan_csv(path)  # range_max from the file's geometry comment
+    # exact: 17 significant digits and the recorded geometry
+    np.testing.assert_array_equal(back.ranges, r)
+    assert back.angle_min == -0.3 and back.angle_increment == 0.1
+    assert back.range_max == 8.0
+    np.testing.assert_array_equal(back.timestamps, [0.0, 0.1, 0.2])
     np.testing.assert_array_equal(back.beam_labels, scans.beam_labels)
     batches = list(iter_scan_csv(path, batch_size=2, range_max=8.0))
     assert [b.n_scans for b in batches] == [2, 1]
