@@ -453,3 +453,18 @@ def test_csv_bad_rows_across_parse_chunks(tmp_path, monkeypatch, chunk):
     batches, _ = _quiet(lambda: list(iter_scan_csv(path, batch_size=4, errors="skip")))
     assert [b.n_scans for b in batches] == [4, 4, 1]
     assert sum(b.n_skipped for b in batches) == 2
+
+
+def test_digit_separators_are_not_numbers(tmp_path):
+    # Python's float() reads "1_0" as 10.0; no CSV or CARMEN writer means that
+    path = tmp_path / "sep.csv"
+    path.write_text("theta,range,label\n0.0,1_0,0\n0.1,1.0,0\n0.2,1.0,1_1\n")
+    with pytest.raises(ValueError, match=r"sep\.csv: line 2: range 1_0"):
+        read_scan_csv(path)
+    log = tmp_path / "sep.log"
+    log.write_text(_flaser([1, 2, 3]) + _flaser([1, 2, 3]).replace(" 2 3 ", " 2_0 3 ", 1)
+                   + _flaser([1, 2, 3]).replace("host", "my_host"))
+    with pytest.raises(ValueError, match=r"sep\.log: line 2"):
+        read_carmen_log(log)
+    scans, _ = _quiet(read_carmen_log, log, errors="skip")
+    assert scans.n_scans == 2 and scans.n_skipped == 1

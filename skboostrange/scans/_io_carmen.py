@@ -51,6 +51,8 @@ def _lines(path, damage):
 
 def _floats(tok, what):
     try:
+        if "_" in "".join(tok):  # Python's digit separators are no log numbers
+            raise ValueError
         return np.array(tok, dtype=np.float64)
     except (ValueError, OverflowError, TypeError):
         raise ValueError(f"{what} are not all numbers") from None

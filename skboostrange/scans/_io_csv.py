@@ -134,20 +134,24 @@ def _chunks(path, cols, skip, errors, careful, bad_lines):
         yield from pd.read_csv(path, **kw)
 
 
+def _number(v):
+    """float(v), without Python's digit separators ("1_0" is not a CSV number)."""
+    if "_" in v:
+        raise ValueError(v)
+    return float(v)
+
+
 def _to_float(values):
     """Float64 of an object column; NaN and a False flag where a value is no number."""
-    try:
-        return values.astype(np.float64), np.ones(len(values), bool)
-    except (ValueError, TypeError):
-        out = np.full(len(values), np.nan)
-        ok = np.zeros(len(values), bool)
-        for i, v in enumerate(values):
-            try:
-                out[i] = float(v)
-                ok[i] = True
-            except (ValueError, TypeError):
-                pass
-        return out, ok
+    out = np.full(len(values), np.nan)
+    ok = np.zeros(len(values), bool)
+    for i, v in enumerate(values):
+        try:
+            out[i] = _number(v)
+            ok[i] = True
+        except (ValueError, TypeError):
+            pass
+    return out, ok
 
 
 _I64 = 2.0 ** 63
@@ -155,27 +159,24 @@ _I64 = 2.0 ** 63
 
 def _to_label(values):
     """Int64 labels; a False flag for anything that is not an integer in int64's range."""
-    if values.dtype != object:
-        values = values.astype(object)
-    try:
-        return values.astype(np.int64), np.ones(len(values), bool)
-    except (ValueError, TypeError, OverflowError):
-        out = np.zeros(len(values), np.int64)
-        ok = np.zeros(len(values), bool)
-        for i, v in enumerate(values):
+    out = np.zeros(len(values), np.int64)
+    ok = np.zeros(len(values), bool)
+    for i, v in enumerate(values):
+        if not isinstance(v, str) or "_" in v:
+            continue
+        try:
+            k = int(v)
+        except (ValueError, TypeError, OverflowError):
             try:
-                k = int(v)
-            except (ValueError, TypeError, OverflowError):
-                try:
-                    f = float(v)
-                except (ValueError, TypeError):
-                    continue
-                if not (np.isfinite(f) and f.is_integer() and -_I64 <= f < _I64):
-                    continue
-                k = int(f)
-            if -2 ** 63 <= k < 2 ** 63:
-                out[i], ok[i] = k, True
-        return out, ok
+                f = float(v)
+            except (ValueError, TypeError):
+                continue
+            if not (np.isfinite(f) and f.is_integer() and -_I64 <= f < _I64):
+                continue
+            k = int(f)
+        if -2 ** 63 <= k < 2 ** 63:
+            out[i], ok[i] = k, True
+    return out, ok
 
 
 def _convert(df, cols):
