@@ -128,7 +128,8 @@ def test_csv_errors_name_file_and_line(tmp_path):
     with pytest.raises(ValueError, match="evenly"):
         read_scan_csv(path, errors="skip")
     path.write_text("theta,range,label\n0.0,1.0,0\n0.1,1.0,0\n0.2,1.0\n0.2,1.0,1\n")
-    scans = read_scan_csv(path, errors="skip")
+    with pytest.warns(UserWarning, match=r"skipped 1 malformed row"):
+        scans = read_scan_csv(path, errors="skip")
     assert scans.n_skipped == 1 and scans.n_beams == 3
     path.write_text("angle,range\n0.0,1.0\n")
     with pytest.raises(ValueError, match="unknown column"):
@@ -200,7 +201,8 @@ def test_carmen_malformed_line_is_named(tmp_path):
     path.write_text(_flaser([1, 2, 3]) + "FLASER 3 1.0 2.0\n" + _flaser([1, 2, 3]))
     with pytest.raises(ValueError, match=r"bad\.log: line 2"):
         read_carmen_log(path)
-    scans = read_carmen_log(path, errors="skip")
+    with pytest.warns(UserWarning, match=r"skipped 1 malformed line"):
+        scans = read_carmen_log(path, errors="skip")
     assert scans.n_scans == 2 and scans.n_skipped == 1
     path.write_text(_flaser([1, 2, 3]) + _flaser([1, 2, 3, 4]))
     with pytest.raises(ValueError, match="line 2"):
@@ -325,7 +327,8 @@ def test_rosbag_bad_message_is_named(tmp_path):
     _write_bag(path, 5, False, annotate=False, bad_at=2)
     with pytest.raises(ValueError, match=r"bad\.bag: /scan message 2"):
         read_rosbag(path)
-    scans = read_rosbag(path, errors="skip")
+    with pytest.warns(UserWarning, match=r"skipped 1 malformed message"):
+        scans = read_rosbag(path, errors="skip")
     assert scans.n_scans == 4 and scans.n_skipped == 1
     with pytest.raises(ValueError, match="no topic"):
         read_rosbag(path, "/nope")
