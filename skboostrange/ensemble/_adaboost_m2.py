@@ -1,31 +1,21 @@
 """AdaBoost.M2: multi-class boosting with the pseudo-loss and per-class stumps."""
 
 from numbers import Integral
+from types import SimpleNamespace
 
 import numpy as np
-from sklearn.base import BaseEstimator, ClassifierMixin, _fit_context
+from sklearn.base import _fit_context
 from sklearn.utils._param_validation import Interval, StrOptions
-from sklearn.utils.multiclass import check_classification_targets
-from sklearn.utils.validation import _check_sample_weight, validate_data
 
-from skboostrange._stumps import (
-    StumpSearch,
-    best_index,
-    stumps_decision,
-    stumps_sides,
-)
+from skboostrange._stumps import best_index
 from skboostrange.ensemble._base import (
-    StumpEnsembleMixin,
-    check_two_classes,
-    effective_n_threads,
-    validate_predict_input,
+    EPS_FLOOR,
+    BaseStumpBoosting,
+    _fix_argmax,
+    normalised_weights,
 )
-from skboostrange.ensemble._decision_list import _fix_argmax
 
 __all__ = ["AdaBoostM2"]
-
-#: The pseudo-loss used in place of 0 for a perfect hypothesis (finite weight).
-EPS_FLOOR = 1e-10
 
 
 def _search_outputs(search, hyp):
@@ -53,7 +43,7 @@ def pseudo_loss(D, h, y_idx):
     return 0.5 * float((D * (1.0 - h_true + h)).sum())
 
 
-class AdaBoostM2(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
+class AdaBoostM2(BaseStumpBoosting):
     """Freund & Schapire's AdaBoost.M2 (pseudo-loss) with per-class decision stumps.
 
     Boosting keeps a *mislabel distribution* ``D(i, y)`` over the pairs of a sample
@@ -182,88 +172,70 @@ class AdaBoostM2(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
             Class labels, at least two classes.
         sample_weight : array-like of shape (n_samples,), default=None
             Nonnegative weights of the initial distribution; zero removes the row.
+            Only their ratios matter (any common scale gives the same model).
 
         Returns
         -------
         self : AdaBoostM2
             The fitted estimator.
         """
-        X, y = validate_data(self, X, y, dtype=np.float64, ensure_all_finite="allow-nan",
-                             order="C")
-        check_classification_targets(y)
-        classes, y_idx = np.unique(y, return_inverse=True)
-        check_two_classes(classes, type(self).__name__)
-        sample_weight = _check_sample_weight(sample_weight, X, dtype=np.float64,
-                                             ensure_non_negative=True)
-        if not sample_weight.sum() > 0:
-            raise ValueError("sample_weight sums to zero: there is nothing to learn from.")
-        self.classes_ = classes
-        self.n_classes_ = K = classes.shape[0]
-        keep = ("feature", "thresholds", "missing_right", "values", "alpha", "eps")
-        rounds = [{k: r[k] for k in keep} for r in self._rounds(X, y_idx, sample_weight)]
-        T = len(rounds)
-        self.stump_features_ = np.array([r["feature"] for r in rounds], dtype=np.intp)
-        self.stump_thresholds_ = np.array([r["thresholds"] for r in rounds]).reshape(T, K)
-        self.stump_missing_right_ = np.array(
-            [r["missing_right"] for r in rounds], dtype=bool).reshape(T, K)
-        self.stump_values_ = np.array([r["values"] for r in rounds],
-                                      dtype=np.int8).reshape(T, K, 2)
-        self.estimator_weights_ = np.array([r["alpha"] for r in rounds], dtype=np.float64)
-        self.estimator_errors_ = np.array([r["eps"] for r in rounds], dtype=np.float64)
-        self.n_estimators_ = T
-        self._flat_cache = self._flatten()
-        return self
+        return self._fit(X, y, sample_weight)
 
-    def _rounds(self, X, y_idx, sample_weight):
-        """Run AdaBoost.M2; yield one record per kept round.
+    @property
+    def _kernel_per_round(self):
+        return self.n_classes_
 
-        Each record holds the mislabel distribution ``D`` (n, K) the round started from,
-        the hypothesis (``feature``, per-class ``thresholds``, ``missing_right``,
-        ``values``) chosen from the kernel's gains, its outputs ``h`` (n, K), the
-        pseudo-loss ``eps`` of ``h`` under ``D``, ``beta``, ``alpha`` and ``D_next``, the
-        normalised distribution after the update.
-        """
+    def _fields(self):
+        K = self.n_classes_
+        return [
+            ("stump_features_", "feature", np.intp, ()),
+            ("stump_thresholds_", "thresholds", np.float64, (K,)),
+            ("stump_missing_right_", "missing_right", bool, (K,)),
+            ("stump_values_", "values", np.int8, (K, 2)),
+            ("estimator_weights_", "alpha", np.float64, ()),
+            ("estimator_errors_", "eps", np.float64, ()),
+        ]
+
+    def _begin_boosting(self, X, y_idx, sample_weight, search):
         n, K = X.shape[0], self.n_classes_
-        search = StumpSearch(X, sample_weight, splitter=self.splitter,
-                             max_bins=self.max_bins,
-                             n_threads=effective_n_threads(self.n_jobs))
         rows = np.arange(n)
-        has_nan = np.isnan(X[sample_weight > 0]).any(axis=0)
         active = sample_weight > 0
         # log D relative to sample_weight; -inf on the correct labels
         log_d = np.zeros((n, K))
         log_d[rows, y_idx] = -np.inf
-        D = self._distribution(log_d, sample_weight, active)
-        for t in range(self.n_estimators):
-            q = D.sum(axis=1)
-            v = -D
-            v[rows, y_idx] = q
-            hyp, _ = self._best_hypothesis(search, X, v, has_nan, q)
-            h = _search_outputs(search, hyp)
-            # evaluated directly on the chosen hypothesis (exactly 0 when perfect)
-            eps = min(max(pseudo_loss(D, h, y_idx), 0.0), 1.0)
-            if eps >= 0.5 and t > 0:
-                return
-            e = max(eps, EPS_FLOOR)
-            beta = e / (1.0 - e)
-            alpha = max(float(-np.log(beta)), 0.0)
-            # D <- D beta^(1/2 (1 + h(x_i, y_i) - h(x_i, y)))
-            expo = h[rows, y_idx][:, None] + 1.0 - h
-            expo *= 0.5 * np.log(beta)
-            log_d = log_d + expo
-            D_next = self._distribution(log_d, sample_weight, active)
-            yield dict(hyp, D=D, h=h, eps=eps, beta=beta, alpha=alpha, D_next=D_next)
-            if eps <= 0.0 or eps >= 0.5:
-                return
-            D = D_next
+        return SimpleNamespace(
+            X=X, y=y_idx, rows=rows, search=search, sw=sample_weight, active=active,
+            has_nan=np.isnan(X[active]).any(axis=0), log_d=log_d,
+            D=normalised_weights(log_d, sample_weight, active),
+        )
 
-    @staticmethod
-    def _distribution(log_d, sample_weight, active):
-        D = log_d - log_d[active].max()
-        np.exp(D, out=D)
-        D *= sample_weight[:, None]
-        D /= D.sum()
-        return D
+    def _boost_round(self, t, s):
+        """One round of AdaBoost.M2. The record holds the mislabel distribution ``D``
+        (n, K) the round started from, the hypothesis (``feature``, per-class
+        ``thresholds``, ``missing_right``, ``values``) chosen from the kernel's gains,
+        its outputs ``h`` (n, K), the pseudo-loss ``eps`` of ``h`` under ``D``,
+        ``beta``, ``alpha`` and ``D_next``, the normalised distribution after the
+        update."""
+        D, rows, y_idx = s.D, s.rows, s.y
+        q = D.sum(axis=1)
+        v = -D
+        v[rows, y_idx] = q
+        hyp, _ = self._best_hypothesis(s.search, s.X, v, s.has_nan, q)
+        h = _search_outputs(s.search, hyp)
+        # evaluated directly on the chosen hypothesis (exactly 0 when perfect)
+        eps = min(max(pseudo_loss(D, h, y_idx), 0.0), 1.0)
+        if eps >= 0.5 and t > 0:
+            return None
+        e = max(eps, EPS_FLOOR)
+        beta = e / (1.0 - e)
+        alpha = max(float(-np.log(beta)), 0.0)
+        # D <- D beta^(1/2 (1 + h(x_i, y_i) - h(x_i, y)))
+        expo = h[rows, y_idx][:, None] + 1.0 - h
+        expo *= 0.5 * np.log(beta)
+        s.log_d = s.log_d + expo
+        s.D = normalised_weights(s.log_d, s.sw, s.active)
+        return dict(hyp, D=D, h=h, eps=eps, beta=beta, alpha=alpha, D_next=s.D,
+                    last=eps <= 0.0 or eps >= 0.5)
 
     @staticmethod
     def _best_hypothesis(search, X, v, has_nan, mass):
@@ -301,38 +273,22 @@ class AdaBoostM2(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
         return ({"feature": int(j), "thresholds": thr, "missing_right": nan_r,
                  "values": vals}, float(score[j]))
 
-    @property
-    def _flat(self):
-        """The stumps as kernel arrays, built on first use (not pickled)."""
-        if getattr(self, "_flat_cache", None) is None:
-            self._flat_cache = self._flatten()
-        return self._flat_cache
-
-    def __getstate__(self):
-        state = super().__getstate__()
-        state.pop("_flat_cache", None)
-        return state
-
-    def _flatten(self):
-        """One kernel stump per (round, class): value ``alpha_t`` on class k's column."""
-        T, K = self.n_estimators_, self.n_classes_
-        feats = np.repeat(self.stump_features_, K)
-        const = np.isnan(self.stump_thresholds_.ravel())
+    # ---------------------------------------------------------------- scores
+    def _kernel_stumps(self, f):
+        """One compiled stump per (round, class): value ``alpha_t`` on class k's column."""
+        K = self.n_classes_
+        T = f["stump_features_"].shape[0]
+        feats = np.repeat(f["stump_features_"], K)
+        const = np.isnan(f["stump_thresholds_"].ravel())
         feats = np.where(const, -1, feats).astype(np.intp)
-        thr = np.where(const, 0.0, self.stump_thresholds_.ravel())
+        thr = np.where(const, 0.0, f["stump_thresholds_"].ravel())
         eye = np.tile(np.eye(K), (T, 1))  # row t*K + k is e_k
-        a = np.repeat(self.estimator_weights_, K)[:, None]
-        left = a * eye * self.stump_values_[:, :, 0].reshape(-1)[:, None]
-        right = a * eye * self.stump_values_[:, :, 1].reshape(-1)[:, None]
-        return (feats, thr, self.stump_missing_right_.ravel().copy(), left, right)
+        a = np.repeat(f["estimator_weights_"], K)[:, None]
+        left = a * eye * f["stump_values_"][:, :, 0].reshape(-1)[:, None]
+        right = a * eye * f["stump_values_"][:, :, 1].reshape(-1)[:, None]
+        return (feats, thr, f["stump_missing_right_"].ravel().copy(), left, right)
 
-    # -------------------------------------------------------------- prediction
-    def _scores(self, X):
-        feats, thr, nan_r, left, right = self._flat
-        n_threads = effective_n_threads(self.n_jobs) if X.shape[0] >= 4096 else 1
-        return stumps_decision(X, feats, thr, nan_r, left, right, n_threads=n_threads)
-
-    def _to_proba(self, S):
+    def _proba_from(self, S):
         total = S.sum(axis=1, keepdims=True)
         K = S.shape[1]
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -346,135 +302,9 @@ class AdaBoostM2(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
 
     def _decision_from(self, S):
         if self.n_classes_ == 2:
-            P = self._to_proba(S)
+            P = self._proba_from(S)
             return P[:, 1] - P[:, 0]
         return S
 
-    def decision_function(self, X):
-        """Per-class scores ``sum_t ln(1/beta_t) h_t(x, y)``.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Returns
-        -------
-        score : ndarray of shape (n_samples, n_classes) or (n_samples,)
-            The scores, columns in the order of ``classes_``; for two classes
-            ``p(classes_[1]) - p(classes_[0])`` (see Notes).
-        """
-        X = validate_predict_input(self, X)
-        return self._decision_from(self._scores(X))
-
-    def predict(self, X):
-        """``argmax_y`` of the per-class scores (ties: the first class).
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Returns
-        -------
-        y : ndarray of shape (n_samples,)
-            The predicted classes.
-        """
-        X = validate_predict_input(self, X)
-        return self.classes_[np.argmax(self._scores(X), axis=1)]
-
-    def predict_proba(self, X):
-        """The per-class scores normalised to sum to 1.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Returns
-        -------
-        proba : ndarray of shape (n_samples, n_classes)
-            Normalised scores (uniform where every score is 0); the argmax agrees with
-            :meth:`predict`.
-        """
-        X = validate_predict_input(self, X)
-        return self._to_proba(self._scores(X))
-
-    def predict_log_proba(self, X):
-        """Logarithm of :meth:`predict_proba` (``-inf`` where a score is 0).
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Returns
-        -------
-        log_proba : ndarray of shape (n_samples, n_classes)
-            Log of the normalised scores.
-        """
-        with np.errstate(divide="ignore"):
-            return np.log(self.predict_proba(X))
-
-    def _staged_scores(self, X):
-        X = validate_predict_input(self, X)
-        feats, thr, nan_r, left, right = self._flat
-        sides = stumps_sides(X, feats, thr, nan_r)
-        K = self.n_classes_
-        S = np.zeros((X.shape[0], K))
-        for t in range(self.n_estimators_):
-            block = slice(t * K, (t + 1) * K)
-            S += np.where(sides[:, block], right[block].sum(axis=1),
-                          left[block].sum(axis=1))
-            yield S
-
-    def staged_decision_function(self, X):
-        """Decision function of the first ``t`` rounds, in one pass over the stumps.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Yields
-        ------
-        score : ndarray of shape (n_samples, n_classes) or (n_samples,)
-            As :meth:`decision_function`, after rounds ``1 .. n_estimators_``.
-        """
-        for S in self._staged_scores(X):
-            yield self._decision_from(S.copy())
-
-    def staged_predict(self, X):
-        """Predicted classes after each round.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Yields
-        ------
-        y : ndarray of shape (n_samples,)
-            Predictions of the first ``t`` rounds.
-        """
-        for S in self._staged_scores(X):
-            yield self.classes_[np.argmax(S, axis=1)]
-
-    def staged_predict_proba(self, X):
-        """Class probabilities after each round.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Yields
-        ------
-        proba : ndarray of shape (n_samples, n_classes)
-            Normalised scores of the first ``t`` rounds.
-        """
-        for S in self._staged_scores(X):
-            yield self._to_proba(S)
-
-    def __sklearn_is_fitted__(self):
-        return hasattr(self, "stump_features_") and hasattr(self, "estimator_weights_")
+    def _index_from(self, S):
+        return np.argmax(S, axis=1)

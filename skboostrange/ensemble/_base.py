@@ -1,27 +1,58 @@
-"""Pieces shared by the boosting estimators: threads, input checks, the fast predict path."""
+"""The base of the boosted-stump classifiers: one fit skeleton, one predict surface.
 
-import os
+:class:`BaseStumpBoosting` plays the part of scikit-learn's ``BaseWeightBoosting``. It
+owns everything the estimators share: input validation, class encoding, the scaling of
+``sample_weight``, warm start, early stopping, progress lines, the loop over the rounds
+and the whole public prediction API (``decision_function``, ``predict``,
+``predict_proba``, ``predict_log_proba``, the ``staged_*`` methods, ``staged_score``
+and ``feature_importances_``). A subclass supplies a few hooks:
+
+- ``_fields``: the fitted per-round arrays (attribute, record key, dtype, shape);
+- ``_begin_boosting`` and ``_boost_round``: the state of the boosting weights and one
+  round's stump search and weight update;
+- ``_kernel_stumps``: the fitted rounds as stumps of the compiled predictor (features,
+  thresholds, NaN sides and per-leaf score vectors), ``_kernel_per_round`` of them per
+  round;
+- ``_decision_from``, ``_index_from``, ``_proba_from`` (and optionally
+  ``_log_proba_from``): the summed leaf scores turned into the public outputs.
+"""
+
+import time
+from abc import ABCMeta, abstractmethod
 
 import numpy as np
-from sklearn.utils.validation import check_is_fitted, validate_data
+from joblib import cpu_count
+from sklearn.base import BaseEstimator, ClassifierMixin
+from sklearn.model_selection import train_test_split
+from sklearn.utils import check_random_state, compute_sample_weight
+from sklearn.utils.multiclass import check_classification_targets, type_of_target
+from sklearn.utils.validation import _check_sample_weight, check_is_fitted, validate_data
 
-from skboostrange._stumps import best_index
+from skboostrange._stumps import StumpSearch, best_index, stumps_decision, stumps_sides
 from skboostrange.ensemble._importance import _stump_contributions
 
 __all__ = []
+
+#: The error used in place of 0 for a perfect stump (its weight stays finite).
+EPS_FLOOR = 1e-10
+
+#: The smallest positive double: an exact zero margin is replaced by plus or minus this
+#: value where "positive" must mean "margin > 0".
+_TINY = float(np.nextafter(0.0, 1.0))
+
+#: Predictions on at least this many rows use the kernel's threads.
+_THREADED_ROWS = 4096
 
 
 def effective_n_threads(n_jobs):
     """Threads for the compiled kernels.
 
-    ``None`` means every core available to the process, as scikit-learn's OpenMP
-    estimators do (the kernels' results do not depend on the thread count);
-    ``-1`` too; ``-k`` leaves ``k - 1`` cores free.
+    ``None`` means every core available to the process (``joblib.cpu_count``, which
+    honours the CPU affinity mask and cgroup quotas), as scikit-learn's OpenMP
+    estimators do (the kernels' results do not depend on the thread count); ``-1``
+    too; ``-k`` leaves ``k - 1`` cores free.
     """
-    try:
-        n_cpu = len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover - not Linux
-        n_cpu = os.cpu_count() or 1
+    n_cpu = cpu_count()
     if n_jobs is None:
         return n_cpu
     if n_jobs < 0:
@@ -62,6 +93,72 @@ def check_two_classes(classes, name):
         )
 
 
+def check_binary_target(y, hint):
+    """scikit-learn's error for a binary-only classifier given more classes."""
+    y_type = type_of_target(y, input_name="y")
+    if y_type != "binary":
+        raise ValueError(
+            "Only binary classification is supported. The type of the target is "
+            f"{y_type}; {hint}"
+        )
+
+
+def rescale_sample_weight(sample_weight):
+    """``sample_weight / max(sample_weight)``: only the ratios of the weights matter.
+
+    Boosting normalises its weights, so a model must not depend on their scale; but a
+    sum of weights near the largest double overflows (1e308 each) and the reciprocal
+    of a sum of subnormal weights (1e-320 each) does. Divided by their maximum the
+    weights lie in [0, 1] with the largest exactly 1, so every later sum lies in
+    ``[1, n]``. A weight below ``max * 5e-324`` becomes 0 (the row is dropped): its
+    share of the total is below anything a double can add to 1.
+    """
+    top = float(sample_weight.max()) if sample_weight.size else 0.0
+    if top > 0.0 and top != 1.0:
+        sample_weight = sample_weight / top
+    return sample_weight
+
+
+def normalised_weights(log_w, sample_weight, active):
+    """``sample_weight * exp(log_w)`` scaled to sum to 1.
+
+    ``log_w`` (n,) or (n, K) holds the weights in log space (relative to
+    ``sample_weight``, or absolute when it is None); it is shifted by its maximum over
+    the ``active`` (weighted) rows before ``exp``, so the largest factor is 1 and
+    nothing overflows.
+    """
+    w = np.exp(log_w - log_w[active].max())
+    if sample_weight is not None:
+        w *= sample_weight if w.ndim == 1 else sample_weight[:, None]
+    w /= w.sum()
+    return w
+
+
+def _fix_argmax(proba, winner):
+    """Make ``argmax(proba, axis=1) == winner`` where rounding made probabilities tie.
+
+    The winning probability is raised by one unit in the last place where needed;
+    rows then still sum to 1 within rounding.
+    """
+    rows = np.flatnonzero(np.argmax(proba, axis=1) != winner)
+    if rows.size:
+        top = proba[rows].max(axis=1)
+        proba[rows, winner[rows]] = np.nextafter(top, np.inf)
+    return proba
+
+
+
+def stump_output(X, feature, threshold, nan_right, left, right):
+    """The output of one stump on every row of X: ``right`` where the row goes right
+    (``x > threshold``, NaN by ``nan_right``), else ``left``; a constant stump
+    (``feature < 0``) outputs ``left`` everywhere."""
+    if feature < 0:
+        return np.full(X.shape[0], left, dtype=np.asarray(left).dtype)
+    x = X[:, feature]
+    go_right = np.where(np.isnan(x), nan_right, x > threshold)
+    return np.where(go_right, right, left)
+
+
 def best_region_stump(search, v, w):
     """The stump that is +1 on a half-line region and -1 (or 0) elsewhere.
 
@@ -95,15 +192,410 @@ def best_region_stump(search, v, w):
     return j, thr, nan_r, lc, rc
 
 
-class StumpEnsembleMixin:
-    """What every boosted-stump classifier shares, given ``staged_predict`` and the
-    fitted ``stump_features_`` and ``estimator_weights_``."""
+def should_stop(scores, n_iter_no_change, tol):
+    """HistGradientBoosting's rule: no score of the last rounds beats the reference."""
+    reference_position = n_iter_no_change + 1
+    if len(scores) < reference_position:
+        return False
+    reference = scores[-reference_position] + tol
+    return not any(s > reference for s in scores[-n_iter_no_change:])
+
+
+class BaseStumpBoosting(ClassifierMixin, BaseEstimator, metaclass=ABCMeta):
+    """Base class of the boosted decision-stump classifiers.
+
+    Warning: not for direct use; use the derived classes. Subclasses set the
+    parameters ``n_estimators``, ``splitter``, ``max_bins`` and ``n_jobs``; the fit
+    skeleton also honours ``class_weight``, ``warm_start``, ``early_stopping`` (with
+    ``validation_fraction``, ``n_iter_no_change``, ``tol``, ``random_state``) and
+    ``verbose`` when the subclass has them.
+    """
+
+    #: Compiled stumps per boosting round (AdaBoost.M2 has one per class).
+    _kernel_per_round = 1
 
     def __sklearn_tags__(self):
         # the stumps learn where missing values go
         tags = super().__sklearn_tags__()
         tags.input_tags.allow_nan = True
         return tags
+
+    # ------------------------------------------------------------------ hooks
+    @abstractmethod
+    def _fields(self):
+        """``[(attribute, record key, dtype, per-round shape), ...]`` of the fit."""
+
+    @abstractmethod
+    def _begin_boosting(self, X, y_enc, sample_weight, search):
+        """The boosting state before the first new round (an object ``_boost_round``
+        updates in place)."""
+
+    @abstractmethod
+    def _boost_round(self, t, state):
+        """Round ``t``: a record (dict with the ``_fields`` keys and ``"last"``, True
+        when boosting cannot go on after it), or None to discard the round and stop."""
+
+    @abstractmethod
+    def _kernel_stumps(self, fields):
+        """``(features, thresholds, nan_right, left, right)`` for the compiled
+        predictor from the fitted arrays ``fields`` (attribute name -> array)."""
+
+    @abstractmethod
+    def _decision_from(self, F):
+        """``decision_function`` from the summed leaf scores F."""
+
+    @abstractmethod
+    def _index_from(self, F):
+        """Indices into ``classes_`` of the predictions from F."""
+
+    @abstractmethod
+    def _proba_from(self, F):
+        """``predict_proba`` from F."""
+
+    def _log_proba_from(self, F):
+        with np.errstate(divide="ignore"):
+            return np.log(self._proba_from(F))
+
+    def _check_target(self, y):
+        """Raise for targets the estimator does not support (after sklearn's checks)."""
+
+    def _check_weights(self, sample_weight, y_enc, classes):
+        if not sample_weight.sum() > 0:
+            raise ValueError("sample_weight sums to zero: there is nothing to learn from.")
+
+    # ---------------------------------------------------------------- fitting
+    def _fit(self, X, y, sample_weight, search=None):
+        """The fit skeleton; ``search``: a StumpSearch prepared on these rows, reused
+        when it fits this fit exactly (exact splitter, same weighted rows, no
+        validation split, no warm start)."""
+        warm = bool(getattr(self, "warm_start", False)) and hasattr(self, "stump_features_")
+        X, y = validate_data(
+            self, X, y, reset=not warm, dtype=np.float64, ensure_all_finite="allow-nan",
+            order="C",
+        )
+        check_classification_targets(y)
+        self._check_target(y)
+        classes, y_enc = np.unique(y, return_inverse=True)
+        check_two_classes(classes, type(self).__name__)
+        if warm:
+            if not np.array_equal(classes, self.classes_):
+                raise ValueError(
+                    f"warm_start=True needs the classes of the first fit {self.classes_!r};"
+                    f" got {classes!r}."
+                )
+            if self.n_estimators < self.n_estimators_:
+                raise ValueError(
+                    f"n_estimators={self.n_estimators} must be at least the "
+                    f"n_estimators_={self.n_estimators_} already fitted when "
+                    "warm_start=True."
+                )
+        sample_weight = _check_sample_weight(
+            sample_weight, X, dtype=np.float64, ensure_non_negative=True
+        )
+        sample_weight = rescale_sample_weight(sample_weight)
+        class_weight = getattr(self, "class_weight", None)
+        if class_weight is not None:
+            sample_weight = rescale_sample_weight(
+                sample_weight * compute_sample_weight(class_weight, y))
+        self._check_weights(sample_weight, y_enc, classes)
+
+        self.classes_ = classes
+        self.n_classes_ = classes.shape[0]
+        if not warm:
+            self._init_state()
+            if hasattr(self, "random_state"):
+                self._split_seed = check_random_state(self.random_state).randint(2**31 - 1)
+        elif self._finished or self.n_estimators == self.n_estimators_:
+            return self
+
+        train, val = self._train_validation_split(y_enc)
+        if search is not None and (
+            warm or val is not None or self.splitter != "exact"
+            or search.n_samples != X.shape[0]
+            or not np.array_equal(search.active, np.flatnonzero(sample_weight > 0))
+        ):
+            search = None
+        self._boost(X, y_enc, sample_weight, train, val, search)
+        return self
+
+    def _init_state(self):
+        for attr, _, dtype, shape in self._fields():
+            setattr(self, attr, np.empty((0,) + shape, dtype=dtype))
+        self.n_estimators_ = 0
+        self._finished = False
+        self._kernel_cache = None
+        for attr in ("train_score_", "validation_score_"):
+            self.__dict__.pop(attr, None)
+
+    def _train_validation_split(self, y_enc):
+        n = y_enc.shape[0]
+        if not getattr(self, "early_stopping", False):
+            return np.arange(n), None
+        try:
+            train, val = train_test_split(
+                np.arange(n), test_size=self.validation_fraction, stratify=y_enc,
+                random_state=self._split_seed,
+            )
+        except ValueError as exc:
+            raise ValueError(
+                f"early_stopping=True could not make a stratified validation split with "
+                f"validation_fraction={self.validation_fraction!r}: {exc}"
+            ) from exc
+        return np.sort(train), np.sort(val)
+
+    def _make_search(self, X, sample_weight):
+        return StumpSearch(X, sample_weight, splitter=self.splitter, max_bins=self.max_bins,
+                           n_threads=effective_n_threads(self.n_jobs))
+
+    def _rounds(self, X, y_enc, sample_weight, search=None, start=0):
+        """Boost on (X, y_enc, sample_weight); yield the record of every kept round.
+
+        The loop of every estimator: ``_begin_boosting`` once, then ``_boost_round``
+        for rounds ``start .. n_estimators - 1`` until a round is discarded (None) or
+        says it is the last. Sets ``_finished`` when boosting stopped by itself.
+        """
+        if search is None:
+            search = self._make_search(X, sample_weight)
+        state = self._begin_boosting(X, y_enc, sample_weight, search)
+        for t in range(start, self.n_estimators):
+            record = self._boost_round(t, state)
+            if record is None:
+                self._finished = True
+                return
+            yield record
+            if record["last"]:
+                self._finished = True
+                return
+
+    def _boost(self, X, y_enc, sample_weight, train, val, search=None):
+        if train.shape[0] == X.shape[0]:
+            Xtr, ytr, swtr = X, y_enc, sample_weight
+        else:
+            Xtr, ytr, swtr = X[train], y_enc[train], sample_weight[train]
+        verbose = getattr(self, "verbose", 0)
+        scoring = val is not None
+        if scoring or verbose:
+            F_tr = self._raw_scores(Xtr)
+        if scoring:
+            Xval, yval, swval = X[val], y_enc[val], sample_weight[val]
+            F_val = self._raw_scores(Xval)
+            train_scores = list(getattr(self, "train_score_", [])) or [
+                self._neg_log_loss(F_tr, ytr, swtr)]
+            val_scores = list(getattr(self, "validation_score_", [])) or [
+                self._neg_log_loss(F_val, yval, swval)]
+
+        records = []
+        start = time.perf_counter()
+        every = 1 if verbose > 1 else max(1, self.n_estimators // 10)
+        name = type(self).__name__
+        for record in self._rounds(Xtr, ytr, swtr, search, start=self.n_estimators_):
+            records.append(record)
+            t = self.n_estimators_ + len(records)
+            if scoring or verbose:
+                stumps = self._kernel_stumps(self._stack(records[-1:]))
+                F_tr += self._kernel_scores(Xtr, stumps)
+            if scoring:
+                F_val += self._kernel_scores(Xval, stumps)
+                train_scores.append(self._neg_log_loss(F_tr, ytr, swtr))
+                val_scores.append(self._neg_log_loss(F_val, yval, swval))
+            if verbose and (t % every == 0 or record["last"]):
+                train_err = np.average(self._index_from(F_tr) != ytr, weights=swtr)
+                print(
+                    f"[{name}] round {t}/{self.n_estimators}: "
+                    f"stump error {record['eps']:.4f}, alpha {record['alpha']:.4f}, "
+                    f"training error {train_err:.4f}, {time.perf_counter() - start:.2f} s"
+                )
+            if record["last"]:
+                break
+            if scoring and should_stop(val_scores, self.n_iter_no_change, self.tol):
+                if verbose:
+                    print(f"[{name}] early stopping after round {t}")
+                break
+
+        self._append(records)
+        if scoring:
+            self.train_score_ = np.asarray(train_scores)
+            self.validation_score_ = np.asarray(val_scores)
+
+    def _stack(self, records):
+        """The records as per-round arrays, attribute name -> array."""
+        return {
+            attr: np.asarray([r[key] for r in records], dtype=dtype).reshape(
+                (len(records),) + shape)
+            for attr, key, dtype, shape in self._fields()
+        }
+
+    def _append(self, records):
+        for attr, new in self._stack(records).items():
+            setattr(self, attr, np.concatenate([getattr(self, attr), new]))
+        self.n_estimators_ = self.stump_features_.shape[0]
+        self._kernel_cache = None
+
+    def _neg_log_loss(self, F, y_enc, sample_weight):
+        log_proba = self._log_proba_from(F)
+        loss = -log_proba[np.arange(F.shape[0]), y_enc]
+        return -float(np.average(loss, weights=sample_weight))
+
+    # ---------------------------------------------------------------- scores
+    @property
+    def _kernel(self):
+        """The fitted rounds as compiled-predictor stumps, built on first use (not
+        pickled)."""
+        if getattr(self, "_kernel_cache", None) is None:
+            self._kernel_cache = self._kernel_stumps(
+                {attr: getattr(self, attr) for attr, *_ in self._fields()})
+        return self._kernel_cache
+
+    def _kernel_scores(self, X, stumps):
+        features, thresholds, nan_right, left, right = stumps
+        if features.shape[0] == 0:
+            return np.zeros((X.shape[0], left.shape[1]))
+        n_threads = effective_n_threads(self.n_jobs) if X.shape[0] >= _THREADED_ROWS else 1
+        return stumps_decision(X, features, thresholds, nan_right, left, right,
+                               n_threads=n_threads)
+
+    def _raw_scores(self, X):
+        """The summed leaf scores of the fitted stumps, (n_samples, n_columns)."""
+        return self._kernel_scores(X, self._kernel)
+
+    def _staged_raw_scores(self, X):
+        X = validate_predict_input(self, X)
+        features, thresholds, nan_right, left, right = self._kernel
+        sides = stumps_sides(X, features, thresholds, nan_right)
+        m = self._kernel_per_round
+        F = np.zeros((X.shape[0], left.shape[1]))
+        for t in range(self.n_estimators_):
+            if m == 1:
+                F += np.where(sides[:, t, None], right[t], left[t])
+            else:
+                block = slice(t * m, (t + 1) * m)
+                F += np.where(sides[:, block, None], right[block], left[block]).sum(axis=1)
+            yield F
+
+    def __getstate__(self):
+        state = dict(super().__getstate__())
+        state.pop("_kernel_cache", None)
+        return state
+
+    def __sklearn_is_fitted__(self):
+        return hasattr(self, "stump_features_") and hasattr(self, "estimator_weights_")
+
+    # -------------------------------------------------------------- prediction
+    def decision_function(self, X):
+        """The boosted score of every sample.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Input samples; NaN marks a missing value.
+
+        Returns
+        -------
+        score : ndarray of shape (n_samples,) or (n_samples, n_classes)
+            Binary: positive means ``classes_[1]``; otherwise one column per class in
+            the order of ``classes_``, the largest for the predicted class. What the
+            score is for each estimator is given in its Notes.
+        """
+        X = validate_predict_input(self, X)
+        return self._decision_from(self._raw_scores(X))
+
+    def predict(self, X):
+        """Predict class labels.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Input samples.
+
+        Returns
+        -------
+        y : ndarray of shape (n_samples,)
+            The predicted classes.
+        """
+        X = validate_predict_input(self, X)
+        return self.classes_[self._index_from(self._raw_scores(X))]
+
+    def predict_proba(self, X):
+        """Class probabilities from the boosted score.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Input samples.
+
+        Returns
+        -------
+        proba : ndarray of shape (n_samples, n_classes)
+            Rows sum to 1, columns in the order of ``classes_``; the argmax agrees with
+            :meth:`predict`. The mapping from scores is given in the estimator's Notes.
+        """
+        X = validate_predict_input(self, X)
+        return self._proba_from(self._raw_scores(X))
+
+    def predict_log_proba(self, X):
+        """Logarithm of :meth:`predict_proba`.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Input samples.
+
+        Returns
+        -------
+        log_proba : ndarray of shape (n_samples, n_classes)
+            Log class probabilities (``-inf`` where a probability is 0).
+        """
+        X = validate_predict_input(self, X)
+        return self._log_proba_from(self._raw_scores(X))
+
+    def staged_decision_function(self, X):
+        """Decision function after each round, in one cumulative pass over the stumps.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Input samples.
+
+        Yields
+        ------
+        score : ndarray of shape (n_samples,) or (n_samples, n_classes)
+            :meth:`decision_function` of the first ``t`` rounds,
+            ``t = 1 .. n_estimators_``.
+        """
+        for F in self._staged_raw_scores(X):
+            yield self._decision_from(F.copy())
+
+    def staged_predict(self, X):
+        """Predicted classes after each round.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Input samples.
+
+        Yields
+        ------
+        y : ndarray of shape (n_samples,)
+            Predictions of the first ``t`` rounds.
+        """
+        for F in self._staged_raw_scores(X):
+            yield self.classes_[self._index_from(F)]
+
+    def staged_predict_proba(self, X):
+        """Class probabilities after each round.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Input samples.
+
+        Yields
+        ------
+        proba : ndarray of shape (n_samples, n_classes)
+            Probabilities of the first ``t`` rounds.
+        """
+        for F in self._staged_raw_scores(X):
+            yield self._proba_from(F)
 
     def staged_score(self, X, y, sample_weight=None):
         """Accuracy after each round.
@@ -115,7 +607,7 @@ class StumpEnsembleMixin:
         y : array-like of shape (n_samples,)
             True labels.
         sample_weight : array-like of shape (n_samples,), default=None
-            Sample weights.
+            Sample weights (only their ratios matter).
 
         Yields
         ------
@@ -123,6 +615,8 @@ class StumpEnsembleMixin:
             Accuracy of the first ``t`` rounds.
         """
         y = np.asarray(y)
+        if sample_weight is not None:
+            sample_weight = rescale_sample_weight(np.asarray(sample_weight, dtype=float))
         for pred in self.staged_predict(X):
             yield float(np.average(pred == y, weights=sample_weight))
 

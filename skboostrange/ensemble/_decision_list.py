@@ -18,17 +18,18 @@ from sklearn.utils.validation import (
 )
 
 from skboostrange._stumps import StumpSearch
-from skboostrange.ensemble._base import effective_n_threads, validate_predict_input
+from skboostrange.ensemble._base import (
+    _TINY,
+    _fix_argmax,
+    effective_n_threads,
+    validate_predict_input,
+)
 
 __all__ = ["SequentialDecisionList"]
 
 #: Probabilities are clipped to [_P_CLIP, 1 - _P_CLIP] before taking log-odds, so a
 #: margin obtained from ``predict_proba`` lies in about [-36.04, 36.04].
 _P_CLIP = 1e-15
-
-#: The smallest positive double: an exact zero margin counts as negative and is
-#: replaced by minus this value, so that "positive" always means "margin > 0".
-_TINY = float(np.nextafter(0.0, 1.0))
 
 
 def _binary_margin(estimator, X):
@@ -121,19 +122,6 @@ def _chain_margins(g):
         prefix = np.minimum(prefix, -g[:, i])
     out[:, km1] = prefix
     return out
-
-
-def _fix_argmax(proba, winner):
-    """Make ``argmax(proba, axis=1) == winner`` where rounding made probabilities tie.
-
-    The winning probability is raised by one unit in the last place where needed;
-    rows then still sum to 1 within rounding.
-    """
-    rows = np.flatnonzero(np.argmax(proba, axis=1) != winner)
-    if rows.size:
-        top = proba[rows].max(axis=1)
-        proba[rows, winner[rows]] = np.nextafter(top, np.inf)
-    return proba
 
 
 def _walk_scores(decisions, y_idx, weights, orders):

@@ -1,41 +1,64 @@
-"""Discrete AdaBoost (and SAMME for more than two classes) with decision stumps."""
+"""AdaBoost with decision stumps: discrete (SAMME for more than two classes), Real and
+Gentle AdaBoost."""
 
-import time
 from numbers import Integral, Real
+from types import SimpleNamespace
 
 import numpy as np
 from scipy.special import expit, logsumexp, softmax
-from sklearn.base import BaseEstimator, ClassifierMixin, _fit_context
-from sklearn.model_selection import train_test_split
-from sklearn.utils import check_random_state, compute_sample_weight
+from sklearn.base import _fit_context
 from sklearn.utils._param_validation import Interval, StrOptions
-from sklearn.utils.multiclass import check_classification_targets
-from sklearn.utils.validation import _check_sample_weight, validate_data
 
-from skboostrange._stumps import StumpSearch, stumps_decision, stumps_sides
+from skboostrange._stumps import stumps_sides
 from skboostrange.ensemble._base import (
-    StumpEnsembleMixin,
+    EPS_FLOOR,
+    BaseStumpBoosting,
     best_region_stump,
-    check_two_classes,
-    effective_n_threads,
-    validate_predict_input,
+    check_binary_target,
+    normalised_weights,
 )
+from skboostrange.ensemble._confidence import confidence_stump, hist_codes, leaf_outputs
 
 __all__ = ["StumpAdaBoost"]
 
-#: The error used in place of 0 for a perfect stump (its weight stays finite).
-EPS_FLOOR = 1e-10
+#: The largest learning rate: stump weights and margins stay far from overflow (a
+#: margin is at most ``n_estimators * learning_rate * 12`` or so), so the decision
+#: function and the probabilities stay finite.
+MAX_LEARNING_RATE = 1e6
+
+#: A confidence-rated stump whose outputs are all below this is a balanced split: it
+#: would leave the weights unchanged, and every later round would repeat it.
+_NO_PROGRESS = 1e-12
 
 
-class StumpAdaBoost(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
-    """Discrete AdaBoost with decision stumps, SAMME for more than two classes.
+class StumpAdaBoost(BaseStumpBoosting):
+    """AdaBoost with decision stumps: discrete (SAMME for K > 2), Real or Gentle.
 
-    Each round fits the decision stump (one feature, one threshold) that minimises the
+    ``algorithm="discrete"`` (the default): each round fits the decision stump (one feature, one threshold) that minimises the
     weighted training error ``eps``, gives it the weight
     ``alpha = learning_rate * 0.5 * ln((1 - eps) / eps)`` and re-weights the samples by
     ``exp(-alpha y h(x))``. With ``K > 2`` classes every leaf predicts one class and
     ``alpha = learning_rate * 0.5 * (ln((1 - eps) / eps) + ln(K - 1))`` (SAMME, scaled by
     1/2 so that ``K = 2`` gives the binary algorithm exactly).
+
+    ``algorithm="real"`` and ``"gentle"`` (two classes, ``y = +1`` for ``classes_[1]``)
+    boost confidence-rated stumps that output a real number ``c`` on each side
+    (Friedman, Hastie & Tibshirani 2000, Algorithms 2 and 4, the ``REAL`` and ``GENTLE``
+    boosting of OpenCV's ``ml::Boost``). With ``W+`` and ``W-`` the weights of the
+    positive and negative samples on a side:
+
+    - Real AdaBoost: ``c = 0.5 ln((W+ + e) / (W- + e))``, half the log-odds of the
+      side's weighted class probabilities, on the split minimising
+      ``Z = 2 sum_sides sqrt(W+ W-)``. The smoothing ``e = 1 / (2 n)`` (``n`` the rows
+      with positive weight) is half the mean initial weight, Schapire and Singer's
+      ``e ~ 1/n``: a pure side gets a finite output, about ``0.5 ln(n)``.
+    - Gentle AdaBoost: ``c = (W+ - W-) / (W+ + W-)``, the weighted mean of ``y``, on
+      the split minimising the weighted squared error ``sum_sides 4 W+ W- / (W+ + W-)``
+      (weighted least squares).
+
+    Both then re-weight the samples by ``exp(-y learning_rate c(x))``. For more than
+    two classes use the discrete algorithm, :class:`AdaBoostM2`, or a
+    :class:`SequentialDecisionList` of Real or Gentle binary classifiers.
 
     The stumps are found by an exact search over features sorted once per fit
     (``splitter="exact"``) or over features binned once (``splitter="hist"``), in a
@@ -48,9 +71,15 @@ class StumpAdaBoost(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
     n_estimators : int, default=100
         The maximum number of boosting rounds. Boosting stops earlier on a perfect stump
         (``eps == 0``, kept with weight as if ``eps = 1e-10``), on a stump no better than
-        chance (``eps >= 1 - 1/K``) or by early stopping.
-    learning_rate : float, default=1.0
-        Shrinks every stump's weight.
+        chance (``eps >= 1 - 1/K``) or by early stopping. Real and Gentle stop on a
+        pure split (``eps == 0``, kept) or on a balanced one (every output below
+        ``1e-12``: the weights would not change; discarded unless it is the first).
+    algorithm : {"discrete", "real", "gentle"}, default="discrete"
+        The boosting algorithm: discrete AdaBoost / SAMME with stumps that vote for a
+        class, or Real or Gentle AdaBoost with confidence-rated stumps (two classes).
+    learning_rate : float in (0, 1e6], default=1.0
+        Shrinks every stump's weight (discrete) or its outputs (real, gentle). The
+        upper bound keeps the margins finite; useful values are at most a few.
     splitter : {"exact", "hist"}, default="exact"
         ``"exact"``: thresholds between every pair of consecutive distinct values.
         ``"hist"``: thresholds at the edges of at most ``max_bins`` quantile bins per
@@ -107,11 +136,19 @@ class StumpAdaBoost(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
         that feature (the side that lowers the error); otherwise the side that carried
         more training weight.
     stump_values_ : ndarray of shape (`n_estimators_`, 2), dtype intp
-        Index into ``classes_`` of the class predicted by the left and by the right leaf.
+        Index into ``classes_`` of the class predicted by the left and by the right leaf
+        (real, gentle: the class the leaf's output favours, 1 where it is positive).
+    stump_outputs_ : ndarray of shape (`n_estimators_`, 2)
+        Real and gentle only: each stump's output ``learning_rate * c`` on its left and
+        right leaf, its contribution to :meth:`decision_function`.
     estimator_weights_ : ndarray of shape (`n_estimators_`,)
-        The stumps' weights ``alpha_t``.
+        The stumps' weights ``alpha_t``. Real and gentle: half the spread of the two
+        outputs, ``|c_right - c_left| / 2`` (with the learning rate); a confidence-rated
+        stump is a constant plus ``alpha_t`` times a +-1 stump, and ``alpha_t`` is the
+        part that depends on the feature.
     estimator_errors_ : ndarray of shape (`n_estimators_`,)
-        The stumps' weighted training errors ``eps_t`` (before the ``1e-10`` floor).
+        The stumps' weighted training errors ``eps_t`` (before the ``1e-10`` floor);
+        real and gentle: the weighted error of the sign of the outputs.
     feature_importances_ : ndarray of shape (`n_features_in_`,)
         The contribution ratio of Stein et al.: the share of the total ``|alpha|`` held
         by the stumps on each feature (sums to 1 unless every stump is constant).
@@ -135,7 +172,14 @@ class StumpAdaBoost(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
     ``sum_t alpha_t [h_t(x) = k]`` for more. AdaBoost estimates half the log-odds
     (Friedman, Hastie & Tibshirani, 2000), so the binary ``predict_proba`` is
     ``1 / (1 + exp(-2 f))``; with more classes it is the softmax of the per-class scores
-    divided by ``K - 1``. Both agree with :meth:`predict` under ``argmax``.
+    divided by ``K - 1``. Both agree with :meth:`predict` under ``argmax``. Real and
+    Gentle AdaBoost fit the same half log-odds (Friedman et al., Sec. 4), so their
+    ``decision_function`` ``sum_t c_t(x)`` gives probabilities in the same way.
+
+    Real and Gentle stumps are searched by vectorised prefix sums over the search's
+    sorted (or binned) features, several times slower per round than the compiled
+    discrete kernel. Their NaN rows go to the side that gives the lower criterion
+    (left on a tie); a feature without NaN at fit sends NaN to the heavier side.
 
     Ties between stumps are broken deterministically, independently of the order of
     the samples and of the thread count: by error (relative tolerance ``1e-10``), then
@@ -152,6 +196,8 @@ class StumpAdaBoost(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
        Statistics and its Interface 2, 2009.
     .. [3] J. Friedman, T. Hastie and R. Tibshirani, "Additive logistic regression: a
        statistical view of boosting", Annals of Statistics 28, 2000.
+    .. [4] R. E. Schapire and Y. Singer, "Improved boosting algorithms using
+       confidence-rated predictions", Machine Learning 37, 1999.
 
     Examples
     --------
@@ -165,11 +211,18 @@ class StumpAdaBoost(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
     (3,)
     >>> round(float(clf.feature_importances_.sum()), 6)
     1.0
+    >>> gentle = StumpAdaBoost(n_estimators=20, algorithm="gentle").fit(X, y)
+    >>> gentle.stump_outputs_.shape
+    (20, 2)
+    >>> bool(gentle.score(X, y) > 0.9)
+    True
     """
+
 
     _parameter_constraints = {
         "n_estimators": [Interval(Integral, 1, None, closed="left")],
-        "learning_rate": [Interval(Real, 0, None, closed="neither")],
+        "algorithm": [StrOptions({"discrete", "real", "gentle"})],
+        "learning_rate": [Interval(Real, 0, MAX_LEARNING_RATE, closed="right")],
         "splitter": [StrOptions({"exact", "hist"})],
         "max_bins": [Interval(Integral, 2, 255, closed="both")],
         "class_weight": [dict, StrOptions({"balanced"}), None],
@@ -190,6 +243,7 @@ class StumpAdaBoost(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
         self,
         n_estimators=100,
         *,
+        algorithm="discrete",
         learning_rate=1.0,
         splitter="exact",
         max_bins=255,
@@ -204,6 +258,7 @@ class StumpAdaBoost(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
         verbose=0,
     ):
         self.n_estimators = n_estimators
+        self.algorithm = algorithm
         self.learning_rate = learning_rate
         self.splitter = splitter
         self.max_bins = max_bins
@@ -217,6 +272,12 @@ class StumpAdaBoost(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
         self.random_state = random_state
         self.verbose = verbose
 
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        # Real and Gentle AdaBoost boost two classes
+        tags.classifier_tags.multi_class = self.algorithm == "discrete"
+        return tags
+
     # ------------------------------------------------------------------ fitting
     @_fit_context(prefer_skip_nested_validation=True)
     def fit(self, X, y, sample_weight=None):
@@ -227,9 +288,11 @@ class StumpAdaBoost(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
         X : array-like of shape (n_samples, n_features)
             Training data; NaN marks a missing value, inf is rejected.
         y : array-like of shape (n_samples,)
-            Class labels.
+            Class labels (two classes for ``algorithm="real"`` or ``"gentle"``).
         sample_weight : array-like of shape (n_samples,), default=None
-            Nonnegative weights; a zero weight is the same as removing the row.
+            Nonnegative weights; a zero weight is the same as removing the row. Only
+            their ratios matter: multiplying them all by any positive number, however
+            large or small, gives the same model.
 
         Returns
         -------
@@ -249,161 +312,112 @@ class StumpAdaBoost(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
         self._validate_params()
         return self._fit(X, y, sample_weight, search)
 
-    def _fit(self, X, y, sample_weight, search=None):
-        warm = self.warm_start and hasattr(self, "stump_features_")
-        X, y = validate_data(
-            self, X, y, reset=not warm, dtype=np.float64, ensure_all_finite="allow-nan",
-            order="C",
-        )
-        check_classification_targets(y)
-        classes, y_enc = np.unique(y, return_inverse=True)
-        check_two_classes(classes, type(self).__name__)
-        if warm:
-            if not np.array_equal(classes, self.classes_):
-                raise ValueError(
-                    f"warm_start=True needs the classes of the first fit {self.classes_!r};"
-                    f" got {classes!r}."
-                )
-            if self.n_estimators < self.n_estimators_:
-                raise ValueError(
-                    f"n_estimators={self.n_estimators} must be at least the "
-                    f"n_estimators_={self.n_estimators_} already fitted when "
-                    "warm_start=True."
-                )
-        sample_weight = _check_sample_weight(
-            sample_weight, X, dtype=np.float64, ensure_non_negative=True
-        )
-        if self.class_weight is not None:
-            sample_weight = sample_weight * compute_sample_weight(self.class_weight, y)
-        if not sample_weight.sum() > 0:
-            raise ValueError("sample_weight sums to zero: there is nothing to learn from.")
+    def _check_target(self, y):
+        if self.algorithm != "discrete":
+            check_binary_target(
+                y, f"algorithm={self.algorithm!r} boosts two classes: use "
+                "algorithm='discrete' (SAMME), AdaBoostM2 or a SequentialDecisionList "
+                "of binary classifiers for more.")
 
-        self.classes_ = classes
-        self.n_classes_ = classes.shape[0]
-        if not warm:
-            self._init_state()
-            self._split_seed = check_random_state(self.random_state).randint(2**31 - 1)
-        elif self._finished or self.n_estimators == self.n_estimators_:
-            return self
+    def _fields(self):
+        fields = [
+            ("stump_features_", "feature", np.intp, ()),
+            ("stump_thresholds_", "threshold", np.float64, ()),
+            ("stump_missing_right_", "missing_right", bool, ()),
+            ("stump_values_", "values", np.intp, (2,)),
+            ("estimator_weights_", "alpha", np.float64, ()),
+            ("estimator_errors_", "eps", np.float64, ()),
+        ]
+        if self._fit_algorithm() != "discrete":
+            fields.append(("stump_outputs_", "outputs", np.float64, (2,)))
+        return fields
 
-        train, val = self._train_validation_split(y_enc, sample_weight)
-        if search is not None and (
-            warm or val is not None or self.splitter != "exact"
-            or search.n_samples != X.shape[0]
-            or not np.array_equal(search.active, np.flatnonzero(sample_weight > 0))
-        ):
-            search = None
-        self._boost(X, y_enc, sample_weight, train, val, search)
-        return self
+    def _fit_algorithm(self):
+        # the algorithm of the fitted stumps (a warm start keeps it)
+        return getattr(self, "_algorithm", self.algorithm)
 
     def _init_state(self):
-        self.stump_features_ = np.empty(0, dtype=np.intp)
-        self.stump_thresholds_ = np.empty(0)
-        self.stump_missing_right_ = np.empty(0, dtype=bool)
-        self.stump_values_ = np.empty((0, 2), dtype=np.intp)
-        self.estimator_weights_ = np.empty(0)
-        self.estimator_errors_ = np.empty(0)
-        self.n_estimators_ = 0
-        self._finished = False
+        self._algorithm = self.algorithm
+        super()._init_state()
 
-    def _train_validation_split(self, y_enc, sample_weight):
-        n = y_enc.shape[0]
-        if not self.early_stopping:
-            return np.arange(n), None
-        try:
-            train, val = train_test_split(
-                np.arange(n), test_size=self.validation_fraction, stratify=y_enc,
-                random_state=self._split_seed,
-            )
-        except ValueError as exc:
+    def _begin_boosting(self, X, y_enc, sample_weight, search):
+        if self.n_estimators_ and self._algorithm != self.algorithm:
             raise ValueError(
-                f"early_stopping=True could not make a stratified validation split with "
-                f"validation_fraction={self.validation_fraction!r}: {exc}"
-            ) from exc
-        return np.sort(train), np.sort(val)
+                f"warm_start=True cannot change algorithm from {self._algorithm!r} to "
+                f"{self.algorithm!r}; fit a new estimator instead."
+            )
+        state = SimpleNamespace(
+            search=search, y=y_enc, sw=sample_weight, active=sample_weight > 0,
+            log_w=self._log_boost_weights(X, y_enc), yy=2.0 * y_enc - 1.0,
+        )
+        if self.algorithm == "discrete" and self.n_classes_ > 2:
+            state.onehot = np.eye(self.n_classes_)[y_enc]
+        if self.algorithm != "discrete":
+            # Schapire & Singer's smoothing: half the mean initial weight
+            state.smoothing = 0.5 / max(1, int(state.active.sum()))
+            state.codes = hist_codes(search, y_enc) if self.splitter == "hist" else None
+        return state
 
-    def _boost(self, X, y_enc, sample_weight, train, val, search=None):
+    def _boost_round(self, t, state):
+        if self.algorithm == "discrete":
+            return self._discrete_round(t, state)
+        return self._confidence_round(t, state)
+
+    def _discrete_round(self, t, s):
         K = self.n_classes_
-        Xtr, ytr, swtr = X[train], y_enc[train], sample_weight[train]
-        if search is None:
-            search = StumpSearch(Xtr, swtr, splitter=self.splitter,
-                                 max_bins=self.max_bins,
-                                 n_threads=effective_n_threads(self.n_jobs))
-        # boosting weights, in log space relative to sample_weight
-        log_w = self._log_boost_weights(Xtr, ytr)
-        onehot = np.eye(K)[ytr]
-        yy = 2.0 * ytr - 1.0
-        F_tr = self._raw_scores(Xtr)
-        scoring = val is not None
-        if scoring:
-            Xval, yval, swval = X[val], y_enc[val], sample_weight[val]
-            F_val = self._raw_scores(Xval)
-            train_scores = list(getattr(self, "train_score_", [])) or [
-                self._neg_log_loss(F_tr, ytr, swtr)]
-            val_scores = list(getattr(self, "validation_score_", [])) or [
-                self._neg_log_loss(F_val, yval, swval)]
-
-        new = {"feature": [], "threshold": [], "missing_right": [], "values": [],
-               "alpha": [], "eps": []}
-        start = time.perf_counter()
-        every = 1 if self.verbose > 1 else max(1, self.n_estimators // 10)
-        for t in range(self.n_estimators_, self.n_estimators):
-            w = swtr * np.exp(log_w - log_w.max())
-            w /= w.sum()
-            if K == 2:
-                # h = +1 (classes_[1]) on the region, -1 (classes_[0]) elsewhere
-                stump = best_region_stump(search, w * yy, w)
-            else:
-                stump = self._best_samme_stump(search, w[:, None] * onehot)
-            feature, thr, nan_r, lc, rc = stump
-            # the search reads the sides from its sorted copy (rows without weight,
-            # which it does not hold, come out "left": they weigh nothing)
-            pred = (np.full(ytr.shape[0], lc, dtype=np.intp) if feature < 0 else
-                    np.where(search.goes_right(feature, thr, nan_r), rc, lc))
-            wrong = pred != ytr
+        w = normalised_weights(s.log_w, s.sw, s.active)
+        if K == 2:
+            # h = +1 (classes_[1]) on the region, -1 (classes_[0]) elsewhere
+            stump = best_region_stump(s.search, w * s.yy, w)
+        else:
+            stump = self._best_samme_stump(s.search, w[:, None] * s.onehot)
+        feature, thr, nan_r, lc, rc = stump
+        # the search reads the sides from its sorted copy (rows without weight, which
+        # it does not hold, come out "left": they weigh nothing)
+        pred = (np.full(s.y.shape[0], lc, dtype=np.intp) if feature < 0 else
+                np.where(s.search.goes_right(feature, thr, nan_r), rc, lc))
+        wrong = pred != s.y
+        eps = float(w[wrong].sum())
+        perfect = eps <= 0.0
+        chance = eps >= 1.0 - 1.0 / K
+        if chance:
+            if t > 0:
+                return None
+            # no stump beats chance in the first round: keep the constant stump
+            lc = int(np.argmax(np.bincount(s.y, weights=w, minlength=K)))
+            feature, thr, nan_r, rc = -1, np.nan, False, lc
+            wrong = s.y != lc
             eps = float(w[wrong].sum())
-            perfect = eps <= 0.0
-            chance = eps >= 1.0 - 1.0 / K
-            if chance:
-                if t > 0:
-                    self._finished = True
-                    break
-                # no stump beats chance in the first round: keep the constant stump
-                lc = int(np.argmax(np.bincount(ytr, weights=w, minlength=K)))
-                feature, thr, nan_r, rc = -1, np.nan, False, lc
-                pred = np.full_like(ytr, lc)
-                wrong = pred != ytr
-                eps = float(w[wrong].sum())
-            e = max(eps, EPS_FLOOR)
-            alpha = self.learning_rate * 0.5 * (np.log((1.0 - e) / e) + np.log(K - 1.0))
-            for key, value in zip(new, (feature, thr, nan_r, (lc, rc), alpha, eps)):
-                new[key].append(value)
-            log_w = log_w + 2.0 * alpha * wrong
-            F_tr = self._add_stump_scores(F_tr, pred, alpha)
-            if scoring:
-                pred_val = self._stump_predict(Xval, feature, thr, nan_r, lc, rc)
-                F_val = self._add_stump_scores(F_val, pred_val, alpha)
-                train_scores.append(self._neg_log_loss(F_tr, ytr, swtr))
-                val_scores.append(self._neg_log_loss(F_val, yval, swval))
-            if self.verbose and ((t + 1) % every == 0 or perfect):
-                train_err = np.average(self._scores_to_index(F_tr) != ytr, weights=swtr)
-                print(
-                    f"[{type(self).__name__}] round {t + 1}/{self.n_estimators}: "
-                    f"stump error {eps:.4f}, alpha {alpha:.4f}, "
-                    f"training error {train_err:.4f}, {time.perf_counter() - start:.2f} s"
-                )
-            if perfect or chance:
-                self._finished = True
-                break
-            if scoring and _should_stop(val_scores, self.n_iter_no_change, self.tol):
-                if self.verbose:
-                    print(f"[{type(self).__name__}] early stopping after round {t + 1}")
-                break
+        e = max(eps, EPS_FLOOR)
+        alpha = self.learning_rate * 0.5 * (np.log((1.0 - e) / e) + np.log(K - 1.0))
+        s.log_w = s.log_w + 2.0 * alpha * wrong
+        return {"feature": feature, "threshold": thr, "missing_right": nan_r,
+                "values": (lc, rc), "alpha": alpha, "eps": eps, "w": w,
+                "last": perfect or chance}
 
-        self._append(new)
-        if scoring:
-            self.train_score_ = np.asarray(train_scores)
-            self.validation_score_ = np.asarray(val_scores)
+    def _confidence_round(self, t, s):
+        """One round of Real or Gentle AdaBoost: a confidence-rated stump."""
+        w = normalised_weights(s.log_w, s.sw, s.active)
+        feature, thr, nan_r, loss = confidence_stump(s.search, w, s.y, self.algorithm,
+                                                     s.codes)
+        go = (np.zeros(s.y.shape[0], dtype=bool) if feature < 0 else
+              s.search.goes_right(feature, thr, nan_r))
+        side = go.astype(np.intp)
+        sums = np.bincount(2 * side + s.y, weights=w, minlength=4).reshape(2, 2)
+        c = leaf_outputs(sums, self.algorithm, s.smoothing)
+        if feature < 0:
+            c[1] = c[0]
+        if np.abs(c).max() <= _NO_PROGRESS and t > 0:
+            return None  # balanced sides: the weights would not change
+        values = (c > 0).astype(np.intp)
+        eps = float(w[values[side] != s.y].sum())
+        outputs = self.learning_rate * c
+        # w <- w exp(-y f(x))
+        s.log_w = s.log_w - s.yy * outputs[side]
+        return {"feature": feature, "threshold": thr, "missing_right": nan_r,
+                "values": values, "outputs": outputs,
+                "alpha": 0.5 * abs(outputs[1] - outputs[0]), "eps": eps, "w": w,
+                "loss": loss, "last": eps <= 0.0 or np.abs(c).max() <= _NO_PROGRESS}
 
     def _best_samme_stump(self, search, v):
         """SAMME's stump: each leaf predicts its heaviest class."""
@@ -415,226 +429,53 @@ class StumpAdaBoost(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
         return stump.feature, stump.threshold, stump.nan_right, stump.left_class, \
             stump.right_class
 
-    @staticmethod
-    def _stump_predict(X, feature, thr, nan_r, lc, rc):
-        if feature < 0:
-            return np.full(X.shape[0], lc, dtype=np.intp)
-        x = X[:, feature]
-        go_right = np.where(np.isnan(x), nan_r, x > thr)
-        return np.where(go_right, rc, lc)
-
-    def _append(self, new):
-        self.stump_features_ = np.concatenate(
-            [self.stump_features_, np.asarray(new["feature"], dtype=np.intp)])
-        self.stump_thresholds_ = np.concatenate(
-            [self.stump_thresholds_, np.asarray(new["threshold"], dtype=np.float64)])
-        self.stump_missing_right_ = np.concatenate(
-            [self.stump_missing_right_, np.asarray(new["missing_right"], dtype=bool)])
-        self.stump_values_ = np.concatenate(
-            [self.stump_values_, np.asarray(new["values"], dtype=np.intp).reshape(-1, 2)])
-        self.estimator_weights_ = np.concatenate(
-            [self.estimator_weights_, np.asarray(new["alpha"], dtype=np.float64)])
-        self.estimator_errors_ = np.concatenate(
-            [self.estimator_errors_, np.asarray(new["eps"], dtype=np.float64)])
-        self.n_estimators_ = self.stump_features_.shape[0]
-        self._leaf_scores = self._make_leaf_scores()
-
-    def _make_leaf_scores(self):
-        """Per-stump contributions of the left and right leaf, weighted by alpha."""
-        alpha = self.estimator_weights_[:, None]
-        if self.n_classes_ == 2:
-            signs = 2.0 * self.stump_values_ - 1.0
-            return alpha * signs[:, :1], alpha * signs[:, 1:]
-        eye = np.eye(self.n_classes_)
-        return alpha * eye[self.stump_values_[:, 0]], alpha * eye[self.stump_values_[:, 1]]
-
     def _log_boost_weights(self, X, y_enc):
-        """``log(w / sample_weight)`` after the fitted rounds: ``2 sum alpha [h != y]``."""
+        """``log(w / sample_weight)`` after the fitted rounds, up to a constant."""
         if self.n_estimators_ == 0:
             return np.zeros(X.shape[0])
+        if self._algorithm != "discrete":
+            return -(2.0 * y_enc - 1.0) * self._raw_scores(X)[:, 0]
+        # discrete: 2 sum alpha [h != y]
         sides = stumps_sides(X, self.stump_features_, self.stump_thresholds_,
                              self.stump_missing_right_)
         pred = np.where(sides, self.stump_values_[:, 1], self.stump_values_[:, 0])
         return 2.0 * (pred != y_enc[:, None]) @ self.estimator_weights_
 
     # ---------------------------------------------------------------- scores
-    def _raw_scores(self, X):
-        """(n, 1) binary margin or (n, K) per-class scores of the fitted stumps."""
-        k = 1 if self.n_classes_ == 2 else self.n_classes_
-        if self.n_estimators_ == 0:
-            return np.zeros((X.shape[0], k))
-        left, right = self._leaf_scores
-        return stumps_decision(
-            X, self.stump_features_, self.stump_thresholds_, self.stump_missing_right_,
-            left, right, n_threads=effective_n_threads(self.n_jobs) if X.shape[0] >= 4096
-            else 1,
-        )
-
-    def _add_stump_scores(self, F, pred, alpha):
-        if self.n_classes_ == 2:
-            F[:, 0] += alpha * (2.0 * pred - 1.0)
+    def _kernel_stumps(self, f):
+        """Per stump, the score of the left and of the right leaf."""
+        if self._fit_algorithm() != "discrete":
+            out = f["stump_outputs_"]
+            left, right = out[:, :1], out[:, 1:]
+        elif self.n_classes_ == 2:
+            alpha = f["estimator_weights_"][:, None]
+            signs = 2.0 * f["stump_values_"] - 1.0
+            left, right = alpha * signs[:, :1], alpha * signs[:, 1:]
         else:
-            F[np.arange(F.shape[0]), pred] += alpha
-        return F
+            alpha = f["estimator_weights_"][:, None]
+            eye = np.eye(self.n_classes_)
+            left = alpha * eye[f["stump_values_"][:, 0]]
+            right = alpha * eye[f["stump_values_"][:, 1]]
+        return (f["stump_features_"], f["stump_thresholds_"], f["stump_missing_right_"],
+                left, right)
 
-    def _scores_to_index(self, F):
+    def _decision_from(self, F):
+        return F[:, 0] if self.n_classes_ == 2 else F
+
+    def _index_from(self, F):
         if self.n_classes_ == 2:
             return (F[:, 0] > 0).astype(np.intp)
         return np.argmax(F, axis=1)
 
-    def _scores_to_proba(self, F):
+    def _proba_from(self, F):
         if self.n_classes_ == 2:
             p1 = expit(2.0 * F[:, 0])
             return np.column_stack([1.0 - p1, p1])
         return softmax(F / (self.n_classes_ - 1.0), axis=1)
 
-    def _neg_log_loss(self, F, y_enc, sample_weight):
-        if self.n_classes_ == 2:
-            loss = np.logaddexp(0.0, -2.0 * (2.0 * y_enc - 1.0) * F[:, 0])
-        else:
-            Z = F / (self.n_classes_ - 1.0)
-            loss = logsumexp(Z, axis=1) - Z[np.arange(Z.shape[0]), y_enc]
-        return -float(np.average(loss, weights=sample_weight))
-
-    # -------------------------------------------------------------- prediction
-    def decision_function(self, X):
-        """Weighted vote of the stumps.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Returns
-        -------
-        score : ndarray of shape (n_samples,) or (n_samples, n_classes)
-            Binary: ``sum_t alpha_t h_t(x)``, positive for ``classes_[1]``. Otherwise the
-            per-class sums of the weights of the stumps voting for each class.
-        """
-        X = validate_predict_input(self, X)
-        F = self._raw_scores(X)
-        return F[:, 0] if self.n_classes_ == 2 else F
-
-    def predict(self, X):
-        """Predict class labels.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Returns
-        -------
-        y : ndarray of shape (n_samples,)
-            The predicted classes.
-        """
-        X = validate_predict_input(self, X)
-        return self.classes_[self._scores_to_index(self._raw_scores(X))]
-
-    def predict_proba(self, X):
-        """Class probabilities from the boosted margin.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Returns
-        -------
-        proba : ndarray of shape (n_samples, n_classes)
-            Binary: ``p(classes_[1]) = 1 / (1 + exp(-2 f))``; otherwise the softmax of the
-            per-class scores divided by ``n_classes - 1``.
-        """
-        X = validate_predict_input(self, X)
-        return self._scores_to_proba(self._raw_scores(X))
-
-    def predict_log_proba(self, X):
-        """Logarithm of :meth:`predict_proba`.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Returns
-        -------
-        log_proba : ndarray of shape (n_samples, n_classes)
-            Log class probabilities.
-        """
-        X = validate_predict_input(self, X)
-        F = self._raw_scores(X)
+    def _log_proba_from(self, F):
         if self.n_classes_ == 2:
             f = 2.0 * F[:, 0]
             return np.column_stack([-np.logaddexp(0.0, f), -np.logaddexp(0.0, -f)])
         Z = F / (self.n_classes_ - 1.0)
         return Z - logsumexp(Z, axis=1, keepdims=True)
-
-    def _staged_raw_scores(self, X):
-        X = validate_predict_input(self, X)
-        sides = stumps_sides(X, self.stump_features_, self.stump_thresholds_,
-                             self.stump_missing_right_)
-        left, right = self._leaf_scores
-        F = np.zeros((X.shape[0], left.shape[1]))
-        for t in range(self.n_estimators_):
-            F += np.where(sides[:, t, None], right[t], left[t])
-            yield F
-
-    def staged_decision_function(self, X):
-        """Decision function after each round, in one cumulative pass over the stumps.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Yields
-        ------
-        score : ndarray of shape (n_samples,) or (n_samples, n_classes)
-            The decision function of the first ``t`` stumps, ``t = 1 .. n_estimators_``.
-        """
-        for F in self._staged_raw_scores(X):
-            yield F[:, 0].copy() if self.n_classes_ == 2 else F.copy()
-
-    def staged_predict(self, X):
-        """Predicted classes after each round.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Yields
-        ------
-        y : ndarray of shape (n_samples,)
-            Predictions of the first ``t`` stumps.
-        """
-        for F in self._staged_raw_scores(X):
-            yield self.classes_[self._scores_to_index(F)]
-
-    def staged_predict_proba(self, X):
-        """Class probabilities after each round.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Yields
-        ------
-        proba : ndarray of shape (n_samples, n_classes)
-            Probabilities of the first ``t`` stumps.
-        """
-        for F in self._staged_raw_scores(X):
-            yield self._scores_to_proba(F)
-
-    def __sklearn_is_fitted__(self):
-        return hasattr(self, "stump_features_") and hasattr(self, "_leaf_scores")
-
-
-def _should_stop(scores, n_iter_no_change, tol):
-    """HistGradientBoosting's rule: no score of the last rounds beats the reference."""
-    reference_position = n_iter_no_change + 1
-    if len(scores) < reference_position:
-        return False
-    reference = scores[-reference_position] + tol
-    return not any(s > reference for s in scores[-n_iter_no_change:])

@@ -1,28 +1,25 @@
 """The asymmetric boosting of Viola & Jones (Table I of Martinez Mozos et al. 2005)."""
 
 from numbers import Integral, Real
+from types import SimpleNamespace
 
 import numpy as np
 from scipy.special import expit
-from sklearn.base import BaseEstimator, ClassifierMixin, _fit_context
+from sklearn.base import _fit_context
 from sklearn.utils._param_validation import Interval, StrOptions
-from sklearn.utils.multiclass import check_classification_targets, type_of_target
-from sklearn.utils.validation import _check_sample_weight, validate_data
 
-from skboostrange._stumps import StumpSearch, stumps_decision, stumps_sides
 from skboostrange.ensemble._base import (
-    StumpEnsembleMixin,
+    _TINY,
+    EPS_FLOOR,
+    BaseStumpBoosting,
+    _fix_argmax,
     best_region_stump,
-    check_two_classes,
-    effective_n_threads,
-    validate_predict_input,
+    check_binary_target,
+    normalised_weights,
+    stump_output,
 )
-from skboostrange.ensemble._decision_list import _TINY, _fix_argmax
 
 __all__ = ["ViolaJonesBoost"]
-
-#: The error used in place of 0 for a perfect stump (its weight stays finite).
-EPS_FLOOR = 1e-10
 
 
 def _initial_weights(y01, sample_weight):
@@ -35,16 +32,7 @@ def _initial_weights(y01, sample_weight):
     return sample_weight * np.where(y01 == 1, 0.5 / l_, 0.5 / m)
 
 
-def _stump_output(X, feature, threshold, nan_right, left, right):
-    """The 0/1 output of one stump on every row of X."""
-    if feature < 0:
-        return np.full(X.shape[0], left, dtype=np.intp)
-    x = X[:, feature]
-    go_right = np.where(np.isnan(x), nan_right, x > threshold)
-    return np.where(go_right, right, left)
-
-
-class ViolaJonesBoost(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
+class ViolaJonesBoost(BaseStumpBoosting):
     """Binary AdaBoost with the asymmetric weights and 0/1 stumps of Viola & Jones.
 
     Exactly Table I of Martinez Mozos et al. (2005): with ``y = 1`` for
@@ -121,6 +109,8 @@ class ViolaJonesBoost(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
     paper's ``>=`` makes an exact tie positive while scikit-learn's contract is
     ``predict == (decision_function > 0)``: an exact zero is returned as the smallest
     positive double (``5e-324``) so both hold.
+    The staged methods apply the threshold to the partial total vote
+    ``sum_{s <= t} alpha_s`` of the first ``t`` rounds.
 
     With ``alpha_t = 2 a_t`` (``a_t`` the discrete AdaBoost weight) and
     ``h = (1 + h_pm) / 2``, the decision at ``threshold = 0.5`` is the AdaBoost margin
@@ -164,7 +154,7 @@ class ViolaJonesBoost(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
         self.n_jobs = n_jobs
 
     def __sklearn_tags__(self):
-        tags = super().__sklearn_tags__()  # allow_nan from StumpEnsembleMixin
+        tags = super().__sklearn_tags__()  # allow_nan from BaseStumpBoosting
         tags.classifier_tags.multi_class = False
         return tags
 
@@ -180,224 +170,84 @@ class ViolaJonesBoost(StumpEnsembleMixin, ClassifierMixin, BaseEstimator):
             Binary labels; ``classes_[1]`` (the larger label) is the positive class.
         sample_weight : array-like of shape (n_samples,), default=None
             Nonnegative weights multiplying the initial weights; zero removes the row.
+            Only their ratios matter (any common scale gives the same model).
 
         Returns
         -------
         self : ViolaJonesBoost
             The fitted estimator.
         """
-        X, y = validate_data(self, X, y, dtype=np.float64, ensure_all_finite="allow-nan",
-                             order="C")
-        check_classification_targets(y)
-        y_type = type_of_target(y, input_name="y")
-        if y_type != "binary":
-            raise ValueError(
-                "Only binary classification is supported. The type of the target is "
-                f"{y_type}; use SequentialDecisionList or AdaBoostM2 for more classes."
-            )
-        classes, y01 = np.unique(y, return_inverse=True)
-        check_two_classes(classes, type(self).__name__)
-        sample_weight = _check_sample_weight(sample_weight, X, dtype=np.float64,
-                                             ensure_non_negative=True)
+        return self._fit(X, y, sample_weight)
+
+    def _check_target(self, y):
+        check_binary_target(y, "use SequentialDecisionList or AdaBoostM2 for more classes.")
+
+    def _check_weights(self, sample_weight, y_enc, classes):
         for c in (0, 1):
-            if not sample_weight[y01 == c].sum() > 0:
+            if not sample_weight[y_enc == c].sum() > 0:
                 raise ValueError(
                     f"sample_weight is zero for every sample of class {classes[c]!r}; "
                     "ViolaJonesBoost needs weight in both classes."
                 )
-        self.classes_ = classes
-        self.n_classes_ = 2
-        keep = ("feature", "threshold", "missing_right", "values", "alpha", "eps")
-        rounds = [{k: r[k] for k in keep} for r in self._rounds(X, y01, sample_weight)]
-        self.stump_features_ = np.array([r["feature"] for r in rounds], dtype=np.intp)
-        self.stump_thresholds_ = np.array([r["threshold"] for r in rounds],
-                                          dtype=np.float64)
-        self.stump_missing_right_ = np.array([r["missing_right"] for r in rounds],
-                                             dtype=bool)
-        self.stump_values_ = np.array([r["values"] for r in rounds], dtype=np.intp).reshape(
-            -1, 2)
-        self.estimator_weights_ = np.array([r["alpha"] for r in rounds], dtype=np.float64)
-        self.estimator_errors_ = np.array([r["eps"] for r in rounds], dtype=np.float64)
-        self.n_estimators_ = len(rounds)
-        alpha = self.estimator_weights_[:, None]
-        self._leaf_scores = (alpha * self.stump_values_[:, :1],
-                             alpha * self.stump_values_[:, 1:])
-        return self
 
-    def _rounds(self, X, y01, sample_weight):
-        """Run Table I; yield one record per kept round.
+    def _fields(self):
+        return [
+            ("stump_features_", "feature", np.intp, ()),
+            ("stump_thresholds_", "threshold", np.float64, ()),
+            ("stump_missing_right_", "missing_right", bool, ()),
+            ("stump_values_", "values", np.intp, (2,)),
+            ("estimator_weights_", "alpha", np.float64, ()),
+            ("estimator_errors_", "eps", np.float64, ()),
+        ]
 
-        Each record holds the normalised weights ``w`` the round started from, the stump
-        (``feature``, ``threshold``, ``missing_right``, ``values``), its 0/1 outputs
-        ``h`` on the training rows, ``eps``, ``beta`` and ``alpha``.
-        """
-        search = StumpSearch(X, sample_weight, splitter=self.splitter,
-                             max_bins=self.max_bins,
-                             n_threads=effective_n_threads(self.n_jobs))
+    def _begin_boosting(self, X, y01, sample_weight, search):
         w0 = _initial_weights(y01, sample_weight)
         active = w0 > 0
         log_w = np.full(X.shape[0], -np.inf)
         log_w[active] = np.log(w0[active])
-        for t in range(self.n_estimators):
-            w = np.exp(log_w - log_w[active].max())
-            w /= w.sum()
-            # eps = sum w y - sum_{i in R} w (2y - 1): h = 1 on the best region R
-            feature, thr, nan_r, left, right = best_region_stump(search, w * (2.0 * y01 - 1.0), w)
-            h = _stump_output(X, feature, thr, nan_r, left, right)
-            wrong = h != y01
-            eps = float(w[wrong].sum())
-            if eps >= 0.5 and t > 0:
-                return
-            beta = max(eps, EPS_FLOOR) / (1.0 - max(eps, EPS_FLOOR))
-            alpha = max(float(-np.log(beta)), 0.0)
-            yield {"w": w, "feature": feature, "threshold": thr, "missing_right": nan_r,
-                   "values": (left, right), "h": h, "eps": eps, "beta": beta,
-                   "alpha": alpha}
-            if eps <= 0.0 or eps >= 0.5:
-                return
-            # w <- w beta^(1 - e): the correctly classified rows are down-weighted
-            log_w = log_w + np.where(wrong, 0.0, np.log(beta))
+        return SimpleNamespace(X=X, y=y01, search=search, active=active, log_w=log_w)
 
-    # -------------------------------------------------------------- prediction
-    def _votes(self, X):
-        """``sum_t alpha_t h_t(x)`` for every row: shape (n,)."""
-        left, right = self._leaf_scores
-        n_threads = effective_n_threads(self.n_jobs) if X.shape[0] >= 4096 else 1
-        return stumps_decision(X, self.stump_features_, self.stump_thresholds_,
-                               self.stump_missing_right_, left, right,
-                               n_threads=n_threads)[:, 0]
+    def _boost_round(self, t, s):
+        """One round of Table I. The record holds the normalised weights ``w`` the
+        round started from, the stump (``feature``, ``threshold``, ``missing_right``,
+        ``values``), its 0/1 outputs ``h`` on the training rows, ``eps``, ``beta`` and
+        ``alpha``."""
+        w = normalised_weights(s.log_w, None, s.active)
+        # eps = sum w y - sum_{i in R} w (2y - 1): h = 1 on the best region R
+        feature, thr, nan_r, left, right = best_region_stump(
+            s.search, w * (2.0 * s.y - 1.0), w)
+        h = stump_output(s.X, feature, thr, nan_r, left, right)
+        wrong = h != s.y
+        eps = float(w[wrong].sum())
+        if eps >= 0.5 and t > 0:
+            return None
+        beta = max(eps, EPS_FLOOR) / (1.0 - max(eps, EPS_FLOOR))
+        alpha = max(float(-np.log(beta)), 0.0)
+        # w <- w beta^(1 - e): the correctly classified rows are down-weighted
+        s.log_w = s.log_w + np.where(wrong, 0.0, np.log(beta))
+        return {"w": w, "feature": feature, "threshold": thr, "missing_right": nan_r,
+                "values": (left, right), "h": h, "eps": eps, "beta": beta,
+                "alpha": alpha, "last": eps <= 0.0 or eps >= 0.5}
 
-    def _margin(self, votes, total_alpha):
-        d = votes - self.threshold * total_alpha
+    # ---------------------------------------------------------------- scores
+    def _kernel_stumps(self, f):
+        """Two score columns: the votes ``alpha_t h_t(x)`` and the vote ``alpha_t``."""
+        alpha = f["estimator_weights_"][:, None]
+        values = f["stump_values_"]
+        left = np.column_stack([alpha * values[:, :1], alpha])
+        right = np.column_stack([alpha * values[:, 1:], alpha])
+        return (f["stump_features_"], f["stump_thresholds_"], f["stump_missing_right_"],
+                left, right)
+
+    def _decision_from(self, F):
+        d = F[:, 0] - self.threshold * F[:, 1]
         return np.where(d == 0.0, _TINY, d)
 
-    def decision_function(self, X):
-        """Votes minus ``threshold`` times the total vote; > 0 means ``classes_[1]``.
+    def _index_from(self, F):
+        return (self._decision_from(F) > 0).astype(np.intp)
 
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Returns
-        -------
-        score : ndarray of shape (n_samples,)
-            ``sum_t alpha_t h_t(x) - threshold * sum_t alpha_t``; an exact tie is
-            returned as the smallest positive double (the paper's ``>=``).
-        """
-        X = validate_predict_input(self, X)
-        return self._margin(self._votes(X), self.estimator_weights_.sum())
-
-    def predict(self, X):
-        """Predict class labels: ``classes_[1]`` where the decision function is > 0.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Returns
-        -------
-        y : ndarray of shape (n_samples,)
-            The predicted classes.
-        """
-        positive = self.decision_function(X) > 0
-        return self.classes_[positive.astype(np.intp)]
-
-    @staticmethod
-    def _to_proba(d):
+    def _proba_from(self, F):
+        d = self._decision_from(F)
         p1 = expit(2.0 * d)
         proba = np.column_stack([1.0 - p1, p1])
         return _fix_argmax(proba, (d > 0).astype(np.intp))
-
-    def predict_proba(self, X):
-        """``p(classes_[1]) = 1 / (1 + exp(-2 decision_function))``.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Returns
-        -------
-        proba : ndarray of shape (n_samples, 2)
-            Probabilities under balanced class priors (see Notes); the argmax agrees
-            with :meth:`predict`.
-        """
-        return self._to_proba(self.decision_function(X))
-
-    def predict_log_proba(self, X):
-        """Logarithm of :meth:`predict_proba`.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Returns
-        -------
-        log_proba : ndarray of shape (n_samples, 2)
-            Log class probabilities.
-        """
-        return np.log(self.predict_proba(X))
-
-    def staged_decision_function(self, X):
-        """Decision function of the first ``t`` stumps, in one pass over the stumps.
-
-        The threshold applies to the partial total vote ``sum_{s <= t} alpha_s``.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Yields
-        ------
-        score : ndarray of shape (n_samples,)
-            Decision function after rounds ``1 .. n_estimators_``.
-        """
-        X = validate_predict_input(self, X)
-        sides = stumps_sides(X, self.stump_features_, self.stump_thresholds_,
-                             self.stump_missing_right_)
-        left, right = self._leaf_scores
-        votes = np.zeros(X.shape[0])
-        total = 0.0
-        for t in range(self.n_estimators_):
-            votes += np.where(sides[:, t], right[t, 0], left[t, 0])
-            total += self.estimator_weights_[t]
-            yield self._margin(votes, total)
-
-    def staged_predict(self, X):
-        """Predicted classes after each round.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Yields
-        ------
-        y : ndarray of shape (n_samples,)
-            Predictions of the first ``t`` stumps.
-        """
-        for d in self.staged_decision_function(X):
-            yield self.classes_[(d > 0).astype(np.intp)]
-
-    def staged_predict_proba(self, X):
-        """Class probabilities after each round.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Yields
-        ------
-        proba : ndarray of shape (n_samples, 2)
-            Probabilities of the first ``t`` stumps.
-        """
-        for d in self.staged_decision_function(X):
-            yield self._to_proba(d)
-
-    def __sklearn_is_fitted__(self):
-        return hasattr(self, "stump_features_") and hasattr(self, "_leaf_scores")
