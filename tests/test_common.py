@@ -45,6 +45,11 @@ def _instance(cls):
 
 
 ESTIMATORS = [_instance(cls) for cls in _public_estimators()]
+# Real and Gentle AdaBoost are StumpAdaBoost with another algorithm: checked as well
+ESTIMATORS += [
+    _instance(skboostrange.StumpAdaBoost).set_params(algorithm=algorithm)
+    for algorithm in ("real", "gentle")
+]
 ARRAY_ESTIMATORS = [e for e in ESTIMATORS if get_tags(e).input_tags.two_d_array]
 
 
@@ -53,10 +58,14 @@ def test_public_estimators_found():
     assert "StumpAdaBoost" in names
 
 
-@parametrize_with_checks(
-    ARRAY_ESTIMATORS,
-    expected_failed_checks=lambda est: EXPECTED_FAILED_CHECKS.get(type(est).__name__, {}),
-)
+def _expected_failures(est):
+    # the class_weight failure is discrete AdaBoost's; Real and Gentle pass that check
+    if getattr(est, "algorithm", "discrete") != "discrete":
+        return {}
+    return EXPECTED_FAILED_CHECKS.get(type(est).__name__, {})
+
+
+@parametrize_with_checks(ARRAY_ESTIMATORS, expected_failed_checks=_expected_failures)
 def test_sklearn_compatible_estimator(estimator, check):
     check(estimator)
 

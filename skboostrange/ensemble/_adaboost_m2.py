@@ -4,7 +4,6 @@ from numbers import Integral
 from types import SimpleNamespace
 
 import numpy as np
-from sklearn.base import _fit_context
 from sklearn.utils._param_validation import Interval, StrOptions
 
 from skboostrange._stumps import best_index
@@ -73,25 +72,27 @@ class AdaBoostM2(BaseStumpBoosting):
         beats ``eps = 1/2`` (the all-zero hypothesis always reaches 1/2 exactly; such a
         round is discarded, except a first round, kept with weight 0).
     splitter : {"exact", "hist"}, default="exact"
-        Stump search over every threshold between distinct values, or over the edges
-        of at most ``max_bins`` quantile bins.
+        How the class stumps are searched: at every threshold between two distinct
+        values (``"exact"``) or only at the edges of at most ``max_bins`` quantile bins
+        (``"hist"``).
     max_bins : int, default=255
-        Bins per feature for ``splitter="hist"``.
+        Quantile bins per feature when ``splitter="hist"`` (2 to 255).
     n_jobs : int, default=None
-        Threads of the stump kernel (None or -1: all cores); results do not depend on it.
+        Threads over features for the one (n, K) search of each round (None or -1:
+        every core); the fitted model is the same for any value.
 
     Attributes
     ----------
     classes_ : ndarray of shape (n_classes,)
-        The class labels.
+        The labels, in the order of the columns of the scores and probabilities.
     n_classes_ : int
-        Number of classes.
+        ``K``, the number of labels (and of stumps per round).
     n_features_in_ : int
-        Number of features seen during fit.
+        Width of the training ``X``.
     feature_names_in_ : ndarray of shape (`n_features_in_`,)
-        Feature names, when ``X`` had string column names.
+        Column names of a training DataFrame with string column names.
     n_estimators_ : int
-        Rounds actually fitted.
+        Rounds kept (the first dimension of every per-round array).
     stump_features_ : ndarray of shape (`n_estimators_`,), dtype intp
         The feature shared by the round's class stumps; -1 when all are constant.
     stump_thresholds_ : ndarray of shape (`n_estimators_`, n_classes)
@@ -159,27 +160,6 @@ class AdaBoostM2(BaseStumpBoosting):
         self.splitter = splitter
         self.max_bins = max_bins
         self.n_jobs = n_jobs
-
-    @_fit_context(prefer_skip_nested_validation=True)
-    def fit(self, X, y, sample_weight=None):
-        """Fit the boosted per-class stumps.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Training data; NaN marks a missing value, inf is rejected.
-        y : array-like of shape (n_samples,)
-            Class labels, at least two classes.
-        sample_weight : array-like of shape (n_samples,), default=None
-            Nonnegative weights of the initial distribution; zero removes the row.
-            Only their ratios matter (any common scale gives the same model).
-
-        Returns
-        -------
-        self : AdaBoostM2
-            The fitted estimator.
-        """
-        return self._fit(X, y, sample_weight)
 
     @property
     def _kernel_per_round(self):

@@ -22,7 +22,7 @@ from abc import ABCMeta, abstractmethod
 
 import numpy as np
 from joblib import cpu_count
-from sklearn.base import BaseEstimator, ClassifierMixin
+from sklearn.base import BaseEstimator, ClassifierMixin, _fit_context
 from sklearn.model_selection import train_test_split
 from sklearn.utils import check_random_state, compute_sample_weight
 from sklearn.utils.multiclass import check_classification_targets, type_of_target
@@ -201,6 +201,18 @@ def should_stop(scores, n_iter_no_change, tol):
     return not any(s > reference for s in scores[-n_iter_no_change:])
 
 
+#: The fitted arrays of a model of two-leaf stumps with one weight each:
+#: (attribute, record key, dtype, per-round shape).
+STUMP_FIELDS = (
+    ("stump_features_", "feature", np.intp, ()),
+    ("stump_thresholds_", "threshold", np.float64, ()),
+    ("stump_missing_right_", "missing_right", bool, ()),
+    ("stump_values_", "values", np.intp, (2,)),
+    ("estimator_weights_", "alpha", np.float64, ()),
+    ("estimator_errors_", "eps", np.float64, ()),
+)
+
+
 class BaseStumpBoosting(ClassifierMixin, BaseEstimator, metaclass=ABCMeta):
     """Base class of the boosted decision-stump classifiers.
 
@@ -215,9 +227,9 @@ class BaseStumpBoosting(ClassifierMixin, BaseEstimator, metaclass=ABCMeta):
     _kernel_per_round = 1
 
     def __sklearn_tags__(self):
-        # the stumps learn where missing values go
         tags = super().__sklearn_tags__()
-        tags.input_tags.allow_nan = True
+        tags.input_tags.allow_nan = True  # the stumps learn where missing values go
+        tags.classifier_tags.multi_class = self._binary_only_hint() is None
         return tags
 
     # ------------------------------------------------------------------ hooks
@@ -256,14 +268,45 @@ class BaseStumpBoosting(ClassifierMixin, BaseEstimator, metaclass=ABCMeta):
         with np.errstate(divide="ignore"):
             return np.log(self._proba_from(F))
 
+    def _binary_only_hint(self):
+        """None when more than two classes are supported, else the advice the error
+        for a multi-class target gives."""
+        return None
+
     def _check_target(self, y):
-        """Raise for targets the estimator does not support (after sklearn's checks)."""
+        hint = self._binary_only_hint()
+        if hint is not None:
+            check_binary_target(y, hint)
 
     def _check_weights(self, sample_weight, y_enc, classes):
         if not sample_weight.sum() > 0:
             raise ValueError("sample_weight sums to zero: there is nothing to learn from.")
 
     # ---------------------------------------------------------------- fitting
+    @_fit_context(prefer_skip_nested_validation=True)
+    def fit(self, X, y, sample_weight=None):
+        """Fit the boosted stumps.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Training data; NaN marks a missing value, inf is rejected.
+        y : array-like of shape (n_samples,)
+            Class labels: at least two classes, exactly two for a binary-only
+            estimator (which says so in its description).
+        sample_weight : array-like of shape (n_samples,), default=None
+            Nonnegative weights, to which the initial boosting weights are
+            proportional; a zero weight is the same as removing the row. Only their
+            ratios matter: multiplying them all by any positive number, however large
+            or small, gives the same model.
+
+        Returns
+        -------
+        self : object
+            The fitted estimator.
+        """
+        return self._fit(X, y, sample_weight)
+
     def _fit(self, X, y, sample_weight, search=None):
         """The fit skeleton; ``search``: a StumpSearch prepared on these rows, reused
         when it fits this fit exactly (exact splitter, same weighted rows, no
@@ -430,6 +473,7 @@ class BaseStumpBoosting(ClassifierMixin, BaseEstimator, metaclass=ABCMeta):
             setattr(self, attr, np.concatenate([getattr(self, attr), new]))
         self.n_estimators_ = self.stump_features_.shape[0]
         self._kernel_cache = None
+        self._kernel_cache = self._kernel  # built in fit: predict leaves __dict__ alone
 
     def _neg_log_loss(self, F, y_enc, sample_weight):
         log_proba = self._log_proba_from(F)

@@ -6,15 +6,14 @@ from types import SimpleNamespace
 
 import numpy as np
 from scipy.special import expit, logsumexp, softmax
-from sklearn.base import _fit_context
 from sklearn.utils._param_validation import Interval, StrOptions
 
 from skboostrange._stumps import stumps_sides
 from skboostrange.ensemble._base import (
     EPS_FLOOR,
+    STUMP_FIELDS,
     BaseStumpBoosting,
     best_region_stump,
-    check_binary_target,
     normalised_weights,
 )
 from skboostrange.ensemble._confidence import confidence_stump, hist_codes, leaf_outputs
@@ -25,6 +24,12 @@ __all__ = ["StumpAdaBoost"]
 #: margin is at most ``n_estimators * learning_rate * 12`` or so), so the decision
 #: function and the probabilities stay finite.
 MAX_LEARNING_RATE = 1e6
+
+#: Real AdaBoost's smoothing ``e`` of the side weights (which sum to 1), Schapire and
+#: Singer's ``e ~ 1/n`` for n = 10,000, but a constant: ``k`` copies of a row and one
+#: row of weight ``k`` then give the same model. A pure side outputs at most
+#: ``0.5 ln((1 + e) / e) = 4.6``.
+REAL_SMOOTHING = 1e-4
 
 #: A confidence-rated stump whose outputs are all below this is a balanced split: it
 #: would leave the weights unchanged, and every later round would repeat it.
@@ -49,9 +54,10 @@ class StumpAdaBoost(BaseStumpBoosting):
 
     - Real AdaBoost: ``c = 0.5 ln((W+ + e) / (W- + e))``, half the log-odds of the
       side's weighted class probabilities, on the split minimising
-      ``Z = 2 sum_sides sqrt(W+ W-)``. The smoothing ``e = 1 / (2 n)`` (``n`` the rows
-      with positive weight) is half the mean initial weight, Schapire and Singer's
-      ``e ~ 1/n``: a pure side gets a finite output, about ``0.5 ln(n)``.
+      ``Z = 2 sum_sides sqrt(W+ W-)``. The smoothing ``e = 1e-4`` is Schapire and
+      Singer's ``e ~ 1/n`` for ``n = 10,000`` but does not depend on ``n``, so that
+      ``k`` copies of a sample weigh as one sample of weight ``k``; a pure side
+      outputs at most ``0.5 ln((1 + e) / e) = 4.6``.
     - Gentle AdaBoost: ``c = (W+ - W-) / (W+ + W-)``, the weighted mean of ``y``, on
       the split minimising the weighted squared error ``sum_sides 4 W+ W- / (W+ + W-)``
       (weighted least squares).
@@ -272,35 +278,7 @@ class StumpAdaBoost(BaseStumpBoosting):
         self.random_state = random_state
         self.verbose = verbose
 
-    def __sklearn_tags__(self):
-        tags = super().__sklearn_tags__()
-        # Real and Gentle AdaBoost boost two classes
-        tags.classifier_tags.multi_class = self.algorithm == "discrete"
-        return tags
-
     # ------------------------------------------------------------------ fitting
-    @_fit_context(prefer_skip_nested_validation=True)
-    def fit(self, X, y, sample_weight=None):
-        """Fit the boosted stumps.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Training data; NaN marks a missing value, inf is rejected.
-        y : array-like of shape (n_samples,)
-            Class labels (two classes for ``algorithm="real"`` or ``"gentle"``).
-        sample_weight : array-like of shape (n_samples,), default=None
-            Nonnegative weights; a zero weight is the same as removing the row. Only
-            their ratios matter: multiplying them all by any positive number, however
-            large or small, gives the same model.
-
-        Returns
-        -------
-        self : StumpAdaBoost
-            The fitted estimator.
-        """
-        return self._fit(X, y, sample_weight)
-
     def _fit_with_search(self, X, y, sample_weight, search):
         """Fit reusing ``search``, a StumpSearch already prepared on these rows.
 
@@ -312,22 +290,15 @@ class StumpAdaBoost(BaseStumpBoosting):
         self._validate_params()
         return self._fit(X, y, sample_weight, search)
 
-    def _check_target(self, y):
-        if self.algorithm != "discrete":
-            check_binary_target(
-                y, f"algorithm={self.algorithm!r} boosts two classes: use "
-                "algorithm='discrete' (SAMME), AdaBoostM2 or a SequentialDecisionList "
-                "of binary classifiers for more.")
+    def _binary_only_hint(self):
+        if self.algorithm == "discrete":
+            return None
+        return (f"algorithm={self.algorithm!r} boosts two classes: use "
+                "algorithm='discrete' (SAMME), AdaBoostM2 or a SequentialDecisionList of "
+                "binary classifiers for more.")
 
     def _fields(self):
-        fields = [
-            ("stump_features_", "feature", np.intp, ()),
-            ("stump_thresholds_", "threshold", np.float64, ()),
-            ("stump_missing_right_", "missing_right", bool, ()),
-            ("stump_values_", "values", np.intp, (2,)),
-            ("estimator_weights_", "alpha", np.float64, ()),
-            ("estimator_errors_", "eps", np.float64, ()),
-        ]
+        fields = list(STUMP_FIELDS)
         if self._fit_algorithm() != "discrete":
             fields.append(("stump_outputs_", "outputs", np.float64, (2,)))
         return fields
@@ -353,8 +324,7 @@ class StumpAdaBoost(BaseStumpBoosting):
         if self.algorithm == "discrete" and self.n_classes_ > 2:
             state.onehot = np.eye(self.n_classes_)[y_enc]
         if self.algorithm != "discrete":
-            # Schapire & Singer's smoothing: half the mean initial weight
-            state.smoothing = 0.5 / max(1, int(state.active.sum()))
+            state.smoothing = REAL_SMOOTHING
             state.codes = hist_codes(search, y_enc) if self.splitter == "hist" else None
         return state
 

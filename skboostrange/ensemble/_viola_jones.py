@@ -5,16 +5,15 @@ from types import SimpleNamespace
 
 import numpy as np
 from scipy.special import expit
-from sklearn.base import _fit_context
 from sklearn.utils._param_validation import Interval, StrOptions
 
 from skboostrange.ensemble._base import (
     _TINY,
     EPS_FLOOR,
+    STUMP_FIELDS,
     BaseStumpBoosting,
     _fix_argmax,
     best_region_stump,
-    check_binary_target,
     normalised_weights,
     stump_output,
 )
@@ -153,34 +152,8 @@ class ViolaJonesBoost(BaseStumpBoosting):
         self.max_bins = max_bins
         self.n_jobs = n_jobs
 
-    def __sklearn_tags__(self):
-        tags = super().__sklearn_tags__()  # allow_nan from BaseStumpBoosting
-        tags.classifier_tags.multi_class = False
-        return tags
-
-    @_fit_context(prefer_skip_nested_validation=True)
-    def fit(self, X, y, sample_weight=None):
-        """Fit the boosted 0/1 stumps.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Training data; NaN marks a missing value, inf is rejected.
-        y : array-like of shape (n_samples,)
-            Binary labels; ``classes_[1]`` (the larger label) is the positive class.
-        sample_weight : array-like of shape (n_samples,), default=None
-            Nonnegative weights multiplying the initial weights; zero removes the row.
-            Only their ratios matter (any common scale gives the same model).
-
-        Returns
-        -------
-        self : ViolaJonesBoost
-            The fitted estimator.
-        """
-        return self._fit(X, y, sample_weight)
-
-    def _check_target(self, y):
-        check_binary_target(y, "use SequentialDecisionList or AdaBoostM2 for more classes.")
+    def _binary_only_hint(self):
+        return "use SequentialDecisionList or AdaBoostM2 for more classes."
 
     def _check_weights(self, sample_weight, y_enc, classes):
         for c in (0, 1):
@@ -191,14 +164,7 @@ class ViolaJonesBoost(BaseStumpBoosting):
                 )
 
     def _fields(self):
-        return [
-            ("stump_features_", "feature", np.intp, ()),
-            ("stump_thresholds_", "threshold", np.float64, ()),
-            ("stump_missing_right_", "missing_right", bool, ()),
-            ("stump_values_", "values", np.intp, (2,)),
-            ("estimator_weights_", "alpha", np.float64, ()),
-            ("estimator_errors_", "eps", np.float64, ()),
-        ]
+        return list(STUMP_FIELDS)
 
     def _begin_boosting(self, X, y01, sample_weight, search):
         w0 = _initial_weights(y01, sample_weight)
