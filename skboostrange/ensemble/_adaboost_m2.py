@@ -176,7 +176,7 @@ class AdaBoostM2(BaseStumpBoosting):
             ("estimator_errors_", "eps", np.float64, ()),
         ]
 
-    def _begin_boosting(self, X, y_idx, sample_weight, search):
+    def _begin_boosting(self, X, y_idx, sample_weight, search, start=0):
         n, K = X.shape[0], self.n_classes_
         rows = np.arange(n)
         active = sample_weight > 0

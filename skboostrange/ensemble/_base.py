@@ -238,9 +238,9 @@ class BaseStumpBoosting(ClassifierMixin, BaseEstimator, metaclass=ABCMeta):
         """``[(attribute, record key, dtype, per-round shape), ...]`` of the fit."""
 
     @abstractmethod
-    def _begin_boosting(self, X, y_enc, sample_weight, search):
-        """The boosting state before the first new round (an object ``_boost_round``
-        updates in place)."""
+    def _begin_boosting(self, X, y_enc, sample_weight, search, start=0):
+        """The boosting state before round ``start`` (an object ``_boost_round``
+        updates in place); ``start > 0`` continues the fitted rounds (warm start)."""
 
     @abstractmethod
     def _boost_round(self, t, state):
@@ -399,7 +399,7 @@ class BaseStumpBoosting(ClassifierMixin, BaseEstimator, metaclass=ABCMeta):
         """
         if search is None:
             search = self._make_search(X, sample_weight)
-        state = self._begin_boosting(X, y_enc, sample_weight, search)
+        state = self._begin_boosting(X, y_enc, sample_weight, search, start)
         for t in range(start, self.n_estimators):
             record = self._boost_round(t, state)
             if record is None:

@@ -311,15 +311,16 @@ class StumpAdaBoost(BaseStumpBoosting):
         self._algorithm = self.algorithm
         super()._init_state()
 
-    def _begin_boosting(self, X, y_enc, sample_weight, search):
-        if self.n_estimators_ and self._algorithm != self.algorithm:
+    def _begin_boosting(self, X, y_enc, sample_weight, search, start=0):
+        if start and self._algorithm != self.algorithm:
             raise ValueError(
                 f"warm_start=True cannot change algorithm from {self._algorithm!r} to "
                 f"{self.algorithm!r}; fit a new estimator instead."
             )
         state = SimpleNamespace(
             search=search, y=y_enc, sw=sample_weight, active=sample_weight > 0,
-            log_w=self._log_boost_weights(X, y_enc), yy=2.0 * y_enc - 1.0,
+            log_w=(self._log_boost_weights(X, y_enc) if start else np.zeros(X.shape[0])),
+            yy=2.0 * y_enc - 1.0,
         )
         if self.algorithm == "discrete" and self.n_classes_ > 2:
             state.onehot = np.eye(self.n_classes_)[y_enc]
@@ -401,8 +402,6 @@ class StumpAdaBoost(BaseStumpBoosting):
 
     def _log_boost_weights(self, X, y_enc):
         """``log(w / sample_weight)`` after the fitted rounds, up to a constant."""
-        if self.n_estimators_ == 0:
-            return np.zeros(X.shape[0])
         if self._algorithm != "discrete":
             return -(2.0 * y_enc - 1.0) * self._raw_scores(X)[:, 0]
         # discrete: 2 sum alpha [h != y]

@@ -166,7 +166,7 @@ class ViolaJonesBoost(BaseStumpBoosting):
     def _fields(self):
         return list(STUMP_FIELDS)
 
-    def _begin_boosting(self, X, y01, sample_weight, search):
+    def _begin_boosting(self, X, y01, sample_weight, search, start=0):
         w0 = _initial_weights(y01, sample_weight)
         active = w0 > 0
         log_w = np.full(X.shape[0], -np.inf)

@@ -1,0 +1,73 @@
+"""A model does not depend on the scale of sample_weight; learning rates stay sane."""
+
+import warnings
+
+import numpy as np
+import pytest
+from sklearn.datasets import load_breast_cancer, load_wine
+
+from skboostrange import AdaBoostM2, StumpAdaBoost, ViolaJonesBoost
+
+BINARY = [
+    StumpAdaBoost(50),
+    StumpAdaBoost(50, algorithm="real"),
+    StumpAdaBoost(50, algorithm="gentle"),
+    StumpAdaBoost(50, splitter="hist", class_weight="balanced"),
+    ViolaJonesBoost(50),
+    AdaBoostM2(30),
+]
+MULTI = [StumpAdaBoost(30), AdaBoostM2(30)]
+
+
+def _ids(est):
+    return repr(est).replace(" ", "")
+
+
+@pytest.mark.parametrize("scale", [1e308, 1e-320, 5e-324])
+@pytest.mark.parametrize("estimator", BINARY + MULTI, ids=_ids)
+def test_huge_and_subnormal_weights_give_the_unit_weight_model(estimator, scale):
+    # 569 weights of 1e308 sum to inf; 1 / (569 * 1e-320) is inf
+    loader = load_breast_cancer if estimator in BINARY else load_wine
+    X, y = loader(return_X_y=True)
+    unit = estimator.fit(X, y)
+    dec_unit, acc_unit = unit.decision_function(X), unit.score(X, y)
+    attrs = {k: v.copy() for k, v in vars(unit).items()
+             if k.endswith("_") and isinstance(v, np.ndarray)}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)  # no overflow on the way
+        scaled = estimator.fit(X, y, sample_weight=np.full(len(y), scale))
+        np.testing.assert_array_equal(scaled.decision_function(X), dec_unit)
+        assert scaled.score(X, y) == acc_unit
+    for k, v in attrs.items():
+        np.testing.assert_array_equal(getattr(scaled, k), v, err_msg=k)
+
+
+def test_breast_cancer_training_accuracy_with_1e308_weights():
+    X, y = load_breast_cancer(return_X_y=True)
+    for est in (StumpAdaBoost(100), ViolaJonesBoost(100)):
+        acc = est.fit(X, y).score(X, y)
+        assert est.fit(X, y, sample_weight=np.full(len(y), 1e308)).score(X, y) == acc
+        assert est.fit(X, y, sample_weight=np.full(len(y), 1e-320)).score(X, y) == acc
+
+
+def test_mixed_scales_keep_their_ratios():
+    X, y = load_breast_cancer(return_X_y=True)
+    sw = np.random.default_rng(0).uniform(1, 3, len(y))
+    for est in (StumpAdaBoost(30), ViolaJonesBoost(30), AdaBoostM2(20)):
+        ref = est.fit(X, y, sample_weight=sw).decision_function(X)
+        big = est.fit(X, y, sample_weight=sw * 1e307).decision_function(X)
+        np.testing.assert_allclose(big, ref, rtol=1e-9, atol=1e-12)
+    clf = StumpAdaBoost(20).fit(X, y)
+    scores = list(clf.staged_score(X, y, sample_weight=np.full(len(y), 1e308)))
+    np.testing.assert_allclose(scores, list(clf.staged_score(X, y)))
+
+
+def test_learning_rate_is_bounded_and_probabilities_stay_finite():
+    X, y = load_breast_cancer(return_X_y=True)
+    with pytest.raises(ValueError, match="learning_rate"):
+        StumpAdaBoost(learning_rate=1e308).fit(X, y)
+    for algorithm in ("discrete", "real", "gentle"):
+        clf = StumpAdaBoost(100, algorithm=algorithm, learning_rate=1e6).fit(X, y)
+        for out in (clf.decision_function(X), clf.predict_proba(X),
+                    clf.predict_log_proba(X)):
+            assert np.isfinite(out).all()
