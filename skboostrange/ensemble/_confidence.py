@@ -26,20 +26,32 @@ from skboostrange._stumps import best_index
 
 __all__ = []
 
-#: Entries (features x rows) scored at once by the exact search: bounds its memory.
-_BLOCK_ENTRIES = 1 << 20
+#: Entries (features x rows) scored at once by the exact search: a block's arrays
+#: stay in the processor's cache between the element-wise passes.
+_BLOCK_ENTRIES = 1 << 17
+
+#: The smallest normal double.
+_TINY_NORMAL = float(np.finfo(np.float64).tiny)
 
 
 def side_loss(pos, neg, algorithm):
     """One side's share of the criterion: ``2 sqrt(W+ W-)`` (real) or
-    ``4 W+ W- / (W+ + W-)`` (gentle, the weighted squared error of the side's mean)."""
-    pos = np.maximum(pos, 0.0)  # prefix sums may round a zero to -1e-17
-    neg = np.maximum(neg, 0.0)
+    ``4 W+ W- / (W+ + W-)`` (gentle, the weighted squared error of the side's mean).
+
+    Prefix sums may round a zero weight to about -1e-17; such products are clipped
+    to 0. Works in place on one temporary (the search calls it on cache-sized blocks).
+    """
+    out = np.multiply(pos, neg)
+    np.maximum(out, 0.0, out=out)
     if algorithm == "real":
-        return 2.0 * np.sqrt(pos * neg)
-    tot = pos + neg
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(tot > 0, 4.0 * pos * neg / tot, 0.0)
+        np.sqrt(out, out=out)
+        out *= 2.0
+        return out
+    tot = np.add(pos, neg)
+    np.maximum(tot, _TINY_NORMAL, out=tot)  # an empty side: 0 / tiny = 0
+    out *= 4.0
+    out /= tot
+    return out
 
 
 def leaf_outputs(sums, algorithm, smoothing):
@@ -74,16 +86,18 @@ class _Candidates:
     def score_block(self, J, Lp, Ln, ok, Vp, Vn, Np, Nn, algorithm, tol):
         """Score every position of the features ``J`` (a slice); ``ok`` marks the
         positions that are thresholds."""
-        nan_left, nan_right = None, None
-        loss = (side_loss(Lp + Np[:, None], Ln + Nn[:, None], algorithm)
-                + side_loss(Vp[:, None] - Lp, Vn[:, None] - Ln, algorithm))
+        if (Np > 0).any() or (Nn > 0).any():
+            loss = side_loss(Lp + Np[:, None], Ln + Nn[:, None], algorithm)
+        else:
+            loss = side_loss(Lp, Ln, algorithm)
+        loss += side_loss(Vp[:, None] - Lp, Vn[:, None] - Ln, algorithm)
         has_nan = np.flatnonzero((Np > 0) | (Nn > 0))
         if has_nan.size:
             nan_left, nan_right = _split_losses(Lp[has_nan], Ln[has_nan], Vp[has_nan],
                                                 Vn[has_nan], Np[has_nan], Nn[has_nan],
                                                 algorithm)
             loss[has_nan] = np.minimum(nan_left, nan_right)
-        loss = np.where(ok, loss, np.inf)
+        loss[~ok] = np.inf
         best = loss.min(axis=1)
         # the lowest threshold within the tolerance of the feature's best
         pos = np.argmax(loss <= best[:, None] + tol, axis=1)
@@ -195,7 +209,8 @@ def confidence_stump(search, w, y01, algorithm, codes=None):
     j = best_index(-cand.loss, tol)
     if j < 0:
         ra = search.active
-        loss = float(side_loss(wpos[ra].sum(), wneg[ra].sum(), algorithm))
+        loss = float(side_loss(np.array([wpos[ra].sum()]), np.array([wneg[ra].sum()]),
+                               algorithm)[0])
         return -1, np.nan, False, loss
     thr = threshold(j)
     nan_r = cand.nan_goes_right(j, algorithm)
