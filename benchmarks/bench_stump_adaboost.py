@@ -8,11 +8,11 @@ our time). Run ``python benchmarks/bench_stump_adaboost.py``
 """
 
 import argparse
-import os
 import pickle
 import time
 
 import numpy as np
+from joblib import cpu_count
 from sklearn.datasets import load_breast_cancer, make_classification
 from sklearn.ensemble import AdaBoostClassifier
 from sklearn.model_selection import train_test_split
@@ -20,7 +20,7 @@ from sklearn.tree import DecisionTreeClassifier
 
 from skboostrange import StumpAdaBoost
 
-N_THREADS = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 1
+N_THREADS = cpu_count()  # the cores the process may use (affinity, cgroup quotas)
 
 
 def timed(fn, repeat=1):

@@ -14,7 +14,8 @@ and ``feature_importances_``). A subclass supplies a few hooks:
   thresholds, NaN sides and per-leaf score vectors), ``_kernel_per_round`` of them per
   round;
 - ``_decision_from``, ``_index_from``, ``_proba_from`` (and optionally
-  ``_log_proba_from``): the summed leaf scores turned into the public outputs.
+  ``_log_proba_from``): the summed leaf scores turned into the public outputs;
+- optionally ``_binary_only_hint`` (a binary-only estimator) and ``_check_weights``.
 """
 
 import time

@@ -64,7 +64,7 @@ def leaf_outputs(sums, algorithm, smoothing):
 
 
 def _split_losses(Lp, Ln, Vp, Vn, Np, Nn, algorithm):
-    """Losses with NaN on the left and on the right; left prefix sums (b, P), totals (b,)."""
+    """Losses with NaN left and with NaN right; left prefix sums (b, P), totals (b,)."""
     Rp, Rn = Vp[:, None] - Lp, Vn[:, None] - Ln
     nan_left = (side_loss(Lp + Np[:, None], Ln + Nn[:, None], algorithm)
                 + side_loss(Rp, Rn, algorithm))

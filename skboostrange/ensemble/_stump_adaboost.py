@@ -39,8 +39,9 @@ _NO_PROGRESS = 1e-12
 class StumpAdaBoost(BaseStumpBoosting):
     """AdaBoost with decision stumps: discrete (SAMME for K > 2), Real or Gentle.
 
-    ``algorithm="discrete"`` (the default): each round fits the decision stump (one feature, one threshold) that minimises the
-    weighted training error ``eps``, gives it the weight
+    ``algorithm="discrete"`` (the default): each round fits the decision stump (one
+    feature, one threshold) that minimises the weighted training error ``eps``, gives
+    it the weight
     ``alpha = learning_rate * 0.5 * ln((1 - eps) / eps)`` and re-weights the samples by
     ``exp(-alpha y h(x))``. With ``K > 2`` classes every leaf predicts one class and
     ``alpha = learning_rate * 0.5 * (ln((1 - eps) / eps) + ln(K - 1))`` (SAMME, scaled by

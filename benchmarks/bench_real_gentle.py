@@ -1,0 +1,95 @@
+"""Real and Gentle AdaBoost against OpenCV's REAL and GENTLE boosting, in one run.
+
+``StumpAdaBoost(algorithm="real" | "gentle")`` against ``cv2.ml.Boost`` with the same
+boost type, depth-1 trees, the same number of rounds and no weight trimming, on the
+data of ``bench_stump_adaboost.py`` (make_classification 20,000 x 300, or 5,000 x 100
+with ``--quick``, and breast cancer). Each row gives the fit time (best of three for
+fits under 5 s), the held-out accuracy (25 % stratified split) and the ratio
+``OpenCV time / our time`` for the same algorithm. Run
+``python benchmarks/bench_real_gentle.py``; OpenCV comes with
+``pip install -e ".[benchmarks]"``.
+"""
+
+import argparse
+
+import numpy as np
+from bench_stump_adaboost import N_THREADS, markdown, timed_fit
+from sklearn.datasets import load_breast_cancer, make_classification
+from sklearn.model_selection import train_test_split
+
+from skboostrange import StumpAdaBoost
+
+
+def ours(algorithm, splitter):
+    def fit(X, y, T):
+        model = StumpAdaBoost(n_estimators=T, algorithm=algorithm, splitter=splitter)
+        return model.fit(X, y)
+
+    return fit, lambda m, X: m.predict(X)
+
+
+def opencv(algorithm):
+    try:
+        import cv2
+
+        cv2.ml  # noqa: B018 - the ml module left OpenCV 5
+    except (ImportError, AttributeError):
+        return None
+    boost_type = {"real": cv2.ml.BOOST_REAL, "gentle": cv2.ml.BOOST_GENTLE}[algorithm]
+
+    def fit(X, y, T):
+        model = cv2.ml.Boost_create()
+        model.setBoostType(boost_type)
+        model.setWeakCount(T)
+        model.setMaxDepth(1)
+        model.setWeightTrimRate(0.0)
+        model.setUseSurrogates(False)
+        model.train(X.astype(np.float32), cv2.ml.ROW_SAMPLE, y.astype(np.int32))
+        return model
+
+    def predict(model, X):
+        return model.predict(X.astype(np.float32))[1].ravel().astype(int)
+
+    return fit, predict
+
+
+def table(X, y, T, title):
+    Xtr, Xte, ytr, yte = train_test_split(X, y, test_size=0.25, random_state=0, stratify=y)
+    rows = []
+    for algorithm in ("real", "gentle"):
+        runs = {f"StumpAdaBoost {algorithm} exact": ours(algorithm, "exact"),
+                f"StumpAdaBoost {algorithm} hist": ours(algorithm, "hist"),
+                f"OpenCV Boost {algorithm.upper()} (depth 1)": opencv(algorithm)}
+        results = {}
+        for name, peer in runs.items():
+            if peer is None:
+                continue
+            fit, predict = peer
+            seconds, model = timed_fit(lambda: fit(Xtr, ytr, T))
+            acc = float(np.mean(predict(model, Xte) == yte))
+            results[name] = (seconds, acc)
+            print(f"  {name}: {seconds:.3f} s, accuracy {acc:.4f}", flush=True)
+        ref_exact = results[f"StumpAdaBoost {algorithm} exact"][0]
+        ref_hist = results[f"StumpAdaBoost {algorithm} hist"][0]
+        rows += [(name, f"{s:.3f}", f"{acc:.4f}", f"{s / ref_exact:.2f}x",
+                  f"{s / ref_hist:.2f}x") for name, (s, acc) in results.items()]
+    print(f"\n### {title}\n")
+    print(markdown(rows, ["estimator", "fit (s)", "held-out accuracy",
+                          "time / ours exact", "time / ours hist"]))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="5,000 x 100 instead")
+    args = parser.parse_args()
+    n, d, T = (5_000, 100, 100) if args.quick else (20_000, 300, 100)
+    print(f"threads: {N_THREADS}")
+    X, y = make_classification(n_samples=n, n_features=d, n_informative=30,
+                               n_redundant=20, flip_y=0.05, random_state=0)
+    table(X, y, T, f"Real and Gentle AdaBoost, make_classification {n:,} x {d}, {T} rounds")
+    Xb, yb = load_breast_cancer(return_X_y=True)
+    table(Xb, yb, T, f"Real and Gentle AdaBoost, breast cancer (569 x 30), {T} rounds")
+
+
+if __name__ == "__main__":
+    main()
