@@ -137,3 +137,173 @@ def test_against_fine_ray_marching():
         first = np.where(wall, t[k], max_range)
         # the marcher overshoots the cell boundary by less than one step
         np.testing.assert_allclose(scans[i], np.minimum(first, max_range), atol=1.01 * step)
+
+
+# ------------------------------------------------------------------ hostile input
+def ranges_of(scans):
+    """The range array of simulated scans (an array or a LaserScans)."""
+    return np.asarray(getattr(scans, "ranges", scans))
+
+
+def cast(m, poses, **kwargs):
+    return ranges_of(m.simulate_scans(poses, **kwargs))
+
+
+def exact_ranges(blocked, gx, gy, angles, max_t):
+    """Independent reference in cell units: the nearest entry of the ray into any
+    blocked cell (slab intersection with every blocked cell's box), 0 inside one."""
+    rows, cols = np.nonzero(blocked)
+    lo_x, hi_x = cols.astype(float), cols + 1.0
+    lo_y, hi_y = rows.astype(float), rows + 1.0
+    out = np.full(len(angles), float(max_t))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for k, a in enumerate(angles):
+            dx, dy = np.cos(a), np.sin(a)
+            t1, t2 = (lo_x - gx) / dx, (hi_x - gx) / dx
+            t3, t4 = (lo_y - gy) / dy, (hi_y - gy) / dy
+            t_in = np.maximum(np.minimum(t1, t2), np.minimum(t3, t4))
+            t_out = np.minimum(np.maximum(t1, t2), np.maximum(t3, t4))
+            hit = (t_in <= t_out) & (t_out > 0)
+            if hit.any():
+                out[k] = min(max_t, max(0.0, t_in[hit].min()))
+    return out
+
+
+def test_pose_outside_the_map_sees_the_wall_in_front():
+    # a wall in column 5 of a 2 m x 2 m map; the sensor stands 0.5 m left of the map
+    occ = np.zeros((20, 20), dtype=np.uint8)
+    occ[:, 5] = 1
+    m = LabelledMap(occ, resolution=0.1)
+    scans = cast(m, [[-0.5, 1.03, 0.0]], n_beams=4, angle_min=0.0, max_range=5.0)
+    # facing +x: 0.5 m of outside, 0.5 m of free cells, then the wall at x = 0.5
+    assert scans[0, 0] == pytest.approx(1.0, rel=1e-12)
+    # the other three beams miss the map (or run along its outside) and read max_range
+    np.testing.assert_array_equal(scans[0, 1:], 5.0)
+    # the wall beyond max_range is not seen; an entry beyond it neither
+    assert cast(m, [[-0.5, 1.03, 0.0]], n_beams=1, angle_min=0.0,
+                max_range=0.9)[0, 0] == 0.9
+    assert cast(m, [[-0.5, 1.03, 0.0]], n_beams=1, angle_min=0.0,
+                max_range=0.4)[0, 0] == 0.4
+    # entering straight into a blocked cell: the range is the distance to the map's edge
+    occ[:, 0] = 1
+    m = LabelledMap(occ, resolution=0.1)
+    assert cast(m, [[-0.5, 1.03, 0.0]], n_beams=1, angle_min=0.0)[0, 0] == (
+        pytest.approx(0.5, rel=1e-12))
+    # from behind the map's right edge, looking back (-x): the wall at column 5
+    scans = cast(m, [[2.7, 1.03, np.pi]], n_beams=1, angle_min=0.0)
+    assert scans[0, 0] == pytest.approx(2.7 - 0.6, rel=1e-12)
+
+
+def test_poses_far_outside_the_map():
+    occ = square_room(5)
+    m = LabelledMap(occ, resolution=0.1)  # 1.2 m square with walls
+    far = 1e12
+    scans = cast(m, [[-far, 0.55, 0.0]], n_beams=2, angle_min=0.0,
+                 max_range=2 * far)
+    assert scans[0, 0] == pytest.approx(far, rel=1e-12)  # the outer face of the wall
+    assert scans[0, 1] == 2 * far  # facing away
+    # finite but huge coordinates miss the map and terminate
+    huge = cast(m, [[1e300, -1e300, 1.0]], n_beams=8, max_range=1e300)
+    np.testing.assert_array_equal(huge, 1e300)
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+@pytest.mark.parametrize("column", [0, 1, 2])
+def test_non_finite_poses_raise(bad, column):
+    m = LabelledMap(square_room(5), resolution=0.1)
+    poses = np.array([[0.5, 0.5, 0.0], [0.6, 0.6, 0.1], [0.4, 0.5, 0.2]])
+    poses[1, column] = bad
+    with pytest.raises(ValueError, match="poses must be finite.*pose 1"):
+        cast(m, poses, n_beams=8)
+
+
+def test_nan_heading_with_infinite_range_raises_instead_of_hanging():
+    m = LabelledMap(square_room(5), resolution=0.1)
+    with pytest.raises(ValueError, match="poses must be finite"):
+        cast(m, [[0.5, 0.5, np.nan]], n_beams=8, max_range=10.0)
+    with pytest.raises(ValueError, match="max_range"):
+        cast(m, [[0.5, 0.5, np.nan]], n_beams=8, max_range=np.inf)
+    with pytest.raises(ValueError, match="max_range"):
+        cast(m, [[0.5, 0.5, 0.0]], n_beams=8, max_range=np.inf)
+
+
+@pytest.mark.parametrize("angle_min", [np.nan, np.inf])
+def test_non_finite_angles_raise(angle_min):
+    m = LabelledMap(square_room(5), resolution=0.1)
+    with pytest.raises(ValueError, match="angles must be finite.*angle_min"):
+        cast(m, [[0.5, 0.5, 0.0]], n_beams=8, angle_min=angle_min)
+
+
+def test_cast_rays_validates_whatever_the_caller():
+    from skboostrange.maps._raycast import cast_rays
+
+    blocked = np.zeros((4, 4), dtype=np.uint8)
+    ok = dict(gx=[1.5], gy=[1.5], theta=[0.0], angles=[0.0, 1.0], max_t=3.0, scale=0.1)
+    np.testing.assert_allclose(cast_rays(blocked, **ok), 0.3)
+    for key, value, match in [
+        ("gx", [np.nan], "poses must be finite"),
+        ("gy", [np.inf], "poses must be finite"),
+        ("theta", [-np.inf], "poses must be finite"),
+        ("angles", [0.0, np.nan], "angles must be finite.*beam 1"),
+        ("max_t", np.inf, "max_range"),
+        ("max_t", np.nan, "max_range"),
+        ("max_t", -1.0, "max_range"),
+        ("scale", np.nan, "resolution"),
+        ("scale", 0.0, "resolution"),
+        ("gy", [1.0, 2.0], "same length"),
+        ("theta", [1.7e308], "overflows"),
+    ]:
+        args = dict(ok, **{key: value})
+        if key == "theta" and value == [1.7e308]:
+            args["angles"] = [1.7e308]
+        with pytest.raises(ValueError, match=match):
+            cast_rays(blocked, **args)
+    with pytest.raises(ValueError, match="2-D"):
+        cast_rays(np.zeros(4, dtype=np.uint8), **ok)
+    # no poses or no beams: an empty result
+    assert cast_rays(blocked, [], [], [], [0.0], 3.0, 1.0).shape == (0, 1)
+
+
+def test_against_exact_reference_with_poses_outside():
+    from skboostrange.maps._raycast import cast_rays
+
+    rng = np.random.RandomState(0)
+    blocked = (rng.uniform(size=(15, 23)) < 0.15).astype(np.uint8)
+    blocked[5:10, 8:14] = 0  # some free space
+    angles = 0.123 + 2 * np.pi * np.arange(29) / 29
+    # inside, on the free block, and outside on every side and corner
+    gx = np.array([10.3, 11.7, -3.2, 27.4, 11.1, 12.9, -4.4, 30.2, -0.6])
+    gy = np.array([7.6, 6.2, 7.3, 8.8, -5.1, 19.7, -2.9, 17.3, 16.1])
+    theta = rng.uniform(-np.pi, np.pi, len(gx))
+    for max_t in (4.0, 60.0):
+        got = cast_rays(blocked, gx, gy, theta, angles, max_t, 1.0, 1)
+        for i in range(len(gx)):
+            np.testing.assert_allclose(
+                got[i], exact_ranges(blocked, gx[i], gy[i], theta[i] + angles, max_t),
+                rtol=1e-10, atol=1e-10)
+    assert 0.3 < (got < 60.0).mean() < 0.9  # hits and misses both occur
+
+
+def test_long_cast_is_interruptible():
+    import signal
+
+    from skboostrange.maps._raycast import cast_rays
+
+    class Interrupted(Exception):
+        pass
+
+    def handler(signum, frame):
+        raise Interrupted
+
+    blocked = np.zeros((3000, 3000), dtype=np.uint8)  # no walls: rays cross the grid
+    n = 20000  # about 2e10 cell visits: minutes of work if it could not be stopped
+    centre = np.full(n, 1500.5)
+    angles = 0.1 + 2 * np.pi * np.arange(360) / 360
+    old = signal.signal(signal.SIGALRM, handler)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.3)
+        with pytest.raises(Interrupted):
+            cast_rays(blocked, centre, centre, np.zeros(n), angles, 1e7, 1.0, 1)
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)

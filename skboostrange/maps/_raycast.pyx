@@ -2,24 +2,75 @@
 
 import numpy as np
 
+from cpython.exc cimport PyErr_CheckSignals
 from cython.parallel cimport prange
-from libc.math cimport cos, sin, floor, fabs, INFINITY
+from libc.math cimport cos, sin, floor, INFINITY
+
+# Cell visits per block of poses cast without the GIL; Python signal handlers (Ctrl-C)
+# run between blocks, so a block takes milliseconds even on a large grid.
+cdef double _BLOCK_VISITS = 4.0e6
 
 
 cdef inline double _cast_one(const unsigned char[:, ::1] blocked, Py_ssize_t height,
                              Py_ssize_t width, double gx, double gy, double angle,
                              double max_t) noexcept nogil:
-    """Distance in cells from (gx, gy) along ``angle`` to the first blocked cell."""
+    """Distance in cells from (gx, gy) along ``angle`` to the first blocked cell.
+
+    Positions outside the grid march (in closed form) to the point where the ray
+    enters it, the outside counting as free; a ray that never enters, or enters
+    beyond ``max_t``, reads ``max_t``. The traversal visits at most
+    ``width + height + 1`` cells, whatever the inputs.
+    """
     cdef double dx = cos(angle)
     cdef double dy = sin(angle)
-    cdef Py_ssize_t ix = <Py_ssize_t> floor(gx)
-    cdef Py_ssize_t iy = <Py_ssize_t> floor(gy)
-    cdef Py_ssize_t step_x, step_y
+    cdef double w = <double> width
+    cdef double h = <double> height
+    cdef double t0 = 0.0, tx0, tx1, ty0, ty1, t1, ex, ey
+    cdef Py_ssize_t ix, iy, step_x, step_y, n_steps
+    cdef Py_ssize_t max_steps = width + height + 2
     cdef double t_max_x, t_max_y, t_delta_x, t_delta_y, t
-    if ix < 0 or iy < 0 or ix >= width or iy >= height:
-        return max_t
+    if 0.0 <= gx < w and 0.0 <= gy < h:
+        ix = <Py_ssize_t> floor(gx)
+        iy = <Py_ssize_t> floor(gy)
+    else:
+        # entry into the grid [0, w) x [0, h) by the slab method
+        if dx > 0:
+            tx0 = -gx / dx
+            tx1 = (w - gx) / dx
+        elif dx < 0:
+            tx0 = (w - gx) / dx
+            tx1 = -gx / dx
+        elif 0.0 <= gx < w:
+            tx0 = -INFINITY
+            tx1 = INFINITY
+        else:
+            return max_t
+        if dy > 0:
+            ty0 = -gy / dy
+            ty1 = (h - gy) / dy
+        elif dy < 0:
+            ty0 = (h - gy) / dy
+            ty1 = -gy / dy
+        elif 0.0 <= gy < h:
+            ty0 = -INFINITY
+            ty1 = INFINITY
+        else:
+            return max_t
+        t0 = tx0 if tx0 > ty0 else ty0
+        t1 = tx1 if tx1 < ty1 else ty1
+        if not (t0 < t1) or t1 <= 0.0:
+            return max_t  # the ray misses the grid or points away from it
+        if t0 < 0.0:
+            t0 = 0.0
+        if t0 >= max_t:
+            return max_t
+        ex = gx + t0 * dx
+        ey = gy + t0 * dy
+        # the entry point lies on the grid's boundary up to rounding: clamp its cell
+        ix = 0 if ex < 0.0 else (width - 1 if ex >= w else <Py_ssize_t> floor(ex))
+        iy = 0 if ey < 0.0 else (height - 1 if ey >= h else <Py_ssize_t> floor(ey))
     if blocked[iy, ix]:
-        return 0.0
+        return t0
     if dx > 0:
         step_x = 1
         t_delta_x = 1.0 / dx
@@ -44,7 +95,9 @@ cdef inline double _cast_one(const unsigned char[:, ::1] blocked, Py_ssize_t hei
         step_y = 0
         t_delta_y = INFINITY
         t_max_y = INFINITY
-    while True:
+    # every step crosses one cell boundary: a ray crosses at most width + height of
+    # them before it leaves the grid, so the bound only guards against rounding
+    for n_steps in range(max_steps):
         if t_max_x < t_max_y:
             t = t_max_x
             ix = ix + step_x
@@ -53,17 +106,59 @@ cdef inline double _cast_one(const unsigned char[:, ::1] blocked, Py_ssize_t hei
             t = t_max_y
             iy = iy + step_y
             t_max_y = t_max_y + t_delta_y
-        if t > max_t:
+        if not (t <= max_t):
             return max_t
         if ix < 0 or iy < 0 or ix >= width or iy >= height:
             return max_t
         if blocked[iy, ix]:
-            return t
+            return t if t > t0 else t0
+    return max_t
 
 
-def cast_rays(const unsigned char[:, ::1] blocked, const double[::1] gx,
-              const double[::1] gy, const double[::1] theta, const double[::1] angles,
-              double max_t, double scale, int n_threads=0):
+cdef void _cast_block(const unsigned char[:, ::1] blocked, const double[::1] gx,
+                      const double[::1] gy, const double[::1] theta,
+                      const double[::1] angles, double max_t, double scale,
+                      Py_ssize_t start, Py_ssize_t stop, int n_threads,
+                      double[:, ::1] res) noexcept nogil:
+    cdef Py_ssize_t height = blocked.shape[0]
+    cdef Py_ssize_t width = blocked.shape[1]
+    cdef Py_ssize_t m = angles.shape[0]
+    cdef Py_ssize_t i, k
+    if n_threads > 0:
+        for i in prange(start, stop, schedule="dynamic", chunksize=4,
+                        num_threads=n_threads):
+            for k in range(m):
+                res[i, k] = scale * _cast_one(blocked, height, width, gx[i], gy[i],
+                                              theta[i] + angles[k], max_t)
+    else:
+        for i in prange(start, stop, schedule="dynamic", chunksize=4):
+            for k in range(m):
+                res[i, k] = scale * _cast_one(blocked, height, width, gx[i], gy[i],
+                                              theta[i] + angles[k], max_t)
+
+
+def _check_poses(gx, gy, theta):
+    bad = ~(np.isfinite(gx) & np.isfinite(gy) & np.isfinite(theta))
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(
+            f"poses must be finite; {int(bad.sum())} pose(s) are not, the first is pose "
+            f"{i}: grid position ({float(gx[i])!r}, {float(gy[i])!r}) (the pose minus "
+            f"the map origin, over the resolution), heading {float(theta[i])!r}."
+        )
+
+
+def _check_angles(angles):
+    bad = ~np.isfinite(angles)
+    if bad.any():
+        k = int(np.flatnonzero(bad)[0])
+        raise ValueError(
+            f"angles must be finite; {int(bad.sum())} beam angle(s) are not, the first "
+            f"is beam {k}: {float(angles[k])!r} (check angle_min)."
+        )
+
+
+def cast_rays(blocked, gx, gy, theta, angles, max_t, scale, int n_threads=0):
     """Ranges of ``len(angles)`` rays from each grid position ``(gx, gy)``.
 
     ``blocked[iy, ix]`` is non-zero for cells that stop a ray; row ``iy`` grows with
@@ -71,27 +166,78 @@ def cast_rays(const unsigned char[:, ::1] blocked, const double[::1] gx,
     ray of pose ``i`` and beam ``k`` points at ``theta[i] + angles[k]``. Ranges are the
     distance to the boundary of the first blocked cell, capped at ``max_t`` (also for
     rays that leave the grid), multiplied by ``scale``.
+
+    A position outside the grid is cast as well: the ray travels through the outside
+    (which counts as free) to the point where it enters the grid and goes on from
+    there, so a wall in front of a sensor standing outside the map is seen; a ray that
+    misses the grid reads ``max_t``. A position inside a blocked cell reads 0.
+
+    Every ray visits at most ``width + height + 1`` cells. The poses are cast in
+    blocks without the GIL, and Python's signal handlers run between blocks, so a
+    long cast stops on Ctrl-C (``KeyboardInterrupt``).
+
+    Raises
+    ------
+    ValueError
+        When a pose (``gx``, ``gy``, ``theta``), a beam angle, ``max_t`` or ``scale``
+        is not finite (``max_t`` and ``scale`` must also be positive), when the
+        arrays' lengths differ, or when ``blocked`` is not 2-D.
     """
+    blocked = np.ascontiguousarray(blocked, dtype=np.uint8)
+    if blocked.ndim != 2:
+        raise ValueError(f"blocked must be a 2-D grid, got shape {blocked.shape}.")
+    gx = np.ascontiguousarray(gx, dtype=np.float64).reshape(-1)
+    gy = np.ascontiguousarray(gy, dtype=np.float64).reshape(-1)
+    theta = np.ascontiguousarray(theta, dtype=np.float64).reshape(-1)
+    angles = np.ascontiguousarray(angles, dtype=np.float64).reshape(-1)
     cdef Py_ssize_t n = gx.shape[0]
     cdef Py_ssize_t m = angles.shape[0]
-    cdef Py_ssize_t height = blocked.shape[0]
-    cdef Py_ssize_t width = blocked.shape[1]
     if gy.shape[0] != n or theta.shape[0] != n:
-        raise ValueError("gx, gy and theta must have the same length.")
+        raise ValueError(
+            "poses: gx, gy and theta must have the same length, got "
+            f"{gx.shape[0]}, {gy.shape[0]} and {theta.shape[0]}."
+        )
+    try:
+        max_t = float(max_t)
+        scale = float(scale)
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(
+            f"max_range (max_t={max_t!r}) and resolution (scale={scale!r}) must be "
+            "numbers."
+        ) from None
+    if not (np.isfinite(scale) and scale > 0):
+        raise ValueError(f"resolution (scale) must be finite and positive, got {scale!r}.")
+    if not (np.isfinite(max_t) and max_t > 0):
+        raise ValueError(
+            "max_range must be finite and positive; in cells (max_range / resolution) "
+            f"it is {max_t!r}."
+        )
+    _check_poses(gx, gy, theta)
+    _check_angles(angles)
+    with np.errstate(over="ignore"):
+        overflow = n and m and not np.isfinite(np.abs(theta).max() + np.abs(angles).max())
+    if overflow:
+        raise ValueError(
+            "poses: heading + beam angle overflows; give headings and angle_min in "
+            f"radians of moderate size (largest |theta| {float(np.abs(theta).max())!r})."
+        )
     out = np.empty((n, m), dtype=np.float64)
-    cdef double[:, ::1] res = out
-    cdef Py_ssize_t i, k
     if n == 0 or m == 0:
         return out
-    if n_threads > 0:
-        for i in prange(n, nogil=True, schedule="dynamic", chunksize=16,
-                        num_threads=n_threads):
-            for k in range(m):
-                res[i, k] = scale * _cast_one(blocked, height, width, gx[i], gy[i],
-                                              theta[i] + angles[k], max_t)
-    else:
-        for i in prange(n, nogil=True, schedule="dynamic", chunksize=16):
-            for k in range(m):
-                res[i, k] = scale * _cast_one(blocked, height, width, gx[i], gy[i],
-                                              theta[i] + angles[k], max_t)
+    cdef double[:, ::1] res = out
+    cdef const unsigned char[:, ::1] grid = blocked
+    cdef const double[::1] cgx = gx, cgy = gy, cth = theta, cang = angles
+    # cells visited per pose at most: bounded by the grid and by the ray's length
+    cdef double per_ray = min(<double> (blocked.shape[0] + blocked.shape[1] + 2),
+                              2.0 * max_t + 4.0)
+    cdef Py_ssize_t block = max(1, <Py_ssize_t> (_BLOCK_VISITS / (per_ray * m)))
+    cdef Py_ssize_t start = 0, stop
+    cdef double c_max_t = max_t, c_scale = scale
+    while start < n:
+        stop = min(n, start + block)
+        with nogil:
+            _cast_block(grid, cgx, cgy, cth, cang, c_max_t, c_scale, start, stop,
+                        n_threads, res)
+        PyErr_CheckSignals()
+        start = stop
     return out
