@@ -1,10 +1,12 @@
 """Labelled occupancy grids: loading (PNG/PGM + map_server YAML), poses, simulated scans."""
 
-import ast
+import math
 import numbers
 from pathlib import Path
 
 import numpy as np
+import yaml
+from PIL import Image
 from sklearn.utils import check_random_state
 
 __all__ = [
@@ -19,57 +21,69 @@ IPA_CLASS_VALUES = {77: "room", 115: "corridor", 179: "doorway"}
 
 FREE, OCCUPIED, UNKNOWN = 0, 1, 2
 
+#: map_server's defaults, also written by :meth:`LabelledMap.save`.
+_OCCUPIED_THRESH, _FREE_THRESH = 0.65, 0.196
+
 
 # --------------------------------------------------------------------------------------
 # image reading
 # --------------------------------------------------------------------------------------
-def _read_pnm(path):
-    """Read a binary or ASCII PGM/PPM (P2, P3, P5, P6) into a numpy array."""
-    data = Path(path).read_bytes()
-    magic = data[:2]
-    if magic not in (b"P2", b"P3", b"P5", b"P6"):
-        raise ValueError(f"{str(path)!r} is not a PGM/PPM file (magic {magic!r}).")
-    # header: magic, width, height, maxval, separated by whitespace, '#' comments
-    tokens, pos = [], 2
-    while len(tokens) < 3:
-        while pos < len(data) and data[pos : pos + 1].isspace():
-            pos += 1
-        if data[pos : pos + 1] == b"#":
-            while pos < len(data) and data[pos : pos + 1] not in (b"\n", b"\r"):
-                pos += 1
-            continue
-        start = pos
-        while pos < len(data) and not data[pos : pos + 1].isspace():
-            pos += 1
-        tokens.append(int(data[start:pos]))
-    width, height, maxval = tokens
-    channels = 3 if magic in (b"P3", b"P6") else 1
-    shape = (height, width, channels) if channels == 3 else (height, width)
-    count = width * height * channels
-    if magic in (b"P2", b"P3"):
-        values = np.array(data[pos:].split()[:count], dtype=np.int64)
-    else:
-        pos += 1  # exactly one whitespace byte after maxval
-        dtype = np.dtype(">u2") if maxval > 255 else np.dtype(np.uint8)
-        values = np.frombuffer(data, dtype=dtype, count=count, offset=pos)
-    if values.size != count:
-        raise ValueError(f"{str(path)!r}: truncated image data.")
-    values = values.reshape(shape)
-    return values.astype(np.uint8 if maxval <= 255 else np.uint16)
+def _open_image(path):
+    """Pixels of an image file as Pillow decodes them: (h, w) or (h, w, channels).
+
+    8-bit images give uint8, 16-bit ones uint16 (PGM/PPM with a ``maxval`` other than
+    255 or 65535 are scaled to that full range by Pillow). Alpha is dropped.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"path={str(path)!r} is not a file.")
+    try:
+        with Image.open(path) as img:
+            img.load()
+            mode = img.mode
+            if mode in ("L", "I;16", "I;16B", "I;16L", "I;16N", "I", "F"):
+                image = np.array(img)
+            elif mode in ("1", "LA", "La"):
+                image = np.array(img.convert("L"))
+            else:  # palette, RGB(A), CMYK, YCbCr, ...: the colour channels
+                image = np.array(img.convert("RGB"))
+    except MemoryError:
+        raise
+    except Exception as exc:  # Pillow raises OSError, SyntaxError, ValueError, ...
+        raise ValueError(f"{str(path)!r}: not a readable image ({exc}).") from exc
+    if image.dtype.kind == "f":
+        raise ValueError(
+            f"{str(path)!r}: floating-point pixels (mode {mode!r}); a map image needs "
+            "8- or 16-bit integer pixels."
+        )
+    if image.dtype != np.uint8:
+        lo, hi = (int(image.min()), int(image.max())) if image.size else (0, 0)
+        if lo < 0 or hi > 65535:
+            raise ValueError(
+                f"{str(path)!r}: pixel values in [{lo}, {hi}] (mode {mode!r}); a map "
+                "image needs 8- or 16-bit pixels (0..65535)."
+            )
+        image = image.astype(np.uint16)
+    if image.ndim == 2 and 0 in image.shape:
+        raise ValueError(f"{str(path)!r}: the image is empty (shape {image.shape}).")
+    return image
 
 
 def _write_pgm(path, image):
-    image = np.ascontiguousarray(image, dtype=np.uint8)
-    header = f"P5\n{image.shape[1]} {image.shape[0]}\n255\n".encode()
-    Path(path).write_bytes(header + image.tobytes())
+    """Write a binary PGM (8-bit, or 16-bit for uint16 pixels) with Pillow."""
+    image = np.ascontiguousarray(image)
+    if image.dtype != np.uint16:
+        image = image.astype(np.uint8)
+    Image.fromarray(image).save(path, format="PPM")
 
 
 def read_image(path):
-    """Read a grey-level map image (PNG, PGM, or anything pillow reads) as an array.
+    """Read a grey-level map image (PNG, PGM, or anything Pillow reads) as an array.
 
-    PGM/PPM files are read by a small built-in reader; other formats need pillow
-    (installed with matplotlib). Colour images are converted to grey by averaging the
-    channels; an alpha channel is dropped.
+    Images are decoded by Pillow. Colour images are converted to grey by averaging the
+    red, green and blue channels (as ROS ``map_server`` does); an alpha channel is
+    dropped. 16-bit images keep their 16 bits; a PGM whose ``maxval`` is neither 255
+    nor 65535 is scaled to that full range.
 
     Parameters
     ----------
@@ -79,7 +93,16 @@ def read_image(path):
     Returns
     -------
     image : ndarray of shape (height, width)
-        Pixel values as stored (uint8 for 8-bit images), row 0 at the top.
+        Pixel values, uint8 for 8-bit images and uint16 for 16-bit ones, row 0 at the
+        top.
+
+    Raises
+    ------
+    FileNotFoundError
+        When ``path`` is not a file.
+    ValueError
+        Naming the file, when it is not a readable image (truncated, garbage, unknown
+        format), is empty, or holds floating-point or more than 16-bit pixels.
 
     See Also
     --------
@@ -96,52 +119,141 @@ def read_image(path):
     array([[  0, 255,   0],
            [255, 255, 255]], dtype=uint8)
     """
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"path={str(path)!r} is not a file.")
-    with open(path, "rb") as f:
-        magic = f.read(2)
-    if magic in (b"P2", b"P3", b"P5", b"P6"):
-        image = _read_pnm(path)
-    else:
-        try:
-            from PIL import Image
-        except ImportError as exc:  # pragma: no cover - pillow comes with matplotlib
-            raise ImportError(
-                f"Reading {path.suffix} images needs pillow (pip install pillow); "
-                "PGM files are read without it."
-            ) from exc
-        with Image.open(path) as img:
-            if img.mode in ("I;16", "I;16B", "I"):
-                image = np.array(img)
-            else:
-                image = np.array(img.convert("L") if img.mode not in ("L",) else img)
+    image = _open_image(path)
     if image.ndim == 3:
-        image = image[..., :3].mean(axis=2).round().astype(np.uint8)
+        image = np.rint(image[..., :3].mean(axis=2)).astype(image.dtype)
     return image
 
 
-def _parse_map_yaml(path):
-    """Parse a ROS map_server YAML file (flat ``key: value`` lines)."""
-    try:  # use PyYAML when present, a small parser otherwise
-        import yaml
+def _number(value, where, *, positive=False, unit=False, text=True):
+    """``value`` as a finite float; with ``text`` a numeric string too (YAML quoting
+    does not change what map_server reads, and PyYAML reads ``1e-3``, without a dot,
+    as a string)."""
+    if (isinstance(value, (bool, np.bool_)) or value is None
+            or (isinstance(value, str) and not text)):
+        raise ValueError(f"{where} must be a number, got {value!r}.")
+    try:
+        number = float(value.strip() if isinstance(value, str) else value)
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"{where} must be a number, got {value!r}.") from None
+    if not math.isfinite(number):
+        raise ValueError(f"{where} must be finite, got {value!r}.")
+    if positive and not number > 0:
+        raise ValueError(f"{where} must be positive, got {value!r}.")
+    if unit and not 0 <= number <= 1:
+        raise ValueError(f"{where} must lie in [0, 1], got {value!r}.")
+    return number
 
-        with open(path) as f:
-            meta = yaml.safe_load(f)
-    except ImportError:
-        meta = {}
-        for raw in Path(path).read_text().splitlines():
-            line = raw.split("#", 1)[0].strip()
-            if not line or ":" not in line:
-                continue
-            key, value = (s.strip() for s in line.split(":", 1))
-            try:
-                meta[key] = ast.literal_eval(value)
-            except (ValueError, SyntaxError):
-                meta[key] = value.strip("'\"")
+
+def _origin(value, where, text=True):
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__"):
+        raise ValueError(f"{where} must be a sequence of 2 or 3 numbers, got {value!r}.")
+    if len(value) not in (2, 3):
+        raise ValueError(f"{where} must have 2 or 3 values, got {value!r}.")
+    origin = tuple(_number(v, where, text=text) for v in value)
+    if len(origin) == 2:
+        origin = origin + (0.0,)
+    if origin[2] != 0.0:
+        raise ValueError(f"{where}: yaw={origin[2]!r} is not supported; only axis-aligned "
+                         "maps (yaw 0).")
+    return origin
+
+
+def _flag(value, where):
+    """map_server's ``negate``: a boolean or 0/1 (also as strings)."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, numbers.Integral) and value in (0, 1):
+        return bool(value)
+    if isinstance(value, str) and value.strip().lower() in ("0", "1", "true", "false"):
+        return value.strip().lower() in ("1", "true")
+    raise ValueError(f"{where} must be 0, 1, true or false, got {value!r}.")
+
+
+def _pixel_value(value, where):
+    if isinstance(value, str):
+        value = value.strip()
+        if value.lstrip("+-").isdigit():
+            value = int(value)
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral) \
+            or not 0 <= value <= 65535:
+        raise ValueError(f"{where} must map pixel values 0..65535 to classes, got "
+                         f"the key {value!r}.")
+    return int(value)
+
+
+def _class_values(mapping, where):
+    """A non-empty ``{pixel value: class name}`` dict, checked, in the given order."""
+    if not isinstance(mapping, dict) or not mapping:
+        raise ValueError(f"{where} must map at least one pixel value to a class, got "
+                         f"{mapping!r}.")
+    out = {}
+    for value, name in mapping.items():
+        value = _pixel_value(value, where)
+        if not isinstance(name, str):
+            raise ValueError(f"{where}: the class of pixel value {value} must be a "
+                             f"string, got {name!r}.")
+        out[value] = name
+    return out
+
+
+def _parse_map_yaml(path):
+    """Parse a ROS map_server YAML file into checked fields.
+
+    Returns a dict with ``image`` (a Path relative to the file's folder when not
+    absolute) and, for the keys present, ``resolution``, ``origin``, ``negate``,
+    ``occupied_thresh``, ``free_thresh``, ``mode`` and the ``labels`` extension
+    (``{"image": Path, "class_values": dict}``). Every problem raises a ValueError
+    naming the file and the field.
+    """
+    path = Path(path)
+    name = repr(str(path))
+    try:
+        meta = yaml.safe_load(path.read_bytes())
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{name} is not a valid YAML file: {exc}") from None
+    except RecursionError:
+        raise ValueError(f"{name} is not a valid YAML file: nested too deeply.") from None
     if not isinstance(meta, dict) or "image" not in meta:
-        raise ValueError(f"{str(path)!r} is not a map_server YAML file (no 'image' key).")
-    return meta
+        raise ValueError(f"{name} is not a map_server YAML file (no 'image' field).")
+
+    def image_path(value, field):
+        if not isinstance(value, str) or not value.strip() or "\0" in value:
+            raise ValueError(f"{name}: field {field!r} must be an image file name, got "
+                             f"{value!r}.")
+        p = Path(value.strip())
+        return p if p.is_absolute() else path.parent / p
+
+    out = {"image": image_path(meta["image"], "image")}
+    if "resolution" in meta:
+        out["resolution"] = _number(meta["resolution"], f"{name}: field 'resolution'",
+                                    positive=True)
+    if "origin" in meta:
+        out["origin"] = _origin(meta["origin"], f"{name}: field 'origin'")
+    if "negate" in meta:
+        out["negate"] = _flag(meta["negate"], f"{name}: field 'negate'")
+    for field in ("occupied_thresh", "free_thresh"):
+        if field in meta:
+            out[field] = _number(meta[field], f"{name}: field {field!r}", unit=True)
+    if "mode" in meta:
+        mode = meta["mode"]
+        if mode not in ("trinary", "scale"):
+            raise ValueError(
+                f"{name}: field 'mode' is {mode!r}; this reader supports 'trinary' and "
+                "'scale' (read as trinary), not 'raw'."
+            )
+        out["mode"] = mode
+    if "labels" in meta:
+        section = meta["labels"]
+        if not isinstance(section, dict) or "image" not in section:
+            raise ValueError(f"{name}: field 'labels' must be a mapping with 'image' and "
+                             f"'class_values', got {section!r}.")
+        out["labels"] = {
+            "image": image_path(section["image"], "labels.image"),
+            "class_values": _class_values(section.get("class_values"),
+                                          f"{name}: field 'labels.class_values'"),
+        }
+    return out
 
 
 # --------------------------------------------------------------------------------------
@@ -163,9 +275,9 @@ class LabelledMap:
         Cell states: 0 free, 1 occupied, 2 unknown (booleans are read as
         occupied=True).
     resolution : float, default=0.05
-        Metres per cell.
+        Metres per cell (finite and positive).
     origin : sequence of 2 or 3 floats, default=(0, 0, 0)
-        World pose of the lower-left corner; a non-zero yaw is not supported.
+        World pose of the lower-left corner (finite); a non-zero yaw is not supported.
     labels : array-like of shape (height, width) of int, default=None
         Class index per cell into ``classes``, -1 for cells without a class.
     classes : sequence of str, default=None
@@ -215,17 +327,16 @@ class LabelledMap:
                 "occupancy values must be 0 (free), 1 (occupied) or 2 (unknown); got "
                 f"{np.unique(occupancy[bad])[:5].tolist()}."
             )
-        if not isinstance(resolution, numbers.Real) or not resolution > 0:
-            raise ValueError(f"resolution must be a positive number, got {resolution!r}.")
-        origin = tuple(float(v) for v in origin)
-        if len(origin) == 2:
-            origin = origin + (0.0,)
-        if len(origin) != 3:
-            raise ValueError(f"origin must have 2 or 3 values, got {origin!r}.")
-        if origin[2] != 0.0:
+        if (not isinstance(resolution, numbers.Real) or isinstance(resolution, bool)
+                or not math.isfinite(resolution) or not resolution > 0):
             raise ValueError(
-                f"origin yaw={origin[2]!r} is not supported; only axis-aligned maps."
+                f"resolution must be a finite positive number, got {resolution!r}."
             )
+        if (isinstance(origin, (str, bytes)) or not hasattr(origin, "__len__")
+                or not all(isinstance(v, numbers.Real) and not isinstance(v, bool)
+                           for v in origin)):
+            raise ValueError(f"origin must be a sequence of 2 or 3 numbers, got {origin!r}.")
+        origin = _origin(origin, "origin", text=False)
         self.occupancy = occupancy.astype(np.uint8)
         self.resolution = float(resolution)
         self.origin = origin
@@ -294,46 +405,95 @@ class LabelledMap:
         """Write the map as map_server files: ``name.pgm``, ``name.yaml`` and labels.
 
         The occupancy image uses map_saver's values (0 occupied, 254 free, 205
-        unknown); the label image ``name_labels.pgm`` uses ``class_values`` (default:
-        the ipa encoding, 0 for cells without a class). Both are read back by
-        :func:`load_labelled_map`.
+        unknown) and the YAML map_saver's fields (``negate: 0``, thresholds 0.65 and
+        0.196), so ROS ``map_server`` reads the grid as well. The label image
+        ``name_labels.pgm`` uses ``class_values`` (default: the ipa encoding) and, for
+        cells without a class, a pixel value that is neither 0 nor a class value (255
+        when free); it is 16-bit when a pixel value exceeds 255. The YAML also names
+        the label image and the classes in a ``labels`` field (``image`` and
+        ``class_values`` in the map's class order), which map_server ignores.
+
+        ``load_labelled_map(yaml_path)`` gives the map back exactly: occupancy,
+        labels (on every cell, also on occupied or unknown ones), classes in the same
+        order, resolution and origin (written with ``repr``, so every float survives).
+        Passing the label image explicitly, ``load_labelled_map(yaml_path,
+        labels_path)``, applies the usual rules for foreign label images instead
+        (cells that are not free get no class).
 
         Parameters
         ----------
         directory : str or path-like
             Existing folder.
         name : str
-            File stem.
+            File stem (no folder separators).
         class_values : dict of int -> str, default=None
-            Pixel value per class; default :data:`IPA_CLASS_VALUES`.
+            Pixel value (0..65535) per class; default :data:`IPA_CLASS_VALUES`.
+            Only the map's classes are written.
 
         Returns
         -------
         yaml_path, labels_path : pathlib.Path
             The YAML file and the label image (None without labels).
+
+        Examples
+        --------
+        >>> import numpy as np, tempfile
+        >>> from skboostrange.maps import LabelledMap, load_labelled_map
+        >>> occ = np.array([[1, 1, 1], [1, 0, 2]])
+        >>> m = LabelledMap(occ, resolution=0.05, origin=(-1.5, 2.0),
+        ...                 labels=[[-1, -1, -1], [-1, 0, -1]], classes=["room"])
+        >>> yaml_path, labels_path = m.save(tempfile.mkdtemp(), "m")
+        >>> back = load_labelled_map(yaml_path)
+        >>> back.occupancy.tolist(), back.labels.tolist(), back.origin
+        ([[1, 1, 1], [1, 0, 2]], [[-1, -1, -1], [-1, 0, -1]], (-1.5, 2.0, 0.0))
         """
         directory = Path(directory)
         if not directory.is_dir():
             raise FileNotFoundError(f"directory={str(directory)!r} is not a folder.")
+        if (not isinstance(name, str) or not name or name in (".", "..")
+                or any(c in name for c in "/\\\0")):
+            raise ValueError(f"name must be a file stem without folders, got {name!r}.")
         grey = np.choose(self.occupancy, [254, 0, 205]).astype(np.uint8)
         _write_pgm(directory / f"{name}.pgm", grey)
-        ox, oy, yaw = self.origin
-        (directory / f"{name}.yaml").write_text(
-            f"image: {name}.pgm\nresolution: {self.resolution!r}\n"
-            f"origin: [{ox!r}, {oy!r}, {yaw!r}]\nnegate: 0\n"
-            "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
-        )
+        meta = {
+            "image": f"{name}.pgm",
+            "resolution": float(self.resolution),
+            "origin": [float(v) for v in self.origin],
+            "negate": 0,
+            "occupied_thresh": _OCCUPIED_THRESH,
+            "free_thresh": _FREE_THRESH,
+            "mode": "trinary",
+        }
         labels_path = None
         if self.labels is not None:
-            mapping = IPA_CLASS_VALUES if class_values is None else dict(class_values)
-            value_of = {c: v for v, c in mapping.items()}
+            mapping = _class_values(
+                IPA_CLASS_VALUES if class_values is None else dict(class_values),
+                "class_values")
+            value_of = {}
+            for v, c in mapping.items():
+                value_of.setdefault(c, v)
             missing = [c for c in self.classes if c not in value_of]
             if missing:
                 raise ValueError(f"class_values has no pixel value for {missing!r}.")
-            lut = np.array([value_of[c] for c in self.classes] + [0], dtype=np.uint8)
+            used = [value_of[c] for c in self.classes]
+            wide = max(used) > 255 or len(set(used) | {0}) >= 256
+            top = 65535 if wide else 255
+            taken = set(used) | {0}
+            none = top if top not in taken else max(set(range(1, top + 1)) - taken)
+            dtype = np.uint16 if wide else np.uint8
+            lut = np.array(used + [none], dtype=dtype)
             labels_path = directory / f"{name}_labels.pgm"
-            _write_pgm(labels_path, lut[self.labels])  # -1 picks the trailing 0
-        return directory / f"{name}.yaml", labels_path
+            _write_pgm(labels_path, lut[self.labels])  # -1 picks the trailing value
+            meta["labels"] = {
+                "image": labels_path.name,
+                "class_values": {value_of[c]: str(c) for c in self.classes},
+            }
+        yaml_path = directory / f"{name}.yaml"
+        yaml_path.write_text(
+            yaml.safe_dump(meta, sort_keys=False, default_flow_style=None,
+                           allow_unicode=True)
+        )
+        return yaml_path, labels_path
 
     # ------------------------------------------------------------------ poses
     def sample_poses(self, method="stride", *, stride=10, n_poses=None, classes=None,
@@ -502,35 +662,68 @@ def load_labelled_map(occupancy, labels=None, *, class_values=None, resolution=N
     Parameters
     ----------
     occupancy : str or path-like or None
-        A map image (PNG/PGM) or a ROS ``map_server`` YAML file (``image``,
-        ``resolution``, ``origin``, ``negate``, ``occupied_thresh``, ``free_thresh``).
-        With ``None`` the label image alone gives the grid: pixels equal to
+        A map image (PNG/PGM, anything Pillow reads) or a ROS ``map_server`` YAML file
+        (``image``, ``resolution``, ``origin``, ``negate``, ``occupied_thresh``,
+        ``free_thresh``, ``mode``; other keys are ignored). The YAML is read with
+        PyYAML's ``safe_load``; ``image`` is relative to the YAML's folder. With
+        ``None`` the label image alone gives the grid: pixels equal to
         ``obstacle_value`` are occupied, every other pixel is free.
     labels : str or path-like, default=None
-        A label image of the same size; pixel values are mapped to class names by
-        ``class_values``. Free cells with a value outside the mapping have no class.
+        A label image of the same size (8 or 16 bits, grey); pixel values are mapped
+        to class names by ``class_values``. Free cells with a value outside the
+        mapping have no class, and cells that are not free have none either. When
+        None and the YAML has the ``labels`` field written by
+        :meth:`LabelledMap.save`, that label image is read with its classes, as
+        stored (labels on every cell, no obstacle rule).
     class_values : dict of int -> str, default=None
-        Pixel value -> class name; the default is the ipa encoding
-        ``{77: "room", 115: "corridor", 179: "doorway"}``.
+        Pixel value -> class name; the classes come in the order of the mapping's
+        values. Default: the YAML's ``labels.class_values`` when present, else the
+        ipa encoding ``{77: "room", 115: "corridor", 179: "doorway"}``.
     resolution : float, default=None
-        Metres per pixel; overrides the YAML; 0.05 when neither gives it.
+        Metres per pixel (finite, positive); overrides the YAML; 0.05 when neither
+        gives it.
     origin : sequence of float, default=None
-        Overrides the YAML's origin; ``(0, 0, 0)`` when neither gives it.
+        Overrides the YAML's origin (2 or 3 finite values, yaw 0); ``(0, 0, 0)`` when
+        neither gives it.
     occupied_thresh, free_thresh : float, default=None
         The map_server thresholds on the occupancy probability
-        ``p = (255 - value) / 255`` (``value / 255`` with ``negate``): occupied when
+        ``p = (255 - value) / 255`` (``value / 255`` with ``negate``; 65535 for
+        16-bit images; colour pixels use the mean of their channels): occupied when
         ``p > occupied_thresh`` (default 0.65), free when ``p < free_thresh`` (default
-        0.196), unknown otherwise.
+        0.196), unknown otherwise. Both in [0, 1], ``free_thresh <= occupied_thresh``.
     negate : bool, default=None
         The map_server ``negate`` flag (default False).
     obstacle_value : int, default=0
-        The label-image value of obstacles when ``occupancy`` is None.
+        The label-image value of obstacles.
 
     Returns
     -------
     grid : LabelledMap
         The map; a cell labelled ``obstacle_value`` in the label image is occupied even
         when the occupancy image calls it free.
+
+    Raises
+    ------
+    FileNotFoundError
+        When an image or YAML file, or the image a YAML names, does not exist.
+    ValueError
+        Naming the file and the field (or the parameter): a YAML that is not valid
+        YAML or has no ``image``; a ``resolution`` that is not a finite positive
+        number; an ``origin`` without 2 or 3 finite numbers or with a non-zero yaw;
+        thresholds outside [0, 1] or in the wrong order; a ``negate`` other than
+        0/1/true/false; a ``mode`` of ``raw``; an image that is truncated, garbage,
+        empty, floating-point or wider than 16 bits; a colour label image; images of
+        different sizes.
+
+    Notes
+    -----
+    Numbers given as strings in the YAML (``occupied_thresh: "0.65"``) are accepted
+    as the numbers they spell: map_server (yaml-cpp) reads them that way, and PyYAML
+    reads a number written without a dot, such as ``1e-3``, as a string. ``negate``
+    accepts booleans and 0/1 (also quoted). ``mode: scale`` is read with the trinary
+    rule: occupied and free cells are those of map_server, while the cells between
+    the thresholds, which map_server grades, are unknown. ``mode: raw`` (pixel values
+    that are occupancy percentages) is refused.
 
     See Also
     --------
@@ -556,38 +749,76 @@ def load_labelled_map(occupancy, labels=None, *, class_values=None, resolution=N
     (np.int64(2), 0.1, (1.0, 2.0, 0.0))
     """
     meta = {}
-    image = None
+    image = occupancy_name = None
     if occupancy is not None:
         occupancy = Path(occupancy)
         if occupancy.suffix.lower() in (".yaml", ".yml"):
             meta = _parse_map_yaml(occupancy)
-            image_path = Path(meta["image"])
-            if not image_path.is_absolute():
-                image_path = occupancy.parent / image_path
-            image = read_image(image_path)
+            if not meta["image"].is_file():
+                raise FileNotFoundError(
+                    f"{str(occupancy)!r}: field 'image' names {str(meta['image'])!r}, "
+                    "which is not a file."
+                )
+            occupancy_name = meta["image"]
         else:
-            image = read_image(occupancy)
-    res = resolution if resolution is not None else meta.get("resolution", 0.05)
-    org = origin if origin is not None else meta.get("origin", (0.0, 0.0, 0.0))
-    occ_t = occupied_thresh if occupied_thresh is not None else meta.get(
-        "occupied_thresh", 0.65)
-    free_t = free_thresh if free_thresh is not None else meta.get("free_thresh", 0.196)
-    neg = negate if negate is not None else bool(meta.get("negate", 0))
-    if not 0 <= free_t <= occ_t <= 1:
+            occupancy_name = occupancy
+        image = _open_image(occupancy_name)
+    where = {key: f"{str(occupancy)!r}: field {key!r}" for key in meta}
+    for key, value in (("resolution", resolution), ("origin", origin),
+                       ("occupied_thresh", occupied_thresh), ("free_thresh", free_thresh),
+                       ("negate", negate)):
+        if value is not None:
+            where[key] = key
+    res = 0.05 if resolution is None else _number(resolution, "resolution",
+                                                  positive=True, text=False)
+    res = meta.get("resolution", res) if resolution is None else res
+    org = (0.0, 0.0, 0.0) if origin is None else _origin(origin, "origin", text=False)
+    org = meta.get("origin", org) if origin is None else org
+    occ_t, free_t = (
+        meta.get(key, default) if value is None else _number(value, key, unit=True,
+                                                              text=False)
+        for key, value, default in (("occupied_thresh", occupied_thresh, _OCCUPIED_THRESH),
+                                    ("free_thresh", free_thresh, _FREE_THRESH))
+    )
+    neg = meta.get("negate", False) if negate is None else _flag(negate, "negate")
+    if not free_t <= occ_t:
         raise ValueError(
-            f"need 0 <= free_thresh <= occupied_thresh <= 1, got free_thresh={free_t!r}, "
-            f"occupied_thresh={occ_t!r}."
+            f"need free_thresh <= occupied_thresh, got free_thresh={free_t!r} "
+            f"({where.get('free_thresh', 'default')}), occupied_thresh={occ_t!r} "
+            f"({where.get('occupied_thresh', 'default')})."
         )
+    if isinstance(obstacle_value, (bool, np.bool_)) or not isinstance(
+            obstacle_value, numbers.Integral) or not 0 <= obstacle_value <= 65535:
+        raise ValueError(f"obstacle_value must be an integer pixel value in 0..65535, got "
+                         f"{obstacle_value!r}.")
+    stored = labels is None and "labels" in meta
+    if stored:
+        labels = meta["labels"]["image"]
+        if not labels.is_file():
+            raise FileNotFoundError(
+                f"{str(occupancy)!r}: field 'labels.image' names {str(labels)!r}, which "
+                "is not a file."
+            )
     label_image = None
     if labels is not None:
-        label_image = read_image(labels)
+        label_image = _open_image(labels)
+        if label_image.ndim == 3:
+            rgb = label_image[..., :3]
+            if (rgb != rgb[..., :1]).any():
+                raise ValueError(
+                    f"{str(labels)!r}: the label image has colour pixels (its channels "
+                    "differ); a label image holds one grey value per class."
+                )
+            label_image = rgb[..., 0]
     if image is None and label_image is None:
         raise ValueError("give an occupancy image, a label image, or both.")
     if image is not None:
         maxval = 65535.0 if image.dtype == np.uint16 else 255.0
-        value = image.astype(np.float64)
+        # colour: map_server's unrounded average of the channels
+        value = image[..., :3].mean(axis=2) if image.ndim == 3 else image.astype(
+            np.float64)
         p = value / maxval if neg else (maxval - value) / maxval
-        occ = np.full(image.shape, UNKNOWN, dtype=np.uint8)
+        occ = np.full(value.shape, UNKNOWN, dtype=np.uint8)
         occ[p > occ_t] = OCCUPIED
         occ[p < free_t] = FREE
     else:
@@ -596,19 +827,21 @@ def load_labelled_map(occupancy, labels=None, *, class_values=None, resolution=N
     if label_image is not None:
         if label_image.shape != occ.shape:
             raise ValueError(
-                f"the label image has shape {label_image.shape}, the occupancy image "
-                f"{occ.shape}."
+                f"the label image {str(labels)!r} has shape {label_image.shape}, the "
+                f"occupancy image {str(occupancy_name)!r} {occ.shape}."
             )
-        mapping = IPA_CLASS_VALUES if class_values is None else dict(class_values)
-        if not mapping:
-            raise ValueError("class_values must map at least one pixel value to a class.")
+        if class_values is not None:
+            mapping = _class_values(dict(class_values), "class_values")
+        elif "labels" in meta:
+            mapping = meta["labels"]["class_values"]
+        else:
+            mapping = IPA_CLASS_VALUES
         classes = list(dict.fromkeys(mapping.values()))
         lut = np.full(65536, -1, dtype=np.intp)
         for value, name in mapping.items():
             lut[int(value)] = classes.index(name)
         lab = lut[label_image.astype(np.intp)]
-        occ = occ.copy()
-        occ[label_image == obstacle_value] = OCCUPIED
-        lab[occ != FREE] = -1
-    return LabelledMap(occ, resolution=float(res), origin=tuple(org), labels=lab,
-                       classes=classes)
+        if not stored:
+            occ[label_image == obstacle_value] = OCCUPIED
+            lab[occ != FREE] = -1
+    return LabelledMap(occ, resolution=res, origin=org, labels=lab, classes=classes)
