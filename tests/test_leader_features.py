@@ -416,3 +416,85 @@ def test_transform_before_fit_raises():
 
     with pytest.raises(NotFittedError):
         LeaderTrackFeatures().transform(_straight(n=3))
+
+
+# ---------------------------------------------------------------- hostile input
+@pytest.mark.parametrize("scale", [1e154, 1e200, 1e300])
+def test_huge_positions_give_finite_features(scale):
+    # the squared distances overflowed at 1e154: distance and its std came out inf
+    X = _straight(n=30)
+    Y = X.copy()
+    for col in ("x", "y", "robot_x", "robot_y"):
+        Y[col] = X[col] * scale
+    out = LeaderTrackFeatures(smoother="diff").fit_transform(Y)
+    assert np.isfinite(out).all()
+    ref = LeaderTrackFeatures(smoother="diff").fit_transform(X)
+    # lengths scale, angles do not; speeds scale too (the times are the same)
+    lengths = [0, 2, 3, 5, 6, 7]
+    for block in (0, 8, 16):
+        cols = [block + k for k in lengths]
+        np.testing.assert_allclose(out[:, cols], ref[:, cols] * scale, rtol=1e-9,
+                                   atol=1e-9 * scale)
+        angles = [block + 1, block + 4]
+        np.testing.assert_allclose(out[:, angles], ref[:, angles], atol=1e-9)
+
+
+def test_window_std_of_a_spread_that_overflows_when_squared():
+    x = 1e200 * np.array([1.0, -1.0, 1.0, -1.0, 1.0, 1.0])
+    X = pd.DataFrame({"track_id": 0, "t": np.arange(6) * 0.5, "x": x, "y": 0.0,
+                      "robot_x": 0.0, "robot_y": 0.0, "robot_theta": 0.0,
+                      "robot_vx": 0.0, "robot_vy": 0.0})
+    out = LeaderTrackFeatures(smoother="diff").set_output(
+        transform="pandas").fit_transform(X)
+    sag = out["sagittal_displacement"].to_numpy()
+    for i in range(6):
+        w = slice(max(0, i - 4), i + 1)  # 2 s window at 0.5 s steps: 5 rows
+        expected = 1e200 * np.std(sag[w] / 1e200)
+        assert out["std_sagittal_displacement"].iloc[i] == pytest.approx(expected,
+                                                                         rel=1e-12)
+    # the state recovers once the huge values leave the window
+    Z = pd.concat([X, X.assign(t=X["t"] + 10, x=np.arange(6.0))], ignore_index=True)
+    res = LeaderTrackFeatures(smoother="diff").set_output(transform="pandas").fit_transform(Z)
+    tail = res["std_sagittal_displacement"].to_numpy()[-1]
+    assert tail == pytest.approx(np.std(np.arange(1.0, 6.0)), rel=1e-12)
+
+
+def test_features_that_still_overflow_raise_naming_the_columns():
+    X = _straight(n=5, dt=1e-3)
+    X["x"] = 1e306 * np.array([1.0, -1.0, 1.0, -1.0, 1.0])
+    with pytest.raises(ValueError, match=r"'speed' is not finite.*\['x', 'y', 't'\]"):
+        LeaderTrackFeatures(smoother="diff").fit_transform(X)
+    renamed = X.rename(columns={"t": "stamp"})
+    with pytest.raises(ValueError, match=r"'stamp'"):
+        LeaderTrackFeatures(smoother="kalman", columns={"t": "stamp"}).fit_transform(renamed)
+
+
+def test_fitted_model_scores_a_table_with_extra_columns():
+    X = _sim(n_runs=3)
+    y = X["label"].to_numpy()
+    feats = LeaderTrackFeatures().fit(X.drop(columns=["label", "situation"]))
+    ref = feats.transform(X)
+    # more columns, in another order, and fewer unrelated ones: the same features
+    wide = X.assign(confidence=0.9, sensor="front")[::-1].iloc[:, ::-1].iloc[::-1]
+    np.testing.assert_array_equal(feats.transform(wide), ref)
+    narrow = X[list(feats.input_columns_.values())]
+    np.testing.assert_array_equal(feats.transform(narrow), ref)
+    pipe = make_pipeline(LeaderTrackFeatures(), StumpAdaBoost(n_estimators=10)).fit(X, y)
+    assert pipe.predict(X.assign(extra=1.0, more="x")).shape == y.shape
+
+
+def test_fitted_columns_must_be_there_at_transform():
+    X = _straight(n=10, robot_v=True)
+    feats = LeaderTrackFeatures(smoother="diff").fit(X)
+    assert set(feats.input_columns_) >= {"robot_vx", "robot_vy"}
+    with pytest.raises(ValueError, match="robot_vx='robot_vx'.*fitted"):
+        feats.transform(X.drop(columns=["robot_vx", "robot_vy"]))
+    with pytest.raises(ValueError, match="robot_theta"):
+        feats.transform(X.drop(columns="robot_theta"))
+    # fitted without the robot's velocity: keeps differencing positions
+    plain = LeaderTrackFeatures(smoother="diff").fit(X.drop(columns=["robot_vx", "robot_vy"]))
+    wrong_v = X.assign(robot_vx=100.0, robot_vy=-100.0)
+    np.testing.assert_array_equal(plain.transform(wrong_v),
+                                  plain.transform(X.drop(columns=["robot_vx", "robot_vy"])))
+    with pytest.raises(ValueError, match="fit it again"):
+        plain.set_params(smoother="given").transform(X)

@@ -147,7 +147,12 @@ class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
     n_features_in_ : int
         Number of columns of the table seen in ``fit``.
     feature_names_in_ : ndarray of str
-        Column names of the table seen in ``fit``.
+        Column names of the table seen in ``fit`` (all of them, as in scikit-learn;
+        ``transform`` reads only ``input_columns_``).
+    input_columns_ : dict of str -> str
+        The columns read, by role: the required roles, ``vx``/``vy`` with
+        ``smoother="given"``, and ``robot_vx``/``robot_vy`` when both were in the
+        table seen in ``fit``.
 
     See Also
     --------
@@ -158,6 +163,15 @@ class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
 
     Notes
     -----
+    ``transform`` selects its columns by name, so a table may carry other columns
+    than the one seen in ``fit`` (a tracker's extra fields, labels), in any order:
+    they are ignored, like scikit-learn's ``ColumnTransformer`` ignores columns
+    added after fitting. The columns of ``input_columns_`` must be present (a
+    ``ValueError`` names the missing ones); in particular a transformer fitted with
+    the robot's velocity columns needs them again, and one fitted without them
+    keeps differencing the robot's positions even when they appear later, so that
+    a fitted transformer computes its features one way only.
+
     Rows may come in any order; the output follows the input's row order. A track of
     one row gets zero velocity (except with ``smoother="given"``), zero derivatives
     and zero standard deviations. Gaps in time are allowed: derivatives divide by the
@@ -167,6 +181,13 @@ class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
     update of the window's mean and sum of squared deviations, restarted on every
     track: constant features get exactly 0, and the rounding error scales with the
     spread inside the window, not with the values' magnitude or the track's length.
+
+    Finite input gives finite features or a ``ValueError``: norms use ``hypot`` and
+    windows whose squared deviations overflow are recomputed with scaled values, so
+    positions up to about 1e307 are fine; a feature that still overflows (e.g. a
+    velocity from positions 1e300 apart in 0.1 s, or times closer than float64
+    resolves) raises a ``ValueError`` naming the feature, the row and the input
+    columns it is computed from.
 
     Since the features of a row depend on the earlier rows of its track, split data
     by track or by run (e.g. :class:`~sklearn.model_selection.GroupKFold`), never
@@ -231,20 +252,29 @@ class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
             names.update(self.columns)
         return names
 
-    def _check_columns(self, frame):
-        names = self._column_names()
-        needed = list(_REQUIRED)
-        if self.smoother == "given":
-            needed += ["vx", "vy"]
-        missing = [f"{role}={names[role]!r}" for role in needed if names[role] not in frame]
+    def _check_columns(self, frame, used=None):
+        """The columns to read by role: those of ``used`` (fitted), else the roles
+        needed by the parameters plus the robot velocity when both columns exist."""
+        if used is None:
+            names = self._column_names()
+            roles = list(_REQUIRED)
+            if self.smoother == "given":
+                roles += ["vx", "vy"]
+            if names["robot_vx"] in frame and names["robot_vy"] in frame:
+                roles += ["robot_vx", "robot_vy"]
+            used = {role: names[role] for role in roles}
+            hint = "set them with the `columns` parameter"
+        else:
+            hint = "the transformer was fitted on a table with them"
+        missing = [f"{role}={name!r}" for role, name in used.items() if name not in frame]
         if missing:
             raise ValueError(
                 f"X is missing the column(s) {', '.join(missing)} (found columns "
-                f"{list(map(str, frame.columns))}); set them with the `columns` parameter."
+                f"{list(map(str, frame.columns))}); {hint}."
             )
         if len(frame) == 0:
             raise ValueError("X has 0 rows; LeaderTrackFeatures needs at least one row.")
-        return names
+        return used
 
     # ------------------------------------------------------------------ API
     @_fit_context(prefer_skip_nested_validation=True)
@@ -265,7 +295,7 @@ class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
         """
         frame = _as_frame(X)
         validate_data(self, frame, skip_check_array=True, reset=True)
-        self._check_columns(frame)
+        self.input_columns_ = self._check_columns(frame)
         return self
 
     def transform(self, X):
@@ -274,7 +304,8 @@ class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
         Parameters
         ----------
         X : DataFrame or structured ndarray of shape (n_rows,)
-            The observations, in any row order.
+            The observations, in any row order. The columns of ``input_columns_``
+            are selected by name; other columns are ignored.
 
         Returns
         -------
@@ -282,11 +313,13 @@ class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
             The features in the input's row order, columns as in
             :meth:`get_feature_names_out`.
         """
-        check_is_fitted(self, "n_features_in_")
+        check_is_fitted(self, "input_columns_")
         frame = _as_frame(X)
-        validate_data(self, frame, skip_check_array=True, reset=False)
-        names = self._check_columns(frame)
-        return self._compute(frame, names)
+        # no feature-name check against the whole fitted table: the columns are
+        # selected by name below, and the ones that matter must be there
+        names = self._check_columns(frame, used=self.input_columns_)
+        with np.errstate(over="ignore", invalid="ignore"):  # checked at the end
+            return self._compute(frame, names)
 
     def get_feature_names_out(self, input_features=None):
         """Get the names of the 24 output features.
@@ -352,9 +385,14 @@ class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
             t = self._numeric(frame, names["t"], "t")
         use = {role: self._numeric(frame, names[role], role) for role in _REQUIRED[2:]}
         if self.smoother == "given":
+            if "vx" not in names:
+                raise ValueError(
+                    "smoother='given' reads the vx, vy columns, which the transformer "
+                    "was not fitted with; fit it again after set_params."
+                )
             use["vx"] = self._numeric(frame, names["vx"], "vx")
             use["vy"] = self._numeric(frame, names["vy"], "vy")
-        robot_v_given = names["robot_vx"] in frame and names["robot_vy"] in frame
+        robot_v_given = "robot_vx" in names
         if robot_v_given:
             use["robot_vx"] = self._numeric(frame, names["robot_vx"], "robot_vx")
             use["robot_vy"] = self._numeric(frame, names["robot_vy"], "robot_vy")
@@ -425,9 +463,44 @@ class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
         _kernels.derivatives_and_stds(
             base, ts, start_of, win_start, _IS_ANGLE, np.arange(n, dtype=np.intp), out
         )
-        if order is None:
-            return out
-        # back to the input's row order (a gather of whole rows beats a scatter)
-        inverse = np.empty(n, dtype=np.intp)
-        inverse[order] = np.arange(n, dtype=np.intp)
-        return np.take(out, inverse, axis=0)
+        if order is not None:
+            # back to the input's row order (a gather of whole rows beats a scatter)
+            inverse = np.empty(n, dtype=np.intp)
+            inverse[order] = np.arange(n, dtype=np.intp)
+            out = np.take(out, inverse, axis=0)
+        if not np.isfinite(out).all():
+            self._raise_overflow(out, names, codes, uniques, t)
+        return out
+
+    def _raise_overflow(self, out, names, codes, uniques, t):
+        """Name the first non-finite feature and the input columns it comes from."""
+        row, col = (int(v[0]) for v in np.nonzero(~np.isfinite(out)))
+        feature = self.get_feature_names_out()[col]
+        base = BASE_FEATURES[col % len(BASE_FEATURES)]
+        if self.smoother == "given":
+            velocity = ["vx", "vy"]
+        else:
+            velocity = ["x", "y", "t"]
+        robot_velocity = (["robot_vx", "robot_vy"] if "robot_vx" in names
+                          else ["robot_x", "robot_y", "t"])
+        position = ["x", "y", "robot_x", "robot_y", "robot_theta"]
+        roles = {
+            "speed": velocity,
+            "relative_heading": velocity + ["robot_theta"],
+            "rel_vx": velocity + robot_velocity + ["robot_theta"],
+            "rel_vy": velocity + robot_velocity + ["robot_theta"],
+            "bearing": position,
+            "distance": position,
+        }.get(base, position if self.displacement_frame == "robot"
+              else ["x", "y", "robot_theta"] + velocity)
+        if col >= len(BASE_FEATURES):
+            roles = roles + ["t"]  # derivatives divide by the time step; windows use t
+        columns = [names[r] for r in dict.fromkeys(roles)]
+        track = uniques[codes[row]]
+        track = track.item() if isinstance(track, np.generic) else track
+        raise ValueError(
+            f"Feature {feature!r} is not finite in row {row} (track {track!r}, "
+            f"t={float(t[row])!r}): it is computed from the "
+            f"column(s) {columns}, whose values are too large, too far apart or too "
+            "close in time for float64; rescale them (e.g. to metres and seconds)."
+        )

@@ -3,7 +3,7 @@
 
 import numpy as np
 
-from libc.math cimport atan2, cos, fmod, sin, sqrt, M_PI
+from libc.math cimport atan2, cos, fabs, fmod, hypot, isfinite, sin, sqrt, M_PI
 
 ctypedef Py_ssize_t intp
 
@@ -95,7 +95,8 @@ def base_features(const double[::1] x, const double[::1] y, const double[::1] rx
                   const intp[::1] win_start, bint track_frame):
     """The 8 base features, (8, n), of rows in (track, t) order.
 
-    Robot frame x forward, y left: speed, relative heading (0 for a zero velocity),
+    Norms use ``hypot``, so distances and speeds do not overflow before their value
+    does. Robot frame x forward, y left: speed, relative heading (0 for a zero velocity),
     relative velocity (x, y), bearing, distance, lateral and sagittal displacement
     (robot frame, or along/across the candidate's heading at the window's first row
     when ``track_frame``; the robot's heading there if that velocity is zero).
@@ -108,7 +109,7 @@ def base_features(const double[::1] x, const double[::1] y, const double[::1] rx
         for i in range(n):
             c = cos(th[i])
             s = sin(th[i])
-            sp = sqrt(vx[i] * vx[i] + vy[i] * vy[i])
+            sp = hypot(vx[i], vy[i])
             out[0, i] = sp
             if sp > 0:
                 h = atan2(c * vy[i] - s * vx[i], c * vx[i] + s * vy[i])
@@ -125,10 +126,10 @@ def base_features(const double[::1] x, const double[::1] y, const double[::1] rx
             lat = c * dy - s * dx
             h = atan2(lat, sag)
             out[4, i] = M_PI if h == -M_PI else h
-            out[5, i] = sqrt(dx * dx + dy * dy)
+            out[5, i] = hypot(dx, dy)
             if track_frame:
                 j = win_start[i]
-                spj = sqrt(vx[j] * vx[j] + vy[j] * vy[j])
+                spj = hypot(vx[j], vy[j])
                 if spj > 0:
                     ch = vx[j] / spj
                     sh = vy[j] / spj
@@ -142,6 +143,31 @@ def base_features(const double[::1] x, const double[::1] y, const double[::1] rx
             out[6, i] = lat
             out[7, i] = sag
     return out_arr
+
+
+cdef double _scaled_std(const double[:, ::1] vals, intp j, intp i, intp k,
+                        double* mean_out, double* m2_out) noexcept nogil:
+    """Population std of ``vals[j:i + 1, k]`` without overflow, for windows whose
+    squared deviations exceed the float range: halved values (their differences stay
+    finite), deviations divided by the largest one. Also the window's mean and sum
+    of squared deviations (inf when that does not fit a float)."""
+    cdef intp q, n = i - j + 1
+    cdef double mu_h = 0.0, scale = 0.0, ssum = 0.0, d
+    for q in range(j, i + 1):
+        mu_h += (0.5 * vals[q, k]) / n
+    for q in range(j, i + 1):
+        d = fabs(0.5 * vals[q, k] - mu_h)
+        if d > scale:
+            scale = d
+    mean_out[0] = 2.0 * mu_h
+    if scale == 0.0:
+        m2_out[0] = 0.0
+        return 0.0
+    for q in range(j, i + 1):
+        d = (0.5 * vals[q, k] - mu_h) / scale
+        ssum += d * d
+    m2_out[0] = 4.0 * scale * scale * ssum
+    return 2.0 * (scale * sqrt(ssum / n))
 
 
 def derivatives_and_stds(const double[:, ::1] base, const double[::1] ts,
@@ -158,7 +184,8 @@ def derivatives_and_stds(const double[:, ::1] base, const double[::1] ts,
     The update works with deviations from the window's mean, and every
     ``max(64, window rows)`` rows the mean and squared deviations are recomputed
     exactly (two passes over the window), so rounding cannot drift along long tracks;
-    a window holding one row has std exactly 0.
+    a window holding one row has std exactly 0. When the squared deviations overflow
+    (a spread above ~1e154), that window is recomputed with scaled values instead.
     """
     cdef intp n = base.shape[1], m = base.shape[0], i, k, s0, j, r, jprev = 0
     cdef intp n_in = 0, since = 0, q
@@ -240,5 +267,8 @@ def derivatives_and_stds(const double[:, ::1] base, const double[::1] ts,
             inv_n = 1.0 / n_in
             for k in range(m):
                 var = m2[k] * inv_n
-                out[r, 2 * m + k] = sqrt(var) if var > 0 else 0.0
+                if isfinite(var) and isfinite(mean[k]):
+                    out[r, 2 * m + k] = sqrt(var) if var > 0 else 0.0
+                else:  # overflow: exact scaled recomputation, which also resets the state
+                    out[r, 2 * m + k] = _scaled_std(vals, j, i, k, &mean[k], &m2[k])
     return out
