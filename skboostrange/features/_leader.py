@@ -419,8 +419,8 @@ class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
             i = int(np.flatnonzero(dup)[0])
             raise ValueError(
                 f"Track {uniques[c[i]]!r} has {int(dup.sum())} duplicate timestamp(s) "
-                f"in total over all tracks (first: t={ts[i]!r}); a track needs one "
-                "row per time."
+                f"in column {names['t']!r}, in total over all tracks (first: "
+                f"t={ts[i]!r}); a track needs one row per time."
             )
         dt[first] = 1.0  # placeholder; derivatives are zeroed on first rows
         inv_dt = 1.0 / dt
