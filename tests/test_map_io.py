@@ -254,6 +254,17 @@ def test_save_round_trip_without_labels_and_with_wide_values(tmp_path):
         lab.save(tmp_path, "../w")
 
 
+def test_class_names_with_unusual_characters_survive(tmp_path):
+    # found by fuzzing: U+0085 (next line) was written raw and read back as a space
+    names = ["\x85", "caf\u00e9", " lead", "null", "1", "a: b", "\u2028", "\U0001f600"]
+    m = LabelledMap(np.zeros((1, len(names))), labels=[list(range(len(names)))],
+                    classes=names)
+    back = load_labelled_map(m.save(tmp_path, "u", class_values={
+        v + 1: c for v, c in enumerate(names)})[0])
+    assert list(back.classes) == names
+    np.testing.assert_array_equal(back.labels, m.labels)
+
+
 def test_free_unlabelled_cells_stay_free_after_a_classic_load(tmp_path):
     # cells without a class were written as 0 (the obstacle value) and came back occupied
     m = LabelledMap(np.zeros((2, 2)), labels=[[0, -1], [-1, 0]], classes=["room"])

@@ -490,8 +490,9 @@ class LabelledMap:
             }
         yaml_path = directory / f"{name}.yaml"
         yaml_path.write_text(
-            yaml.safe_dump(meta, sort_keys=False, default_flow_style=None,
-                           allow_unicode=True)
+            # ASCII with escapes: PyYAML writes some characters (U+0085) raw otherwise
+            # and reads them back as line breaks
+            yaml.safe_dump(meta, sort_keys=False, default_flow_style=None)
         )
         return yaml_path, labels_path
 
