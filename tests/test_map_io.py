@@ -4,7 +4,12 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from skboostrange.maps import LabelledMap, load_labelled_map, make_floor_plan, read_image
+from skboostrange.maps import LabelledMap, load_labelled_map, read_image
+
+try:  # the generators' home
+    from skboostrange.datasets import make_floor_plan
+except ImportError:  # pragma: no cover - older layout
+    from skboostrange.maps import make_floor_plan
 
 GREY = np.array([[0, 100, 205, 254]], dtype=np.uint8)  # occupied, unknown, unknown, free
 YAML = ("image: m.pgm\nresolution: 0.1\norigin: [-1.0, 2.0, 0.0]\nnegate: {negate}\n"
