@@ -8,15 +8,21 @@ Single process, single thread; each timing is the best of ``--repeat`` runs.
 """
 
 import argparse
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 from skboostrange.datasets import get_data_home, load_leg_tracker, make_people_scans
 from skboostrange.features import segment_features
-from skboostrange.features import _segment as feat_mod
+from skboostrange.features import SEGMENT_FEATURE_NAMES
 from skboostrange.scans import LaserScans, iter_rosbag, segment_scans
-from skboostrange.scans import _segments as seg_mod
+
+# the numpy reference implementations the tests compare the kernels with
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from reference.segment_features import features_numpy  # noqa: E402
+from reference.segmentation import segment_scans_numpy  # noqa: E402
 
 
 def best(fn, repeat):
@@ -64,15 +70,14 @@ def main():
     t_both, _ = best(lambda: segment_features(segment_scans(scans)), args.repeat)
     rows.append(("segmentation + 14 features (compiled)", S, t_both))
 
-    seg_mod._use_compiled = False
-    t_seg_np, segs_np = best(lambda: segment_scans(scans), max(1, args.repeat // 2))
-    seg_mod._use_compiled = True
-    rows.append(("segment_scans (numpy, vectorised)", S, t_seg_np))
-    names = list(feat_mod.SEGMENT_FEATURE_NAMES)
-    t_feat_np, _ = best(lambda: feat_mod._features_numpy(segs_np, names, 100.0),
+    t_seg_np, segs_np = best(lambda: segment_scans_numpy(scans), max(1, args.repeat // 2))
+    rows.append(("segment_scans (numpy reference, vectorised)", S, t_seg_np))
+    names = list(SEGMENT_FEATURE_NAMES)
+    t_feat_np, _ = best(lambda: features_numpy(segs_np, names, 100.0),
                         max(1, args.repeat // 2))
-    rows.append(("segment_features (numpy, vectorised)", S, t_feat_np))
-    rows.append(("segmentation + 14 features (numpy)", S, t_seg_np + t_feat_np))
+    rows.append(("segment_features (numpy reference, vectorised)", S, t_feat_np))
+    rows.append(("segmentation + 14 features (numpy reference)", S,
+                 t_seg_np + t_feat_np))
 
     print(f"Data: {source}; {S} scans, {len(segs)} segments "
           f"({len(segs) / S:.1f} per scan), {len(segs.points) / S:.0f} points per scan.\n")

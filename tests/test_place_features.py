@@ -293,7 +293,7 @@ def test_chunked_batches_equal_single_rows(room_scans):
 
 
 def test_compiled_moments_match_numpy(room_scans):
-    from skboostrange.features._polygon import polygon_moments_fast
+    from reference.polygon import polygon_moments_numpy
 
     rng = np.random.RandomState(4)
     cases = [room_scans, rng.uniform(0.1, 5, (20, 7)), np.full((2, 2), 3.0),
@@ -301,13 +301,13 @@ def test_compiled_moments_match_numpy(room_scans):
     for d in cases:
         ang = -np.pi + 2 * np.pi * np.arange(d.shape[1]) / d.shape[1]
         x, y = d * np.cos(ang), d * np.sin(ang)
-        ref, fast = polygon_moments(x, y), polygon_moments_fast(x, y)
+        ref, fast = polygon_moments_numpy(x, y), polygon_moments(x, y)
         for key in ref:
             np.testing.assert_allclose(fast[key], ref[key], rtol=1e-9, atol=1e-12,
                                        err_msg=key)
     # a clockwise polygon: same area and moments as its counter-clockwise twin
     x, y = _xy(rng.uniform(1, 2, 9), -np.pi + 2 * np.pi * np.arange(9) / 9)
-    ccw, cw = polygon_moments_fast(x, y), polygon_moments_fast(x[:, ::-1], y[:, ::-1])
+    ccw, cw = polygon_moments(x, y), polygon_moments(x[:, ::-1], y[:, ::-1])
     for key in ("area", "mu20", "mu02", "mu11", "mu30", "mu21"):
         np.testing.assert_allclose(cw[key], ccw[key], rtol=1e-12)
 

@@ -15,6 +15,8 @@ from skboostrange.datasets import make_people_scans
 from skboostrange.features import SEGMENT_FEATURE_NAMES, SegmentFeatures, segment_features
 from skboostrange.scans import LaserScans, Segments, segment_scans
 
+from reference.segment_features import features_numpy
+
 NAMES = list(SEGMENT_FEATURE_NAMES)
 
 
@@ -309,7 +311,7 @@ def test_pipeline_cross_validation_and_grid_search(data):
 
 
 def test_compiled_kernel_matches_numpy():
-    from skboostrange.features._segment import _features_compiled, _features_numpy
+    from skboostrange.features._segment import _features_compiled
 
     segs = segment_scans(make_people_scans(n_scans=30, n_beams=500, random_state=5),
                          min_points=1)
@@ -317,4 +319,4 @@ def test_compiled_kernel_matches_numpy():
                                            [[3, 1]], [[1, 0], [2, 0], [3, 0], [4, 0]]])
     for s in (segs, degenerate):
         np.testing.assert_allclose(_features_compiled(s, 100.0),
-                                   _features_numpy(s, NAMES, 100.0), rtol=1e-7, atol=1e-9)
+                                   features_numpy(s, NAMES, 100.0), rtol=1e-7, atol=1e-9)

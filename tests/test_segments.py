@@ -8,6 +8,8 @@ from sklearn.utils import _safe_indexing
 from skboostrange.datasets import make_people_scans
 from skboostrange.scans import LaserScans, Segments, label_segments, segment_scans
 
+from reference.segmentation import segment_scans_numpy
+
 
 def _reference_segments(r, angles, valid, jd, gap, min_points, full, range_max):
     """Plain per-scan walk over the valid beams (the spec's rule, written as a loop)."""
@@ -243,28 +245,63 @@ def test_simulated_labels_agree(segs):
 
 
 @pytest.mark.parametrize("full", [False, True])
-def test_compiled_and_numpy_segmentation_agree(monkeypatch, full):
-    import skboostrange.scans._segments as mod
-
+def test_compiled_and_numpy_segmentation_agree(full):
     rng = np.random.RandomState(7)
     scans = _random_scans(rng, 30, 120, full)
     for params in (dict(), dict(jump_distance=0.4, max_gap_beams=1, min_points=1),
                    dict(min_points=2, max_points=6)):
-        fast = segment_scans(scans, **params)
-        monkeypatch.setattr(mod, "_use_compiled", False)
-        slow = segment_scans(scans, **params)
-        monkeypatch.setattr(mod, "_use_compiled", True)
-        _same(fast, slow)
+        _same(segment_scans(scans, **params), segment_scans_numpy(scans, **params))
 
 
-def test_numpy_path_matches_reference(monkeypatch):
-    import skboostrange.scans._segments as mod
+def _edge_case_scans():
+    """Scans that exercise every branch of the walk: empty, single beams, seams, gaps."""
+    B = 36
+    wall = np.full((1, B), 3.0)
+    wall[0, 10:20] = 1.0
+    rng = np.random.RandomState(3)
+    sparse = np.where(rng.rand(5, 40) < 0.7, np.nan, rng.uniform(1, 3, (5, 40)))
+    return [
+        (LaserScans(np.full((3, 10), np.nan), 0.0, 0.1), {}),
+        (LaserScans(np.zeros((0, 10)), 0.0, 0.1), {}),
+        (LaserScans(np.array([[1.0]]), 0.0, 0.1), dict(min_points=1)),
+        (LaserScans(np.array([[1.0, np.nan]]), 0.0, np.pi), dict(min_points=1)),
+        (LaserScans(wall, 0.0, 2 * np.pi / B, range_max=10.0), dict(jump_distance=0.6)),
+        (LaserScans(np.full((2, B), 3.0), 0.0, 2 * np.pi / B), dict(jump_distance=0.6)),
+        (LaserScans(np.array([[2.0, 2.0, 2.0, 5.0, 2.0, 2.0, 2.0, np.nan, np.nan, 2.0,
+                               2.0, 9.0]]), 0.0, 0.005, range_max=10.0),
+         dict(min_points=2, max_gap_beams=2)),
+        (LaserScans(sparse, 0.0, 2 * np.pi / 40), dict(max_gap_beams=10, min_points=1)),
+        (LaserScans(sparse, 0.0, 0.01), dict(max_gap_beams=2**62, min_points=1,
+                                               jump_distance=5.0)),
+        (LaserScans(sparse, 0.0, 0.01), dict(min_points=2**62)),
+        # range_max unknown (the default): no-neighbour edges use the farthest return
+        (LaserScans(_random_scans(rng, 6, 50, False).ranges, -1.0, np.deg2rad(0.5)), {}),
+        (LaserScans(_random_scans(rng, 6, 48, True).ranges, -1.0, 2 * np.pi / 48), {}),
+    ]
 
-    monkeypatch.setattr(mod, "_use_compiled", False)
-    test_segmentation_matches_reference_walk(True, dict(jump_distance=0.15,
-                                                        max_gap_beams=3, min_points=3))
-    test_full_circle_seam_joins_one_segment()
-    test_degenerate_scans()
+
+def test_compiled_and_numpy_segmentation_agree_on_edge_cases():
+    for scans, params in _edge_case_scans():
+        _same(segment_scans(scans, **params), segment_scans_numpy(scans, **params))
+    # streaming with a previous batch
+    scans = make_people_scans(n_scans=12, n_beams=200, n_sequences=2, random_state=3)
+    _same(segment_scans(scans[3:], previous=scans[:3]),
+          segment_scans_numpy(scans[3:], previous=scans[:3]))
+
+
+def test_numpy_reference_matches_python_walk():
+    # the numpy reference itself against the beam-by-beam walk of this file
+    for full in (False, True):
+        rng = np.random.RandomState(11 + full)
+        scans = _random_scans(rng, 12, 90, full)
+        segs = segment_scans_numpy(scans, jump_distance=0.3, max_gap_beams=2, min_points=2)
+        valid = scans.valid_mask()
+        for s in range(scans.n_scans):
+            ref = _reference_segments(scans.ranges[s], scans.angles, valid[s], 0.3, 2, 2,
+                                      full, scans.range_max)
+            mine = [segs.beams[segs.offsets[k]:segs.offsets[k + 1]].tolist()
+                    for k in np.flatnonzero(segs.scan_index == s)]
+            assert mine == [x[0] for x in ref]
 
 
 def test_segments_pickle_round_trip(segs):
@@ -275,13 +312,10 @@ def test_segments_pickle_round_trip(segs):
     np.testing.assert_array_equal(back.scans.ranges, segs.scans.ranges)
 
 
-def test_full_circle_simulation_compiled_and_numpy_agree(monkeypatch):
-    import skboostrange.scans._segments as mod
-
+def test_full_circle_simulation_compiled_and_numpy_agree():
     scans = make_people_scans(n_scans=8, n_beams=720, fov=2 * np.pi, n_sequences=2,
                               random_state=11)
     assert scans.is_full_circle
     fast = segment_scans(scans)
     assert np.any(fast.first_beam > fast.last_beam)  # some segment crosses the seam
-    monkeypatch.setattr(mod, "_use_compiled", False)
-    _same(fast, segment_scans(scans))
+    _same(fast, segment_scans_numpy(scans))

@@ -1,4 +1,14 @@
-"""The decision-stump engine shared by every boosting estimator."""
+"""The decision-stump engine shared by every boosting estimator.
+
+``_search.StumpSearch`` drives the compiled kernels, one job per module:
+
+- ``_presort``: the presorted layout of the exact search (and its restriction to a
+  child's rows, and the side of every row at a split);
+- ``_binning``: feature values to bin indices for the histogram search;
+- ``_split_search``: the best threshold per feature, exact or by histogram, for the
+  halfline (one or more weight columns) and SAMME (multi-class) criteria;
+- ``_predict``: summed leaf values and sides of a list of fitted stumps.
+"""
 
 from skboostrange._stumps._search import (
     HalflineSplits,

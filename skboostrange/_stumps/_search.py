@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from skboostrange._stumps import _splitter
+from skboostrange._stumps import _binning, _predict, _presort, _split_search
 
 __all__ = ["StumpSearch", "HalflineSplits", "SammeStump", "stumps_decision", "stumps_sides"]
 
@@ -122,8 +122,8 @@ class StumpSearch:
         self._xs = np.empty_like(Xt)
         self._order = np.empty(Xt.shape, dtype=np.int32)
         self._boundary = np.empty(Xt.shape, dtype=np.uint8)
-        _splitter.finish_presort(Xt, o, active, not self._all_active, self.n_threads,
-                                 self._xs, self._order, self._boundary)
+        _presort.finish_presort(Xt, o, active, not self._all_active, self.n_threads,
+                               self._xs, self._order, self._boundary)
         self._n_valid = (~np.isnan(Xt)).sum(axis=1).astype(np.int32)
 
     def _prepare_hist(self, Xa, active, max_bins):
@@ -142,7 +142,7 @@ class StumpSearch:
         _run_blocks(make_edges, d, self.n_threads)
         self.bin_edges = edges
         self.n_bin_edges = n_edges
-        self._binned = _splitter.bin_columns(Xt, edges, n_edges, self.n_threads)
+        self._binned = _binning.bin_columns(Xt, edges, n_edges, self.n_threads)
         self._rows = active
         counts_src = self._binned if self._all_active else self._binned[:, active]
         nonempty = np.zeros((d, 256), dtype=np.uint8)
@@ -184,8 +184,8 @@ class StumpSearch:
         child._xs = np.empty(shape)
         child._order = np.empty(shape, dtype=np.int32)
         child._boundary = np.empty(shape, dtype=np.uint8)
-        _splitter.filter_presort(self._xs, self._order, new_index, child.n_threads,
-                                 child._xs, child._order, child._boundary)
+        _presort.filter_presort(self._xs, self._order, new_index, child.n_threads,
+                               child._xs, child._order, child._boundary)
         child._n_valid = (~np.isnan(child._xs)).sum(axis=1).astype(np.int32)
         return child
 
@@ -215,9 +215,9 @@ class StumpSearch:
             cols = [np.ascontiguousarray(v[:, k]) for k in range(K)]
             if K == 1:
                 g_right, g_left, m = np.empty(d), np.empty(d), np.empty(d)
-                _splitter.halfline_gains_1(self._order, self._boundary, self._n_valid,
-                                           cols[0], float(total[0]), self.n_threads,
-                                           g_right, g_left, m)
+                _split_search.halfline_gains_1(self._order, self._boundary, self._n_valid,
+                                               cols[0], float(total[0]), self.n_threads,
+                                               g_right, g_left, m)
                 gain[:, 0] = np.maximum(g_right, g_left) + np.maximum(m, 0.0)
                 nan_mass[:, 0] = m
             else:
@@ -227,8 +227,9 @@ class StumpSearch:
                     v4 = np.zeros((v.shape[0], 4))
                     v4[:, :width] = v[:, k0:k0 + width]
                     low, high, m = np.empty((d, 4)), np.empty((d, 4)), np.empty((d, 4))
-                    _splitter.halfline_gains_4(self._order, self._boundary, self._n_valid,
-                                               v4, self.n_threads, low, high, m)
+                    _split_search.halfline_gains_4(self._order, self._boundary,
+                                                   self._n_valid, v4, self.n_threads,
+                                                   low, high, m)
                     ks = slice(k0, k0 + width)
                     low, high, m = low[:, :width], high[:, :width], m[:, :width]
                     best = np.maximum(total[ks] - m - low, high)  # right, left regions
@@ -237,9 +238,9 @@ class StumpSearch:
                     nan_mass[:, ks] = m
 
             def locate(j, k):
-                _, t, r = _splitter.locate_1(self._xs, self._order, self._boundary,
-                                             self._n_valid, cols[k], float(total[k]),
-                                             float(tol[k]), int(j))
+                _, t, r = _split_search.locate_1(self._xs, self._order, self._boundary,
+                                                 self._n_valid, cols[k], float(total[k]),
+                                                 float(tol[k]), int(j))
                 return t, r
 
             return HalflineSplits(gain, nan_mass, total, locate=locate)
@@ -247,14 +248,14 @@ class StumpSearch:
         right = np.empty((d, K), dtype=np.uint8)
         if K == 1:
             g, t, r, m = gain[:, 0], thr[:, 0], right[:, 0], nan_mass[:, 0]
-            _splitter.halfline_hist_1(self._binned, self._rows, self._all_active,
-                                      self.bin_edges, self._nonempty, self._last_bin,
-                                      v[:, 0], float(tol[0]), self.n_threads, g, t, r, m)
+            _split_search.halfline_hist_1(self._binned, self._rows, self._all_active,
+                                          self.bin_edges, self._nonempty, self._last_bin,
+                                          v[:, 0], float(tol[0]), self.n_threads, g, t, r, m)
             gain, thr, right, nan_mass = g[:, None], t[:, None], r[:, None], m[:, None]
         else:
-            _splitter.halfline_hist(self._binned, self._rows, self.bin_edges, self._nonempty,
-                                    self._last_bin, v, tol, self.n_threads,
-                                    gain, thr, right, nan_mass)
+            _split_search.halfline_hist(self._binned, self._rows, self.bin_edges,
+                                        self._nonempty, self._last_bin, v, tol,
+                                        self.n_threads, gain, thr, right, nan_mass)
         return HalflineSplits(gain, nan_mass, total, thr, right.astype(bool))
 
     def samme(self, v):
@@ -271,11 +272,12 @@ class StumpSearch:
         thr = np.empty(d)
         nan_right = np.empty(d, dtype=np.uint8)
         if self.splitter == "exact":
-            _splitter.samme_exact(self._xs, self._order, self._n_valid, v, total, tol,
-                                  self.n_threads, gain, thr, nan_right)
+            _split_search.samme_exact(self._xs, self._order, self._n_valid, v, total, tol,
+                                      self.n_threads, gain, thr, nan_right)
         else:
-            _splitter.samme_hist(self._binned, self._rows, self.bin_edges, self._nonempty,
-                                 self._last_bin, v, tol, self.n_threads, gain, thr, nan_right)
+            _split_search.samme_hist(self._binned, self._rows, self.bin_edges,
+                                     self._nonempty, self._last_bin, v, tol,
+                                     self.n_threads, gain, thr, nan_right)
         j = best_index(gain, tol)
         if j < 0:
             return None
@@ -303,8 +305,8 @@ class StumpSearch:
         """
         if self.splitter == "exact":
             out = np.zeros(self.n_samples, dtype=np.uint8)
-            _splitter.presorted_sides(self._xs, self._order, self._n_valid, int(feature),
-                                      float(threshold), bool(nan_right), out)
+            _presort.presorted_sides(self._xs, self._order, self._n_valid, int(feature),
+                                    float(threshold), bool(nan_right), out)
             return out.view(bool)
         col = self._binned[feature]
         b = np.searchsorted(self.bin_edges[feature, : self.n_bin_edges[feature]],
@@ -391,7 +393,7 @@ def _as_u8(mask):
 def stumps_decision(X, features, thresholds, nan_right, left_values, right_values,
                     n_threads=1):
     """Sum of the stumps' leaf values for every row of X: shape (n_samples, K)."""
-    return _splitter.stumps_decision(
+    return _predict.stumps_decision(
         X, np.ascontiguousarray(features, dtype=np.intp),
         np.ascontiguousarray(thresholds, dtype=np.float64), _as_u8(nan_right),
         np.ascontiguousarray(left_values, dtype=np.float64),
@@ -400,7 +402,7 @@ def stumps_decision(X, features, thresholds, nan_right, left_values, right_value
 
 def stumps_sides(X, features, thresholds, nan_right, n_threads=1):
     """Boolean (n_samples, T): True where a row goes right at stump t."""
-    return _splitter.stumps_sides(
+    return _predict.stumps_sides(
         X, np.ascontiguousarray(features, dtype=np.intp),
         np.ascontiguousarray(thresholds, dtype=np.float64), _as_u8(nan_right),
         int(n_threads)).view(bool)

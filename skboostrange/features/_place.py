@@ -7,8 +7,10 @@ from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
 from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import _check_feature_names_in, check_is_fitted, validate_data
 
-from skboostrange.features._lines import beams_on_lines, capped_diff_stats, minima_pair
-from skboostrange.features._polygon import hu_invariants, polygon_moments_fast
+from skboostrange.features._line_extraction import beams_on_lines
+from skboostrange.features._range_differences import capped_diff_stats
+from skboostrange.features._range_minima import minima_pair
+from skboostrange.features._polygon import hu_invariants, polygon_moments
 
 __all__ = ["PlaceScanFeatures"]
 
@@ -277,7 +279,7 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
         pair = minima_pair(d)
         cols += [pair[:, 0], pair[:, 1]]
         # ---- set P
-        mom = polygon_moments_fast(x, y)
+        mom = polygon_moments(x, y)
         area, perim = mom["area"], mom["perimeter"]
         valid = mom["valid"]
         safe_p = np.where(perim > 0, perim, 1.0)

@@ -7,21 +7,8 @@ from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
 from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import check_is_fitted
 
-from skboostrange.features._geometry import (
-    fit_circle_kasa,
-    fit_line_tls,
-    group_mean,
-    group_median,
-    group_sum,
-    polyline_steps,
-    turning_geometry,
-)
+from skboostrange.features._segment_kernels import segment_features_kernel
 from skboostrange.scans._segments import Segments
-
-try:  # the compiled kernel; the numpy code below computes the same values
-    from skboostrange.features._segment_fast import segment_features_kernel as _kernel
-except ImportError:  # pragma: no cover - only without a build
-    _kernel = None
 
 __all__ = ["SegmentFeatures", "segment_features", "SEGMENT_FEATURE_NAMES"]
 
@@ -77,11 +64,9 @@ def _resolve_features(features):
 def segment_features(segments, features=None, *, max_radius=100.0):
     """Compute the segment features of Arras et al. (2007) for every segment at once.
 
-    A compiled kernel makes one pass per segment over the flat point arrays; the
-    same values are also available from a pure numpy implementation (whole-batch
-    segment reductions with ``np.add.reduceat``, used when the kernel is not built),
-    and the tests check that both agree. See :class:`SegmentFeatures` for the
-    definitions.
+    A compiled kernel makes one pass per segment over the flat point arrays (the
+    tests compare it with an independent implementation in whole-batch numpy segment
+    reductions). See :class:`SegmentFeatures` for the definitions.
 
     Parameters
     ----------
@@ -115,16 +100,21 @@ def segment_features(segments, features=None, *, max_radius=100.0):
     names = _resolve_features(features)
     if not (isinstance(max_radius, numbers.Real) and max_radius > 0):
         raise ValueError(f"max_radius must be a positive number; got {max_radius!r}.")
-    if _kernel is not None and len(segments):
+    if len(segments):
         X = _features_compiled(segments, max_radius)
         X = X[:, [SEGMENT_FEATURE_NAMES.index(k) for k in names]]
     else:
-        X = _features_numpy(segments, names, max_radius)
+        X = np.zeros((0, len(names)))
     # the spec wants finite outputs; anything non-finite here would be a bug upstream
     # (e.g. infinite coordinates), so it is reported rather than hidden
     if not np.all(np.isfinite(X)):
         bad = [names[j] for j in np.flatnonzero(~np.all(np.isfinite(X), axis=0))]
-        raise ValueError(f"non-finite segment features {bad}: check the input points.")
+        hint = "check the input points"
+        if {"jump_prev", "jump_next"} & set(bad):
+            hint += (" and the neighbour ranges (Segments.prev_range / next_range, which "
+                     "segment_scans takes from the scans' range_max or, when range_max "
+                     "is infinite, from the largest valid range of the scan)")
+        raise ValueError(f"non-finite segment features {bad}: {hint}.")
     return X
 
 
@@ -132,99 +122,16 @@ def _features_compiled(segments, max_radius):
     """All 14 features with the compiled one-pass-per-segment kernel."""
     out = np.empty((len(segments), len(SEGMENT_FEATURE_NAMES)))
     f64 = np.float64
-    _kernel(np.ascontiguousarray(segments.points, dtype=f64),
-            np.ascontiguousarray(segments.ranges, dtype=f64),
-            np.ascontiguousarray(segments.prev_scan_ranges, dtype=f64),
-            np.ascontiguousarray(segments.offsets, dtype=np.int64),
-            np.ascontiguousarray(segments.prev_range, dtype=f64),
-            np.ascontiguousarray(segments.next_range, dtype=f64),
-            np.ascontiguousarray(segments.dt, dtype=f64),
-            float(max_radius), _RCOND, out)
+    segment_features_kernel(
+        np.ascontiguousarray(segments.points, dtype=f64),
+        np.ascontiguousarray(segments.ranges, dtype=f64),
+        np.ascontiguousarray(segments.prev_scan_ranges, dtype=f64),
+        np.ascontiguousarray(segments.offsets, dtype=np.int64),
+        np.ascontiguousarray(segments.prev_range, dtype=f64),
+        np.ascontiguousarray(segments.next_range, dtype=f64),
+        np.ascontiguousarray(segments.dt, dtype=f64),
+        float(max_radius), _RCOND, out)
     return out
-
-
-def _features_numpy(segments, names, max_radius):
-    """The selected features with whole-batch numpy segment reductions."""
-    wanted = set(names)
-    pts = segments.points
-    off = segments.offsets
-    n = np.diff(off)
-    nf = n.astype(np.float64)
-    m = len(n)
-    cols = {}
-    if m == 0:
-        return np.zeros((0, len(names)))
-
-    with np.errstate(invalid="ignore", divide="ignore"):
-        if "n_points" in wanted:
-            cols["n_points"] = nf
-        if wanted & {"std", "linearity"}:
-            centroid, _, lin = fit_line_tls(pts, off)
-            if "linearity" in wanted:
-                cols["linearity"] = lin
-            if "std" in wanted:
-                d = pts - np.repeat(centroid, n, axis=0)
-                ss = group_sum(d[:, 0] ** 2 + d[:, 1] ** 2, off)
-                cols["std"] = np.sqrt(ss / np.maximum(nf - 1, 1))
-        if "mad_from_median" in wanted:
-            med = np.column_stack([group_median(pts[:, 0], off),
-                                   group_median(pts[:, 1], off)])
-            d = pts - np.repeat(med, n, axis=0)
-            cols["mad_from_median"] = group_mean(np.hypot(d[:, 0], d[:, 1]), off)
-        if "jump_prev" in wanted:
-            cols["jump_prev"] = segments.ranges[off[:-1]] - segments.prev_range
-        if "jump_next" in wanted:
-            cols["jump_next"] = segments.ranges[off[1:] - 1] - segments.next_range
-        if "width" in wanted:
-            d = pts[off[1:] - 1] - pts[off[:-1]]
-            cols["width"] = np.hypot(d[:, 0], d[:, 1])
-        if wanted & {"circularity", "radius"}:
-            _, rad, circ = fit_circle_kasa(pts, off, max_radius=max_radius, rcond=_RCOND)
-            cols["circularity"] = circ
-            cols["radius"] = rad
-        if wanted & {"boundary_length", "boundary_regularity"}:
-            steps, soff = polyline_steps(pts, off)
-            ns = np.diff(soff)
-            has = ns > 0
-            # groups of one point have no step: sum over an empty range is 0
-            length = np.zeros(m)
-            sq = np.zeros(m)
-            if steps.size:
-                starts = soff[:-1][has]
-                length[has] = np.add.reduceat(steps, starts)
-                mean_step = np.zeros(m)
-                mean_step[has] = length[has] / ns[has]
-                dev = steps - np.repeat(mean_step, ns)
-                sq[has] = np.add.reduceat(dev * dev, starts)
-            cols["boundary_length"] = length
-            cols["boundary_regularity"] = np.sqrt(sq / np.maximum(ns - 1, 1))
-        if wanted & {"mean_curvature", "mean_angular_difference"}:
-            curv, turn, toff = turning_geometry(pts, off)
-            nt = np.diff(toff)
-            has = nt > 0
-            mc = np.zeros(m)
-            ma = np.zeros(m)
-            if curv.size:
-                starts = toff[:-1][has]
-                mc[has] = np.add.reduceat(curv, starts) / nt[has]
-                # a leg bulging toward the sensor turns clockwise in counter-clockwise
-                # beam order: the sign is flipped so that it is positive
-                ma[has] = -np.add.reduceat(turn, starts) / nt[has]
-            cols["mean_curvature"] = mc
-            cols["mean_angular_difference"] = ma
-        if "mean_speed" in wanted:
-            prev = segments.prev_scan_ranges
-            usable = np.isfinite(prev)
-            dt_ok = np.isfinite(segments.dt) & (segments.dt > 0)
-            diff = np.where(usable, segments.ranges - np.where(usable, prev, 0.0), 0.0)
-            cnt = group_sum(usable.astype(np.float64), off)
-            tot = group_sum(diff, off)
-            speed = np.zeros(m)
-            ok = dt_ok & (cnt > 0)
-            speed[ok] = tot[ok] / cnt[ok] / segments.dt[ok]
-            cols["mean_speed"] = speed
-
-    return np.column_stack([cols[name] for name in names])
 
 
 class SegmentFeatures(TransformerMixin, BaseEstimator):
@@ -238,7 +145,9 @@ class SegmentFeatures(TransformerMixin, BaseEstimator):
     2. ``std``: ``sqrt(sum ||x_j - mean||^2 / (n - 1))`` (0 for n = 1).
     3. ``mad_from_median``: ``mean ||x_j - med||``, med the per-axis median.
     4. ``jump_prev``: ``r(first beam) - r(previous valid beam)``, the previous beam
-       taken within ``max_gap_beams + 1`` beams, else ``range_max``.
+       taken within ``max_gap_beams + 1`` beams; without one (scan edge, run of
+       no-returns) the scans' ``range_max``, or the largest valid range of the scan
+       when ``range_max`` is infinite (see :func:`~skboostrange.scans.segment_scans`).
     5. ``jump_next``: the same after the last beam.
     6. ``width``: ``||x_n - x_1||``.
     7. ``linearity``: sum of squared orthogonal distances to the total-least-squares

@@ -6,12 +6,7 @@ import numpy as np
 
 from skboostrange.scans._scan import LaserScans
 
-try:  # compiled per-scan walk; _segment_numpy computes the same segments
-    from skboostrange.scans._segment_fast import segment_kernel as _kernel
-except ImportError:  # pragma: no cover - only without a build
-    _kernel = None
-
-_use_compiled = True  # the tests switch it off to check the numpy implementation
+from skboostrange.scans._segmentation import segment_kernel
 
 __all__ = ["Segments", "segment_scans", "label_segments"]
 
@@ -59,8 +54,10 @@ class Segments:
         Range of the same beam in the previous scan of the sequence (NaN when that
         beam was a no-return or there is no previous scan).
     prev_range, next_range : ndarray of shape (n_segments,)
-        Range of the neighbouring valid beam before the first / after the last point
-        (``range_max`` when there is none within ``max_gap_beams + 1`` beams).
+        Range of the neighbouring valid beam before the first / after the last point.
+        When there is none within ``max_gap_beams + 1`` beams (a scan edge or a run
+        of no-returns): the scans' ``range_max``, or, when ``range_max`` is infinite
+        (unknown), the largest valid range of the segment's scan.
     dt : ndarray of shape (n_segments,)
         Time since the previous scan (NaN when unknown).
     scans : LaserScans, default=None
@@ -226,114 +223,61 @@ class Segments:
                 f"n_scans={len(np.unique(self.scan_index))})")
 
 
+_INT_MAX = int(np.iinfo(np.intp).max)
+
+
 def _check_int(name, value, low):
     if not isinstance(value, numbers.Integral) or isinstance(value, bool) or value < low:
         raise ValueError(f"{name} must be an int >= {low}; got {value!r}.")
+    if value > _INT_MAX:
+        raise ValueError(f"{name} must be an int <= {_INT_MAX} (2**63 - 1); got {value!r}.")
     return int(value)
 
 
-def _segment_numpy(scans, valid, full, jump_distance, max_gap_beams, min_points,
-                   max_points):
-    """The segmentation with whole-batch array operations (no loop)."""
-    S, B = scans.ranges.shape
-    R = scans.ranges
-    a = scans.angles
-    flat = np.flatnonzero(valid)
-    s = flat // B
-    b = flat - s * B
-    r = R.ravel()[flat]
-    px = r * np.cos(a)[b]
-    py = r * np.sin(a)[b]
-    n = len(flat)
+def _no_neighbour_range(scans):
+    """Per scan, the range a segment edge without a neighbouring beam is compared with.
 
-    # first / last valid beam of every scan, in valid order
-    first_in_scan = np.ones(n, dtype=bool)
-    first_in_scan[1:] = s[1:] != s[:-1]
-    last_in_scan = np.ones(n, dtype=bool)
-    last_in_scan[:-1] = first_in_scan[1:]
-    heads = np.flatnonzero(first_in_scan)
-    tails = np.flatnonzero(last_in_scan)
+    ``range_max`` when it is finite (the paper's rule); when the sensor's maximum range
+    is unknown (infinite), the largest valid range of that scan (0 for a scan without
+    valid beams), so that the jump stays finite and, as with a finite ``range_max``,
+    never positive.
+    """
+    if np.isfinite(scans.range_max):
+        return np.full(scans.n_scans, float(scans.range_max))
+    valid = scans.valid_mask()
+    if scans.n_beams == 0:
+        return np.zeros(scans.n_scans)
+    return np.where(valid, scans.ranges, 0.0).max(axis=1)
 
-    # previous valid beam (wrapping round the seam on full-circle scans)
-    prev_v = np.arange(-1, n - 1)
-    prev_v[heads] = tails if full else -1
-    has_prev = prev_v >= 0
-    pv = np.where(has_prev, prev_v, 0)
-    dbeam = b - b[pv] if n else b
-    if full:
-        dbeam = np.mod(dbeam, B)
-    dist2 = (px - px[pv]) ** 2 + (py - py[pv]) ** 2 if n else px
-    brk = ~has_prev | (dbeam - 1 > max_gap_beams) | (dist2 > jump_distance ** 2)
-    if full:
-        # a scan whose points are all joined (a closed loop) still starts at its head
-        single = heads == tails
-        brk[heads[single]] = True
-        n_brk = np.add.reduceat(brk.astype(np.int64), heads) if n else np.zeros(0, int)
-        loop = n_brk == 0
-        brk[heads[loop]] = True
-        merge = ~brk[heads]  # the head continues the scan's last segment
-    ids = np.cumsum(brk | first_in_scan) - 1
 
-    order = None
-    unwrapped = b
-    if full and np.any(merge):
-        # the scan's tail segment joins its head segment, placed before it
-        tail_id = ids[tails[merge]]
-        head_id = ids[heads[merge]]
-        relabel = np.arange(ids[-1] + 1 if n else 0)
-        relabel[tail_id] = head_id
-        is_tail = np.zeros(len(relabel), dtype=bool)
-        is_tail[tail_id] = True
-        point_tail = is_tail[ids]
-        unwrapped = np.where(point_tail, b - B, b)
-        ids = relabel[ids]
-        order = np.lexsort((unwrapped, ids))
-        ids = ids[order]
+def _predecessors(scans, previous):
+    """For the motion feature: which scans follow their predecessor in the sequence.
 
-    def sel(v):
-        return v if order is None else v[order]
+    Returns ``has_prev`` (bool, per scan: scan ``s - 1`` precedes scan ``s``),
+    ``first_prev`` (the ranges of the scan before ``scans[0]``, no-returns as NaN, or
+    None) and ``dt`` (time since the predecessor, NaN when there is none).
+    """
+    S = scans.n_scans
+    # the predecessor of every scan (same sequence), for the motion feature
+    prev_t = np.full(S, np.nan)
+    has_prev = np.zeros(S, dtype=bool)
+    if S > 1:
+        prev_t[1:] = scans.timestamps[:-1]
+        has_prev[1:] = True
+        if scans.sequence is not None:
+            cut = scans.sequence[1:] != scans.sequence[:-1]
+            has_prev[1:][cut] = False
+            prev_t[1:][cut] = np.nan
+    first_prev = None
+    if previous is not None and previous.n_scans and S:
+        same = (scans.sequence is None or previous.sequence is None
+                or previous.sequence[-1] == scans.sequence[0])
+        if same:
+            first_prev = np.where(previous.valid_mask()[-1], previous.ranges[-1], np.nan)
+            prev_t[0] = previous.timestamps[-1]
+    dt_scan = scans.timestamps - prev_t
 
-    # segment boundaries in (possibly reordered) valid order
-    if n:
-        starts_mask = np.ones(n, dtype=bool)
-        starts_mask[1:] = ids[1:] != ids[:-1]
-        starts = np.flatnonzero(starts_mask)
-    else:
-        starts = np.zeros(0, dtype=np.int64)
-    counts = np.diff(np.append(starts, n))
-    keep = counts >= min_points
-    if max_points is not None:
-        keep &= counts <= max_points
-    pos_first = sel(np.arange(n))[starts[keep]]   # valid-order index of first point
-    ends = starts + counts - 1
-    pos_last = sel(np.arange(n))[ends[keep]]
-    kept_points = np.repeat(keep, counts)
-
-    pos = sel(np.arange(n))[kept_points]
-    seg_counts = counts[keep]
-    offsets = np.zeros(len(seg_counts) + 1, dtype=np.int64)
-    np.cumsum(seg_counts, out=offsets[1:])
-
-    # neighbouring ranges for the jump features
-    next_v = np.arange(1, n + 1)
-    next_v[tails] = heads if full else -1
-    pv_first = prev_v[pos_first]
-    nv_last = next_v[pos_last]
-
-    def neighbour_range(nb, ref):
-        ok = nb >= 0
-        nb0 = np.where(ok, nb, 0)
-        d = np.abs(b[ref] - b[nb0]) if len(ref) else b[ref]
-        if full:
-            d = np.minimum(d, B - d)
-        ok &= d <= max_gap_beams + 1
-        return np.where(ok, r[nb0] if n else 0.0, scans.range_max)
-
-    prev_range = neighbour_range(pv_first, pos_first)
-    next_range = neighbour_range(nv_last, pos_last)
-
-    return (np.column_stack([px[pos], py[pos]]), r[pos], b[pos], offsets, s[pos_first],
-            b[pos_first], b[pos_last], prev_range, next_range)
+    return has_prev, first_prev, dt_scan
 
 
 def segment_scans(scans, *, jump_distance=0.15, max_gap_beams=3, min_points=3,
@@ -348,10 +292,16 @@ def segment_scans(scans, *, jump_distance=0.15, max_gap_beams=3, min_points=3,
     last beam neighbours the first and a segment across the seam is one segment
     (stored with its points in angular order, ``first_beam > last_beam``).
 
-    The batch is segmented by a compiled walk over each scan's beams; an equivalent
-    implementation with whole-batch numpy array operations (no Python loop over
-    scans, beams or segments) is used when the compiled module is not built, and the
-    tests check that both give the same segments.
+    For the jump features every segment records the range of the valid beam next to
+    its first and last point (``prev_range``, ``next_range``). A segment at the edge of
+    the scan, or next to more than ``max_gap_beams`` no-returns, has no such beam; it
+    then records ``scans.range_max``, the paper's rule, or, when ``range_max`` is
+    infinite (unknown, the default of :class:`LaserScans` and ``read_scan_csv``), the
+    largest valid range of its scan: the farthest surface the sensor saw stands in for
+    its reach, so the jump is finite and never positive.
+
+    The batch is segmented by a compiled walk over each scan's beams (the tests
+    compare it with an independent implementation in whole-batch numpy operations).
 
     Parameters
     ----------
@@ -408,54 +358,23 @@ def segment_scans(scans, *, jump_distance=0.15, max_gap_beams=3, min_points=3,
             f"previous has {previous.n_beams} beams, scans have {scans.n_beams}.")
 
     S, B = scans.ranges.shape
-    R = scans.ranges
     full = scans.is_full_circle and B > 1
-
-    # the predecessor of every scan (same sequence), for the motion feature
-    prev_t = np.full(S, np.nan)
-    has_prev = np.zeros(S, dtype=bool)
-    if S > 1:
-        prev_t[1:] = scans.timestamps[:-1]
-        has_prev[1:] = True
-        if scans.sequence is not None:
-            cut = scans.sequence[1:] != scans.sequence[:-1]
-            has_prev[1:][cut] = False
-            prev_t[1:][cut] = np.nan
-    first_prev = None
-    if previous is not None and previous.n_scans and S:
-        same = (scans.sequence is None or previous.sequence is None
-                or previous.sequence[-1] == scans.sequence[0])
-        if same:
-            first_prev = np.where(previous.valid_mask()[-1], previous.ranges[-1], np.nan)
-            prev_t[0] = previous.timestamps[-1]
-    dt_scan = scans.timestamps - prev_t
-
-    if _kernel is not None and _use_compiled:
-        a = scans.angles
-        (points, ranges, beams, prev_scan_ranges, offsets, seg_scan, first_beam, last_beam,
-         prev_range, next_range) = _kernel(
-            np.ascontiguousarray(R, dtype=np.float64), np.cos(a), np.sin(a),
-            scans.range_min, scans.range_max, float(jump_distance), max_gap_beams,
-            min_points, 0 if max_points is None else max_points, full,
-            has_prev.view(np.uint8),
-            np.zeros(0) if first_prev is None else np.ascontiguousarray(first_prev))
-    else:
-        (points, ranges, beams, offsets, seg_scan, first_beam, last_beam, prev_range,
-         next_range) = _segment_numpy(scans, scans.valid_mask(), full, jump_distance,
-                                      max_gap_beams, min_points, max_points)
-        point_scan = np.repeat(seg_scan, np.diff(offsets))
-        prev_scan_ranges = np.full(len(beams), np.nan)
-        use = has_prev[point_scan]
-        if use.any():
-            vals = R[point_scan[use] - 1, beams[use]]
-            with np.errstate(invalid="ignore"):
-                bad = ~(np.isfinite(vals) & (vals > 0) & (vals >= scans.range_min)
-                        & (vals <= scans.range_max))
-            vals[bad] = np.nan
-            prev_scan_ranges[use] = vals
-        if first_prev is not None:
-            at0 = point_scan == 0
-            prev_scan_ranges[at0] = first_prev[beams[at0]]
+    has_prev, first_prev, dt_scan = _predecessors(scans, previous)
+    a = scans.angles
+    # no segment has more than B points and no gap is longer than B beams: the kernel
+    # gets the same limits clipped to B + 1, which keeps its integer arithmetic exact
+    (points, ranges, beams, prev_scan_ranges, offsets, seg_scan, first_beam, last_beam,
+     prev_range, next_range) = segment_kernel(
+        np.ascontiguousarray(scans.ranges, dtype=np.float64), np.cos(a), np.sin(a),
+        scans.range_min, scans.range_max, float(jump_distance), min(max_gap_beams, B + 1),
+        min(min_points, B + 1), 0 if max_points is None else min(max_points, B + 1),
+        full, has_prev.view(np.uint8),
+        np.zeros(0) if first_prev is None else np.ascontiguousarray(first_prev))
+    if not np.isfinite(scans.range_max):
+        # the kernel marks a missing neighbour with range_max (infinite here)
+        fill = _no_neighbour_range(scans)[seg_scan]
+        prev_range = np.where(np.isinf(prev_range), fill, prev_range)
+        next_range = np.where(np.isinf(next_range), fill, next_range)
 
     return Segments(
         points=points,
@@ -491,7 +410,7 @@ def label_segments(segments, positions=None, *, radius=0.1, beam_labels=None,
     radius : float, default=0.1
         Radius of the position rule in metres.
     beam_labels : array-like of int of shape (n_scans, n_beams), default=None
-        Per-beam labels.
+        Per-beam labels; with ``segments.scans`` known, exactly its (n_scans, n_beams).
     min_fraction : float, default=0.5
         Fraction of labelled beams that makes a segment positive.
 
@@ -538,8 +457,18 @@ def label_segments(segments, positions=None, *, radius=0.1, beam_labels=None,
         pts, offs = _as_flat_annotations(positions, len(positions))
     if beam_labels is not None:
         lab = np.asarray(beam_labels)
-        if lab.ndim != 2:
-            raise ValueError(f"beam_labels must be 2-D; got shape {lab.shape}.")
+        if scans is not None:
+            expected = (scans.n_scans, scans.n_beams)
+            ok = lab.shape == expected
+            want = f"shape {expected} (n_scans, n_beams) of segments.scans"
+        else:
+            need = ((int(segments.scan_index.max()) + 1, int(segments.beams.max()) + 1)
+                    if len(segments) else (0, 0))
+            ok = lab.ndim == 2 and lab.shape[0] >= need[0] and lab.shape[1] >= need[1]
+            want = (f"2-D with at least {need[0]} rows (scans) and {need[1]} columns "
+                    f"(beams)")
+        if not ok:
+            raise ValueError(f"beam_labels must be {want}; got shape {lab.shape}.")
         hits = (lab[segments.scan_index[segments.segment_id], segments.beams] > 0)
         frac = np.add.reduceat(hits.astype(np.float64), segments.offsets[:-1]) \
             / segments.n_points if len(segments) else np.zeros(0)

@@ -1,8 +1,8 @@
 # cython: language_level=3
-"""Compiled jump-distance segmentation: one walk per scan over its valid beams.
+"""Jump-distance segmentation of segment_scans: one walk per scan over its valid beams.
 
-Produces exactly the segments of the vectorised numpy code in ``_segments.py`` (the
-tests compare both), at several times its speed.
+Produces exactly the segments of the whole-batch numpy implementation the tests
+compare it with (tests/reference), at several times its speed.
 """
 
 import numpy as np

@@ -1,9 +1,8 @@
 # cython: language_level=3
-"""Compiled kernel for the 14 segment features: one pass per segment over its points.
+"""The 14 segment features of SegmentFeatures: one pass per segment over its points.
 
-It computes exactly what the vectorised numpy code of ``_segment.py`` computes (the
-tests compare the two); it exists because the numpy version runs at about 2,000
-768-beam scans per second and the goal is 10,000.
+The tests compare it with a whole-batch numpy implementation (tests/reference), which
+runs at about 2,000 768-beam scans per second against the 10,000 this kernel is for.
 """
 
 import numpy as np

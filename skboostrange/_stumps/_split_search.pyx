@@ -1,16 +1,18 @@
-# Compiled kernels of the stump engine.
+# Split search of the stump engine: the best threshold of every feature.
 #
-# Every search is one pass of running sums per feature over rows presorted once per fit
-# (exact mode) or over per-bin sums (histogram mode). Features are independent, so the
-# outer loop runs in OpenMP threads; each feature is handled by one thread from start to
-# end, which makes the result independent of the number of threads.
+# Exact mode scans rows presorted once per fit (see _presort.pyx); histogram mode scans
+# per-bin sums of the binned columns (see _binning.pyx). Both come in a halfline form
+# (the heaviest region {x > thr} or {x <= thr} for one or more weight columns) and a
+# SAMME form (the two-leaf stump that classifies the most weight correctly, each leaf
+# predicting its heaviest class). Every search is one pass of running sums per feature.
+# Features are independent, so the outer loop runs in OpenMP threads; each feature is
+# handled by one thread from start to end, which makes the result independent of the
+# number of threads.
 
 from cython.parallel cimport parallel, prange
-from libc.math cimport INFINITY, NAN, isnan
+from libc.math cimport INFINITY, NAN
 from libc.stdint cimport int32_t, uint8_t
 from libc.stdlib cimport free, malloc
-
-import numpy as np
 
 ctypedef Py_ssize_t intp
 
@@ -531,142 +533,3 @@ def samme_hist(const uint8_t[:, ::1] binned, const int32_t[::1] rows,
                 thr[j] = edges[j, pos]
                 nan_right[j] = bnan
         free(H)
-
-
-def finish_presort(const double[:, ::1] Xt, const intp[:, ::1] o,
-                   const int32_t[::1] rows, bint remap, int n_threads,
-                   double[:, ::1] xs, int32_t[:, ::1] order, uint8_t[:, ::1] boundary):
-    """From ``o = argsort(Xt, axis=1)``: sorted values, row indices and boundaries.
-
-    ``order[j, p] = rows[o[j, p]]`` when ``remap`` (Xt holds only the weighted rows),
-    else ``o[j, p]``; ``boundary[j, p]`` is 1 where sorted values p and p + 1 differ.
-    """
-    cdef intp d = Xt.shape[0], n = Xt.shape[1]
-    cdef intp j, p, i
-    for j in prange(d, nogil=True, num_threads=n_threads, schedule="static"):
-        for p in range(n):
-            i = o[j, p]
-            xs[j, p] = Xt[j, i]
-            order[j, p] = rows[i] if remap else <int32_t> i
-        for p in range(n - 1):
-            boundary[j, p] = xs[j, p] != xs[j, p + 1]
-        if n > 0:
-            boundary[j, n - 1] = 0
-
-
-def filter_presort(const double[:, ::1] xs, const int32_t[:, ::1] order,
-                   const int32_t[::1] new_index, int n_threads,
-                   double[:, ::1] out_xs, int32_t[:, ::1] out_order,
-                   uint8_t[:, ::1] out_boundary):
-    """Keep the entries whose row has ``new_index[row] >= 0``, renumbered, in order."""
-    cdef intp d = xs.shape[0], n = xs.shape[1], m = out_xs.shape[1]
-    cdef intp j, p, q
-    cdef int32_t r
-    for j in prange(d, nogil=True, num_threads=n_threads, schedule="static"):
-        q = 0
-        for p in range(n):
-            r = new_index[order[j, p]]
-            if r >= 0:
-                out_xs[j, q] = xs[j, p]
-                out_order[j, q] = r
-                q = q + 1
-        for p in range(m - 1):
-            out_boundary[j, p] = out_xs[j, p] != out_xs[j, p + 1]
-        if m > 0:
-            out_boundary[j, m - 1] = 0
-
-
-def presorted_sides(const double[:, ::1] xs, const int32_t[:, ::1] order,
-                    const int32_t[::1] n_valid, intp feature, double threshold,
-                    uint8_t nan_right, uint8_t[::1] out):
-    """out[row] = 1 where the row goes right at (feature, threshold); rows not in the
-    presorted order (no weight) are left untouched."""
-    cdef intp nv = n_valid[feature], n = xs.shape[1], p
-    with nogil:
-        for p in range(nv):
-            out[order[feature, p]] = xs[feature, p] > threshold
-        for p in range(nv, n):
-            out[order[feature, p]] = nan_right
-
-
-def bin_columns(const double[:, ::1] Xt, const double[:, ::1] edges,
-                const int32_t[::1] n_edges, int n_threads):
-    """Bin every row of Xt (d, n): bin = number of edges < x; NaN goes to bin 255."""
-    cdef intp n = Xt.shape[1], d = Xt.shape[0]
-    out_arr = np.empty((d, n), dtype=np.uint8)
-    cdef uint8_t[:, ::1] out = out_arr
-    cdef intp i, j, lo, hi, mid
-    cdef double x
-    for j in prange(d, nogil=True, num_threads=n_threads, schedule="static"):
-        for i in range(n):
-            x = Xt[j, i]
-            if isnan(x):
-                out[j, i] = 255
-                continue
-            lo = 0
-            hi = n_edges[j]
-            while lo < hi:
-                mid = (lo + hi) // 2
-                if edges[j, mid] < x:
-                    lo = mid + 1
-                else:
-                    hi = mid
-            out[j, i] = <uint8_t> lo
-    return out_arr
-
-
-cdef inline bint _goes_right(double x, double t, uint8_t nan_r) noexcept nogil:
-    if isnan(x):
-        return nan_r != 0
-    return x > t
-
-
-def stumps_decision(const double[:, :] X, const intp[::1] features,
-                    const double[::1] thresholds, const uint8_t[::1] nan_right,
-                    const double[:, ::1] left_values, const double[:, ::1] right_values,
-                    int n_threads=1):
-    """Sum of the stumps' leaf values for every row: (n, K)."""
-    cdef intp n = X.shape[0], T = features.shape[0], K = left_values.shape[1]
-    out_arr = np.zeros((n, K), dtype=np.float64)
-    cdef double[:, ::1] out = out_arr
-    cdef intp i, t, k, f
-    cdef const double* val
-    if n_threads <= 1 or n < 256:
-        with nogil:
-            for i in range(n):
-                for t in range(T):
-                    f = features[t]
-                    if f >= 0 and _goes_right(X[i, f], thresholds[t], nan_right[t]):
-                        val = &right_values[t, 0]
-                    else:
-                        val = &left_values[t, 0]
-                    for k in range(K):
-                        out[i, k] += val[k]
-    else:
-        for i in prange(n, nogil=True, num_threads=n_threads, schedule="static"):
-            for t in range(T):
-                f = features[t]
-                if f >= 0 and _goes_right(X[i, f], thresholds[t], nan_right[t]):
-                    val = &right_values[t, 0]
-                else:
-                    val = &left_values[t, 0]
-                for k in range(K):
-                    out[i, k] += val[k]
-    return out_arr
-
-
-def stumps_sides(const double[:, :] X, const intp[::1] features,
-                 const double[::1] thresholds, const uint8_t[::1] nan_right,
-                 int n_threads=1):
-    """(n, T) uint8: 1 where the row goes right at stump t (constant stumps: 0)."""
-    cdef intp n = X.shape[0], T = features.shape[0]
-    out_arr = np.zeros((n, T), dtype=np.uint8)
-    cdef uint8_t[:, ::1] out = out_arr
-    cdef intp i, t, f
-    for i in prange(n, nogil=True, num_threads=n_threads if n >= 256 else 1,
-                    schedule="static"):
-        for t in range(T):
-            f = features[t]
-            if f >= 0 and _goes_right(X[i, f], thresholds[t], nan_right[t]):
-                out[i, t] = 1
-    return out_arr

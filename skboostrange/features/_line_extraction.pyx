@@ -1,0 +1,141 @@
+# B.7 of PlaceScanFeatures: split-and-merge line extraction over the beam end points of
+# each scan, and the number of beams that lie on a line of at least min_points points.
+
+import numpy as np
+
+from libc.math cimport atan2, cos, fabs, sin, sqrt
+from libc.stdlib cimport free, malloc
+
+
+cdef double _chord_max(const double* px, const double* py, Py_ssize_t a, Py_ssize_t b,
+                       Py_ssize_t* arg) noexcept nogil:
+    """Largest distance of points a+1..b-1 to the line through points a and b."""
+    cdef double ax = px[a], ay = py[a]
+    cdef double ux = px[b] - ax, uy = py[b] - ay
+    cdef double norm = sqrt(ux * ux + uy * uy)
+    cdef double best = -1.0, dist
+    cdef Py_ssize_t k
+    arg[0] = -1
+    for k in range(a + 1, b):
+        if norm > 0:
+            dist = fabs(ux * (py[k] - ay) - uy * (px[k] - ax)) / norm
+        else:
+            dist = sqrt((px[k] - ax) ** 2 + (py[k] - ay) ** 2)
+        if dist > best:
+            best = dist
+            arg[0] = k
+    return best
+
+
+cdef double _tls_max(const double* px, const double* py, Py_ssize_t a,
+                     Py_ssize_t b) noexcept nogil:
+    """Largest distance of points a..b to their total-least-squares line."""
+    cdef Py_ssize_t k, n = b - a + 1
+    cdef double mx = 0.0, my = 0.0, sxx = 0.0, syy = 0.0, sxy = 0.0, dx, dy
+    cdef double phi, nx, ny, dist, best = 0.0
+    for k in range(a, b + 1):
+        mx += px[k]
+        my += py[k]
+    mx /= n
+    my /= n
+    for k in range(a, b + 1):
+        dx = px[k] - mx
+        dy = py[k] - my
+        sxx += dx * dx
+        syy += dy * dy
+        sxy += dx * dy
+    phi = 0.5 * atan2(2.0 * sxy, sxx - syy)  # direction of the major axis
+    nx = -sin(phi)
+    ny = cos(phi)
+    for k in range(a, b + 1):
+        dist = fabs((px[k] - mx) * nx + (py[k] - my) * ny)
+        if dist > best:
+            best = dist
+    return best
+
+
+cdef Py_ssize_t _scan_lines(const double* d, const double* x, const double* y,
+                            Py_ssize_t m, Py_ssize_t min_points, double tol,
+                            double* px, double* py, Py_ssize_t* stack,
+                            Py_ssize_t* seg, unsigned char* mark) noexcept nogil:
+    """Number of beams of one scan on a line of at least ``min_points`` points."""
+    cdef Py_ssize_t i, j, start = 0, top, n_seg, a, b, k, count
+    cdef double jump, best_jump = -1.0
+    # start after the largest range jump so that a wall is not cut at beam 0
+    for i in range(m):
+        j = i + 1 if i + 1 < m else 0
+        jump = fabs(d[i] - d[j])
+        if jump > best_jump:
+            best_jump = jump
+            start = j
+    for i in range(m):
+        j = start + i
+        if j >= m:
+            j -= m
+        px[i] = x[j]
+        py[i] = y[j]
+        mark[i] = 0
+    # split: iterative end-point fit, segments recorded left to right
+    top = 0
+    stack[0] = 0
+    stack[1] = m - 1
+    top = 1
+    n_seg = 0
+    while top > 0:
+        top -= 1
+        a = stack[2 * top]
+        b = stack[2 * top + 1]
+        if b - a >= 2 and _chord_max(px, py, a, b, &k) > tol:
+            # right half first so that the left half is processed (recorded) first
+            stack[2 * top] = k
+            stack[2 * top + 1] = b
+            stack[2 * top + 2] = a
+            stack[2 * top + 3] = k
+            top += 2
+        else:
+            seg[2 * n_seg] = a
+            seg[2 * n_seg + 1] = b
+            n_seg += 1
+    # merge neighbours whose union still fits one line; mark the long lines
+    a = seg[0]
+    b = seg[1]
+    for i in range(1, n_seg + 1):
+        if i < n_seg and _tls_max(px, py, a, seg[2 * i + 1]) <= tol:
+            b = seg[2 * i + 1]
+            continue
+        if b - a + 1 >= min_points:
+            for k in range(a, b + 1):
+                mark[k] = 1
+        if i < n_seg:
+            a = seg[2 * i]
+            b = seg[2 * i + 1]
+    count = 0
+    for i in range(m):
+        count += mark[i]
+    return count
+
+
+def beams_on_lines(const double[:, ::1] d, const double[:, ::1] x,
+                   const double[:, ::1] y, Py_ssize_t min_points, double tol):
+    """B.7 for a batch: beams on split-and-merge lines of >= ``min_points`` points."""
+    cdef Py_ssize_t n = d.shape[0], m = d.shape[1], s
+    out = np.zeros(n, dtype=np.float64)
+    cdef double[::1] res = out
+    if n == 0 or m < min_points or m < 2:
+        return out
+    cdef double* px = <double*> malloc(m * sizeof(double))
+    cdef double* py = <double*> malloc(m * sizeof(double))
+    cdef Py_ssize_t* stack = <Py_ssize_t*> malloc(2 * (m + 2) * sizeof(Py_ssize_t))
+    cdef Py_ssize_t* seg = <Py_ssize_t*> malloc(2 * (m + 1) * sizeof(Py_ssize_t))
+    cdef unsigned char* mark = <unsigned char*> malloc(m * sizeof(unsigned char))
+    if px == NULL or py == NULL or stack == NULL or seg == NULL or mark == NULL:
+        free(px); free(py); free(stack); free(seg); free(mark)
+        raise MemoryError()
+    try:
+        with nogil:
+            for s in range(n):
+                res[s] = _scan_lines(&d[s, 0], &x[s, 0], &y[s, 0], m, min_points, tol,
+                                     px, py, stack, seg, mark)
+    finally:
+        free(px); free(py); free(stack); free(seg); free(mark)
+    return out
