@@ -320,3 +320,55 @@ def test_compiled_kernel_matches_numpy():
     for s in (segs, degenerate):
         np.testing.assert_allclose(_features_compiled(s, 100.0),
                                    features_numpy(s, NAMES, 100.0), rtol=1e-7, atol=1e-9)
+
+
+def test_default_infinite_range_max_gives_finite_jumps(tmp_path):
+    from skboostrange.scans import read_scan_csv, write_scan_csv
+
+    people = make_people_scans(n_scans=6, n_beams=300, random_state=2)
+    # the same ranges with the sensor's maximum range unknown (LaserScans' default)
+    scans = LaserScans(people.ranges, people.angle_min, people.angle_increment,
+                       timestamps=people.timestamps)
+    assert scans.range_max == np.inf
+    segs = segment_scans(scans)
+    X = SegmentFeatures().fit_transform(segs)
+    assert np.all(np.isfinite(X))
+    jp = X[:, NAMES.index("jump_prev")]
+    jn = X[:, NAMES.index("jump_next")]
+    r = np.where(scans.valid_mask(), scans.ranges, -np.inf)
+    far = r.max(axis=1)[segs.scan_index]
+    first = segs.ranges[segs.offsets[:-1]]
+    last = segs.ranges[segs.offsets[1:] - 1]
+    # no neighbour: the jump to the farthest return of the scan (never positive)
+    edge_prev = segs.prev_range == far
+    assert edge_prev.any()
+    np.testing.assert_array_equal(jp[edge_prev], first[edge_prev] - far[edge_prev])
+    np.testing.assert_array_equal(jn, last - segs.next_range)
+    assert np.all(jp[edge_prev] <= 0)
+    # read_scan_csv's default (range_max=inf) goes through as well
+    path = tmp_path / "scans.csv"
+    write_scan_csv(scans, path)
+    back = read_scan_csv(path)
+    assert back.range_max == np.inf
+    assert np.all(np.isfinite(SegmentFeatures().fit_transform(segment_scans(back))))
+
+
+def test_non_finite_jump_error_names_range_max():
+    segs = segment_scans(LaserScans(np.array([[2.0, 2.0, 2.0]]), 0.0, 0.01, range_max=5.0))
+    broken = Segments(points=segs.points, offsets=segs.offsets, scan_index=segs.scan_index,
+                      first_beam=segs.first_beam, last_beam=segs.last_beam,
+                      ranges=segs.ranges, beams=segs.beams,
+                      prev_scan_ranges=segs.prev_scan_ranges,
+                      prev_range=np.full(1, np.inf), next_range=segs.next_range, dt=segs.dt)
+    with pytest.raises(ValueError, match="jump_prev.*range_max"):
+        SegmentFeatures().fit_transform(broken)
+
+
+def test_kernel_matches_numpy_with_unknown_range_max():
+    from skboostrange.features._segment import _features_compiled
+
+    people = make_people_scans(n_scans=10, n_beams=240, random_state=8)
+    segs = segment_scans(LaserScans(people.ranges, people.angle_min,
+                                    people.angle_increment), min_points=1)
+    np.testing.assert_allclose(_features_compiled(segs, 100.0),
+                               features_numpy(segs, NAMES, 100.0), rtol=1e-7, atol=1e-9)

@@ -319,3 +319,64 @@ def test_full_circle_simulation_compiled_and_numpy_agree():
     fast = segment_scans(scans)
     assert np.any(fast.first_beam > fast.last_beam)  # some segment crosses the seam
     _same(fast, segment_scans_numpy(scans))
+
+
+# ------------------------------------------------------------------ hostile parameters
+@pytest.mark.parametrize("name", ["min_points", "max_gap_beams", "max_points"])
+@pytest.mark.parametrize("value", [2**63, 2**64 + 5, np.uint64(2**63)])
+def test_integer_parameters_beyond_int64_raise_value_error(name, value):
+    scans = LaserScans(np.ones((1, 5)), 0.0, 0.1)
+    with pytest.raises(ValueError, match=name):
+        segment_scans(scans, **{name: value})
+
+
+def test_huge_but_representable_integer_parameters_work():
+    r = np.array([[2.0, 2.0, np.nan, np.nan, 2.0, 5.0, 5.0]])
+    scans = LaserScans(r, 0.0, 0.01, range_max=10.0)
+    big = 2**63 - 1
+    # no segment has that many points
+    assert len(segment_scans(scans, min_points=big)) == 0
+    # every gap is bridged; jump neighbours are found however far
+    segs = segment_scans(scans, max_gap_beams=big, min_points=1, max_points=big)
+    assert segs.n_points.tolist() == [3, 2]
+    assert segs.next_range[0] == 5.0 and segs.prev_range[1] == 2.0
+    assert segs.prev_range[0] == 10.0 and segs.next_range[1] == 10.0
+
+
+def test_label_segments_rejects_wrongly_shaped_beam_labels():
+    r = np.array([[2.0] * 5 + [6.0] * 5 + [3.0] * 5] * 2)
+    segs = segment_scans(LaserScans(r, -0.02, 0.003, range_max=10.0))
+    for bad in (np.zeros((2, 14), int), np.zeros((1, 15), int), np.zeros((3, 15), int),
+                np.zeros(30, int), np.zeros((2, 15, 1), int)):
+        with pytest.raises(ValueError, match=r"beam_labels must be shape \(2, 15\)"):
+            label_segments(segs, beam_labels=bad)
+    assert label_segments(segs, beam_labels=np.ones((2, 15), int)).tolist() == [1] * 6
+    # segments without their scans: at least the rows and columns they refer to
+    bare = Segments(points=segs.points, offsets=segs.offsets, scan_index=segs.scan_index,
+                    first_beam=segs.first_beam, last_beam=segs.last_beam,
+                    ranges=segs.ranges, beams=segs.beams,
+                    prev_scan_ranges=segs.prev_scan_ranges, prev_range=segs.prev_range,
+                    next_range=segs.next_range, dt=segs.dt)
+    with pytest.raises(ValueError, match="beam_labels.*at least 2 rows.*15 columns"):
+        label_segments(bare, beam_labels=np.ones((2, 14), int))
+    assert label_segments(bare, beam_labels=np.ones((3, 20), int)).tolist() == [1] * 6
+
+
+# ------------------------------------------------------------- unknown maximum range
+def test_no_neighbour_with_infinite_range_max_uses_the_farthest_return():
+    r = np.array([[np.nan, 2.0, 2.0, 2.0, np.nan, np.nan, np.nan, np.nan, np.nan,
+                   5.0, 5.0, 5.0, 4.0, 4.0, 4.0],
+                  [3.0, 3.0, 3.0, np.nan, np.nan, np.nan, np.nan, np.nan, 1.0, 1.0, 1.0,
+                   np.nan, np.nan, np.nan, np.nan]])
+    scans = LaserScans(r, 0.0, 0.01)  # range_max defaults to inf
+    assert scans.range_max == np.inf
+    segs = segment_scans(scans, jump_distance=0.5)
+    assert segs.n_points.tolist() == [3, 3, 3, 3, 3]
+    # scan 0: farthest return 5 m; scan edge before beam 1, long gap after beam 3
+    np.testing.assert_array_equal(segs.prev_range, [5.0, 5.0, 5.0, 3.0, 3.0])
+    np.testing.assert_array_equal(segs.next_range, [5.0, 4.0, 5.0, 3.0, 3.0])
+    assert np.all(np.isfinite(segs.prev_range)) and np.all(np.isfinite(segs.next_range))
+    # a finite range_max keeps the paper's rule
+    finite = segment_scans(LaserScans(r, 0.0, 0.01, range_max=8.0), jump_distance=0.5)
+    np.testing.assert_array_equal(finite.prev_range, [8.0, 8.0, 5.0, 8.0, 8.0])
+    np.testing.assert_array_equal(finite.next_range, [8.0, 4.0, 8.0, 8.0, 8.0])
