@@ -325,3 +325,51 @@ def test_in_a_pipeline_with_cross_validation():
     majority = max(np.mean(y == "room"), np.mean(y == "corridor"))
     # rooms and corridors differ in shape: clearly better than the majority class
     assert scores.mean() > majority + 0.5 * (1 - majority)
+
+
+# ------------------------------------------------------------- cyclic shift and scale
+def _corridor(rng, noise=0.005, n=N):
+    angles = -np.pi + 2 * np.pi * np.arange(n) / n
+    d = rectangle_scan(4.0, 14.0, angles, rng.uniform(-1.5, 1.5), rng.uniform(-6, 6))
+    return d + rng.normal(0, noise, n)
+
+
+def test_beams_on_lines_is_invariant_under_every_cyclic_shift():
+    # noisy 4 x 14 m corridors with max_range=5 used to give e.g. 344 or 351 by roll
+    rng = np.random.RandomState(12)
+    scans = [_corridor(rng) for _ in range(6)]
+    scans.append(rectangle_scan(4.0, 14.0))             # noise-free, symmetric: ties
+    scans.append(rectangle_scan(4.0, 4.0))              # fourfold symmetric
+    scans.append(np.full(N, 3.0))                       # every jump ties
+    plan = make_floor_plan(n_rooms=3, clutter=1.0, random_state=5)
+    poses = plan.sample_poses("random", n_poses=4, random_state=1)
+    scans += list(plan.simulate_scans(poses, max_range=5.0)
+                  + rng.normal(0, 0.005, (4, N)))
+    for max_range in (5.0, 30.0):
+        t = PlaceScanFeatures(max_range=max_range).fit(np.ones((1, N)))
+        j = list(t.get_feature_names_out()).index("B7_beams_on_lines")
+        for d in scans:
+            rolled = np.array([np.roll(d, k) for k in range(N)])
+            b7 = t.transform(rolled)[:, j]
+            assert np.all(b7 == b7[0]), (max_range, np.unique(b7))
+
+
+def test_huge_ranges_scale_exactly_or_raise():
+    d = rectangle_scan(4.0, 6.0, ANGLES, 0.3, -0.2)
+    base = features(d, max_range=30.0)
+    s = 2.0 ** 400  # about 2.6e120: the third-order moments alone would overflow
+    big = features(d * s, max_range=30.0 * s)
+    length = ["P2_perimeter", "P4_mean_centroid_distance", "P7_major_axis",
+              "B8_minima_distance", "B4_mean_range"]
+    invariant = [c for c in base.columns if c.startswith(("P10", "P11", "P12", "P13",
+                                                          "P9", "B9"))]
+    np.testing.assert_allclose(big["P1_area"] / s ** 2, base["P1_area"], rtol=1e-12)
+    np.testing.assert_allclose(big[length] / s, base[length], rtol=1e-12)
+    np.testing.assert_allclose(big[invariant], base[invariant], rtol=1e-9, atol=1e-300)
+    assert base["P10_hu1"].iloc[0] > 0 and base["P11_compactness"].iloc[0] > 0
+    with pytest.raises(ValueError, match=r"ranges up to .*max_range=.*1e\+150"):
+        features(d * 1e199, max_range=1e200)
+    # no-returns read as a max_range beyond the limit: named as such
+    with pytest.raises(ValueError, match=r"max_range=1e\+200"):
+        features(np.r_[d[:-1], np.nan], max_range=1e200)
+    assert np.isfinite(features(d, max_range=1e200).to_numpy()).all()

@@ -1,5 +1,11 @@
 # B.7 of PlaceScanFeatures: split-and-merge line extraction over the beam end points of
 # each scan, and the number of beams that lie on a line of at least min_points points.
+#
+# The result depends only on the cyclic sequence of ranges, not on which beam comes
+# first: the walk starts at a canonical beam (after the largest range jump, ties broken
+# by the lexicographically smallest rotation of the ranges) and the end points are
+# computed in the frame of that beam, so that a cyclic shift of the beams gives the
+# same floating-point operations and therefore exactly the same count.
 
 import numpy as np
 
@@ -54,26 +60,73 @@ cdef double _tls_max(const double* px, const double* py, Py_ssize_t a,
     return best
 
 
-cdef Py_ssize_t _scan_lines(const double* d, const double* x, const double* y,
+cdef inline int _key_cmp(const double* d, const unsigned char* cand, Py_ssize_t a,
+                         Py_ssize_t b) noexcept nogil:
+    """Order of the keys (not a candidate, range) of beams a and b: -1, 0 or 1."""
+    if cand[a] != cand[b]:
+        return -1 if cand[a] > cand[b] else 1
+    if d[a] < d[b]:
+        return -1
+    if d[a] > d[b]:
+        return 1
+    return 0
+
+
+cdef Py_ssize_t _canonical_start(const double* d, Py_ssize_t m,
+                                 unsigned char* cand) noexcept nogil:
+    """The beam after the largest range jump; ties: the smallest rotation of the ranges.
+
+    The start of the lexicographically smallest rotation of the keys (candidate first,
+    then range) is found in O(m) by the two-pointer minimal-rotation algorithm; it is a
+    candidate, and the same beam for every cyclic shift of ``d``.
+    """
+    cdef Py_ssize_t i, j, k, nxt
+    cdef double jump, best_jump = -1.0
+    cdef int c
+    for i in range(m):
+        nxt = i + 1 if i + 1 < m else 0
+        jump = fabs(d[i] - d[nxt])
+        if jump > best_jump:
+            best_jump = jump
+    for i in range(m):
+        # candidate: beam i follows the largest jump (from beam i - 1)
+        j = i - 1 if i > 0 else m - 1
+        cand[i] = fabs(d[j] - d[i]) == best_jump
+    i = 0
+    j = 1
+    k = 0
+    while i < m and j < m and k < m:
+        c = _key_cmp(d, cand, (i + k) % m, (j + k) % m)
+        if c == 0:
+            k += 1
+            continue
+        if c > 0:
+            i = i + k + 1
+        else:
+            j = j + k + 1
+        if i == j:
+            j += 1
+        k = 0
+    return i if i < j else j
+
+
+cdef Py_ssize_t _scan_lines(const double* d, const double* cosr, const double* sinr,
                             Py_ssize_t m, Py_ssize_t min_points, double tol,
                             double* px, double* py, Py_ssize_t* stack,
                             Py_ssize_t* seg, unsigned char* mark) noexcept nogil:
-    """Number of beams of one scan on a line of at least ``min_points`` points."""
-    cdef Py_ssize_t i, j, start = 0, top, n_seg, a, b, k, count
-    cdef double jump, best_jump = -1.0
-    # start after the largest range jump so that a wall is not cut at beam 0
-    for i in range(m):
-        j = i + 1 if i + 1 < m else 0
-        jump = fabs(d[i] - d[j])
-        if jump > best_jump:
-            best_jump = jump
-            start = j
+    """Number of beams of one scan on a line of at least ``min_points`` points.
+
+    ``cosr[i], sinr[i]``: direction of the beam ``i`` increments after the start.
+    """
+    cdef Py_ssize_t i, j, start, top, n_seg, a, b, k, count
+    # start after the largest range jump so that a wall is not cut at the start
+    start = _canonical_start(d, m, mark)
     for i in range(m):
         j = start + i
         if j >= m:
             j -= m
-        px[i] = x[j]
-        py[i] = y[j]
+        px[i] = d[j] * cosr[i]
+        py[i] = d[j] * sinr[i]
         mark[i] = 0
     # split: iterative end-point fit, segments recorded left to right
     top = 0
@@ -115,14 +168,21 @@ cdef Py_ssize_t _scan_lines(const double* d, const double* x, const double* y,
     return count
 
 
-def beams_on_lines(const double[:, ::1] d, const double[:, ::1] x,
-                   const double[:, ::1] y, Py_ssize_t min_points, double tol):
-    """B.7 for a batch: beams on split-and-merge lines of >= ``min_points`` points."""
-    cdef Py_ssize_t n = d.shape[0], m = d.shape[1], s
+def beams_on_lines(const double[:, ::1] d, double angle_increment, Py_ssize_t min_points,
+                   double tol):
+    """B.7 for a batch: beams on split-and-merge lines of >= ``min_points`` points.
+
+    ``d[s, i]`` is the range of beam ``i`` of scan ``s``; the beams are
+    ``angle_increment`` apart and the scan is cyclic (beam m - 1 neighbours beam 0).
+    """
+    cdef Py_ssize_t n = d.shape[0], m = d.shape[1], s, i
     out = np.zeros(n, dtype=np.float64)
     cdef double[::1] res = out
     if n == 0 or m < min_points or m < 2:
         return out
+    rel = angle_increment * np.arange(m, dtype=np.float64)
+    cdef double[::1] cosr = np.cos(rel)
+    cdef double[::1] sinr = np.sin(rel)
     cdef double* px = <double*> malloc(m * sizeof(double))
     cdef double* py = <double*> malloc(m * sizeof(double))
     cdef Py_ssize_t* stack = <Py_ssize_t*> malloc(2 * (m + 2) * sizeof(Py_ssize_t))
@@ -134,7 +194,7 @@ def beams_on_lines(const double[:, ::1] d, const double[:, ::1] x,
     try:
         with nogil:
             for s in range(n):
-                res[s] = _scan_lines(&d[s, 0], &x[s, 0], &y[s, 0], m, min_points, tol,
+                res[s] = _scan_lines(&d[s, 0], &cosr[0], &sinr[0], m, min_points, tol,
                                      px, py, stack, seg, mark)
     finally:
         free(px); free(py); free(stack); free(seg); free(mark)

@@ -17,6 +17,8 @@ __all__ = ["PlaceScanFeatures"]
 _DEFAULT_MAX_RANGES = tuple(float(c) for c in range(1, 15))
 _DEFAULT_GAPS = tuple(round(0.1 * i, 1) for i in range(1, 50))
 _CHUNK = 1024
+# ranges up to this keep every feature finite (the area is about pi r^2 < 1e302)
+_RANGE_LIMIT = 1e150
 
 
 def _fmt(value):
@@ -111,12 +113,20 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
       (left to right) while every point of the union lies within ``line_tolerance`` of
       its total-least-squares line. The beams of pieces with at least
       ``line_min_points`` points are counted (a split point shared by two pieces counts
-      once).
+      once). When several jumps share the largest value, the walk starts at the one
+      whose rotation of the ranges is lexicographically smallest, and the end points
+      are computed in the frame of the starting beam: the count depends only on the
+      cyclic sequence of ranges, so every cyclic shift gives exactly the same value.
     - B.8/B.9: a local minimum is ``d_i <= d_{i-1}`` and ``d_i < d_{i+1}``. When several
       beams share one of the two smallest minimum values, the pair closest in angle is
       used (the result is then independent of the starting beam).
     - P.4/P.5 use the area centroid; P.9 is ``minor / major`` (in [0, 1], 0 when the
       major axis is 0).
+    - Ranges (after no-returns read as ``max_range``) up to ``1e150`` are accepted;
+      larger ones raise a ValueError, since the area would overflow float64. The
+      polygon moments are computed on the end points divided by a power of two per
+      scan (an exact scaling), so the scale-invariant features (P.10-P.13) do not
+      lose precision or overflow at any accepted scale.
     - Degenerate polygons (fewer than three beams, or zero area) give 0 for the
       features that divide by the area or perimeter (P.3, P.10-P.13) and the vertex
       mean as the centroid. Fourier descriptors with ``|c_1| = 0`` are 0.
@@ -264,6 +274,12 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
         d = np.array(X, dtype=np.float64, order="C")
         with np.errstate(invalid="ignore"):
             d[~(d > 0) | ~(d <= max_range)] = max_range  # NaN, inf, <= 0, > max_range
+        if d.size and not d.max() <= _RANGE_LIMIT:
+            raise ValueError(
+                f"X holds ranges up to {d.max():g} (max_range={max_range:g}): the "
+                f"features (the polygon area P1_area, squared ranges) overflow float64 "
+                f"beyond {_RANGE_LIMIT:g}; give the ranges in a larger unit or a "
+                f"max_range below {_RANGE_LIMIT:g}.")
         cols = []
         # ---- set B
         diff = np.abs(d - np.roll(d, -1, axis=1))
@@ -274,17 +290,24 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
         angles = self.angle_min + 2.0 * np.pi * np.arange(m) / m
         x = d * np.cos(angles)
         y = d * np.sin(angles)
-        cols.append(beams_on_lines(d, x, y, int(self.line_min_points),
+        cols.append(beams_on_lines(d, 2.0 * np.pi / m, int(self.line_min_points),
                                    float(self.line_tolerance)))
         pair = minima_pair(d)
         cols += [pair[:, 0], pair[:, 1]]
         # ---- set P
-        mom = polygon_moments(x, y)
-        area, perim = mom["area"], mom["perimeter"]
+        # the moments grow with up to the 5th power of the ranges: they are computed on
+        # the end points divided by a power of two per scan (exact, so the values are
+        # those of the unscaled polygon) and the features that carry a length are
+        # scaled back; the others are invariant to the scale
+        scale = np.exp2(np.ceil(np.log2(d.max(axis=1))))[:, None]
+        mom = polygon_moments(x / scale, y / scale)
         valid = mom["valid"]
+        scale = scale[:, 0]
+        area, perim = mom["area"] * scale ** 2, mom["perimeter"] * scale
+        unit_perim = mom["perimeter"]
         safe_p = np.where(perim > 0, perim, 1.0)
         cols += [area, perim, np.where(perim > 0, area / safe_p, 0.0)]
-        dist = np.hypot(x - mom["cx"][:, None], y - mom["cy"][:, None])
+        dist = np.hypot(x - (mom["cx"] * scale)[:, None], y - (mom["cy"] * scale)[:, None])
         cols += [dist.mean(axis=1), dist.std(axis=1)]
         coef = np.fft.fft(x + 1j * y, axis=1) / m
         cols += list(_fourier(coef, self._fourier_ks()).T)
@@ -296,9 +319,9 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
         safe_t = np.where(ok, trace, 1.0)
         cols.append(np.where(ok, mu00 ** 2 / (2.0 * np.pi * safe_t), 0.0))
         cols.append(np.where(ok, np.sqrt((mu20 - mu02) ** 2 + 4 * mu11 ** 2) / safe_t, 0.0))
-        cols.append(np.where(valid, 4.0 * np.pi * area / safe_p ** 2, 0.0))
+        safe_u = np.where(unit_perim > 0, unit_perim, 1.0)
+        cols.append(np.where(valid, 4.0 * np.pi * mom["area"] / safe_u ** 2, 0.0))
         out = np.column_stack(cols)
-        out[~np.isfinite(out)] = 0.0  # overflow of extreme inputs; features stay finite
         return out
 
 
