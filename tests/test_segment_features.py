@@ -372,3 +372,12 @@ def test_kernel_matches_numpy_with_unknown_range_max():
                                     people.angle_increment), min_points=1)
     np.testing.assert_allclose(_features_compiled(segs, 100.0),
                                features_numpy(segs, NAMES, 100.0), rtol=1e-7, atol=1e-9)
+
+
+@pytest.mark.parametrize("value", [2**63, [1, 2**63], [-2**63]])
+def test_huge_feature_numbers_raise_value_error(value):
+    segs = segment_scans(LaserScans(np.array([[2.0, 2.0, 2.0]]), 0.0, 0.01, range_max=5.0))
+    with pytest.raises(ValueError, match="features"):
+        SegmentFeatures(features=value).fit_transform(segs)
+    with pytest.raises(ValueError, match="features"):
+        segment_features(segs, value)

@@ -230,7 +230,7 @@ def _check_int(name, value, low):
     if not isinstance(value, numbers.Integral) or isinstance(value, bool) or value < low:
         raise ValueError(f"{name} must be an int >= {low}; got {value!r}.")
     if value > _INT_MAX:
-        raise ValueError(f"{name} must be an int <= {_INT_MAX} (2**63 - 1); got {value!r}.")
+        raise ValueError(f"{name} must be an int <= {_INT_MAX}; got {value!r}.")
     return int(value)
 
 
