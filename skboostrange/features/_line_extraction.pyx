@@ -80,7 +80,7 @@ cdef Py_ssize_t _canonical_start(const double* d, Py_ssize_t m,
     then range) is found in O(m) by the two-pointer minimal-rotation algorithm; it is a
     candidate, and the same beam for every cyclic shift of ``d``.
     """
-    cdef Py_ssize_t i, j, k, nxt
+    cdef Py_ssize_t i, j, k, a, b, nxt, n_cand = 0, first = 0
     cdef double jump, best_jump = -1.0
     cdef int c
     for i in range(m):
@@ -92,11 +92,19 @@ cdef Py_ssize_t _canonical_start(const double* d, Py_ssize_t m,
         # candidate: beam i follows the largest jump (from beam i - 1)
         j = i - 1 if i > 0 else m - 1
         cand[i] = fabs(d[j] - d[i]) == best_jump
+        if cand[i]:
+            if n_cand == 0:
+                first = i
+            n_cand += 1
+    if n_cand == 1:  # the usual case with noisy ranges
+        return first
     i = 0
     j = 1
     k = 0
     while i < m and j < m and k < m:
-        c = _key_cmp(d, cand, (i + k) % m, (j + k) % m)
+        a = i + k
+        b = j + k
+        c = _key_cmp(d, cand, a - m if a >= m else a, b - m if b >= m else b)
         if c == 0:
             k += 1
             continue
