@@ -9,6 +9,7 @@ when a plotting function is called, so the rest of the library works without it.
 import numpy as np
 import pandas as pd
 
+from skboostrange._optional import import_optional
 from skboostrange.ensemble import contribution_ratio
 from skboostrange.scans import LaserScans
 
@@ -20,14 +21,7 @@ _FALLBACK_COLOURS = ["#8172b3", "#937860", "#da8bc3", "#8c8c8c", "#ccb974", "#64
 
 
 def _pyplot():
-    try:
-        import matplotlib.pyplot as plt
-    except ImportError as exc:  # pragma: no cover - depends on the environment
-        raise ImportError(
-            "plotting needs matplotlib: pip install 'skboostrange[plots]' "
-            "(or pip install matplotlib)."
-        ) from exc
-    return plt
+    return import_optional("matplotlib.pyplot", extra="plots", purpose="plotting")
 
 
 def plot_contributions(estimator_or_ratio, *, column="total", top=None, ax=None,

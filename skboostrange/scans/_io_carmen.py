@@ -197,7 +197,12 @@ def _survey(path, message, fov):
     return kind, None
 
 
-def _check_options(range_max, fov):
+def _check_options(message, range_max, fov, errors):
+    """Check the options that iter_carmen_log and read_carmen_log share."""
+    check_errors(errors)
+    if message is not None and message not in _OLD + _NEW:
+        raise ValueError(
+            f"message must be one of {', '.join(_OLD + _NEW)} or None; got {message!r}.")
     if range_max is not None and (isinstance(range_max, bool) or not isinstance(
             range_max, numbers.Real) or not range_max > 0):
         raise ValueError(f"range_max must be None or a positive number; got {range_max!r}.")
@@ -211,10 +216,9 @@ def _carmen_batches(path, message, batch_size, range_max, fov, errors):
     report = Report(path, "line(s)")
     kind, geom = _survey(path, message, fov)
     rows, poses, stamps = [], [], []
-    skipped = 0
 
     def flush():
-        nonlocal rows, poses, stamps, skipped
+        nonlocal rows, poses, stamps
         n, amin, inc, rmax = geom
         if range_max is not None:
             rmax = range_max
@@ -224,8 +228,8 @@ def _carmen_batches(path, message, batch_size, range_max, fov, errors):
                            angle_increment=inc, range_min=0.0, range_max=float(rmax),
                            timestamps=np.array(stamps), poses=np.array(poses).reshape(-1, 3),
                            frame_id=kind, sequence=np.zeros(len(rows), dtype=np.int64))
-        batch.n_skipped = skipped
-        rows, poses, stamps, skipped = [], [], [], 0
+        batch.n_skipped = report.pop_batch_skipped()
+        rows, poses, stamps = [], [], []
         return batch
 
     damage = []
@@ -243,11 +247,8 @@ def _carmen_batches(path, message, batch_size, range_max, fov, errors):
                     f"log's beam geometry ({geom[0]}, {geom[1]:.6g}, {geom[2]:.6g}: the "
                     f"most common one among its {kind} lines)")
         except (ValueError, IndexError) as exc:
-            if errors == "raise":
-                raise ValueError(
-                    f"{path}: line {lineno}: malformed {head} message: {exc}") from exc
-            skipped += 1
-            report.n_skipped += 1
+            report.skip(errors, f"{path}: line {lineno}: malformed {head} message: {exc}",
+                        exc)
             continue
         rows.append(ranges)
         poses.append(pose)
@@ -320,12 +321,8 @@ def iter_carmen_log(path, message=None, *, batch_size=1000, range_max=None, fov=
     --------
     read_carmen_log : Read everything into one batch.
     """
-    check_errors(errors)
+    _check_options(message, range_max, fov, errors)
     batch_size = check_batch_size(batch_size)
-    if message is not None and message not in _OLD + _NEW:
-        raise ValueError(
-            f"message must be one of {', '.join(_OLD + _NEW)} or None; got {message!r}.")
-    _check_options(range_max, fov)
     report = yield from _carmen_batches(path, message, batch_size, range_max, fov, errors)
     report.warn()
 
@@ -368,12 +365,8 @@ def read_carmen_log(path, message=None, *, max_scans=None, range_max=None, fov=N
     >>> scans.n_scans, scans.n_beams, int(scans.valid_mask().sum())
     (1, 4, 3)
     """
-    check_errors(errors)
+    _check_options(message, range_max, fov, errors)
     max_scans = check_max_scans(max_scans)
-    if message is not None and message not in _OLD + _NEW:
-        raise ValueError(
-            f"message must be one of {', '.join(_OLD + _NEW)} or None; got {message!r}.")
-    _check_options(range_max, fov)
     size = 1000 if max_scans is None else max(1, min(1000, max_scans))
     return collect(_carmen_batches(path, message, size, range_max, fov, errors),
                    max_scans, path, "no readable laser message found")

@@ -41,9 +41,25 @@ class Report:
     def __init__(self, path, what):
         self.path, self.what = path, what
         self.n_skipped = 0
+        self.batch_skipped = 0  # skipped since the last batch was handed out
         self.damage = None
         self.lost = None
         self.subject = None  # e.g. the bag topic, for the empty-result error
+
+    def skip(self, errors, message, exc=None, count=1):
+        """Raise ``ValueError(message)`` in strict mode; count ``count`` records otherwise."""
+        if errors == "raise":
+            raise ValueError(message) from exc
+        self.count_skipped(count)
+
+    def count_skipped(self, count=1):
+        self.n_skipped += count
+        self.batch_skipped += count
+
+    def pop_batch_skipped(self):
+        """The records skipped since the previous call (a batch's ``n_skipped``)."""
+        n, self.batch_skipped = self.batch_skipped, 0
+        return n
 
     def warn(self, stacklevel=3):
         if not self.n_skipped and self.damage is None:

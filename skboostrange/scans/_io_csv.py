@@ -253,7 +253,7 @@ def _csv_batches(path, batch_size, range_max, range_min, errors):
         raise ValueError(f"{path}: range_max={range_max!r} must be larger than "
                          f"range_min={range_min!r}.")
     frame = "" if meta is None else meta["frame_id"]
-    state = {"ref": None, "scans": [], "skipped": 0, "n_scans": 0}
+    state = {"ref": None, "scans": [], "n_scans": 0}
 
     def add_scan(rows):
         theta = rows["theta"]
@@ -283,8 +283,7 @@ def _csv_batches(path, batch_size, range_max, range_min, errors):
                            angle_min=amin, angle_increment=inc, range_min=range_min,
                            range_max=range_max, timestamps=np.array([s[2] for s in scans]),
                            beam_labels=labels, frame_id=frame)
-        batch.n_skipped = state["skipped"]
-        state["skipped"] = 0
+        batch.n_skipped = report.pop_batch_skipped()
         state["scans"] = []
         return batch
 
@@ -354,11 +353,9 @@ def _csv_batches(path, batch_size, range_max, range_min, errors):
                     why = why.format(df[col].iloc[int(bad[0])])
                     raise ValueError(f"{path}: line {ln}: {why}: {text!r}")
                 arrays = rows_of(arrays, code == 0)
-                state["skipped"] += len(bad)
-                report.n_skipped += len(bad)
+                report.count_skipped(len(bad))
             if bad_lines:
-                state["skipped"] += len(bad_lines)
-                report.n_skipped += len(bad_lines)
+                report.count_skipped(len(bad_lines))
                 bad_lines.clear()
             use(arrays)
             done_rows = seen

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from skboostrange._optional import import_optional
 from skboostrange.scans._io_common import (
     Report,
     check_batch_size,
@@ -24,14 +25,9 @@ _POSES = "geometry_msgs/msg/PoseArray"
 
 
 def _any_reader():
-    try:
-        from rosbags.highlevel import AnyReader
-    except ImportError as exc:  # pragma: no cover - depends on the environment
-        raise ImportError(
-            "Reading ROS bags needs the optional package 'rosbags': install it with "
-            "`pip install skboostrange[ros]` (or `pip install rosbags`)."
-        ) from exc
-    return AnyReader
+    highlevel = import_optional("rosbags.highlevel", extra="ros",
+                                purpose="Reading ROS bags")
+    return highlevel.AnyReader
 
 
 def _cause(exc):
@@ -226,10 +222,8 @@ def _read_annotations(reader, path, conns, errors):
             pts = np.array([[p.position.x, p.position.y] for p in msg.poses],
                            dtype=np.float64).reshape(-1, 2)
         except Exception as exc:
-            if errors == "raise":
-                raise ValueError(
-                    f"{path}: {c.topic} message {i} could not be read: {exc}") from exc
-            report.n_skipped += 1
+            report.skip(errors, f"{path}: {c.topic} message {i} could not be read: {exc}",
+                        exc)
             continue
         times.append(ts)
         poses.append(pts)
@@ -282,10 +276,10 @@ def _rosbag_batches(path, topic, annotation_topic, batch_size, errors, recover=F
             and ann[2].damage is None
 
         geom = None
-        rows, stamps, bag_times, skipped = [], [], [], 0
+        rows, stamps, bag_times = [], [], []
 
         def flush():
-            nonlocal rows, stamps, bag_times, skipped
+            nonlocal rows, stamps, bag_times
             ranges = np.array(rows, dtype=np.float64).reshape(len(rows), geom[0])
             annotations = None
             if ann is not None:
@@ -296,8 +290,8 @@ def _rosbag_batches(path, topic, annotation_topic, batch_size, errors, recover=F
                                timestamps=np.array(stamps), frame_id=geom[5],
                                sequence=np.zeros(len(rows), dtype=np.int64),
                                annotations=annotations)
-            batch.n_skipped = skipped
-            rows, stamps, bag_times, skipped = [], [], [], 0
+            batch.n_skipped = report.pop_batch_skipped()
+            rows, stamps, bag_times = [], [], []
             return batch
 
         period = None
@@ -345,11 +339,8 @@ def _rosbag_batches(path, topic, annotation_topic, batch_size, errors, recover=F
                         f"{geom[1]:.6g}, {geom[2]:.6g}: the most common among its first "
                         f"{_SURVEY} messages)")
             if exc is not None:
-                if errors == "raise":
-                    raise ValueError(
-                        f"{path}: {topic} message {i} could not be read: {exc}") from exc
-                skipped += 1
-                report.n_skipped += 1
+                report.skip(errors, f"{path}: {topic} message {i} could not be read: {exc}",
+                            exc)
                 continue
             rows.append(row)
             stamps.append(stamp)
