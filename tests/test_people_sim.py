@@ -105,17 +105,24 @@ def test_randomize_draws_per_sequence_within_ranges():
 
 
 def test_a_moving_robot_moves_the_background():
-    scans, info = make_people_scans(n_scans=60, n_sequences=6, sensor="sick_270_05deg",
-                                    randomize=True, return_info=True, random_state=5)
+    # the noise does not grow with the lag between two scans, the robot's motion
+    # does: on background beams, the change over 15 scans against the change over one
+    scans, info = make_people_scans(n_scans=120, n_sequences=6, sensor="sick_270_05deg",
+                                    randomize=True, return_info=True, random_state=6)
+    assert (info["robot_speed"] == 0).any() and (info["robot_speed"] > 0).any()
     for q, speed in info["robot_speed"].items():
         r = scans.ranges[scans.sequence == q]
         bg = scans.beam_labels[scans.sequence == q] == 0
-        ok = np.isfinite(r[1:]) & np.isfinite(r[:-1]) & bg[1:] & bg[:-1]
-        change = np.median(np.abs(r[1:][ok] - r[:-1][ok]))
+
+        def change(lag):
+            ok = np.isfinite(r[lag:]) & np.isfinite(r[:-lag]) & bg[lag:] & bg[:-lag]
+            return np.median(np.abs(r[lag:][ok] - r[:-lag][ok]))
+
+        ratio = change(15) / change(1)
         if speed == 0:
-            assert change < 0.05  # the noise alone
+            assert 0.8 < ratio < 1.25
         else:
-            assert change > 0.2 * speed * info.loc[q, "scan_period"]
+            assert ratio > 1.8
 
 
 def test_missing_returns_and_mixed_pixels():

@@ -238,15 +238,15 @@ def _draw_nuisance(rng, base, randomize):
     if randomize:
         p["noise"] = base["noise"] * rng.uniform(0.3, 2.5)
         p["noise_rel"] = rng.uniform(0.0, 0.01)
-        p["mixed_pixels"] = rng.uniform(0.0, 0.7)
-        p["edge_dropout"] = rng.uniform(0.0, 0.6)
+        p["mixed_pixels"] = rng.uniform(0.0, 0.5)
+        p["edge_dropout"] = rng.uniform(0.0, 0.4)
         p["dropout"] = rng.uniform(0.0, 0.25)
         p["far_dropout"] = rng.uniform(0.0, 0.7)
         lo = rng.uniform(0.04, 0.075)           # ankle to knee height
         p["leg_radius"] = (lo, min(lo + rng.uniform(0.005, 0.02), 0.09))
         p["trousers"] = rng.uniform(0.0, 0.025)  # loose trousers widen the section
-        p["skirt"] = rng.uniform(0.0, 0.25)
-        p["bag"] = rng.uniform(0.0, 0.3)
+        p["skirt"] = rng.uniform(0.0, 0.15)
+        p["bag"] = rng.uniform(0.0, 0.2)
         p["dark"] = rng.uniform(0.0, 0.4)
         p["robot_speed"] = 0.0 if rng.rand() < 0.4 else rng.uniform(0.1, 1.2)
         p["standing"] = rng.uniform(0.0, 0.6)
@@ -301,8 +301,12 @@ def _scene(rng, n_clutter, corridor):
     circles, radii = [], []
     kinds = ["box", "chair", "table", "bin", "pole", "plant", "column"]
     for _ in range(n_clutter):
-        kind = rng.choice(kinds, p=[0.2, 0.2, 0.15, 0.1, 0.1, 0.15, 0.1])
+        kind = rng.choice(kinds, p=[0.3, 0.12, 0.08, 0.15, 0.08, 0.12, 0.15])
         cc = np.array([rng.uniform(0.4, w - 0.4), rng.uniform(0.3, h - 0.3)])
+        if rng.rand() < 0.7:  # most furniture stands within 1.2 m of a wall
+            k = rng.randint(4)
+            cc[k % 2] = (rng.uniform(0.3, 1.2) if k < 2 else
+                         (w, h)[k % 2] - rng.uniform(0.3, 1.2))
         if kind == "box":
             sx, sy = rng.uniform(0.2, 1.2), rng.uniform(0.2, 0.8)
             ang = rng.uniform(0, np.pi)
@@ -520,9 +524,9 @@ def make_people_scans(n_scans=200, n_beams=None, *, fov=None, n_sequences=4,
       widths that merge two legs into one segment, carried bags (negatives).
     - *scenes*: rooms (4-14 m by 3-10 m) or corridors with doors (and the room behind),
       inner corners, boxes, chairs and tables (thin legs), bins, poles, columns, potted
-      plants and thin stems anywhere in the room; several people walking (0.3-1.6 m/s)
-      or standing, occluding each other and the background; the robot still or
-      driving (0.1-1.2 m/s) through the room.
+      plants and thin stems (most within 1.2 m of a wall, some anywhere); several
+      people walking (0.3-1.6 m/s) or standing, occluding each other and the
+      background; the robot still or driving (0.1-1.2 m/s) through the room.
 
     ``randomize=True`` draws every nuisance (noise, mixed pixels, dropouts, dark
     surfaces, leg radii, clothing, bags, robot motion, the share of people standing)
@@ -545,8 +549,8 @@ def make_people_scans(n_scans=200, n_beams=None, *, fov=None, n_sequences=4,
     max_people : int, default=3
         Largest number of people per scene (each draws 1..max_people).
     clutter : int, default=6
-        Clutter objects per scene (the rich simulator draws ``clutter`` to
-        ``2 * clutter`` when ``randomize``).
+        Clutter objects per scene (the rich simulator draws ``clutter // 2`` to
+        ``clutter`` of them when ``randomize``).
     range_max : float, default=None
         Sensor range; None: the sensor's (11 m without a sensor).
     noise : float, default=None
@@ -662,7 +666,7 @@ def make_people_scans(n_scans=200, n_beams=None, *, fov=None, n_sequences=4,
         for k in fixed:  # what the caller set stays set
             p[k] = base[k]
         p["fov"] = np.degrees(base["fov"])
-        k_clutter = rng.randint(clutter, 2 * clutter + 1) if randomize else clutter
+        k_clutter = rng.randint(clutter // 2, clutter + 1) if randomize else clutter
         R, lab, leg, P = _simulate_sequence(rng, p, S, rel, max_people, k_clutter)
         # annotation: centroid of each leg's visible points (>= 3 beams)
         sidx, bidx = np.nonzero(leg >= 0)

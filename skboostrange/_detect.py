@@ -1,0 +1,252 @@
+"""Detect people in 2D laser scans with a trained segment classifier."""
+
+import numbers
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from skboostrange.scans._scan import LaserScans
+from skboostrange.scans._segments import segment_scans
+
+__all__ = ["detect_people", "iter_detect_people", "PeopleDetector"]
+
+COLUMNS = ["scan", "time", "x", "y", "score", "segment"]
+_DTYPES = {"scan": np.int64, "time": np.float64, "x": np.float64, "y": np.float64,
+           "score": np.float64, "segment": np.int64}
+
+_default_model = None
+
+
+def _resolve_model(model):
+    """The estimator: the shipped model (cached), a model file, or an estimator."""
+    global _default_model
+    if model is None:
+        if _default_model is None:
+            from skboostrange.pretrained import load_pretrained
+            _default_model = load_pretrained("people")
+        return _default_model
+    if isinstance(model, (str, Path)):
+        from skboostrange.pretrained import load_model
+        return load_model(model)  # its errors name the file
+    if not hasattr(model, "predict_proba") and not hasattr(model, "decision_function"):
+        raise TypeError(
+            f"model must be None, a model file or an estimator with predict_proba or "
+            f"decision_function; got {type(model).__name__}.")
+    return model
+
+
+def _scores(model, segments):
+    if hasattr(model, "predict_proba"):
+        return model.predict_proba(segments)[:, 1]
+    return model.decision_function(segments)
+
+
+def _empty():
+    return pd.DataFrame({c: np.empty(0, dtype=t) for c, t in _DTYPES.items()})
+
+
+class PeopleDetector:
+    """Detect people (leg segments) in a stream of scan batches.
+
+    Each batch is segmented with :func:`~skboostrange.scans.segment_scans` (default
+    parameters), the last scan of the previous batch serving as the predecessor of
+    the first one for the motion feature, and every segment is scored by the model;
+    segments scoring at least ``threshold`` are detections.
+
+    Parameters
+    ----------
+    model : estimator, str or path-like, default=None
+        A fitted classifier taking ``Segments`` (``predict_proba`` or, failing that,
+        ``decision_function``), or a skops model file (see
+        :func:`~skboostrange.pretrained.load_model`); None: the shipped
+        ``load_pretrained("people")``.
+    threshold : float, default=None
+        Smallest score of a detection; None: for the shipped model the threshold
+        chosen by its leave-one-domain-out validation (recorded with it, see the
+        model card), else 0.5 for ``predict_proba`` scores (the model's
+        ``predict``) and 0 for ``decision_function`` scores.
+
+    Attributes
+    ----------
+    model_ : estimator
+        The model used.
+    threshold_ : float
+        The threshold used.
+    n_scans_seen_ : int
+        Scans processed so far (the ``scan`` numbers continue across batches).
+
+    See Also
+    --------
+    detect_people : One batch.
+    iter_detect_people : A generator over batches.
+
+    Examples
+    --------
+    >>> from skboostrange._detect import PeopleDetector
+    >>> from skboostrange.datasets import make_people_scans
+    >>> scans = make_people_scans(n_scans=20, n_sequences=1, random_state=0)
+    >>> det = PeopleDetector()
+    >>> first = det.update(scans[:10])
+    >>> second = det.update(scans[10:])
+    >>> list(second.columns)
+    ['scan', 'time', 'x', 'y', 'score', 'segment']
+    >>> bool(second["scan"].min() >= 10) if len(second) else True
+    True
+    """
+
+    def __init__(self, model=None, threshold=None):
+        self.model_ = _resolve_model(model)
+        use_proba = hasattr(self.model_, "predict_proba")
+        if threshold is None:
+            if model is None:
+                from skboostrange.pretrained._train_people import shipped_threshold
+                threshold = shipped_threshold()
+            else:
+                threshold = 0.5 if use_proba else 0.0
+        if not isinstance(threshold, numbers.Real) or np.isnan(threshold):
+            raise ValueError(f"threshold must be a real number; got {threshold!r}.")
+        self.threshold_ = float(threshold)
+        self.n_scans_seen_ = 0
+        self._previous = None
+
+    def reset(self):
+        """Forget the previous scan and restart the scan count."""
+        self.n_scans_seen_ = 0
+        self._previous = None
+        return self
+
+    def update(self, scans):
+        """Detect people in the next batch of scans.
+
+        Parameters
+        ----------
+        scans : LaserScans
+            The batch (possibly empty).
+
+        Returns
+        -------
+        detections : DataFrame
+            One row per detected segment: ``scan`` (number since the start of the
+            stream), ``time`` (the scan's timestamp), ``x``, ``y`` (the segment's
+            centroid in the sensor frame, metres), ``score`` and ``segment`` (the
+            segment's index in ``segment_scans(scans)``). Empty (with these columns)
+            when nothing is detected.
+        """
+        if not isinstance(scans, LaserScans):
+            raise TypeError(f"scans must be a LaserScans; got {type(scans).__name__}.")
+        start = self.n_scans_seen_
+        if scans.n_scans == 0:
+            return _empty()
+        prev = self._previous
+        if prev is not None and (prev.n_beams != scans.n_beams
+                                 or prev.angle_increment != scans.angle_increment):
+            prev = None  # another sensor: no predecessor
+        segs = segment_scans(scans, previous=prev)
+        self._previous = scans[scans.n_scans - 1:]
+        self.n_scans_seen_ += scans.n_scans
+        if len(segs) == 0:
+            return _empty()
+        score = np.asarray(_scores(self.model_, segs), dtype=np.float64)
+        hit = np.flatnonzero(score >= self.threshold_)
+        if len(hit) == 0:
+            return _empty()
+        sub = segs.take(hit)
+        c = sub.centroids
+        si = sub.scan_index
+        return pd.DataFrame({
+            "scan": (si + start).astype(np.int64),
+            "time": scans.timestamps[si],
+            "x": c[:, 0], "y": c[:, 1],
+            "score": score[hit],
+            "segment": hit.astype(np.int64),
+        })
+
+
+def detect_people(scans, model=None, threshold=None, *, previous=None):
+    """Detect people in a batch of 2D laser scans.
+
+    The scans are split into segments by :func:`~skboostrange.scans.segment_scans`
+    with its default parameters and each segment is scored by the model; every
+    segment scoring at least ``threshold`` is a detection (a leg, or a person's two
+    legs seen as one segment). By default the shipped model
+    (``load_pretrained("people")``, see its model card) is used; it works with any 2D
+    lidar (field of view, resolution, ``range_max``).
+
+    Parameters
+    ----------
+    scans : LaserScans
+        The scans (one sequence or several; see ``LaserScans.sequence``).
+    model : estimator, str or path-like, default=None
+        A fitted classifier taking ``Segments``, a skops model file, or None for the
+        shipped model. A file that cannot be loaded raises a ``ValueError`` naming it.
+    threshold : float, default=None
+        Smallest score of a detection; None: the shipped model's validated threshold
+        when ``model`` is None, else 0.5 on ``predict_proba`` (the model's
+        ``predict``), or 0 on ``decision_function`` for models without
+        probabilities.
+    previous : LaserScans, default=None
+        The batch just before ``scans`` in the same stream: its last scan is the
+        predecessor of ``scans[0]`` for the motion feature. For a stream, prefer
+        :func:`iter_detect_people` or :class:`PeopleDetector`, which carry it.
+
+    Returns
+    -------
+    detections : DataFrame
+        Columns ``scan`` (index in ``scans``), ``time``, ``x``, ``y`` (segment
+        centroid in the sensor frame), ``score``, ``segment`` (index in
+        ``segment_scans(scans)``); one row per detection, empty for an empty batch.
+
+    See Also
+    --------
+    PeopleDetector, iter_detect_people
+
+    Examples
+    --------
+    >>> from skboostrange._detect import detect_people
+    >>> from skboostrange.datasets import make_people_scans
+    >>> scans = make_people_scans(n_scans=5, n_sequences=1, random_state=0)
+    >>> det = detect_people(scans)
+    >>> list(det.columns)
+    ['scan', 'time', 'x', 'y', 'score', 'segment']
+    >>> len(detect_people(scans[:0]))
+    0
+    """
+    det = PeopleDetector(model, threshold)
+    if previous is not None:
+        if not isinstance(previous, LaserScans):
+            raise TypeError(
+                f"previous must be a LaserScans; got {type(previous).__name__}.")
+        if previous.n_scans:
+            det._previous = previous[previous.n_scans - 1:]
+    return det.update(scans)
+
+
+def iter_detect_people(scan_batches, model=None, threshold=None):
+    """Detect people in a stream of scan batches, one DataFrame per batch.
+
+    Parameters
+    ----------
+    scan_batches : iterable of LaserScans
+        Consecutive batches of one stream (e.g. from a reader in chunks).
+    model, threshold
+        As for :func:`detect_people`.
+
+    Yields
+    ------
+    detections : DataFrame
+        The detections of each batch, as :meth:`PeopleDetector.update` gives them
+        (``scan`` numbers continue across batches).
+
+    Examples
+    --------
+    >>> from skboostrange._detect import iter_detect_people
+    >>> from skboostrange.datasets import make_people_scans
+    >>> scans = make_people_scans(n_scans=9, n_sequences=1, random_state=0)
+    >>> frames = list(iter_detect_people([scans[:3], scans[3:6], scans[6:]]))
+    >>> len(frames)
+    3
+    """
+    det = PeopleDetector(model, threshold)
+    for batch in scan_batches:
+        yield det.update(batch)

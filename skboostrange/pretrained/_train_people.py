@@ -1,0 +1,421 @@
+"""The shipped people detector: its data, its leave-one-domain-out study and training.
+
+``python -m skboostrange.pretrained people`` calls :func:`train`, which writes
+``people.skops`` and ``people_validation.json`` (the validation figures the tests
+check the shipped file against). :func:`people_domains` builds the samples and
+:func:`people_domain_study` the leave-one-domain-out table of the model card.
+"""
+
+import json
+import logging
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from sklearn.pipeline import Pipeline
+
+from skboostrange.datasets._base import get_data_home
+from skboostrange.datasets._people import PEOPLE_SENSORS, load_leg_tracker, make_people_scans
+from skboostrange.ensemble import StumpAdaBoost
+from skboostrange.features._segment import SEGMENT_FEATURE_NAMES, SegmentFeatures
+from skboostrange.scans._segments import Segments, label_segments, segment_scans
+
+__all__ = ["PEOPLE_FEATURES", "make_people_model", "people_domains",
+           "people_domain_study", "validate_people_model", "shipped_threshold", "train"]
+
+log = logging.getLogger(__name__)
+
+#: Features of the shipped model, chosen by leave-one-domain-out validation (see the
+#: model card): the jump features (4, 5) describe a recording's background and are
+#: left out; see ``people_domain_study`` for the other candidates.
+PEOPLE_FEATURES = [f for f in SEGMENT_FEATURE_NAMES if f not in ("jump_prev", "jump_next")]
+
+#: Leg annotations: a segment whose centroid lies within this radius of an annotated
+#: leg position is a leg.
+LABEL_RADIUS = 0.1
+#: Segments of the positive bags this far outside the annotated window (|bearing| >
+#: 30 degrees or range > 6 m; the window is +-15 degrees, < 5 m) are used as negatives.
+FAR_BEARING, FAR_RANGE = np.radians(30.0), 6.0
+
+SEED = 0
+
+
+def shipped_threshold():
+    """The detection threshold recorded with the shipped model (on predict_proba)."""
+    from importlib import resources
+
+    rec = json.loads((resources.files("skboostrange.pretrained")
+                      / "people_validation.json").read_text())
+    return float(rec["threshold"])
+
+
+def make_people_model(features=None, n_estimators=150):
+    """The detector pipeline: segment features then boosted stumps.
+
+    Parameters
+    ----------
+    features : list of str, default=None
+        Segment features; None: ``PEOPLE_FEATURES``.
+    n_estimators : int, default=150
+        Boosting rounds.
+
+    Returns
+    -------
+    model : Pipeline
+        ``SegmentFeatures`` followed by ``StumpAdaBoost(class_weight="balanced")``.
+    """
+    feats = list(PEOPLE_FEATURES if features is None else features)
+    return Pipeline([
+        ("features", SegmentFeatures(features=feats)),
+        ("boost", StumpAdaBoost(n_estimators=n_estimators, class_weight="balanced",
+                                random_state=SEED)),
+    ])
+
+
+def _real_parts(data_home, scan_step=1):
+    """(domain, Segments, y) of the leg_tracker bags."""
+    data = load_leg_tracker(data_home)
+    parts = []
+    for name, scans, positive in zip(data.names, data.scans, data.positive):
+        scans = scans[::scan_step]
+        segs = segment_scans(scans)
+        if positive:
+            y = label_segments(segs, radius=LABEL_RADIUS)
+            c = segs.centroids
+            far = (np.abs(np.arctan2(c[:, 1], c[:, 0])) > FAR_BEARING) | (
+                np.hypot(c[:, 0], c[:, 1]) > FAR_RANGE)
+            keep = (y == 1) | far
+            parts.append((name, segs[keep], y[keep]))
+        else:
+            parts.append((name, segs, np.zeros(len(segs), dtype=np.int64)))
+    return parts
+
+
+def _sim_parts(n_scans, random_state):
+    """(domain, Segments, y) of the simulator: one domain per sensor preset."""
+    rng = np.random.RandomState(random_state)
+    parts = []
+    for name in PEOPLE_SENSORS:
+        scans = make_people_scans(n_scans=n_scans, n_sequences=max(2, n_scans // 25),
+                                  sensor=name, randomize=True, max_people=5,
+                                  random_state=rng.randint(2**31 - 1))
+        segs = segment_scans(scans)
+        parts.append((f"sim:{name}", segs, label_segments(segs,
+                                                         beam_labels=scans.beam_labels)))
+    # random geometries: training only (no fixed sensor to hold out)
+    for k in range(4):
+        scans = make_people_scans(n_scans=n_scans, n_sequences=max(2, n_scans // 25),
+                                  sensor="random", randomize=True, max_people=5,
+                                  random_state=rng.randint(2**31 - 1))
+        segs = segment_scans(scans)
+        parts.append((f"sim:random{k}", segs,
+                      label_segments(segs, beam_labels=scans.beam_labels)))
+    return parts
+
+
+def people_domains(data_home=None, *, n_sim_scans=300, scan_step=1, random_state=SEED):
+    """Samples of the people detector with their domain.
+
+    Real domains, one per recording (``load_leg_tracker``): a positive bag holds its
+    annotated leg segments (positives) and its segments far outside the annotated
+    window (negatives: more than 30 degrees off the sensor's axis or beyond 6 m,
+    where the window is +-15 degrees and < 5 m); each ``negative_2`` topic holds
+    negatives only. Simulated domains, one per sensor of ``PEOPLE_SENSORS``
+    (``sim:NAME``, ``randomize=True``), and four of random geometries
+    (``sim:random0..3``).
+
+    Parameters
+    ----------
+    data_home : str or path-like, default=None
+        The recorded-data folder; without it only the simulated domains are built.
+    n_sim_scans : int, default=300
+        Scans per simulated domain.
+    scan_step : int, default=1
+        Use every ``scan_step``-th real scan.
+    random_state : int, default=0
+        Seed of the simulator.
+
+    Returns
+    -------
+    segments : Segments
+    y : ndarray of int
+    domains : ndarray of str
+    testable : list of str
+        The domains holding both classes (the ones held out by the study).
+    """
+    parts = []
+    home = get_data_home(data_home)
+    if home is not None and (Path(home) / "people" / "leg_tracker").is_dir():
+        parts += _real_parts(home, scan_step)
+    parts += _sim_parts(n_sim_scans, random_state)
+    segs = Segments.concatenate([p[1] for p in parts])
+    y = np.concatenate([p[2] for p in parts]).astype(np.int64)
+    domains = np.concatenate([np.full(len(p[1]), p[0], dtype=object) for p in parts])
+    testable = [p[0] for p in parts if 0 < p[2].sum() < len(p[2])
+                and not p[0].startswith("sim:random")]
+    return segs, y, domains, testable
+
+
+def domain_weights(y, domains, sim_share=0.5):
+    """Sample weights: every class of every domain the same weight within its group.
+
+    The real recordings together get ``1 - sim_share`` of each class's weight and the
+    simulated domains (names starting with ``"sim:"``) ``sim_share``; within a group
+    every domain has the same total weight per class.
+    """
+    domains = np.asarray(domains, dtype=object)
+    sim = np.array([str(d).startswith("sim:") for d in domains])
+    w = np.zeros(len(y))
+    for cls in np.unique(y):
+        for grp, share in ((sim, sim_share), (~sim, 1.0 - sim_share)):
+            sel = grp & (y == cls)
+            if not sel.any():
+                continue
+            names, inv, counts = np.unique(domains[sel], return_inverse=True,
+                                           return_counts=True)
+            w[sel] = share / len(names) / counts[inv]
+    return w * len(y) / w.sum()
+
+
+def people_domain_study(data_home=None, *, candidates=None, n_sim_scans=300, scan_step=1,
+                        n_estimators=150, sim_share=0.5, samples=None, verbose=0):
+    """Leave-one-domain-out average precision of candidate people detectors.
+
+    Every domain holding both classes is held out in turn (see
+    :func:`people_domains`); the model is trained on all other domains with every
+    domain given the same total weight per class, and scored on the held-out
+    domain's own positives and negatives.
+
+    Parameters
+    ----------
+    data_home : str or path-like, default=None
+        The recorded-data folder.
+    candidates : dict, default=None
+        Name -> feature subset, or name -> (feature subset, ``sim_share``); None: the
+        candidates of the model card.
+    n_sim_scans, scan_step : int
+        See :func:`people_domains`.
+    n_estimators : int, default=150
+        Boosting rounds.
+    sim_share : float, default=0.5
+        Share of the simulated domains in the training weight (see
+        :func:`domain_weights`).
+    samples : tuple, default=None
+        The output of :func:`people_domains`, to reuse.
+    verbose : int, default=0
+        Log progress.
+
+    Returns
+    -------
+    table : DataFrame
+        One row per held-out domain plus ``mean`` and ``worst``, one column of
+        average precision per candidate.
+    """
+    from skboostrange.model_selection import leave_one_domain_out
+
+    if candidates is None:
+        all14 = list(SEGMENT_FEATURE_NAMES)
+        candidates = {
+            "all 14": all14,
+            "no jumps": PEOPLE_FEATURES,
+        }
+    segs, y, domains, testable = (people_domains(data_home, n_sim_scans=n_sim_scans,
+                                                 scan_step=scan_step)
+                                  if samples is None else samples)
+    cols = {}
+    for name, cand in candidates.items():
+        feats, share = cand if isinstance(cand, tuple) else (cand, sim_share)
+        w = domain_weights(y, domains, share)
+        t0 = time.perf_counter()
+        rep = leave_one_domain_out(make_people_model(feats, n_estimators), segs, y, domains,
+                                   scoring="average_precision", test_domains=testable,
+                                   params={"boost__sample_weight": w})
+        cols[name] = rep["score"]
+        if verbose:
+            log.info("%s: mean %.3f worst %.3f (%.0f s)", name, rep.loc["mean", "score"],
+                     rep.loc["worst", "score"], time.perf_counter() - t0)
+    table = pd.DataFrame(cols)
+    table.insert(0, "n_test", rep["n_test"])
+    return table
+
+
+#: Scans per simulated domain of the shipped model, and its simulated weight share.
+N_SIM_SCANS = 300
+SIM_SHARE = 0.5
+N_ESTIMATORS = 150
+
+
+def check_subsets(data_home=None):
+    """The small fixed samples on which the shipped model's figures are recorded.
+
+    Returns
+    -------
+    subsets : dict of str to (Segments, y)
+        ``"sim:lidar360_05deg"`` and ``"sim:hokuyo_86deg"`` (seeded simulator calls,
+        always available) and, with the recorded data, ``"positive_2"`` (every 4th
+        scan, positives and far negatives as in :func:`people_domains`).
+    """
+    out = {}
+    for k, name in enumerate(("lidar360_05deg", "hokuyo_86deg")):
+        scans = make_people_scans(n_scans=40, n_sequences=4, sensor=name, randomize=True,
+                                  max_people=5, random_state=1000 + k)
+        segs = segment_scans(scans)
+        out[f"sim:{name}"] = (segs, label_segments(segs, beam_labels=scans.beam_labels))
+    home = get_data_home(data_home)
+    if home is not None and (Path(home) / "people" / "leg_tracker").is_dir():
+        import importlib.util
+        if importlib.util.find_spec("rosbags") is not None:
+            data = load_leg_tracker(home, bags=["positive_2"])
+            scans = data.scans[0][::4]
+            segs = segment_scans(scans)
+            y = label_segments(segs, radius=LABEL_RADIUS)
+            c = segs.centroids
+            far = (np.abs(np.arctan2(c[:, 1], c[:, 0])) > FAR_BEARING) | (
+                np.hypot(c[:, 0], c[:, 1]) > FAR_RANGE)
+            keep = (y == 1) | far
+            out["positive_2"] = (segs[keep], y[keep])
+    return out
+
+
+def subset_figures(model, threshold, data_home=None):
+    """Average precision and detections of ``model`` on :func:`check_subsets`."""
+    from sklearn.metrics import average_precision_score
+
+    figs = {}
+    for name, (segs, y) in check_subsets(data_home).items():
+        p = model.predict_proba(segs)[:, 1]
+        figs[name] = {"n_segments": int(len(y)), "n_positive": int(y.sum()),
+                      "average_precision": float(average_precision_score(y, p)),
+                      "n_detected": int((p >= threshold).sum()),
+                      "sum_proba": float(p.sum())}
+    return figs
+
+
+def validate_people_model(samples, *, features=None, n_estimators=None,
+                          sim_share=None, verbose=0):
+    """Leave-one-domain-out table of one configuration and its detection threshold.
+
+    Every testable domain is held out in turn (see :func:`people_domains`); the
+    held-out scores (``predict_proba``) give the average precision per domain, and
+    the threshold is the one maximising the mean over the held-out domains of the F1
+    score (each domain counted once, whatever its size); precision and recall at that
+    threshold are reported per domain.
+
+    Parameters
+    ----------
+    samples : tuple
+        The output of :func:`people_domains`.
+    features, n_estimators, sim_share
+        The configuration; None: the shipped model's.
+    verbose : int, default=0
+        Log progress.
+
+    Returns
+    -------
+    table : DataFrame
+        ``n_test``, ``average_precision``, ``precision``, ``recall`` per held-out
+        domain, with ``mean`` and ``worst`` rows.
+    threshold : float
+        The chosen threshold on ``predict_proba``.
+    """
+    from sklearn.metrics import average_precision_score
+
+    features = PEOPLE_FEATURES if features is None else features
+    n_estimators = N_ESTIMATORS if n_estimators is None else n_estimators
+    sim_share = SIM_SHARE if sim_share is None else sim_share
+    segs, y, domains, testable = samples
+    w = domain_weights(y, domains, sim_share)
+    scores = {}
+    for d in testable:
+        tr = domains != d
+        te = ~tr
+        m = make_people_model(features, n_estimators)
+        m.fit(segs[tr], y[tr], boost__sample_weight=w[tr])
+        scores[d] = (y[te], m.predict_proba(segs[te])[:, 1])
+        if verbose:
+            log.info("held out %s: AP %.3f", d, average_precision_score(*scores[d]))
+    pooled = np.concatenate([p for _, p in scores.values()])
+    grid = np.unique(np.round(np.quantile(pooled, np.linspace(0.5, 0.999, 250)), 4))
+
+    def f1(yt, p, t):
+        pred = p >= t
+        tp_ = np.sum(pred & (yt == 1))
+        return 2 * tp_ / max(pred.sum() + yt.sum(), 1)
+
+    mean_f1 = [np.mean([f1(yt, p, t) for yt, p in scores.values()]) for t in grid]
+    threshold = float(grid[int(np.argmax(mean_f1))])
+    rows = {}
+    for d, (yt, p) in scores.items():
+        pred = p >= threshold
+        rows[d] = {"n_test": len(yt), "average_precision": average_precision_score(yt, p),
+                   "precision": np.sum(pred & (yt == 1)) / max(pred.sum(), 1),
+                   "recall": np.sum(pred & (yt == 1)) / max(yt.sum(), 1)}
+    table = pd.DataFrame(rows).T
+    table.index.name = "domain"
+    sc = table.drop(columns="n_test")
+    table.loc["mean"] = [np.nan, *sc.mean().to_numpy()]
+    table.loc["worst"] = [np.nan, *sc.min().to_numpy()]
+    return table, threshold
+
+
+def train(out_dir, *, data_home=None, verbose=0):
+    """Train the shipped people detector and write ``people.skops``.
+
+    Deterministic (seeded simulator and boosting): the leave-one-domain-out study of
+    the chosen configuration, then the final model on every domain (all recorded
+    bags, every simulated sensor and random geometries), then its figures on the
+    check subsets. Writes ``people.skops`` and ``people_validation.json`` into
+    ``out_dir``.
+
+    Parameters
+    ----------
+    out_dir : path-like
+        Output folder.
+    data_home : str or path-like, default=None
+        The recorded-data folder (required: the model is trained on the bags).
+    verbose : int, default=0
+        Log progress.
+
+    Returns
+    -------
+    table : DataFrame
+        The leave-one-domain-out table of :func:`validate_people_model`.
+    """
+    import skops.io as sio
+
+    t0 = time.perf_counter()
+    home = get_data_home(data_home, required=True)
+    out_dir = Path(out_dir)
+    samples = people_domains(home, n_sim_scans=N_SIM_SCANS)
+    segs, y, domains, testable = samples
+    if not any(not d.startswith("sim:") for d in testable):
+        raise FileNotFoundError("the people model is trained on the leg_tracker bags; "
+                                f"none found under {str(home)!r}.")
+    if verbose:
+        log.info("%d segments (%d legs) in %d domains, %.0f s", len(y), int(y.sum()),
+                 len(set(domains)), time.perf_counter() - t0)
+    table, threshold = validate_people_model(samples, verbose=verbose)
+    if verbose:
+        log.info("validation done, %.0f s", time.perf_counter() - t0)
+    model = make_people_model(PEOPLE_FEATURES, N_ESTIMATORS)
+    model.fit(segs, y, boost__sample_weight=domain_weights(y, domains, SIM_SHARE))
+    out_dir.mkdir(parents=True, exist_ok=True)
+    sio.dump(model, out_dir / "people.skops")
+    record = {
+        "features": list(PEOPLE_FEATURES),
+        "n_estimators": N_ESTIMATORS,
+        "sim_share": SIM_SHARE,
+        "n_sim_scans": N_SIM_SCANS,
+        "n_segments": int(len(y)),
+        "n_positive": int(y.sum()),
+        "threshold": threshold,
+        "leave_one_domain_out": {col: {str(k): float(v) for k, v in table[col].items()}
+                                 for col in ("average_precision", "precision",
+                                             "recall")},
+        "check_subsets": subset_figures(model, threshold, home),
+    }
+    (out_dir / "people_validation.json").write_text(json.dumps(record, indent=1) + "\n")
+    if verbose:
+        log.info("wrote %s, %.0f s", out_dir / "people.skops", time.perf_counter() - t0)
+    return table

@@ -1,0 +1,122 @@
+"""detect_people, iter_detect_people and PeopleDetector."""
+
+import numpy as np
+import pandas as pd
+import pytest
+from sklearn.pipeline import Pipeline
+
+from skboostrange._detect import PeopleDetector, detect_people, iter_detect_people
+from skboostrange.datasets import make_people_scans
+from skboostrange.ensemble import StumpAdaBoost
+from skboostrange.features import SegmentFeatures
+from skboostrange.scans import label_segments, segment_scans
+
+COLUMNS = ["scan", "time", "x", "y", "score", "segment"]
+
+
+@pytest.fixture(scope="module")
+def scans():
+    return make_people_scans(n_scans=30, n_sequences=1, sensor="leg_tracker",
+                             random_state=0)
+
+
+@pytest.fixture(scope="module")
+def model():
+    train = make_people_scans(n_scans=60, n_sequences=3, sensor="leg_tracker",
+                              random_state=1)
+    segs = segment_scans(train)
+    y = label_segments(segs, beam_labels=train.beam_labels)
+    return Pipeline([("f", SegmentFeatures(features=["n_points", "width", "radius",
+                                                     "std", "mean_speed"])),
+                     ("b", StumpAdaBoost(n_estimators=20, random_state=0))]).fit(segs, y)
+
+
+def test_detections_match_the_model_on_the_segments(scans, model):
+    det = detect_people(scans, model=model)
+    assert list(det.columns) == COLUMNS
+    segs = segment_scans(scans)
+    p = model.predict_proba(segs)[:, 1]
+    expected = np.flatnonzero(p >= 0.5)
+    np.testing.assert_array_equal(det["segment"].to_numpy(), expected)
+    np.testing.assert_allclose(det["score"].to_numpy(), p[expected])
+    np.testing.assert_allclose(det[["x", "y"]].to_numpy(), segs.centroids[expected])
+    np.testing.assert_array_equal(det["scan"].to_numpy(), segs.scan_index[expected])
+    np.testing.assert_allclose(det["time"].to_numpy(),
+                               scans.timestamps[segs.scan_index[expected]])
+    # the model's predict is the default threshold
+    np.testing.assert_array_equal(np.flatnonzero(model.predict(segs) == 1), expected)
+
+
+def test_threshold(scans, model):
+    lo = detect_people(scans, model=model, threshold=0.0)
+    hi = detect_people(scans, model=model, threshold=0.9)
+    assert len(lo) == len(segment_scans(scans))
+    assert len(hi) <= len(detect_people(scans, model=model)) <= len(lo)
+    assert (hi["score"] >= 0.9).all()
+    with pytest.raises(ValueError, match="threshold"):
+        detect_people(scans, model=model, threshold="high")
+
+
+def test_stream_equals_one_batch(scans, model):
+    # the previous scan is carried across batches: same scores as one batch
+    whole = detect_people(scans, model=model, threshold=0.0)
+    cuts = [0, 7, 8, 20, 30]
+    frames = list(iter_detect_people([scans[a:b] for a, b in zip(cuts, cuts[1:])],
+                                     model=model, threshold=0.0))
+    joined = pd.concat(frames, ignore_index=True)
+    np.testing.assert_array_equal(joined["scan"], whole["scan"])
+    np.testing.assert_allclose(joined["score"], whole["score"])
+    np.testing.assert_allclose(joined[["x", "y"]], whole[["x", "y"]])
+    # without carrying the previous scan, the first scan of a batch has no motion
+    alone = detect_people(scans[7:8], model=model, threshold=0.0)
+    carried = detect_people(scans[7:8], model=model, threshold=0.0, previous=scans[:7])
+    np.testing.assert_allclose(carried["score"], frames[1]["score"])
+    assert not np.allclose(alone["score"], carried["score"])
+
+
+def test_detector_object(scans, model):
+    det = PeopleDetector(model)
+    a = det.update(scans[:10])
+    b = det.update(scans[10:])
+    assert det.n_scans_seen_ == 30
+    assert a["scan"].max() < 10 <= b["scan"].min()
+    det.reset()
+    assert det.n_scans_seen_ == 0
+
+
+def test_empty_batch(scans, model):
+    for det in (detect_people(scans[:0], model=model),
+                PeopleDetector(model).update(scans[:0])):
+        assert list(det.columns) == COLUMNS and len(det) == 0
+        assert det["scan"].dtype == np.int64 and det["score"].dtype == np.float64
+    # scans without any segment
+    empty = make_people_scans(n_scans=2, n_sequences=1, random_state=0)
+    empty.ranges[:] = np.inf
+    assert len(detect_people(empty, model=model)) == 0
+
+
+def test_bad_model_file_is_named(tmp_path):
+    bad = tmp_path / "broken.skops"
+    bad.write_bytes(b"not a model")
+    with pytest.raises(ValueError, match="broken.skops"):
+        detect_people(make_people_scans(n_scans=2, n_sequences=1), model=bad)
+    with pytest.raises(ValueError, match="missing.skops"):
+        detect_people(make_people_scans(n_scans=2, n_sequences=1),
+                      model=str(tmp_path / "missing.skops"))
+    with pytest.raises(TypeError, match="model"):
+        detect_people(make_people_scans(n_scans=2, n_sequences=1), model=3)
+
+
+def test_default_model_detects_people():
+    pytest.importorskip("skops")
+    scans = make_people_scans(n_scans=20, n_sequences=2, sensor="sick_270_05deg",
+                              random_state=3)
+    det = detect_people(scans)
+    assert list(det.columns) == COLUMNS
+    from skboostrange.pretrained._train_people import shipped_threshold
+    assert (det["score"] >= shipped_threshold()).all()
+    segs = segment_scans(scans)
+    y = label_segments(segs, beam_labels=scans.beam_labels)
+    hit = det["segment"].to_numpy()
+    # detections are people far more often than a random pick of segments
+    assert len(hit) > 0 and y[hit].mean() > 2 * y.mean()
