@@ -62,10 +62,11 @@ class PeopleDetector:
         :func:`~skboostrange.pretrained.load_model`); None: the shipped
         ``load_pretrained("people")``.
     threshold : float, default=None
-        Smallest score of a detection; None: for the shipped model the threshold
-        chosen by its leave-one-domain-out validation (recorded with it, see the
-        model card), else 0.5 for ``predict_proba`` scores (the model's
-        ``predict``) and 0 for ``decision_function`` scores.
+        Smallest score of a detection; None: the model's ``detection_threshold_``
+        when it has one (the shipped model carries the threshold chosen by its
+        leave-one-domain-out validation, see the model card), else 0.5 for
+        ``predict_proba`` scores (the model's ``predict``) and 0 for
+        ``decision_function`` scores.
 
     Attributes
     ----------
@@ -99,10 +100,8 @@ class PeopleDetector:
         self.model_ = _resolve_model(model)
         use_proba = hasattr(self.model_, "predict_proba")
         if threshold is None:
-            if model is None:
-                from skboostrange.pretrained._train_people import shipped_threshold
-                threshold = shipped_threshold()
-            else:
+            threshold = getattr(self.model_, "detection_threshold_", None)
+            if threshold is None:
                 threshold = 0.5 if use_proba else 0.0
         if not isinstance(threshold, numbers.Real) or np.isnan(threshold):
             raise ValueError(f"threshold must be a real number; got {threshold!r}.")
@@ -181,9 +180,9 @@ def detect_people(scans, model=None, threshold=None, *, previous=None):
         A fitted classifier taking ``Segments``, a skops model file, or None for the
         shipped model. A file that cannot be loaded raises a ``ValueError`` naming it.
     threshold : float, default=None
-        Smallest score of a detection; None: the shipped model's validated threshold
-        when ``model`` is None, else 0.5 on ``predict_proba`` (the model's
-        ``predict``), or 0 on ``decision_function`` for models without
+        Smallest score of a detection; None: the model's ``detection_threshold_``
+        (the shipped model's validated threshold), else 0.5 on ``predict_proba``
+        (the model's ``predict``), or 0 on ``decision_function`` for models without
         probabilities.
     previous : LaserScans, default=None
         The batch just before ``scans`` in the same stream: its last scan is the

@@ -115,6 +115,10 @@ def test_default_model_detects_people():
     assert list(det.columns) == COLUMNS
     from skboostrange.pretrained._train_people import shipped_threshold
     assert (det["score"] >= shipped_threshold()).all()
+    # a model passed explicitly keeps its own threshold too
+    from skboostrange.pretrained import load_pretrained
+    again = detect_people(scans, model=load_pretrained("people"))
+    np.testing.assert_array_equal(again["segment"], det["segment"])
     segs = segment_scans(scans)
     y = label_segments(segs, beam_labels=scans.beam_labels)
     hit = det["segment"].to_numpy()

@@ -34,6 +34,10 @@ def test_recorded_validation_is_consistent():
     assert tp.shipped_threshold() == RECORD["threshold"]
 
 
+def test_model_carries_its_threshold(model):
+    assert model.detection_threshold_ == RECORD["threshold"]
+
+
 def test_shipped_file_is_small_and_listed():
     assert "people" in available_pretrained()
     size = (resources.files("skboostrange.pretrained") / "people.skops").stat().st_size

@@ -400,6 +400,8 @@ def train(out_dir, *, data_home=None, verbose=0):
         log.info("validation done, %.0f s", time.perf_counter() - t0)
     model = make_people_model(PEOPLE_FEATURES, N_ESTIMATORS)
     model.fit(segs, y, boost__sample_weight=domain_weights(y, domains, SIM_SHARE))
+    # the detection threshold travels with the model (detect_people's default)
+    model.detection_threshold_ = threshold
     out_dir.mkdir(parents=True, exist_ok=True)
     sio.dump(model, out_dir / "people.skops")
     record = {
