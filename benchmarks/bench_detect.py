@@ -18,7 +18,8 @@ import argparse  # noqa: E402
 import time  # noqa: E402
 
 from skboostrange._detect import PeopleDetector, detect_people  # noqa: E402
-from skboostrange.datasets import get_data_home, load_leg_tracker, make_people_scans  # noqa: E402,E501
+from skboostrange.datasets import (  # noqa: E402
+    get_data_home, load_leg_tracker, make_people_scans)
 from skboostrange.pretrained import load_pretrained  # noqa: E402
 from skboostrange.scans import LaserScans, segment_scans  # noqa: E402
 

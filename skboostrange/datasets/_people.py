@@ -436,7 +436,8 @@ def _simulate_sequence(rng, p, S, rel, max_people, n_clutter):
                 dyn_leg.append(leg_id)
                 leg_id += 1
         if rng.rand() < p["bag"]:  # a carried bag beside the legs, not a person
-            dyn_c.append(body + (half + rng.uniform(0.15, 0.3)) * side * rng.choice([-1, 1]))
+            gap = half + rng.uniform(0.15, 0.3)
+            dyn_c.append(body + gap * side * rng.choice([-1, 1]))
             dyn_r.append(np.full(S, rng.uniform(0.06, 0.15)))
             dyn_lab.append(0)
             dyn_leg.append(-1)

@@ -16,7 +16,8 @@ import pandas as pd
 from sklearn.pipeline import Pipeline
 
 from skboostrange.datasets._base import get_data_home
-from skboostrange.datasets._people import PEOPLE_SENSORS, load_leg_tracker, make_people_scans
+from skboostrange.datasets._people import (PEOPLE_SENSORS, load_leg_tracker,
+                                           make_people_scans)
 from skboostrange.ensemble import StumpAdaBoost
 from skboostrange.features._segment import SEGMENT_FEATURE_NAMES, SegmentFeatures
 from skboostrange.scans._segments import Segments, label_segments, segment_scans
