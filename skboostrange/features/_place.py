@@ -7,14 +7,19 @@ from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
 from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import _check_feature_names_in, check_is_fitted, validate_data
 
-from skboostrange.features._lines import beams_on_lines, capped_diff_stats, minima_pair
-from skboostrange.features._polygon import hu_invariants, polygon_moments_fast
+from skboostrange.features._line_extraction import beams_on_lines
+from skboostrange.features._polygon import hu_invariants, polygon_moments
+from skboostrange.features._range_differences import capped_diff_stats
+from skboostrange.features._range_minima import minima_pair
+from skboostrange.scans import LaserScans
 
 __all__ = ["PlaceScanFeatures"]
 
 _DEFAULT_MAX_RANGES = tuple(float(c) for c in range(1, 15))
 _DEFAULT_GAPS = tuple(round(0.1 * i, 1) for i in range(1, 50))
 _CHUNK = 1024
+# ranges up to this keep every feature finite (the area is about pi r^2 < 1e302)
+_RANGE_LIMIT = 1e150
 
 
 def _fmt(value):
@@ -39,9 +44,17 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
 
     Turns 360-degree range scans into the features of sets B (raw beams) and P (the
     polygon of the beam end points) of Martinez Mozos, Stachniss & Burgard (2005).
-    One row of ``X`` is one scan: ``n_beams`` ranges evenly spaced over the full circle,
-    beam ``k`` at angle ``angle_min + 2 pi k / n_beams``. A no-return (NaN, inf,
-    a value ``<= 0`` or ``> max_range``) is read as ``max_range``. Every feature is
+    ``X`` is a :class:`~skboostrange.LaserScans` (e.g. from
+    :meth:`LabelledMap.simulate_scans <skboostrange.LabelledMap.simulate_scans>`) or
+    an array of shape ``(n_scans, n_beams)``, one scan per row: ``n_beams`` ranges
+    evenly spaced over the full circle, beam ``k`` at angle
+    ``angle_min + 2 pi k / n_beams``. The beams of a ``LaserScans`` must have that
+    geometry (``angle_increment = 2 pi / n_beams`` and the transformer's
+    ``angle_min``, both to a thousandth of an increment), else a ``ValueError`` says
+    what differs; its ranges then give the same features as the array of its ranges,
+    except that its own no-returns (see :class:`~skboostrange.LaserScans`, e.g. beams
+    below ``range_min``) are no-returns here too. A no-return (NaN, inf, a value
+    ``<= 0`` or ``> max_range``) is read as ``max_range``. Every feature is
     invariant to a cyclic shift of the beams (a rotation of the robot by a multiple of
     the beam increment). With the defaults the columns are:
 
@@ -109,12 +122,20 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
       (left to right) while every point of the union lies within ``line_tolerance`` of
       its total-least-squares line. The beams of pieces with at least
       ``line_min_points`` points are counted (a split point shared by two pieces counts
-      once).
+      once). When several jumps share the largest value, the walk starts at the one
+      whose rotation of the ranges is lexicographically smallest, and the end points
+      are computed in the frame of the starting beam: the count depends only on the
+      cyclic sequence of ranges, so every cyclic shift gives exactly the same value.
     - B.8/B.9: a local minimum is ``d_i <= d_{i-1}`` and ``d_i < d_{i+1}``. When several
       beams share one of the two smallest minimum values, the pair closest in angle is
       used (the result is then independent of the starting beam).
     - P.4/P.5 use the area centroid; P.9 is ``minor / major`` (in [0, 1], 0 when the
       major axis is 0).
+    - Ranges (after no-returns read as ``max_range``) up to ``1e150`` are accepted;
+      larger ones raise a ValueError, since the area would overflow float64. The
+      polygon moments are computed on the end points divided by a power of two per
+      scan (an exact scaling), so the scale-invariant features (P.10-P.13) do not
+      lose precision or overflow at any accepted scale.
     - Degenerate polygons (fewer than three beams, or zero area) give 0 for the
       features that divide by the area or perimeter (P.3, P.10-P.13) and the vertex
       mean as the centroid. Fourier descriptors with ``|c_1| = 0`` are 0.
@@ -143,6 +164,14 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
     16.0 16.0
     >>> int(feats["B7_beams_on_lines"].iloc[0])
     360
+
+    The same from a :class:`~skboostrange.LaserScans` of that geometry:
+
+    >>> from skboostrange.scans import LaserScans
+    >>> scans = LaserScans(d[None], angle_min=-np.pi, angle_increment=2 * np.pi / 360)
+    >>> bool(np.array_equal(PlaceScanFeatures().fit_transform(scans),
+    ...                     PlaceScanFeatures().fit_transform(d[None])))
+    True
     """
 
     _parameter_constraints = {
@@ -177,8 +206,8 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
 
         Parameters
         ----------
-        X : array-like of shape (n_scans, n_beams)
-            Range scans.
+        X : LaserScans or array-like of shape (n_scans, n_beams)
+            Range scans over the full circle.
         y : None
             Ignored.
 
@@ -187,7 +216,7 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
         self : PlaceScanFeatures
             The fitted transformer.
         """
-        validate_data(self, X, dtype=np.float64, ensure_all_finite=False)
+        validate_data(self, self._ranges(X), dtype=np.float64, ensure_all_finite=False)
         self.max_range_values_ = _as_thresholds(
             "max_range_values", self.max_range_values, _DEFAULT_MAX_RANGES)
         self.gap_thresholds_ = _as_thresholds(
@@ -200,7 +229,7 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
 
         Parameters
         ----------
-        X : array-like of shape (n_scans, n_beams)
+        X : LaserScans or array-like of shape (n_scans, n_beams)
             Range scans with the number of beams seen in :meth:`fit`.
 
         Returns
@@ -210,7 +239,8 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
             :meth:`get_feature_names_out`.
         """
         check_is_fitted(self)
-        X = validate_data(self, X, dtype=np.float64, ensure_all_finite=False, reset=False)
+        X = validate_data(self, self._ranges(X), dtype=np.float64, ensure_all_finite=False,
+                          reset=False)
         out = np.empty((X.shape[0], self.n_features_out_), dtype=np.float64)
         for start in range(0, X.shape[0], _CHUNK):
             stop = min(start + _CHUNK, X.shape[0])
@@ -236,6 +266,27 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
         return np.asarray(self._names(), dtype=object)
 
     # ------------------------------------------------------------------ internals
+    def _ranges(self, X):
+        """The ranges of a LaserScans (its no-returns as NaN), after a geometry check."""
+        if not isinstance(X, LaserScans):
+            return X
+        inc = 2.0 * np.pi / X.n_beams
+        tol = 1e-3 * inc
+        if abs(X.angle_increment - inc) * X.n_beams > tol:
+            raise ValueError(
+                f"PlaceScanFeatures needs scans whose {X.n_beams} beams cover the full "
+                f"circle counter-clockwise (angle_increment = 2 pi / n_beams = {inc:.6g}); "
+                f"got angle_increment={X.angle_increment:.6g}."
+            )
+        offset = (X.angle_min - self.angle_min + np.pi) % (2.0 * np.pi) - np.pi
+        if abs(offset) > tol:
+            raise ValueError(
+                f"the scans' angle_min={X.angle_min:.6g} differs from the transformer's "
+                f"angle_min={self.angle_min:.6g}; set PlaceScanFeatures(angle_min="
+                f"{X.angle_min:.6g})."
+            )
+        return np.where(X.valid_mask(), X.ranges, np.nan)
+
     def _fourier_ks(self):
         n_pos = self.n_fourier - self.n_fourier // 2
         n_neg = self.n_fourier // 2
@@ -262,6 +313,12 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
         d = np.array(X, dtype=np.float64, order="C")
         with np.errstate(invalid="ignore"):
             d[~(d > 0) | ~(d <= max_range)] = max_range  # NaN, inf, <= 0, > max_range
+        if d.size and not d.max() <= _RANGE_LIMIT:
+            raise ValueError(
+                f"X holds ranges up to {d.max():g} (max_range={max_range:g}): the "
+                f"features (the polygon area P1_area, squared ranges) overflow float64 "
+                f"beyond {_RANGE_LIMIT:g}; give the ranges in a larger unit or a "
+                f"max_range below {_RANGE_LIMIT:g}.")
         cols = []
         # ---- set B
         diff = np.abs(d - np.roll(d, -1, axis=1))
@@ -272,17 +329,24 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
         angles = self.angle_min + 2.0 * np.pi * np.arange(m) / m
         x = d * np.cos(angles)
         y = d * np.sin(angles)
-        cols.append(beams_on_lines(d, x, y, int(self.line_min_points),
+        cols.append(beams_on_lines(d, 2.0 * np.pi / m, int(self.line_min_points),
                                    float(self.line_tolerance)))
         pair = minima_pair(d)
         cols += [pair[:, 0], pair[:, 1]]
         # ---- set P
-        mom = polygon_moments_fast(x, y)
-        area, perim = mom["area"], mom["perimeter"]
+        # the moments grow with up to the 5th power of the ranges: they are computed on
+        # the end points divided by a power of two per scan (exact, so the values are
+        # those of the unscaled polygon) and the features that carry a length are
+        # scaled back; the others are invariant to the scale
+        scale = np.exp2(np.ceil(np.log2(d.max(axis=1))))[:, None]
+        mom = polygon_moments(x / scale, y / scale)
         valid = mom["valid"]
+        scale = scale[:, 0]
+        area, perim = mom["area"] * scale ** 2, mom["perimeter"] * scale
+        unit_perim = mom["perimeter"]
         safe_p = np.where(perim > 0, perim, 1.0)
         cols += [area, perim, np.where(perim > 0, area / safe_p, 0.0)]
-        dist = np.hypot(x - mom["cx"][:, None], y - mom["cy"][:, None])
+        dist = np.hypot(x - (mom["cx"] * scale)[:, None], y - (mom["cy"] * scale)[:, None])
         cols += [dist.mean(axis=1), dist.std(axis=1)]
         coef = np.fft.fft(x + 1j * y, axis=1) / m
         cols += list(_fourier(coef, self._fourier_ks()).T)
@@ -294,9 +358,9 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
         safe_t = np.where(ok, trace, 1.0)
         cols.append(np.where(ok, mu00 ** 2 / (2.0 * np.pi * safe_t), 0.0))
         cols.append(np.where(ok, np.sqrt((mu20 - mu02) ** 2 + 4 * mu11 ** 2) / safe_t, 0.0))
-        cols.append(np.where(valid, 4.0 * np.pi * area / safe_p ** 2, 0.0))
+        safe_u = np.where(unit_perim > 0, unit_perim, 1.0)
+        cols.append(np.where(valid, 4.0 * np.pi * mom["area"] / safe_u ** 2, 0.0))
         out = np.column_stack(cols)
-        out[~np.isfinite(out)] = 0.0  # overflow of extreme inputs; features stay finite
         return out
 
 

@@ -1,4 +1,4 @@
-"""Geometric fits batched over groups of 2D points (segments, polygons, clusters).
+"""Geometric fits batched over groups of 2D points (reference for the segment kernels).
 
 Every function takes the points of many groups in one flat ``(n_points, 2)`` array
 and ``offsets`` of shape ``(n_groups + 1,)`` (group ``i`` is
