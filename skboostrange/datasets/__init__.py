@@ -1,6 +1,7 @@
 """Loaders for recorded range data and simulators that generate labelled data."""
 
 from skboostrange.datasets._base import get_data_home
+from skboostrange.datasets._buildings import make_floor_plans
 from skboostrange.datasets._places import IPA_MAPS, load_ipa_map
 from skboostrange.datasets._people import (
     LEG_TRACKER_BAGS,
@@ -15,6 +16,7 @@ from skboostrange.datasets._leader import (
 
 __all__ = [
     "get_data_home",
+    "make_floor_plans",
     "IPA_MAPS",
     "load_ipa_map",
     "LEG_TRACKER_BAGS",
