@@ -1,0 +1,102 @@
+"""label_map: every free cell labelled, from the nearest cast cell."""
+
+import numpy as np
+import pytest
+from sklearn.base import BaseEstimator, ClassifierMixin
+
+from skboostrange.labelling import IPA_LABEL_VALUES, label_map
+from skboostrange.maps import LabelledMap
+
+
+class MeanRangeClassifier(ClassifierMixin, BaseEstimator):
+    """Corridor when the mean range is above a threshold, else room (a test double)."""
+
+    def __init__(self, threshold=1.0):
+        self.threshold = threshold
+
+    def fit(self, X, y=None):
+        X = np.asarray(X)
+        self.n_features_in_ = X.shape[1]
+        self.classes_ = np.array(["corridor", "room"], dtype=object)
+        return self
+
+    def predict(self, X):
+        X = np.asarray(X, dtype=float)
+        return np.where(X.mean(axis=1) > self.threshold, "corridor", "room")
+
+
+@pytest.fixture
+def grid():
+    occ = np.ones((41, 63), dtype=np.uint8)
+    occ[1:-1, 1:30] = 0          # a room
+    occ[1:-1, 32:-1] = 0         # a second room behind a wall
+    occ[20:23, 30:32] = 0        # joined through a gap
+    occ[5:9, 5:9] = 1            # furniture
+    return LabelledMap(occ, resolution=0.1)
+
+
+def _scan_classes(grid, model, rows, cols):
+    x, y = grid.cell_to_world(rows, cols)
+    scans = grid.simulate_scans(np.column_stack([x, y]), n_beams=model.n_features_in_)
+    return model.predict(np.asarray(scans))
+
+
+def test_stride_one_is_a_scan_per_cell(grid):
+    model = MeanRangeClassifier(1.2).fit(np.zeros((1, 24)))
+    image = label_map(grid, model, stride=1)
+    rows, cols = np.nonzero(grid.free)
+    expected = np.vectorize(IPA_LABEL_VALUES.get)(_scan_classes(grid, model, rows, cols))
+    np.testing.assert_array_equal(image[rows, cols], expected)
+    assert (image[~grid.free] == 0).all()
+    assert set(np.unique(image[grid.free])) == {77, 115}  # the threshold splits the map
+
+
+def test_fill_from_the_nearest_cast_cell(grid):
+    model = MeanRangeClassifier(1.2).fit(np.zeros((1, 24)))
+    image, cast = label_map(grid, model, stride=4, return_classes=True)
+    assert (image[grid.free] > 0).all() and (image[~grid.free] == 0).all()
+    cr, cc = cast["row"].to_numpy(), cast["col"].to_numpy()
+    assert grid.free[cr, cc].all()
+    # the cast cells carry their own scan's class
+    np.testing.assert_array_equal(cast["label"].to_numpy(),
+                                  _scan_classes(grid, model, cr, cc))
+    codes = np.vectorize(IPA_LABEL_VALUES.get)(cast["label"].to_numpy())
+    # brute force nearest cast cell, where it is unique
+    rows, cols = np.nonzero(grid.free)
+    d2 = (rows[:, None] - cr[None]) ** 2 + (cols[:, None] - cc[None]) ** 2
+    order = np.sort(d2, axis=1)
+    unique = order[:, 0] < order[:, 1]
+    nearest = np.argmin(d2, axis=1)
+    np.testing.assert_array_equal(image[rows, cols][unique], codes[nearest][unique])
+
+
+def test_piece_without_stride_cell_is_cast():
+    occ = np.ones((30, 30), dtype=np.uint8)
+    occ[1:9, 1:29] = 0           # holds stride cells (row 4, 8; col 4, 8, ...)
+    occ[13:15, 13:15] = 0        # a closet between the stride lines (rows/cols 12, 16)
+    grid = LabelledMap(occ, resolution=0.1)
+    model = MeanRangeClassifier(0.15).fit(np.zeros((1, 12)))
+    image, cast = label_map(grid, model, stride=4, return_classes=True)
+    assert ((cast["row"] >= 13) & (cast["row"] < 15)).any()
+    # the closet's own scans are short: room, while the big room's are corridor
+    assert (image[13:15, 13:15] == 77).all()
+    assert (image[1:9, 1:29] == 115).all()
+
+
+def test_class_values_and_errors(grid):
+    model = MeanRangeClassifier(1.2).fit(np.zeros((1, 24)))
+    image = label_map(grid, model, stride=3, class_values={"room": 1, "corridor": 2})
+    assert set(np.unique(image)) <= {0, 1, 2}
+    with pytest.raises(ValueError, match="class_values"):
+        label_map(grid, model, stride=3, class_values={"room": 1})
+    with pytest.raises(ValueError, match="stride"):
+        label_map(grid, model, stride=0)
+    with pytest.raises(ValueError, match="class_values"):
+        label_map(grid, model, class_values={"room": 300, "corridor": 2})
+
+
+def test_batches_do_not_change_the_result(grid):
+    model = MeanRangeClassifier(1.2).fit(np.zeros((1, 24)))
+    a = label_map(grid, model, stride=2)
+    b = label_map(grid, model, stride=2, batch_size=7)
+    np.testing.assert_array_equal(a, b)
