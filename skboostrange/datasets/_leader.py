@@ -53,6 +53,13 @@ def make_leader_tracks(
     dropout=0.03,
     corridor_width=3.0,
     random_state=None,
+    crowd=False,
+    n_pedestrians=(6, 20),
+    group_prob=0.3,
+    crossing_rate=0.15,
+    sensor_range=8.0,
+    field_of_view=1.5 * np.pi,
+    max_gap=0.5,
 ):
     """Simulate a robot following leader candidates through the six situations.
 
@@ -91,11 +98,28 @@ def make_leader_tracks(
         Standard deviation (m) of the white position noise, per axis.
     dropout : float, default=0.03
         Probability that an observation (other than a track's first) is missing.
-    corridor_width : float, default=3.0
+    corridor_width : float or (float, float), default=3.0
         Width of the corridor in metres; ``"as"`` candidates step to 0.35 m from a
-        wall.
+        wall. With ``crowd=True`` a pair draws one width per run.
     random_state : int, RandomState instance or None, default=None
         Seed of the simulation.
+    crowd : bool, default=False
+        Simulate a crowd instead of one scripted candidate (see Notes).
+    n_pedestrians : (int, int), default=(6, 20)
+        Crowd mode: range of the number of pedestrians walking or standing in the
+        corridor besides the leader and its group (people who cross come on top).
+    group_prob : float, default=0.3
+        Crowd mode: probability that the leader walks with one or two companions,
+        and that a walker of the crowd is part of a group of 2-3.
+    crossing_rate : float, default=0.15
+        Crowd mode: people per second who cross the corridor at a junction.
+    sensor_range : float, default=8.0
+        Crowd mode: the tracker reports people within this distance (m) ...
+    field_of_view : float, default=1.5 * pi
+        ... and within this angle (radians) centred on the robot's heading.
+    max_gap : float, default=0.5
+        Crowd mode: a person unseen (occluded, out of view or dropped) for longer
+        than this many seconds gets a new track when seen again.
 
     Returns
     -------
@@ -111,10 +135,36 @@ def make_leader_tracks(
     --------
     skboostrange.features.LeaderTrackFeatures : The features of these tracks.
 
+    Notes
+    -----
+    With ``crowd=True`` every run is a 40 m corridor with a crowd moved by the
+    social-force model (Helbing & Molnar 1995; pedestrian and wall repulsion,
+    anisotropy, group cohesion), as the simulator of Stein et al., Sec. II: the
+    leader (pedestrian 0, its situation one of the following situations ``"gd"``,
+    ``"as"``, ``"fr"``, ``"st"`` cycled from ``situations``), possibly with
+    companions; walkers in both directions (counter-flow), alone or in groups;
+    people standing by the walls; people crossing the corridor at a junction. The
+    robot follows the leader with the controller above and, after the leader's
+    transition, drives on and stops behind anyone in its lane. The robot's tracker
+    reports every person within ``sensor_range`` and ``field_of_view`` whose centre
+    is not hidden behind a closer person's body (occlusion), with the measurement
+    noise and ``dropout`` above; a person unseen for more than ``max_gap`` seconds
+    comes back under a new ``track_id`` (a track break). Only the leader's rows
+    before its transition are ``"good"``; every other person is ``"bad"`` (the
+    robot follows one person, the leader's companions included). Extra columns:
+    ``role`` (one of ``"leader"``, ``"leader_group"``, ``"same_direction"``,
+    ``"counter_flow"``, ``"crossing"``, ``"standing"``), ``ped_id`` and
+    ``is_leader``; ``situation`` is the leader's situation of the run.
+
     References
     ----------
     .. [1] P. Stein, A. Spalanzani, V. Santos and C. Laugier, "On leader following
        and classification", IEEE/RSJ IROS, 2014.
+    .. [2] D. Helbing and P. Molnar, "Social force model for pedestrian dynamics",
+       Physical Review E 51, 1995.
+    .. [3] M. Moussaid, N. Perozo, S. Garnier, D. Helbing and G. Theraulaz, "The
+       walking behaviour of pedestrian social groups and its impact on crowd
+       dynamics", PLoS ONE 5, 2010.
 
     Examples
     --------
@@ -124,6 +174,9 @@ def make_leader_tracks(
     ['as', 'fr', 'gd', 'nm', 'od', 'st']
     >>> sorted(frame["label"].unique())
     ['bad', 'good']
+    >>> crowd = make_leader_tracks(n_runs=2, crowd=True, random_state=0)
+    >>> bool(crowd.loc[crowd["label"] == "good", "is_leader"].all())
+    True
     """
     if not isinstance(n_runs, (int, np.integer)) or n_runs < 1:
         raise ValueError(f"n_runs must be a positive integer, got {n_runs!r}.")
@@ -136,6 +189,13 @@ def make_leader_tracks(
             f"situations must be a non-empty list of {list(LEADER_SITUATIONS)}, "
             f"got {situations!r}."
         )
+    if crowd:
+        return _crowd_tracks(n_runs, situations, dt=dt, position_noise=position_noise,
+                             dropout=dropout, corridor_width=corridor_width,
+                             n_pedestrians=n_pedestrians, group_prob=group_prob,
+                             crossing_rate=crossing_rate, sensor_range=sensor_range,
+                             field_of_view=field_of_view, max_gap=max_gap,
+                             random_state=random_state)
     for name, value, low in (("dt", dt, 0.0), ("position_noise", position_noise, None),
                              ("corridor_width", corridor_width, 1.5)):
         if not np.isfinite(value) or (low is None and value < 0) or (
@@ -283,6 +343,44 @@ def make_leader_tracks(
         }
     )
     return frame
+
+
+def _crowd_tracks(n_runs, situations, *, dt, position_noise, dropout, corridor_width,
+                  n_pedestrians, group_prob, crossing_rate, sensor_range, field_of_view,
+                  max_gap, random_state):
+    from skboostrange.datasets._crowd import simulate_crowd_runs
+
+    leader_sits = [s for s in situations if s in _FOLLOWING]
+    if not leader_sits:
+        raise ValueError(f"crowd=True needs at least one following situation of "
+                         f"{list(_FOLLOWING)} in situations, got {situations!r}.")
+    cw = np.atleast_1d(np.asarray(corridor_width, dtype=float))
+    if cw.size == 1:
+        cw = np.repeat(cw, 2)
+    if cw.size != 2 or not np.all(np.isfinite(cw)) or cw[0] < 2.0 or cw[1] < cw[0]:
+        raise ValueError(f"corridor_width must be a width >= 2 m or a (low, high) pair "
+                         f"for crowd=True, got {corridor_width!r}.")
+    lo_hi = np.asarray(n_pedestrians)
+    if lo_hi.shape != (2,) or lo_hi[0] < 0 or lo_hi[1] < lo_hi[0]:
+        raise ValueError(f"n_pedestrians must be a (low, high) pair of counts, got "
+                         f"{n_pedestrians!r}.")
+    checks = (("dt", dt, dt > 0), ("position_noise", position_noise, position_noise >= 0),
+              ("dropout", dropout, 0 <= dropout < 1),
+              ("group_prob", group_prob, 0 <= group_prob <= 1),
+              ("crossing_rate", crossing_rate, crossing_rate >= 0),
+              ("sensor_range", sensor_range, sensor_range > 0),
+              ("field_of_view", field_of_view, 0 < field_of_view <= 2 * np.pi),
+              ("max_gap", max_gap, max_gap >= 0))
+    for name, value, ok in checks:
+        if not (np.isfinite(value) and ok):
+            raise ValueError(f"{name} has an invalid value {value!r}.")
+    rng = check_random_state(random_state)
+    return simulate_crowd_runs(
+        n_runs, leader_sits, dt=float(dt), position_noise=float(position_noise),
+        dropout=float(dropout), corridor_width=(float(cw[0]), float(cw[1])),
+        n_pedestrians=(int(lo_hi[0]), int(lo_hi[1])), group_prob=float(group_prob),
+        crossing_rate=float(crossing_rate), sensor_range=float(sensor_range),
+        field_of_view=float(field_of_view), max_gap=float(max_gap), rng=rng)
 
 
 # --------------------------------------------------------------------- real tracks
