@@ -11,11 +11,19 @@ ROOM, CORRIDOR, DOORWAY = 0, 1, 2
 
 @pytest.fixture(scope="module")
 def plans():
-    return make_floor_plans(8, building_length=(18, 35), random_state=3, return_info=True)
+    return make_floor_plans(8, building_length=(18, 35), random_state=3, return_info=True,
+                            rotation_prob=0.0)
 
 
-def test_classes_and_every_free_cell_labelled(plans):
-    for plan, _ in zip(*plans):
+@pytest.fixture(scope="module")
+def turned():
+    return make_floor_plans(4, building_length=(18, 30), random_state=5, rotation_prob=1.0,
+                            return_info=True)
+
+
+@pytest.mark.parametrize("which", ["plans", "turned"])
+def test_classes_and_every_free_cell_labelled(which, request):
+    for plan, _ in zip(*request.getfixturevalue(which)):
         assert list(plan.classes) == ["room", "corridor", "doorway"]
         assert (plan.labels[plan.free] >= 0).all()
         assert (plan.labels[~plan.free] == -1).all()
@@ -23,8 +31,9 @@ def test_classes_and_every_free_cell_labelled(plans):
         assert present == {ROOM, CORRIDOR, DOORWAY}
 
 
-def test_free_space_is_one_connected_region(plans):
-    for plan, _ in zip(*plans):
+@pytest.mark.parametrize("which", ["plans", "turned"])
+def test_free_space_is_one_connected_region(which, request):
+    for plan, _ in zip(*request.getfixturevalue(which)):
         _, n = ndi.label(plan.free)
         assert n == 1
 
@@ -36,9 +45,10 @@ def test_rooms_are_reachable_and_mostly_kept(plans):
         assert np.median(kept) > 0.6
 
 
-def test_doorways_lie_in_wall_gaps(plans):
+@pytest.mark.parametrize("which", ["plans", "turned"])
+def test_doorways_lie_in_wall_gaps(which, request):
     # locally, a doorway joins two free regions that the wall separates
-    for plan, _ in zip(*plans):
+    for plan, _ in zip(*request.getfixturevalue(which)):
         door = plan.labels == DOORWAY
         comp, n = ndi.label(door)
         for k, sl in enumerate(ndi.find_objects(comp), start=1):
@@ -94,13 +104,23 @@ def test_deterministic_and_independent_of_n():
 
 def test_corridor_width_parameter_respected():
     narrow = make_floor_plans(4, corridor_width=(1.2, 1.5), building_length=(18, 25),
-                              random_state=0, return_info=True)[1]
+                              random_state=0, return_info=True, rotation_prob=0)[1]
     wide = make_floor_plans(4, corridor_width=(4.0, 5.0), building_length=(18, 25),
-                            random_state=0, return_info=True)[1]
+                            random_state=0, return_info=True, rotation_prob=0)[1]
     for info in narrow:
         assert max(info["corridor_widths"]) <= 1.5 + 0.05
     for info in wide:
         assert min(info["corridor_widths"]) >= 4.0 - 0.05
+
+
+def test_turned_plans_have_diagonal_walls(turned):
+    for plan, info in zip(*turned):
+        assert 5 <= info["rotation"] <= 85
+        # an axis-aligned plan has its free cells' bounding box nearly full of the
+        # building; a turned one leaves the corners of the image empty
+        rows, cols = np.nonzero(plan.free)
+        box = (np.ptp(rows) + 1) * (np.ptp(cols) + 1)
+        assert plan.free.sum() / box < 0.8
 
 
 def test_scans_can_be_cast(plans):

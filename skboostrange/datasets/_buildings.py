@@ -143,7 +143,7 @@ def _open_door(plan, wall, width, depth, margin):
 
 
 def _one_plan(rng, *, res, corridor_width, room_size, hall_size, hall_prob, l_room_prob,
-              open_plan_prob, clutter, door_widths, wide_door_prob, irregular,
+              open_plan_prob, chamfer_prob, rotation_prob, clutter, door_widths, wide_door_prob, irregular,
               doorway_depth, wall_thickness, building_length):
     cells = lambda m: max(1, int(round(m / res)))  # noqa: E731
     t = cells(rng.uniform(*wall_thickness))
@@ -153,7 +153,8 @@ def _one_plan(rng, *, res, corridor_width, room_size, hall_size, hall_prob, l_ro
     max_room = cells(room_size[1])
     # ---- vertical layout: strips of rooms between horizontal corridors
     n_h = 1 if rng.rand() < 0.55 else 2
-    base_w = rng.uniform(*corridor_width)
+    lo_w, hi_w = corridor_width
+    base_w = rng.triangular(lo_w, lo_w + 0.25 * (hi_w - lo_w), hi_w)
     def corr_w():  # noqa: E306 - corridors of one building have similar widths
         lo, hi = corridor_width
         return cells(float(np.clip(base_w * rng.uniform(0.8, 1.25), lo, hi)))
@@ -216,7 +217,7 @@ def _one_plan(rng, *, res, corridor_width, room_size, hall_size, hall_prob, l_ro
             side = cells(rng.uniform(*hall_size))
             rooms += _split_bsp(blk, max(side, max_room), min_room, t, rng, cells)
         else:
-            rooms += _split_bsp(blk, cells(rng.uniform(room_size[0] * 1.2, room_size[1])),
+            rooms += _split_bsp(blk, cells(rng.uniform(room_size[0] * 1.6, room_size[1])),
                                 min_room, t, rng, cells)
     for r in rooms:
         plan.carve(r, ROOM)
@@ -231,6 +232,22 @@ def _one_plan(rng, *, res, corridor_width, room_size, hall_size, hall_prob, l_ro
             plan.occ[cy:cy + ch, cx:cx + cw] = _OCC  # a shaft or a neighbour's corner
             plan.lab[cy:cy + ch, cx:cx + cw] = -1
             cutouts.append((cy, cy + ch, cx, cx + cw))
+
+    # chamfered corners: diagonal walls (octagonal halls, wedge-shaped rooms)
+    for y0, y1, x0, x1 in rooms:
+        h, w = y1 - y0, x1 - x0
+        if min(h, w) < cells(3.0) or rng.rand() >= chamfer_prob:
+            continue
+        size = int(min(h, w) * rng.uniform(0.15, 0.45))
+        yy, xx = np.mgrid[0:size, 0:size]
+        tri = yy + xx < size
+        for corner in rng.permutation(4)[: rng.randint(1, 5)]:
+            t_ = tri[::-1] if corner in (2, 3) else tri
+            t_ = t_[:, ::-1] if corner in (1, 3) else t_
+            ys = slice(y0, y0 + size) if corner in (0, 1) else slice(y1 - size, y1)
+            xs = slice(x0, x0 + size) if corner in (0, 2) else slice(x1 - size, x1)
+            plan.occ[ys, xs][t_] = _OCC
+            plan.lab[ys, xs][t_] = -1
 
     def door_width():
         if rng.rand() < wide_door_prob:
@@ -334,7 +351,7 @@ def _one_plan(rng, *, res, corridor_width, room_size, hall_size, hall_prob, l_ro
             n_extra = rng.poisson(area * clutter / 10.0)
         for _ in range(n_extra):
             kind = rng.rand()
-            if kind < 0.45:  # cabinet or shelf against a wall
+            if kind < 0.3:  # cabinet or shelf against a wall
                 long, deep = cells(rng.uniform(0.6, 2.5)), cells(rng.uniform(0.3, 0.7))
                 side = rng.randint(4)
                 if side < 2 and w > long + 2:
@@ -345,12 +362,20 @@ def _one_plan(rng, *, res, corridor_width, room_size, hall_size, hall_prob, l_ro
                     yy = rng.randint(y0, y1 - long)
                     xx = x0 if side == 2 else x1 - deep
                     plan.block(yy, yy + long, xx, xx + deep)
-            elif kind < 0.8:  # table or desk
+            elif kind < 0.55:  # table or desk
                 bh, bw = cells(rng.uniform(0.5, 1.8)), cells(rng.uniform(0.5, 1.8))
                 if h > bh + 2 and w > bw + 2:
                     yy, xx = rng.randint(y0 + 1, y1 - bh), rng.randint(x0 + 1, x1 - bw)
                     plan.block(yy, yy + bh, xx, xx + bw)
-            else:  # chairs, legs, bins: small obstacles
+            elif kind < 0.93:  # a table seen at leg height: four legs
+                th_, tw_ = cells(rng.uniform(0.6, 1.8)), cells(rng.uniform(0.6, 1.8))
+                leg = cells(rng.uniform(0.04, 0.1))
+                if h > th_ + 4 and w > tw_ + 4:
+                    yy, xx = rng.randint(y0 + 2, y1 - th_), rng.randint(x0 + 2, x1 - tw_)
+                    for ly in (yy, yy + th_ - leg):
+                        for lx in (xx, xx + tw_ - leg):
+                            plan.block(ly, ly + leg, lx, lx + leg)
+            else:  # chairs, bins, pillars: small obstacles
                 s = cells(rng.uniform(0.05, 0.4))
                 if h > s + 2 and w > s + 2:
                     yy, xx = rng.randint(y0 + 1, y1 - s), rng.randint(x0 + 1, x1 - s)
@@ -375,6 +400,22 @@ def _one_plan(rng, *, res, corridor_width, room_size, hall_size, hall_prob, l_ro
         xs = slice(max(x0, 0), min(x1, width))
         sub = plan.occ[ys, xs] == _FREE
         plan.lab[ys, xs][sub] = DOORWAY
+    angle = 0.0
+    if rng.rand() < rotation_prob:
+        # the whole building turned: walls at any angle, as rasterised by a map
+        angle = float(rng.uniform(5.0, 85.0))
+        occ = ndi.rotate(plan.occ.astype(np.float32), angle, order=1, reshape=True,
+                         cval=1.0, prefilter=False) > 0.35
+        lab = ndi.rotate(plan.lab + 1, angle, order=0, reshape=True, cval=0,
+                         prefilter=False) - 1
+        free = ~occ
+        unlabelled = free & (lab < 0)
+        if unlabelled.any():
+            _, (ir, ic) = ndi.distance_transform_edt(lab < 0, return_indices=True)
+            lab[unlabelled] = lab[ir[unlabelled], ic[unlabelled]]
+        lab[~free] = -1
+        plan.occ = np.where(free, _FREE, _OCC).astype(np.uint8)
+        plan.lab = lab.astype(np.intp)
     # ---- keep the part reachable from the corridors; the rest is closed off
     free = plan.occ == _FREE
     comp, n_comp = ndi.label(free)
@@ -396,13 +437,15 @@ def _one_plan(rng, *, res, corridor_width, room_size, hall_size, hall_prob, l_ro
         door_widths=list(plan.door_widths),
         wall_thickness=t * res,
         cutouts=cutouts,
+        rotation=angle,
     )
     return plan.occ, plan.lab, info
 
 
 def make_floor_plans(n_plans=10, *, corridor_width=(1.2, 5.0), room_size=(2.5, 9.0),
                      hall_size=(10.0, 20.0), hall_prob=0.15, l_room_prob=0.3,
-                     open_plan_prob=0.3, clutter=(0.0, 1.5), door_width=(0.7, 1.1),
+                     open_plan_prob=0.3, chamfer_prob=0.2, rotation_prob=0.5,
+                     clutter=(0.0, 1.5), door_width=(0.7, 1.1),
                      wide_door_width=(1.3, 2.2), wide_door_prob=0.2, irregular=0.5,
                      building_length=(18.0, 55.0), wall_thickness=(0.1, 0.3),
                      doorway_depth=0.4, resolution=0.05, random_state=None,
@@ -413,9 +456,11 @@ def make_floor_plans(n_plans=10, *, corridor_width=(1.2, 5.0), room_size=(2.5, 9
     corridors; vertical corridors join the two corridors (a ring or a ladder) or branch
     off to the outer wall (T and L layouts). Every strip is cut into rooms by binary
     space partitioning; some blocks stay whole as halls. Rooms get corner cut-outs
-    (L-shaped rooms), wide openings into a neighbour (irregular, merged rooms), rows of
-    desks (open-plan offices), cabinets, tables and small obstacles; corridors get
-    pillars and benches, walls get bumps and niches. Every room is reachable: it has a
+    (L-shaped rooms) or diagonal corners, wide openings into a neighbour (irregular,
+    merged rooms), rows of desks (open-plan offices), cabinets, tables (boxes, or
+    four legs as a laser at leg height sees them) and small obstacles; corridors get
+    pillars and benches, walls get bumps and niches; half of the buildings are turned
+    by an arbitrary angle. Every room is reachable: it has a
     door onto a corridor or onto a room that has one. Free cells that furniture cuts off
     are closed (made occupied), so the free space is one connected region.
 
@@ -434,8 +479,10 @@ def make_floor_plans(n_plans=10, *, corridor_width=(1.2, 5.0), room_size=(2.5, 9
     n_plans : int, default=10
         Number of buildings.
     corridor_width : (float, float), default=(1.2, 5.0)
-        Range of corridor widths in metres. Each building draws a base width; its
-        corridors vary around it by -20 % to +25 % and stay in the range.
+        Range of corridor widths in metres. Each building draws a base width from a
+        triangular distribution with its mode at a quarter of the range (narrow
+        corridors are the common ones: 2.15 m for the default range); its corridors
+        vary around it by -20 % to +25 % and stay in the range.
     room_size : (float, float), default=(2.5, 9.0)
         Smallest and largest side of an ordinary room, metres.
     hall_size : (float, float), default=(10.0, 20.0)
@@ -447,6 +494,14 @@ def make_floor_plans(n_plans=10, *, corridor_width=(1.2, 5.0), room_size=(2.5, 9
         that two neighbouring rooms are joined by a wide opening.
     open_plan_prob : float, default=0.3
         Probability that a room of at least 6 m x 6 m is an open-plan office.
+    chamfer_prob : float, default=0.2
+        Probability that a room of at least 3 m x 3 m has one to four corners cut
+        off diagonally (octagonal halls, wedge-shaped rooms).
+    rotation_prob : float, default=0.5
+        Probability that the whole building is turned by an angle in 5-85 degrees
+        (walls at any angle, rasterised as in a scanned map). The rectangles of
+        ``return_info`` are those before the rotation (``info["rotation"]`` is the
+        angle in degrees, counter-clockwise).
     clutter : float or (float, float), default=(0.0, 1.5)
         Furniture per 10 m^2 of room (and per 15 m of corridor); a pair draws one value
         per building.
@@ -526,6 +581,7 @@ def make_floor_plans(n_plans=10, *, corridor_width=(1.2, 5.0), room_size=(2.5, 9
         raise ValueError(f"irregular must be in [0, 1], got {irregular!r}.")
     probs = {k: _prob(k, v) for k, v in dict(
         hall_prob=hall_prob, l_room_prob=l_room_prob, open_plan_prob=open_plan_prob,
+        chamfer_prob=chamfer_prob, rotation_prob=rotation_prob,
         wide_door_prob=wide_door_prob).items()}
     if isinstance(random_state, np.random.RandomState):
         entropy = int(random_state.randint(2**31 - 1))
