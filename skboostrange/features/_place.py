@@ -81,6 +81,11 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
         Number of Fourier descriptors (P.6): ``n_fourier - n_fourier // 2`` for
         ``k = 2, 3, ...`` and ``n_fourier // 2`` for ``k = -1, -2, ...``. Descriptors of
         frequencies a scan of ``n_beams`` cannot represent are 0.
+    field_of_view : float, default=None
+        Angle covered by the beams, radians: beam ``k`` is at
+        ``angle_min + field_of_view * k / n_beams``. None (or ``2 pi``) is a full
+        scan. A partial scan (e.g. ``pi`` for a 180-degree front laser) changes the
+        features as listed in the Notes.
 
     Attributes
     ----------
@@ -119,6 +124,25 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
       features that divide by the area or perimeter (P.3, P.10-P.13) and the vertex
       mean as the centroid. Fourier descriptors with ``|c_1| = 0`` are 0.
 
+    Partial fields of view (``field_of_view < 2 pi``), feature by feature:
+
+    - B.1-B.3, B.6: the differences are taken between neighbouring beams only
+      (``n_beams - 1`` of them; no difference between the last and the first beam,
+      which look in different directions).
+    - B.4, B.5: unchanged (over the beams there are).
+    - B.7, B.8, B.9: computed as for a full scan on the beams there are (the line
+      extraction and the local minima treat the beam sequence as closed; the two
+      ends of a front scan are far apart, so a line or a minimum across the ends is
+      rare).
+    - P.1-P.3, P.6-P.13: the polygon is closed through the sensor: its vertices are
+      the beam end points followed by the origin, so the area is that of the visible
+      sector and the Fourier descriptors describe that closed contour.
+    - P.4, P.5: over the beam end points, with the centroid of that polygon.
+
+    These features are not invariant to a rotation of the robot (a partial scan sees
+    a different part of the place); a model for a front laser is trained on scans
+    of that field of view.
+
     References
     ----------
     .. [1] O. Martinez Mozos, C. Stachniss and W. Burgard, "Supervised learning of
@@ -153,11 +177,12 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
         "line_min_points": [Interval(numbers.Integral, 2, None, closed="left")],
         "line_tolerance": [Interval(numbers.Real, 0, None, closed="left")],
         "n_fourier": [Interval(numbers.Integral, 0, None, closed="left")],
+        "field_of_view": [Interval(numbers.Real, 0, 2 * np.pi, closed="right"), None],
     }
 
     def __init__(self, *, max_range=30.0, angle_min=-np.pi, max_range_values=None,
                  gap_thresholds=None, line_min_points=10, line_tolerance=0.05,
-                 n_fourier=200):
+                 n_fourier=200, field_of_view=None):
         self.max_range = max_range
         self.angle_min = angle_min
         self.max_range_values = max_range_values
@@ -165,6 +190,7 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
         self.line_min_points = line_min_points
         self.line_tolerance = line_tolerance
         self.n_fourier = n_fourier
+        self.field_of_view = field_of_view
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()
@@ -263,13 +289,24 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
         with np.errstate(invalid="ignore"):
             d[~(d > 0) | ~(d <= max_range)] = max_range  # NaN, inf, <= 0, > max_range
         cols = []
+        fov = self.field_of_view
+        full = fov is None or fov >= 2.0 * np.pi
         # ---- set B
-        diff = np.abs(d - np.roll(d, -1, axis=1))
-        cols += [diff.mean(axis=1), diff.std(axis=1)]
-        cols += list(capped_diff_stats(d, self.max_range_values_).T)
+        if full:
+            diff = np.abs(d - np.roll(d, -1, axis=1))
+            cols += [diff.mean(axis=1), diff.std(axis=1)]
+            cols += list(capped_diff_stats(d, self.max_range_values_).T)
+        else:  # neighbouring beams only
+            diff = np.abs(np.diff(d, axis=1)) if m > 1 else np.zeros((n, 1))
+            cols += [diff.mean(axis=1), diff.std(axis=1)]
+            for c in self.max_range_values_:
+                dc = np.minimum(d, c)
+                dd = np.abs(np.diff(dc, axis=1)) if m > 1 else np.zeros((n, 1))
+                cols += [dd.mean(axis=1), dd.std(axis=1)]
         cols += [d.mean(axis=1), d.std(axis=1)]
         cols += list(_gap_counts(diff, self.gap_thresholds_).T)
-        angles = self.angle_min + 2.0 * np.pi * np.arange(m) / m
+        span = 2.0 * np.pi if full else float(fov)
+        angles = self.angle_min + span * np.arange(m) / m
         x = d * np.cos(angles)
         y = d * np.sin(angles)
         cols.append(beams_on_lines(d, x, y, int(self.line_min_points),
@@ -277,14 +314,18 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
         pair = minima_pair(d)
         cols += [pair[:, 0], pair[:, 1]]
         # ---- set P
-        mom = polygon_moments_fast(x, y)
+        px, py = x, y
+        if not full:  # the visible sector: closed through the sensor
+            px = np.ascontiguousarray(np.column_stack([x, np.zeros(n)]))
+            py = np.ascontiguousarray(np.column_stack([y, np.zeros(n)]))
+        mom = polygon_moments_fast(px, py)
         area, perim = mom["area"], mom["perimeter"]
         valid = mom["valid"]
         safe_p = np.where(perim > 0, perim, 1.0)
         cols += [area, perim, np.where(perim > 0, area / safe_p, 0.0)]
         dist = np.hypot(x - mom["cx"][:, None], y - mom["cy"][:, None])
         cols += [dist.mean(axis=1), dist.std(axis=1)]
-        coef = np.fft.fft(x + 1j * y, axis=1) / m
+        coef = np.fft.fft(px + 1j * py, axis=1) / px.shape[1]
         cols += list(_fourier(coef, self._fourier_ks()).T)
         cols += list(_ellipse(coef).T)
         cols += list(hu_invariants(mom).T)
