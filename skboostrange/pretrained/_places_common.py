@@ -1,0 +1,126 @@
+"""Shared training code of the place models ("places" and "places180").
+
+Training data: scans ray-cast from the six labelled ipa_room_segmentation maps and from
+buildings of :func:`~skboostrange.datasets.make_floor_plans`. Validation: leave one ipa
+building out (the generated buildings are always in the training set), so every
+figure is measured on a real building the model has not seen.
+"""
+
+import json
+import logging
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+log = logging.getLogger("skboostrange.pretrained")
+
+CLASSES = ("room", "corridor", "doorway")
+
+
+def ipa_maps(data_home):
+    from skboostrange.datasets import IPA_MAPS, load_ipa_map
+
+    return {name: load_ipa_map(name, data_home) for name in IPA_MAPS}
+
+
+def generated_maps(cfg):
+    from skboostrange.datasets import make_floor_plans
+
+    plans = make_floor_plans(cfg["n_plans"], random_state=cfg["plan_seed"],
+                             **cfg.get("plan_params", {}))
+    return {f"generated{i:02d}": p for i, p in enumerate(plans)}
+
+
+def scans_of(grid, stride, fov, seed=0):
+    """Scans of a map at every ``stride``-th labelled cell and their labels.
+
+    ``fov["n_cast"]`` beams are cast over the full circle from ``fov["angle_min"]``
+    and the first ``fov["n_beams"]`` kept. A partial field of view faces a random
+    heading per pose (seeded), since such a scan depends on the robot's heading.
+    """
+    poses = grid.sample_poses("stride", stride=stride)
+    if fov["n_beams"] < fov["n_cast"]:
+        rng = np.random.RandomState(seed)
+        poses[:, 2] = rng.uniform(-np.pi, np.pi, len(poses))
+    X = grid.simulate_scans(poses, n_beams=fov["n_cast"], max_range=30.0,
+                            angle_min=fov["angle_min"])
+    X = np.asarray(getattr(X, "ranges", X), dtype=np.float64)
+    y = grid.labels_at(poses)
+    return X[:, : fov["n_beams"]], np.asarray(y).astype(str)
+
+
+def dataset(cfg, data_home, features, fov, verbose=0):
+    """Feature rows, labels and building names of every training scan."""
+    parts = []
+    maps = dict(ipa_maps(data_home))
+    t0 = time.perf_counter()
+    for i, (name, grid) in enumerate(maps.items()):
+        X, y = scans_of(grid, cfg["ipa_stride"], fov, seed=i)
+        parts.append((name, features.fit_transform(X), y))
+    for i, (name, grid) in enumerate(generated_maps(cfg).items()):
+        X, y = scans_of(grid, cfg["gen_stride"], fov, seed=100 + i)
+        parts.append((name, features.fit_transform(X), y))
+    if verbose:
+        log.info("features of %d scans in %.0f s", sum(len(p[2]) for p in parts),
+                 time.perf_counter() - t0)
+    F = np.vstack([p[1] for p in parts])
+    y = np.concatenate([p[2] for p in parts])
+    domains = np.concatenate([[p[0]] * len(p[2]) for p in parts])
+    return F, y, domains, list(maps)
+
+
+def domain_weights(domains, generated_weight):
+    """Sample weights: the generated buildings together weigh ``generated_weight``
+    times the ipa buildings together (None: every scan weighs 1)."""
+    w = np.ones(len(domains))
+    if generated_weight is None:
+        return w
+    gen = np.char.startswith(np.asarray(domains).astype(str), "generated")
+    if gen.any() and (~gen).any():
+        w[gen] = generated_weight * (~gen).sum() / gen.sum()
+    return w
+
+
+def validate(classifier, F, y, domains, test_domains, verbose=0, sample_weight=None):
+    from sklearn.metrics import balanced_accuracy_score, make_scorer
+
+    from skboostrange.model_selection import leave_one_domain_out
+
+    t0 = time.perf_counter()
+    table = leave_one_domain_out(
+        classifier, F, y, domains, test_domains=test_domains,
+        params=None if sample_weight is None else {"sample_weight": sample_weight},
+        scoring={"accuracy": "accuracy",
+                 "balanced_accuracy": make_scorer(balanced_accuracy_score)})
+    if verbose:
+        log.info("leave-one-building-out in %.0f s:\n%s", time.perf_counter() - t0,
+                 table.round(4).to_string())
+    return table
+
+
+def check_subset(model, fov, cfg):
+    """Predictions on a fixed small set of generated scans (data-free check)."""
+    from skboostrange.datasets import make_floor_plans
+
+    plan = make_floor_plans(1, random_state=cfg["check_seed"], building_length=(20, 30))[0]
+    X, y = scans_of(plan, 25, fov)
+    pred = np.asarray(model.predict(X)).astype(str)
+    return dict(labels=y.tolist(), predicted=pred.tolist(),
+                accuracy=float(np.mean(pred == y)))
+
+
+def write(out_dir, name, model, table, subset, extra):
+    import skops.io as sio
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path = out_dir / f"{name}.skops"
+    sio.dump(model, path)
+    record = dict(
+        validation={d: {k: (None if pd.isna(v) else float(v)) for k, v in row.items()}
+                    for d, row in table.iterrows()},
+        subset=subset, **extra)
+    (out_dir / f"{name}.json").write_text(json.dumps(record, indent=1) + "\n")
+    return path

@@ -1,0 +1,65 @@
+"""The shipped leader model: a pipeline from the track table to good/bad leader."""
+
+import json
+from importlib import resources
+
+import numpy as np
+import pytest
+
+pytest.importorskip("skops.io")
+
+from skboostrange.datasets import make_leader_tracks  # noqa: E402
+from skboostrange.pretrained import available_pretrained, load_pretrained  # noqa: E402
+from skboostrange.pretrained import _train_leader  # noqa: E402
+
+ROOT = resources.files("skboostrange.pretrained")
+
+
+@pytest.fixture(scope="module")
+def model():
+    assert "leader" in available_pretrained()
+    return load_pretrained("leader")
+
+
+@pytest.fixture(scope="module")
+def record():
+    return json.loads((ROOT / "leader.json").read_text())
+
+
+def test_file_is_small():
+    assert (ROOT / "leader.skops").stat().st_size <= 200 * 1024
+
+
+def test_predicts_good_or_bad_with_probabilities(model):
+    sim = make_leader_tracks(n_runs=6, random_state=3)
+    sim = sim.assign(extra_column="ignored", another=1.5)  # extra columns are ignored
+    proba = model.predict_proba(sim)
+    pred = model.predict(sim)
+    assert sorted(model.classes_) == ["bad", "good"]
+    assert set(pred) <= {"good", "bad"}
+    np.testing.assert_allclose(proba.sum(axis=1), 1.0)
+    good = list(model.classes_).index("good")
+    np.testing.assert_array_equal(pred == "good", proba[:, good] > 0.5)
+    # scripted runs of the kind it was trained on: most rows right
+    assert np.mean(pred == sim["label"].to_numpy()) > 0.85
+
+
+def test_reproduces_the_recorded_subset(model, record):
+    got = _train_leader.check_subset(model, record["config"])
+    rec = record["subset"]
+    assert got["n_rows"] == rec["n_rows"]
+    assert got["mean_proba_good"] == pytest.approx(rec["mean_proba_good"], abs=0.01)
+    assert got["accuracy"] == pytest.approx(rec["accuracy"], abs=0.02)
+
+
+def test_recorded_real_scene_figures(record):
+    val = record["validation"]
+    for scene in ("ucy_zara01", "ucy_zara02", "eth_hotel", "mean", "worst"):
+        assert val[scene]["with crowds: roc_auc"] > 0.8
+        assert 0.0 <= val[scene]["without crowds: roc_auc"] <= 1.0
+
+
+def test_missing_column_is_named(model):
+    sim = make_leader_tracks(n_runs=2, random_state=0).drop(columns=["robot_theta"])
+    with pytest.raises(ValueError, match="robot_theta"):
+        model.predict(sim)
