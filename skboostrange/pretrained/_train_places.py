@@ -1,0 +1,69 @@
+"""Train the shipped place model "places" (360-degree scans -> room/corridor/doorway).
+
+``python -m skboostrange.pretrained places`` regenerates ``places.skops`` and
+``places.json`` (the leave-one-building-out table and the figures on a fixed subset
+that the tests reproduce). The model card is in the user guide (model_places).
+"""
+
+import logging
+import math
+
+import numpy as np
+
+from skboostrange.pretrained import _places_common as common
+
+log = logging.getLogger("skboostrange.pretrained")
+
+#: Training set and model, chosen by leave-one-building-out validation (model card).
+CONFIG = dict(
+    n_plans=24, plan_seed=12345, ipa_stride=6, gen_stride=9, generated_weight=0.5,
+    n_estimators=200, check_seed=2024,
+)
+
+#: The scans the model takes: 360 beams over the full circle from -pi.
+FOV = dict(n_beams=360, n_cast=360, angle_min=-math.pi)
+
+
+def make_model(cfg=CONFIG):
+    from skboostrange.ensemble import AdaBoostM2
+
+    return AdaBoostM2(n_estimators=cfg["n_estimators"])
+
+
+def train(out_dir, *, data_home=None, verbose=0, config=None):
+    """Fit the model on every building, after validating it one building out.
+
+    Parameters
+    ----------
+    out_dir : path-like
+        Folder for ``places.skops`` and ``places.json``.
+    data_home : path-like, default=None
+        Folder of the recorded data (must hold ``places/ipa_maps``).
+    verbose : int, default=0
+        Log progress.
+    config : dict, default=None
+        Overrides of :data:`CONFIG`.
+
+    Returns
+    -------
+    table : DataFrame
+        Accuracy and balanced accuracy per held-out ipa building, mean and worst.
+    """
+    from sklearn.pipeline import Pipeline
+
+    from skboostrange.features import PlaceScanFeatures
+
+    cfg = {**CONFIG, **(config or {})}
+    features = PlaceScanFeatures(max_range=30.0, angle_min=FOV["angle_min"])
+    F, y, domains, ipa = common.dataset(cfg, data_home, features, FOV, verbose)
+    w = common.domain_weights(domains, cfg["generated_weight"])
+    table = common.validate(make_model(cfg), F, y, domains, ipa, verbose, sample_weight=w)
+    classifier = make_model(cfg).fit(F, y, sample_weight=w)
+    features.fit(np.zeros((1, FOV["n_beams"])))
+    model = Pipeline([("features", features), ("classifier", classifier)])
+    subset = common.check_subset(model, FOV, cfg)
+    path = common.write(out_dir, "places", model, table, subset,
+                        dict(config=cfg, n_train=int(len(y))))
+    if verbose:
+        log.info("wrote %s (%d bytes)", path, path.stat().st_size)
+    return table

@@ -1,0 +1,111 @@
+"""Train the shipped front-laser place model "places180" (180-degree scans).
+
+``python -m skboostrange.pretrained places180`` regenerates ``places180.skops`` and
+``places180.json``. The model takes 360 beams over 180 degrees (beam 0 at -pi/2,
+counter-clockwise, 0.5 degree apart: the front SICK laser of the CARMEN logs,
+Martinez Mozos et al. 2005, Sec. V-B). Training scans are ray-cast from the same
+buildings as "places", each pose facing a random heading. The json file also holds
+the share of each predicted class along the logged trajectories of the shipped
+CARMEN logs (no place labels exist for them).
+"""
+
+import logging
+import math
+
+import numpy as np
+
+from skboostrange.pretrained import _places_common as common
+from skboostrange.pretrained._train_places import CONFIG as _PLACES_CONFIG
+
+log = logging.getLogger("skboostrange.pretrained")
+
+CONFIG = dict(_PLACES_CONFIG)
+
+#: 720 beams cast over the circle from -pi/2; the first 360 are the front half.
+FOV = dict(n_beams=360, n_cast=720, angle_min=-math.pi / 2)
+
+CARMEN_LOGS = ("freiburg-079-corrected", "freiburg-101-corrected", "intel-corrected")
+
+
+def make_model(cfg=CONFIG):
+    from skboostrange.ensemble import AdaBoostM2
+
+    return AdaBoostM2(n_estimators=cfg["n_estimators"])
+
+
+def classify_carmen(model, data_home=None):
+    """Predicted class of every scan of the CARMEN logs, with the logged poses.
+
+    Logs of 180 beams (intel) are brought to 360 by repeating every beam (their
+    0.5-degree neighbours); ranges beyond the 30 m of the model read 30 m.
+
+    Returns
+    -------
+    frame : DataFrame
+        ``log``, ``x``, ``y``, ``theta`` and ``label`` per scan.
+    """
+    import pandas as pd
+
+    from skboostrange.datasets import get_data_home
+    from skboostrange.scans import read_carmen_log
+
+    home = get_data_home(data_home, required=True)
+    out = []
+    for name in CARMEN_LOGS:
+        path = home / "places" / "carmen" / f"{name}.log.gz"
+        scans = read_carmen_log(path)
+        R = np.asarray(scans.ranges, dtype=np.float64)
+        if R.shape[1] * 2 == FOV["n_beams"]:
+            R = np.repeat(R, 2, axis=1)
+        poses = np.asarray(scans.poses, dtype=np.float64)
+        pred = np.asarray(model.predict(R)).astype(str)
+        out.append(pd.DataFrame({"log": name, "x": poses[:, 0], "y": poses[:, 1],
+                                 "theta": poses[:, 2], "label": pred}))
+    return pd.concat(out, ignore_index=True)
+
+
+def train(out_dir, *, data_home=None, verbose=0, config=None):
+    """Validate one building out, fit on all, classify the CARMEN logs.
+
+    Parameters
+    ----------
+    out_dir : path-like
+        Folder for ``places180.skops`` and ``places180.json``.
+    data_home : path-like, default=None
+        Folder of the recorded data (``places/ipa_maps`` and ``places/carmen``).
+    verbose : int, default=0
+        Log progress.
+    config : dict, default=None
+        Overrides of :data:`CONFIG`.
+
+    Returns
+    -------
+    table : DataFrame
+        Accuracy and balanced accuracy per held-out ipa building, mean and worst.
+    """
+    from sklearn.pipeline import Pipeline
+
+    from skboostrange.features import PlaceScanFeatures
+
+    cfg = {**CONFIG, **(config or {})}
+    features = PlaceScanFeatures(max_range=30.0, angle_min=FOV["angle_min"],
+                                 field_of_view=math.pi)
+    F, y, domains, ipa = common.dataset(cfg, data_home, features, FOV, verbose)
+    w = common.domain_weights(domains, cfg["generated_weight"])
+    table = common.validate(make_model(cfg), F, y, domains, ipa, verbose, sample_weight=w)
+    classifier = make_model(cfg).fit(F, y, sample_weight=w)
+    features.fit(np.zeros((1, FOV["n_beams"])))
+    model = Pipeline([("features", features), ("classifier", classifier)])
+    subset = common.check_subset(model, FOV, cfg)
+    carmen = classify_carmen(model, data_home)
+    shares = carmen.groupby("log")["label"].value_counts(normalize=True).unstack(
+        fill_value=0.0)
+    if verbose:
+        log.info("CARMEN class shares:\n%s", shares.round(3).to_string())
+    path = common.write(out_dir, "places180", model, table, subset, dict(
+        config=cfg, n_train=int(len(y)),
+        carmen_shares={k: {c: float(v) for c, v in row.items()}
+                       for k, row in shares.iterrows()}))
+    if verbose:
+        log.info("wrote %s (%d bytes)", path, path.stat().st_size)
+    return table
