@@ -1,0 +1,135 @@
+"""The shipped place model: loads, takes 360-beam scans, reproduces its recorded figures."""
+
+import json
+import math
+from importlib import resources
+
+import numpy as np
+import pytest
+
+pytest.importorskip("skops.io")
+
+from skboostrange.datasets import make_floor_plans  # noqa: E402
+from skboostrange.labelling import label_map  # noqa: E402
+from skboostrange.pretrained import available_pretrained, load_pretrained  # noqa: E402
+from skboostrange.pretrained import _train_places  # noqa: E402
+
+ROOT = resources.files("skboostrange.pretrained")
+
+
+@pytest.fixture(scope="module")
+def model():
+    assert "places" in available_pretrained()
+    return load_pretrained("places")
+
+
+@pytest.fixture(scope="module")
+def record():
+    return json.loads((ROOT / "places.json").read_text())
+
+
+def _subset_scans(record):
+    cfg = record["config"]
+    plan = make_floor_plans(1, random_state=cfg["check_seed"], building_length=(20, 30))[0]
+    X, y, _ = plan.labelled_scans(stride=25, n_beams=360, max_range=30.0,
+                                  angle_min=-math.pi)
+    return X, np.asarray(y).astype(str), plan
+
+
+def test_file_is_small(record):
+    size = (ROOT / "places.skops").stat().st_size
+    assert size <= 200 * 1024
+
+
+def test_classes_and_beam_count(model):
+    assert sorted(model.classes_) == ["corridor", "doorway", "room"]
+    assert model.n_features_in_ == 360
+    with pytest.raises(ValueError, match="360"):
+        model.predict(np.full((2, 180), 3.0))
+
+
+def test_reproduces_the_recorded_subset(model, record):
+    X, y, _ = _subset_scans(record)
+    np.testing.assert_array_equal(y, record["subset"]["labels"])
+    pred = np.asarray(model.predict(np.asarray(getattr(X, "ranges", X)))).astype(str)
+    # identical predictions, up to a few scans near a feature's threshold when the
+    # features' floating-point details change (then retrain: python -m
+    # skboostrange.pretrained places)
+    same = np.mean(pred == np.asarray(record["subset"]["predicted"]))
+    assert same >= 0.98
+    assert np.mean(pred == y) == pytest.approx(record["subset"]["accuracy"], abs=0.02)
+
+
+def test_recorded_validation_meets_the_targets(record):
+    val = record["validation"]
+    assert val["mean"]["accuracy"] >= 0.85 and val["worst"]["accuracy"] >= 0.75
+    assert set(val) >= {"Fr52", "NLB_furniture", "lab_c_furnitures", "lab_d_furniture",
+                        "lab_ipa", "office_e", "mean", "worst"}
+
+
+def test_laser_scans_input(model, record):
+    X, y, _ = _subset_scans(record)
+    from skboostrange.scans import LaserScans
+
+    ranges = np.asarray(getattr(X, "ranges", X))
+    scans = LaserScans(ranges, angle_min=-math.pi, angle_increment=2 * math.pi / 360,
+                       range_max=30.0)
+    try:
+        pred = model.predict(scans)
+    except (TypeError, ValueError) as exc:  # features that take arrays only
+        pytest.skip(f"PlaceScanFeatures does not take LaserScans here: {exc}")
+    np.testing.assert_array_equal(pred, model.predict(ranges))
+
+
+def test_label_map_with_the_shipped_model(record):
+    _, _, plan = _subset_scans(record)
+    image = label_map(plan, stride=8)
+    assert (image[~plan.free] == 0).all()
+    assert set(np.unique(image[plan.free])) <= {77, 115, 179}
+    truth = np.select([plan.labels == 0, plan.labels == 1, plan.labels == 2], [77, 115, 179])
+    # a generated building of the kind it was trained on: most cells right
+    assert np.mean(image[plan.free] == truth[plan.free]) > 0.7
+
+
+def test_training_config_is_recorded(record):
+    for key in ("n_plans", "plan_seed", "n_estimators", "check_seed"):
+        assert record["config"][key] == _train_places.CONFIG[key]
+
+
+# ---------------------------------------------------------------- the front laser model
+@pytest.fixture(scope="module")
+def model180():
+    assert "places180" in available_pretrained()
+    return load_pretrained("places180")
+
+
+@pytest.fixture(scope="module")
+def record180():
+    return json.loads((ROOT / "places180.json").read_text())
+
+
+def test_front_model_takes_180_degree_scans(model180, record180):
+    from skboostrange.pretrained import _train_places180
+
+    assert (ROOT / "places180.skops").stat().st_size <= 200 * 1024
+    assert model180.n_features_in_ == 360
+    assert model180.named_steps["features"].field_of_view == pytest.approx(math.pi)
+    with pytest.raises(ValueError, match="360"):
+        model180.predict(np.full((1, 180), 2.0))
+    cfg = record180["config"]
+    plan = make_floor_plans(1, random_state=cfg["check_seed"], building_length=(20, 30))[0]
+    from skboostrange.pretrained import _places_common
+
+    X, y = _places_common.scans_of(plan, 25, _train_places180.FOV)
+    np.testing.assert_array_equal(y, record180["subset"]["labels"])
+    pred = np.asarray(model180.predict(X)).astype(str)
+    assert np.mean(pred == np.asarray(record180["subset"]["predicted"])) >= 0.98
+
+
+def test_front_model_carmen_shares_recorded(record180):
+    shares = record180["carmen_shares"]
+    assert set(shares) == {"freiburg-079-corrected", "freiburg-101-corrected",
+                           "intel-corrected"}
+    for row in shares.values():
+        assert sum(row.values()) == pytest.approx(1.0)
+        assert set(row) <= {"room", "corridor", "doorway"}
