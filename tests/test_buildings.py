@@ -125,8 +125,10 @@ def test_turned_plans_have_diagonal_walls(turned):
 
 def test_scans_can_be_cast(plans):
     plan = plans[0][0]
-    X, y, poses = plan.labelled_scans(stride=40, n_beams=36)
-    X = np.asarray(X)
+    poses = plan.sample_poses("stride", stride=40)
+    scans = plan.simulate_scans(poses, n_beams=36)
+    X = np.asarray(getattr(scans, "ranges", scans))  # an array or LaserScans
+    y = plan.labels_at(poses).astype(str)
     assert X.shape[1] == 36 and (X > 0).all()
     assert set(np.unique(y)) <= {"room", "corridor", "doorway"}
 

@@ -15,13 +15,13 @@ class MeanRangeClassifier(ClassifierMixin, BaseEstimator):
         self.threshold = threshold
 
     def fit(self, X, y=None):
-        X = np.asarray(X)
+        X = np.asarray(getattr(X, "ranges", X))
         self.n_features_in_ = X.shape[1]
         self.classes_ = np.array(["corridor", "room"], dtype=object)
         return self
 
     def predict(self, X):
-        X = np.asarray(X, dtype=float)
+        X = np.asarray(getattr(X, "ranges", X), dtype=float)  # an array or LaserScans
         return np.where(X.mean(axis=1) > self.threshold, "corridor", "room")
 
 
@@ -38,7 +38,7 @@ def grid():
 def _scan_classes(grid, model, rows, cols):
     x, y = grid.cell_to_world(rows, cols)
     scans = grid.simulate_scans(np.column_stack([x, y]), n_beams=model.n_features_in_)
-    return model.predict(np.asarray(scans))
+    return model.predict(np.asarray(getattr(scans, "ranges", scans)))
 
 
 def test_stride_one_is_a_scan_per_cell(grid):

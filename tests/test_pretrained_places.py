@@ -31,8 +31,9 @@ def record():
 def _subset_scans(record):
     cfg = record["config"]
     plan = make_floor_plans(1, random_state=cfg["check_seed"], building_length=(20, 30))[0]
-    X, y, _ = plan.labelled_scans(stride=25, n_beams=360, max_range=30.0,
-                                  angle_min=-math.pi)
+    poses = plan.sample_poses("stride", stride=25)
+    X = plan.simulate_scans(poses, n_beams=360, max_range=30.0, angle_min=-math.pi)
+    y = plan.labels_at(poses)
     return X, np.asarray(y).astype(str), plan
 
 
