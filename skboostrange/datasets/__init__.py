@@ -1,6 +1,7 @@
 """Loaders for recorded range data and generators of labelled data."""
 
 from skboostrange.datasets._base import get_data_home
+from skboostrange.datasets._buildings import make_floor_plans
 from skboostrange.datasets._floorplan import make_floor_plan
 from skboostrange.datasets._leader import (
     LEADER_SITUATION_NAMES,
@@ -17,6 +18,7 @@ from skboostrange.datasets._places import IPA_MAPS, load_ipa_map
 
 __all__ = [
     "get_data_home",
+    "make_floor_plans",
     "IPA_MAPS",
     "load_ipa_map",
     "make_floor_plan",
