@@ -37,6 +37,7 @@ SECTIONS = [
     ("scans", "Scans, readers and segmentation", "The scan data model and its I/O."),
     ("maps", "Maps and simulated scans", "Labelled occupancy grids and ray casting."),
     ("datasets", "Datasets and generators", "Loaders for recorded data and generators."),
+    ("labelling", "Map labelling", "Place labels for every free cell of a map."),
     ("model_selection", "Validation across domains",
      "Hold out whole recordings, sensors or buildings."),
     ("pretrained", "Shipped models", "Pretrained models and safe loading of model files."),
@@ -84,6 +85,15 @@ def _write_api_page():
         if data:
             lines += [f"Constants (``skboostrange.{sub}``): "
                       + ", ".join(f"``{n}``" for n in data), ""]
+    covered = set()
+    for sub, _, _ in SECTIONS:
+        covered |= set(importlib.import_module(f"skboostrange.{sub}").__all__)
+    rest = sorted(n for n in top - covered if _is_documented(getattr(skboostrange, n)))
+    if rest:
+        title = "Detections and place labels"
+        lines += [title, "-" * len(title), "",
+                  "From trained models to robot output.", ""]
+        lines += _autosummary("skboostrange", rest)
     (Path(__file__).parent / "api.rst").write_text("\n".join(lines))
 
 

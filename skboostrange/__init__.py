@@ -13,12 +13,14 @@ imported only when used, so ``import skboostrange`` loads neither them nor matpl
 import importlib
 
 from skboostrange import datasets, ensemble, features, maps, model_selection, pretrained, scans
+from skboostrange._detect import PeopleDetector, detect_people, iter_detect_people
 from skboostrange.datasets import (
     get_data_home,
     load_ipa_map,
     load_leg_tracker,
     load_pedestrian_tracks,
     make_floor_plan,
+    make_floor_plans,
     make_leader_tracks,
     make_people_scans,
 )
@@ -30,6 +32,7 @@ from skboostrange.ensemble import (
     contribution_ratio,
 )
 from skboostrange.features import LeaderTrackFeatures, PlaceScanFeatures, SegmentFeatures
+from skboostrange.labelling import label_map
 from skboostrange.maps import LabelledMap, load_labelled_map
 from skboostrange.model_selection import leave_one_domain_out
 from skboostrange.pretrained import load_model, load_pretrained
@@ -77,7 +80,13 @@ __all__ = [
     # generators
     "make_people_scans",
     "make_floor_plan",
+    "make_floor_plans",
     "make_leader_tracks",
+    # robot output: detections and place labels
+    "detect_people",
+    "iter_detect_people",
+    "PeopleDetector",
+    "label_map",
     # validation across domains and the shipped models
     "leave_one_domain_out",
     "load_pretrained",

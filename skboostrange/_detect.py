@@ -84,7 +84,7 @@ class PeopleDetector:
 
     Examples
     --------
-    >>> from skboostrange._detect import PeopleDetector
+    >>> from skboostrange import PeopleDetector
     >>> from skboostrange.datasets import make_people_scans
     >>> scans = make_people_scans(n_scans=20, n_sequences=1, random_state=0)
     >>> det = PeopleDetector()
@@ -202,7 +202,7 @@ def detect_people(scans, model=None, threshold=None, *, previous=None):
 
     Examples
     --------
-    >>> from skboostrange._detect import detect_people
+    >>> from skboostrange import detect_people
     >>> from skboostrange.datasets import make_people_scans
     >>> scans = make_people_scans(n_scans=5, n_sequences=1, random_state=0)
     >>> det = detect_people(scans)
@@ -239,7 +239,7 @@ def iter_detect_people(scan_batches, model=None, threshold=None):
 
     Examples
     --------
-    >>> from skboostrange._detect import iter_detect_people
+    >>> from skboostrange import iter_detect_people
     >>> from skboostrange.datasets import make_people_scans
     >>> scans = make_people_scans(n_scans=9, n_sequences=1, random_state=0)
     >>> frames = list(iter_detect_people([scans[:3], scans[3:6], scans[6:]]))

@@ -11,6 +11,7 @@ from skboostrange.datasets._leader import (
 )
 from skboostrange.datasets._people import (
     LEG_TRACKER_BAGS,
+    PEOPLE_SENSORS,
     load_leg_tracker,
     make_people_scans,
 )
@@ -23,6 +24,7 @@ __all__ = [
     "load_ipa_map",
     "make_floor_plan",
     "LEG_TRACKER_BAGS",
+    "PEOPLE_SENSORS",
     "load_leg_tracker",
     "make_people_scans",
     "LEADER_SITUATIONS",

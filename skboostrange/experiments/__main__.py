@@ -47,6 +47,8 @@ def main(argv=None):
     parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     parser.add_argument("-v", "--verbose", action="count", default=0,
                         help="log the experiments' progress to stderr (-vv: debug)")
+    parser.add_argument("-q", "--quiet", action="store_true",
+                        help="no progress on stderr, only the reports")
     args = parser.parse_args(argv)
 
     names = args.names or list(EXPERIMENTS)
@@ -57,7 +59,8 @@ def main(argv=None):
     handler.setFormatter(logging.Formatter("%(message)s"))
     logger.addHandler(handler)
     old_level = logger.level
-    logger.setLevel(logging.DEBUG if args.verbose > 1 else logging.INFO)
+    logger.setLevel(logging.WARNING if args.quiet
+                    else logging.DEBUG if args.verbose > 1 else logging.INFO)
     try:
         texts = []
         for name in names:

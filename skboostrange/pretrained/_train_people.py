@@ -23,7 +23,8 @@ from skboostrange.features._segment import SEGMENT_FEATURE_NAMES, SegmentFeature
 from skboostrange.scans._segments import Segments, label_segments, segment_scans
 
 __all__ = ["PEOPLE_FEATURES", "make_people_model", "people_domains",
-           "people_domain_study", "validate_people_model", "shipped_threshold", "train"]
+           "people_domain_study", "validate_people_model", "shipped_threshold", "train",
+           "train_from_bags"]
 
 log = logging.getLogger(__name__)
 
@@ -421,4 +422,115 @@ def train(out_dir, *, data_home=None, verbose=0):
     (out_dir / "people_validation.json").write_text(json.dumps(record, indent=1) + "\n")
     if verbose:
         log.info("wrote %s, %.0f s", out_dir / "people.skops", time.perf_counter() - t0)
+    return table
+
+
+def train_from_bags(bags, *, negatives=(), out=None, topic=None, annotation_topic="auto",
+                    radius=LABEL_RADIUS, n_estimators=N_ESTIMATORS, cv=5,
+                    random_state=SEED, verbose=0):
+    """Train the shipped detector's pipeline on a user's own annotated bags.
+
+    Positives are the segments whose centroid lies within ``radius`` of a
+    ``geometry_msgs/PoseArray`` annotation of their scan; the other segments of those
+    scans are negatives, and so is every segment of every ``sensor_msgs/LaserScan``
+    topic of the ``negatives`` bags. The figures are out of fold: ``cv`` folds grouped
+    by scan (a scan's segments are never split between training and test), the
+    detection threshold is the one with the best out-of-fold F1 and travels with the
+    model as ``detection_threshold_`` (what :func:`~skboostrange.detect_people` uses).
+
+    Parameters
+    ----------
+    bags : list of path-like
+        Bags with leg annotations.
+    negatives : list of path-like, default=()
+        Bags without people.
+    out : path-like, default=None
+        Write the fitted model there (skops).
+    topic : str, default=None
+        LaserScan topic of the annotated bags (None: the only one).
+    annotation_topic : str, default="auto"
+        PoseArray topic (see :func:`~skboostrange.scans.iter_rosbag`).
+    radius : float, default=0.1
+        Annotation radius, metres.
+    n_estimators : int, default=150
+        Boosting rounds.
+    cv : int, default=5
+        Folds of the cross-validated figures.
+    random_state : int, default=0
+        Seed of the fold assignment.
+    verbose : int, default=0
+        Log progress.
+
+    Returns
+    -------
+    table : DataFrame
+        Per bag and for all of them: segments, legs, out-of-fold average precision,
+        precision and recall at the chosen threshold.
+    """
+    from sklearn.metrics import average_precision_score
+    from sklearn.model_selection import GroupKFold, cross_val_predict
+
+    from skboostrange.scans import read_rosbag, rosbag_topics
+
+    if not bags:
+        raise ValueError("bags must name at least one annotated bag.")
+    if not (isinstance(cv, (int, np.integer)) and cv >= 2):
+        raise ValueError(f"cv must be an int >= 2; got {cv!r}.")
+    parts = []
+    for bag in bags:
+        scans = read_rosbag(bag, topic, annotation_topic=annotation_topic)
+        if scans.annotations is None:
+            raise ValueError(f"{bag}: no PoseArray annotations found (annotation_topic="
+                             f"{annotation_topic!r}); positives come from them.")
+        segs = segment_scans(scans)
+        parts.append((Path(bag).name, segs, label_segments(segs, radius=radius)))
+    for bag in negatives:
+        laser = [t for t, (msgtype, _) in rosbag_topics(bag).items()
+                 if msgtype == "sensor_msgs/msg/LaserScan"]
+        if not laser:
+            raise ValueError(f"{bag}: no sensor_msgs/LaserScan topic.")
+        for t in laser:
+            segs = segment_scans(read_rosbag(bag, t, annotation_topic=None))
+            parts.append((f"{Path(bag).name}:{t}", segs, np.zeros(len(segs), dtype=np.int64)))
+    segs = Segments.concatenate([p[1] for p in parts])
+    y = np.concatenate([p[2] for p in parts])
+    source = np.concatenate([np.full(len(p[2]), i) for i, p in enumerate(parts)])
+    if y.sum() == 0 or y.sum() == len(y):
+        raise ValueError("the bags give segments of one class only: check radius and "
+                         "the annotation topic, or add negatives.")
+    # a group per scan of each source
+    group = source * (int(segs.scan_index.max()) + 1) + segs.scan_index
+    if verbose:
+        log.info("%d segments (%d legs) from %d sources", len(y), int(y.sum()),
+                 len(parts))
+    model = make_people_model(PEOPLE_FEATURES, n_estimators)
+    model.set_params(boost__random_state=random_state)
+    folds = GroupKFold(n_splits=min(cv, len(np.unique(group))))
+    proba = cross_val_predict(model, segs, y, groups=group, cv=folds,
+                              method="predict_proba")[:, 1]
+    grid = np.unique(np.quantile(proba, np.linspace(0.5, 0.999, 250)))
+    pos = y == 1
+    f1 = [2 * np.sum((proba >= t) & pos) / max(np.sum(proba >= t) + pos.sum(), 1)
+          for t in grid]
+    threshold = float(grid[int(np.argmax(f1))])
+
+    def figures(mask):
+        yt, p = y[mask], proba[mask]
+        pred = p >= threshold
+        both = 0 < yt.sum() < len(yt)
+        return {"segments": int(mask.sum()), "legs": int(yt.sum()),
+                "average_precision": average_precision_score(yt, p) if both else np.nan,
+                "precision": np.sum(pred & (yt == 1)) / max(pred.sum(), 1),
+                "recall": np.sum(pred & (yt == 1)) / max(yt.sum(), 1) if yt.sum() else np.nan}
+
+    rows = {name: figures(source == i) for i, (name, _, _) in enumerate(parts)}
+    rows["all"] = figures(np.ones(len(y), dtype=bool))
+    table = pd.DataFrame(rows).T.astype({"segments": np.int64, "legs": np.int64})
+    table.index.name = "source"
+    model.fit(segs, y)
+    model.detection_threshold_ = threshold
+    if out is not None:
+        import skops.io as sio
+
+        sio.dump(model, Path(out))
     return table

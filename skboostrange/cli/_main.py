@@ -1,0 +1,426 @@
+"""The ``skboostrange`` command line.
+
+Subcommands:
+
+- ``experiments``: the papers' experiments (as ``python -m skboostrange.experiments``);
+- ``detect``: people detections from a bag, a CARMEN log or a scan CSV;
+- ``train-people``: a people detector from annotated bags;
+- ``label-map``: a map_server map labelled room / corridor / doorway.
+
+Reports go to stdout, progress to stderr (a bar on a terminal, plain lines otherwise,
+nothing with ``-q``). Bad input ends with one line ``skboostrange CMD: error: ...``
+naming the file, topic or argument, and exit code 2.
+"""
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+__all__ = ["main"]
+
+EXIT_BAD_INPUT = 2
+
+# suffixes of the inputs of ``detect``; a folder is a ROS 2 bag
+_BAG_SUFFIXES = (".bag", ".db3", ".mcap")
+_CARMEN_SUFFIXES = (".log", ".log.gz", ".clf", ".clf.gz")
+_CSV_SUFFIXES = (".csv", ".csv.gz")
+
+
+class BadInput(ValueError):
+    """An error in what the user gave: printed as one line, exit code 2."""
+
+
+class Progress:
+    """Progress on stderr: a tqdm bar on a terminal, a plain line every few seconds
+    otherwise, nothing when quiet."""
+
+    def __init__(self, what, *, unit, total=None, quiet=False, stream=None,
+                 every=5.0):
+        self.what, self.unit, self.total = what, unit, total
+        self.quiet = quiet
+        self.stream = sys.stderr if stream is None else stream
+        self.every = every
+        self.n = 0
+        self.start = self._last = time.perf_counter()
+        self._bar = None
+        if not quiet and _isatty(self.stream):
+            try:
+                from tqdm import tqdm
+            except ImportError:  # pragma: no cover - tqdm is a dependency
+                tqdm = None
+            if tqdm is not None:
+                self._bar = tqdm(total=total, unit=f" {unit}", desc=what,
+                                 file=self.stream, leave=False, dynamic_ncols=True)
+
+    def update(self, n):
+        self.n += n
+        if self.quiet:
+            return
+        if self._bar is not None:
+            self._bar.update(n)
+            return
+        now = time.perf_counter()
+        if now - self._last >= self.every:
+            self._last = now
+            of = f" of {self.total}" if self.total else ""
+            print(f"{self.what}: {self.n}{of} {self.unit}", file=self.stream, flush=True)
+
+    @property
+    def elapsed(self):
+        return time.perf_counter() - self.start
+
+    def close(self, message=None):
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+        if message and not self.quiet:
+            print(message, file=self.stream, flush=True)
+
+
+def _isatty(stream):
+    try:
+        return stream.isatty()
+    except (AttributeError, ValueError):
+        return False
+
+
+def _suffix(path):
+    name = Path(path).name.lower()
+    for suffixes in (_BAG_SUFFIXES, _CARMEN_SUFFIXES, _CSV_SUFFIXES):
+        for s in suffixes:
+            if name.endswith(s):
+                return s
+    return Path(path).suffix.lower()
+
+
+def input_kind(path):
+    """``"bag"``, ``"carmen"`` or ``"csv"`` from the input's name (a folder is a bag)."""
+    path = Path(path)
+    if not path.exists():
+        raise BadInput(f"input {str(path)!r} does not exist.")
+    if path.is_dir():
+        return "bag"
+    s = _suffix(path)
+    if s in _BAG_SUFFIXES:
+        return "bag"
+    if s in _CARMEN_SUFFIXES:
+        return "carmen"
+    if s in _CSV_SUFFIXES:
+        return "csv"
+    raise BadInput(
+        f"cannot tell the format of {str(path)!r} from its name: expected a ROS bag "
+        f"({', '.join(_BAG_SUFFIXES)} or a ROS 2 bag folder), a CARMEN log "
+        f"({', '.join(_CARMEN_SUFFIXES)}) or a scan CSV ({', '.join(_CSV_SUFFIXES)}).")
+
+
+def iter_input_scans(path, *, topic=None, batch_size=1000, errors="raise"):
+    """Batches of LaserScans from a bag, a CARMEN log or a scan CSV."""
+    from skboostrange.scans import iter_carmen_log, iter_rosbag, iter_scan_csv
+
+    kind = input_kind(path)
+    if kind == "bag":
+        return iter_rosbag(path, topic, annotation_topic=None, batch_size=batch_size,
+                           errors=errors)
+    if topic is not None:
+        raise BadInput(f"--topic applies to ROS bags only; {str(path)!r} is a {kind} file.")
+    if kind == "carmen":
+        return iter_carmen_log(path, batch_size=batch_size, errors=errors)
+    return iter_scan_csv(path, batch_size=batch_size, errors=errors)
+
+
+class DetectionWriter:
+    """Append detection tables to a CSV or Parquet file, written under a temporary
+    name and moved into place only when complete (a failed run leaves no partial
+    file behind)."""
+
+    COLUMNS = ["scan", "time", "x", "y", "score"]
+
+    def __init__(self, path, fmt=None):
+        self.path = Path(path)
+        if fmt is None:
+            fmt = "parquet" if self.path.suffix.lower() in (".parquet", ".pq") else "csv"
+        if fmt not in ("csv", "parquet"):
+            raise BadInput(f"--format must be csv or parquet; got {fmt!r}.")
+        if not self.path.parent.is_dir():
+            raise BadInput(f"the folder of --out {str(self.path)!r} does not exist.")
+        self.fmt = fmt
+        self.tmp = self.path.with_name(f".{self.path.name}.partial")
+        self.n_rows = 0
+        self._file = None
+        self._parquet = None
+        if fmt == "parquet":
+            try:
+                import pyarrow  # noqa: F401
+                import pyarrow.parquet  # noqa: F401
+            except ImportError as exc:
+                raise BadInput("Parquet output needs pyarrow: pip install pyarrow, or "
+                               "write CSV (--out FILE.csv).") from exc
+        else:
+            self._file = open(self.tmp, "w", newline="")
+            self._file.write(",".join(self.COLUMNS) + "\n")
+
+    def write(self, frame):
+        frame = frame[self.COLUMNS]
+        self.n_rows += len(frame)
+        if self.fmt == "csv":
+            if len(frame):
+                # 17 significant digits: the numbers read back exactly
+                frame.to_csv(self._file, header=False, index=False, float_format="%.17g")
+            return
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        table = pa.Table.from_pandas(frame, preserve_index=False)
+        if self._parquet is None:
+            self._parquet = pq.ParquetWriter(self.tmp, table.schema)
+        self._parquet.write_table(table)
+
+    def close(self):
+        if self.fmt == "csv":
+            self._file.close()
+        else:
+            if self._parquet is None:  # no batch: an empty table with the schema
+                self.write(_empty_detections())
+            self._parquet.close()
+        os.replace(self.tmp, self.path)
+
+    def abort(self):
+        try:
+            if self._file is not None:
+                self._file.close()
+            if self._parquet is not None:
+                self._parquet.close()
+        finally:
+            self.tmp.unlink(missing_ok=True)
+
+
+def _empty_detections():
+    import numpy as np
+    import pandas as pd
+
+    return pd.DataFrame({"scan": np.empty(0, np.int64), "time": np.empty(0),
+                         "x": np.empty(0), "y": np.empty(0), "score": np.empty(0)})
+
+
+# ---------------------------------------------------------------- subcommands
+
+
+def _cmd_experiments(args):
+    from skboostrange.experiments.__main__ import main as run
+
+    argv = list(args.names)
+    if args.quick:
+        argv.append("--quick")
+    if args.data:
+        argv += ["--data", args.data]
+    if args.simulated:
+        argv.append("--simulated")
+    if args.output:
+        argv += ["--output", args.output]
+    argv += ["--seed", str(args.seed)]
+    if args.verbose:
+        argv.append("-" + "v" * args.verbose)
+    if args.quiet:
+        argv.append("--quiet")
+    return run(argv)
+
+
+def _cmd_detect(args):
+    from skboostrange import PeopleDetector
+
+    batches = iter_input_scans(args.input, topic=args.topic, batch_size=args.batch_size,
+                               errors=args.errors)
+    detector = PeopleDetector(args.model, args.threshold)
+    writer = DetectionWriter(args.out, args.format)
+    progress = Progress("detect", unit="scans", quiet=args.quiet)
+    try:
+        for batch in batches:
+            writer.write(detector.update(batch))
+            progress.update(batch.n_scans)
+        writer.close()
+    except BaseException:
+        writer.abort()
+        raise
+    n = detector.n_scans_seen_
+    rate = n / progress.elapsed if progress.elapsed > 0 else float("inf")
+    progress.close(f"detect: {n} scans, {writer.n_rows} detections in "
+                   f"{progress.elapsed:.2f} s ({rate:,.0f} scans/s) -> {args.out}")
+    return 0
+
+
+def _cmd_train_people(args):
+    from skboostrange.pretrained._train_people import train_from_bags
+
+    out = Path(args.out)
+    if not out.parent.is_dir():
+        raise BadInput(f"the folder of --out {str(out)!r} does not exist.")
+    for bag in [*args.bags, *args.negatives]:
+        input_kind(bag)
+    table = train_from_bags(
+        args.bags, negatives=args.negatives, out=out, topic=args.topic,
+        annotation_topic=args.annotation_topic, radius=args.radius,
+        n_estimators=args.n_estimators, cv=args.cv, random_state=args.seed,
+        verbose=0 if args.quiet else 1)
+    print(table.to_markdown(floatfmt=".3f"))
+    if not args.quiet:
+        print(f"train-people: model written to {out}", file=sys.stderr)
+    return 0
+
+
+def _cmd_label_map(args):
+    import numpy as np
+    from PIL import Image
+
+    from skboostrange import label_map
+    from skboostrange.maps import load_labelled_map
+    from skboostrange.pretrained import load_model
+
+    out = Path(args.out)
+    if not out.parent.is_dir():
+        raise BadInput(f"the folder of --out {str(out)!r} does not exist.")
+    grid = load_labelled_map(args.map)
+    model = None if args.model is None else load_model(args.model)
+    progress = Progress("label-map", unit="cells", quiet=args.quiet)
+    image = label_map(grid, model, stride=args.stride)
+    Image.fromarray(np.ascontiguousarray(image, dtype=np.uint8)).save(out)
+    counts = {v: int((image == v).sum()) for v in (77, 115, 179)}
+    progress.close(f"label-map: {grid.shape[0]} x {grid.shape[1]} cells in "
+                   f"{progress.elapsed:.1f} s: room {counts[77]}, corridor {counts[115]}, "
+                   f"doorway {counts[179]} cells -> {out}")
+    return 0
+
+
+# ---------------------------------------------------------------- parser
+
+
+def _positive_int(text):
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer; got {text!r}")
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer; got {text!r}")
+    return value
+
+
+def _finite_float(text):
+    import math
+
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number; got {text!r}")
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number; got {text!r}")
+    return value
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with exit code 2 and one line (not the whole usage) for bad input."""
+
+    def error(self, message):
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def build_parser():
+    from skboostrange import __version__
+
+    parser = _Parser(
+        prog="skboostrange",
+        description="AdaBoost for 2D laser range data: the papers' experiments, people "
+        "detection on recordings, training and map labelling.")
+    parser.add_argument("--version", action="version", version=f"skboostrange {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+
+    def add(name, func, help_, description):
+        p = sub.add_parser(name, help=help_, description=description)
+        p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
+        p.set_defaults(func=func)
+        return p
+
+    p = add("experiments", _cmd_experiments, "run the papers' experiments",
+            "Reproduce the experiments of Arras et al. 2007 (people), Martinez Mozos et "
+            "al. 2005 (places) and Stein et al. 2014 (leader) on the recorded data when "
+            "present, else on the library's simulators; the reports go to stdout.")
+    p.add_argument("names", nargs="*", metavar="NAME",
+                   help="people, places, leader (default: all)")
+    p.add_argument("--quick", action="store_true", help="small versions")
+    p.add_argument("--data", metavar="DIR", help="folder of the recorded data")
+    p.add_argument("--simulated", action="store_true", help="use the simulators only")
+    p.add_argument("--output", metavar="FILE", help="also write the reports (Markdown)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("-v", "--verbose", action="count", default=0,
+                   help="the experiments' own progress messages (-vv: debug)")
+
+    p = add("detect", _cmd_detect, "detect people in a recording",
+            "People detections of every scan of a ROS 1/ROS 2 bag, a CARMEN log or a "
+            "scan CSV, streamed (memory does not grow with the input). Output columns: "
+            "scan (index in the input's order), time (the scan's stamp, s), x, y "
+            "(sensor frame, m), score.")
+    p.add_argument("input", help="a .bag, .db3/.mcap or ROS 2 bag folder, CARMEN .log[.gz] "
+                   "or scan .csv")
+    p.add_argument("--topic", help="the sensor_msgs/LaserScan topic of a bag (default: "
+                   "the only one)")
+    p.add_argument("--model", metavar="FILE", help="a .skops model (default: the shipped "
+                   "people model)")
+    p.add_argument("--threshold", type=_finite_float,
+                   help="smallest score of a detection (default: the model's own)")
+    p.add_argument("--out", required=True, metavar="FILE",
+                   help="output .csv or .parquet")
+    p.add_argument("--format", choices=("csv", "parquet"),
+                   help="output format (default: from the --out suffix)")
+    p.add_argument("--batch-size", type=_positive_int, default=1000,
+                   help="scans read at a time (default 1000)")
+    p.add_argument("--errors", choices=("raise", "skip"), default="raise",
+                   help="on a damaged record: stop (raise, default) or skip it and go on")
+
+    p = add("train-people", _cmd_train_people, "train a people detector on bags",
+            "Train the people detector of the shipped model on your own recordings: "
+            "positives are the segments near the PoseArray annotations of each bag, "
+            "negatives every segment of the --negatives bags. Prints cross-validated "
+            "figures and writes a .skops model that `detect --model` takes.")
+    p.add_argument("bags", nargs="+", metavar="BAG", help="bags with leg annotations")
+    p.add_argument("--negatives", nargs="*", default=[], metavar="BAG",
+                   help="bags without people (every segment is a negative)")
+    p.add_argument("--topic", help="LaserScan topic (default: the only one)")
+    p.add_argument("--annotation-topic", default="auto",
+                   help="geometry_msgs/PoseArray topic of the leg positions (default: "
+                   "the only PoseArray topic)")
+    p.add_argument("--radius", type=_finite_float, default=0.1,
+                   help="a segment within this distance (m) of an annotation is a leg")
+    p.add_argument("--n-estimators", type=_positive_int, default=150)
+    p.add_argument("--cv", type=_positive_int, default=5, help="folds (grouped by scan)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", required=True, metavar="FILE", help="output .skops file")
+
+    p = add("label-map", _cmd_label_map, "label a map room / corridor / doorway",
+            "Label every free cell of a map_server map with a place classifier, in the "
+            "ipa encoding (0 obstacle, 77 room, 115 corridor, 179 doorway).")
+    p.add_argument("map", metavar="MAP.yaml", help="map_server YAML file")
+    p.add_argument("--out", required=True, metavar="FILE", help="output PNG")
+    p.add_argument("--model", metavar="FILE",
+                   help="a .skops place model (default: the shipped places model)")
+    p.add_argument("--stride", type=_positive_int, default=5,
+                   help="cast a scan every STRIDE cells, fill the rest (default 5)")
+    return parser
+
+
+def main(argv=None):
+    """Run the ``skboostrange`` command; returns the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except KeyboardInterrupt:
+        print(f"skboostrange {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except (ValueError, TypeError, OSError, ImportError) as exc:
+        # bad input (files, topics, arguments) is named by the library's errors
+        message = str(exc) or type(exc).__name__
+        if isinstance(exc, OSError) and exc.filename and exc.filename not in message:
+            message = f"{exc.filename}: {message}"
+        print(f"skboostrange {args.command}: error: {message}", file=sys.stderr)
+        return EXIT_BAD_INPUT

@@ -1,0 +1,160 @@
+"""The ``skboostrange`` command: output equal to the library calls, one-line errors."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from skboostrange import (
+    LabelledMap,
+    PeopleDetector,
+    detect_people,
+    make_floor_plan,
+    make_people_scans,
+    read_rosbag,
+    write_scan_csv,
+)
+from skboostrange.cli import main
+
+pytest.importorskip("rosbags")
+
+
+def _run(argv, capsys):
+    code = main(argv)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.fixture(scope="module")
+def demo_bag(shared_data):
+    return shared_data / "people" / "leg_tracker" / "demo_stationary_simple_environment.bag"
+
+
+@pytest.mark.parametrize("cmd", [[], ["experiments"], ["detect"], ["train-people"],
+                                 ["label-map"]])
+def test_help_of_every_subcommand(cmd, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main([*cmd, "--help"])
+    assert exc.value.code == 0
+    out = capsys.readouterr().out
+    assert out.startswith("usage: skboostrange")
+
+
+def test_detect_on_a_bag_equals_detect_people(demo_bag, tmp_path, capsys):
+    out = tmp_path / "det.csv"
+    code, _, err = _run(["detect", str(demo_bag), "--out", str(out), "--batch-size",
+                         "300"], capsys)
+    assert code == 0, err
+    assert "scans/s" in err and str(out) in err
+    got = pd.read_csv(out)
+    assert list(got.columns) == ["scan", "time", "x", "y", "score"]
+    scans = read_rosbag(demo_bag, annotation_topic=None)
+    ref = detect_people(scans)  # one batch: the previous scan is carried the same way
+    assert len(got) == len(ref) > 0
+    np.testing.assert_array_equal(got["scan"], ref["scan"])
+    for c in ("time", "x", "y", "score"):
+        np.testing.assert_array_equal(got[c].to_numpy(), ref[c].to_numpy())
+    assert got["scan"].max() < scans.n_scans
+
+
+def test_detect_parquet_and_csv_agree(demo_bag, tmp_path, capsys):
+    pytest.importorskip("pyarrow")
+    a, b = tmp_path / "d.csv", tmp_path / "d.parquet"
+    assert _run(["detect", str(demo_bag), "--out", str(a), "-q"], capsys)[0] == 0
+    code, _, err = _run(["detect", str(demo_bag), "--out", str(b), "-q"], capsys)
+    assert code == 0 and err == ""  # -q: no progress, no summary
+    pd.testing.assert_frame_equal(pd.read_csv(a), pd.read_parquet(b), check_exact=True)
+
+
+def test_detect_on_csv_and_empty_input(tmp_path, capsys):
+    scans = make_people_scans(n_scans=12, n_sequences=1, random_state=3)
+    path = tmp_path / "scans.csv"
+    write_scan_csv(scans, path)
+    out = tmp_path / "det.csv"
+    assert _run(["detect", str(path), "--out", str(out), "--threshold", "0.5"],
+                capsys)[0] == 0
+    got = pd.read_csv(out)
+    ref = PeopleDetector(threshold=0.5).update(scans)
+    np.testing.assert_allclose(got[["x", "y", "score"]], ref[["x", "y", "score"]])
+    # a threshold above every score: a file with the header only
+    assert _run(["detect", str(path), "--out", str(out), "--threshold", "2"],
+                capsys)[0] == 0
+    assert out.read_text() == "scan,time,x,y,score\n"
+
+
+@pytest.mark.parametrize("args, match", [
+    (["detect", "{tmp}/missing.bag", "--out", "{tmp}/o.csv"], "missing.bag"),
+    (["detect", "{tmp}/garbage.bag", "--out", "{tmp}/o.csv"], "garbage.bag"),
+    (["detect", "{tmp}/notes.txt", "--out", "{tmp}/o.csv"], "cannot tell the format"),
+    (["detect", "{tmp}/scans.csv", "--topic", "/scan", "--out", "{tmp}/o.csv"],
+     "--topic applies to ROS bags only"),
+    (["detect", "{tmp}/scans.csv", "--model", "{tmp}/bad.skops", "--out",
+      "{tmp}/o.csv"], "bad.skops"),
+    (["detect", "{tmp}/scans.csv", "--out", "{tmp}/no/such/dir/o.csv"], "--out"),
+    (["label-map", "{tmp}/missing.yaml", "--out", "{tmp}/l.png"], "missing.yaml"),
+])
+def test_bad_input_is_one_line_with_exit_code_2(args, match, tmp_path, capsys):
+    (tmp_path / "garbage.bag").write_bytes(b"#ROSBAG V2.0\n" + bytes(range(256)) * 4)
+    (tmp_path / "notes.txt").write_text("hello")
+    (tmp_path / "bad.skops").write_bytes(b"not a model")
+    write_scan_csv(make_people_scans(n_scans=2, n_sequences=1, random_state=0),
+                   tmp_path / "scans.csv")
+    argv = [a.format(tmp=tmp_path) for a in args]
+    code, out, err = _run(argv, capsys)
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and match in lines[0], err
+    assert lines[0].startswith(f"skboostrange {argv[0]}: error: ")
+    assert not (tmp_path / "o.csv").exists()  # nothing partial left behind
+    assert not list(tmp_path.glob(".*.partial"))
+
+
+def test_bad_argument_values_exit_2(capsys):
+    for argv in (["detect", "x.bag", "--out", "o.csv", "--threshold", "nan"],
+                 ["detect", "x.bag", "--out", "o.csv", "--batch-size", "0"],
+                 ["label-map", "m.yaml", "--out", "o.png", "--stride", "-1"],
+                 ["no-such-command"]):
+        with pytest.raises(SystemExit) as exc:
+            main(argv)
+        assert exc.value.code == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "error:" in err[0]
+
+
+def test_label_map_writes_the_ipa_encoding(tmp_path, capsys):
+    from PIL import Image
+
+    plan = make_floor_plan(random_state=0)
+    plan.save(tmp_path, "plan")
+    out = tmp_path / "labels.png"
+    code, _, err = _run(["label-map", str(tmp_path / "plan.yaml"), "--out", str(out),
+                         "--stride", "8"], capsys)
+    assert code == 0, err
+    image = np.asarray(Image.open(out))
+    assert image.shape == plan.shape
+    assert set(np.unique(image)) <= {0, 77, 115, 179}
+    np.testing.assert_array_equal(image == 0, ~plan.free)
+
+
+def test_train_people_writes_a_model_detect_takes(shared_data, tmp_path, capsys):
+    bags = shared_data / "people" / "leg_tracker"
+    model = tmp_path / "mine.skops"
+    code, out, err = _run(["train-people", str(bags / "positive_1_extracted.bag"),
+                           "--negatives", str(bags / "negative_2.bag"), "--n-estimators",
+                           "20", "--cv", "3", "--out", str(model), "-q"], capsys)
+    assert code == 0, err
+    assert "average_precision" in out and "positive_1_extracted.bag" in out
+    det = tmp_path / "det.csv"
+    assert _run(["detect", str(bags / "positive_2_extracted.bag"), "--model", str(model),
+                 "--out", str(det), "-q"], capsys)[0] == 0
+    assert len(pd.read_csv(det)) > 0
+
+
+def test_module_entry_point_has_no_traceback(tmp_path):
+    res = subprocess.run([sys.executable, "-m", "skboostrange.cli", "detect",
+                          str(tmp_path / "nope.bag"), "--out", str(tmp_path / "o.csv")],
+                         capture_output=True, text=True)
+    assert res.returncode == 2
+    assert "Traceback" not in res.stderr and "nope.bag" in res.stderr
