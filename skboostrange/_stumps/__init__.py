@@ -7,10 +7,13 @@
 - ``_binning``: feature values to bin indices for the histogram search;
 - ``_split_search``: the best threshold per feature, exact or by histogram, for the
   halfline (one or more weight columns) and SAMME (multi-class) criteria;
+- ``_confidence_search``: the best confidence-rated split per feature (the Real and
+  Gentle AdaBoost criteria), exact or by histogram;
 - ``_predict``: summed leaf values and sides of a list of fitted stumps.
 """
 
 from skboostrange._stumps._search import (
+    ConfidenceSplits,
     HalflineSplits,
     SammeStump,
     StumpSearch,
@@ -20,6 +23,7 @@ from skboostrange._stumps._search import (
 )
 
 __all__ = [
+    "ConfidenceSplits",
     "HalflineSplits",
     "SammeStump",
     "StumpSearch",

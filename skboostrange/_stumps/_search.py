@@ -5,9 +5,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from skboostrange._stumps import _binning, _predict, _presort, _split_search
+from skboostrange._stumps import (
+    _binning,
+    _confidence_search,
+    _predict,
+    _presort,
+    _split_search,
+)
 
-__all__ = ["StumpSearch", "HalflineSplits", "SammeStump", "stumps_decision", "stumps_sides"]
+__all__ = ["StumpSearch", "HalflineSplits", "SammeStump", "ConfidenceSplits",
+           "stumps_decision", "stumps_sides"]
 
 #: Relative tolerance under which two candidate gains count as tied.
 RTOL = 1e-10
@@ -67,6 +74,39 @@ class SammeStump:
     left_class: int
     right_class: int
     correct: float
+
+
+@dataclass
+class ConfidenceSplits:
+    """Per feature, the best confidence-rated split (:meth:`StumpSearch.confidence`).
+
+    Attributes
+    ----------
+    loss : ndarray of shape (n_features,)
+        The lowest criterion over the feature's thresholds, +inf without threshold.
+    threshold : ndarray of shape (n_features,)
+        The lowest threshold whose criterion is within ``tol`` of ``loss`` (NaN
+        without threshold).
+    nan_right : ndarray of shape (n_features,), dtype bool
+        Whether the NaN rows go right at that threshold: True when NaN right gives the
+        strictly lower criterion. False when the NaN rows weigh nothing
+        (``nan_weighted``), in which case the side of NaN is the caller's choice.
+    nan_weighted : ndarray of shape (n_features,), dtype bool
+        Whether the feature's NaN rows carry weight.
+    sums : ndarray of shape (n_features, 6)
+        ``(left W+, left W-, valid W+, valid W-, NaN W+, NaN W-)`` at the threshold:
+        the class weights left of it (NaN excluded), of the non-NaN rows, of the NaN
+        rows.
+    tol : float
+        The tie tolerance used: ``rtol`` times the total weight.
+    """
+
+    loss: np.ndarray
+    threshold: np.ndarray
+    nan_right: np.ndarray
+    nan_weighted: np.ndarray
+    sums: np.ndarray
+    tol: float
 
 
 class StumpSearch:
@@ -295,6 +335,63 @@ class StumpSearch:
         left_w = va[~go_right].sum(axis=0)
         lc, rc = int(np.argmax(left_w)), int(np.argmax(right_w))
         return SammeStump(j, float(thr[j]), nan_r, lc, rc, float(left_w[lc] + right_w[rc]))
+
+    def confidence(self, w_pos, w_neg, criterion):
+        """Best confidence-rated split per feature for the class weights of the rows.
+
+        A split sends the rows with ``x > thr`` right, the others left and the NaN rows
+        to the side that gives the lower criterion (left on a tie). With ``W+`` and
+        ``W-`` the summed ``w_pos`` and ``w_neg`` of a side, the criterion is a sum over
+        the two sides of
+
+        - ``2 sqrt(W+ W-)`` for ``criterion="real"`` (Real AdaBoost's normaliser Z);
+        - ``4 W+ W- / (W+ + W-)`` for ``criterion="gentle"`` (the weighted squared error
+          of the side's weighted mean of y in {-1, +1}, that is
+          ``W - (W+ - W-)^2 / W``, written without the cancellation), 0 for an empty
+          side.
+
+        One compiled pass of running sums per feature scores every threshold. Per
+        feature the lowest criterion is found, and the lowest threshold whose criterion
+        is within ``tol = rtol * sum(w_pos + w_neg)`` of it is returned. The numbers do
+        not depend on ``n_threads``.
+
+        Parameters
+        ----------
+        w_pos, w_neg : ndarray of shape (n_samples,)
+            Nonnegative weights of the positive and negative class (a row's weight in
+            one of them, 0 in the other). Rows without sample weight are ignored.
+        criterion : {"real", "gentle"}
+
+        Returns
+        -------
+        ConfidenceSplits
+        """
+        if criterion not in ("real", "gentle"):
+            raise ValueError(f"criterion must be 'real' or 'gentle', got {criterion!r}.")
+        w_pos = np.asarray(w_pos, dtype=np.float64)
+        w_neg = np.asarray(w_neg, dtype=np.float64)
+        d = self.n_features
+        tol = self.rtol * float(np.add(w_pos, w_neg).sum())
+        w2 = np.empty((self.n_samples, 2))
+        w2[:, 0] = w_pos
+        w2[:, 1] = w_neg
+        loss = np.full(d, np.inf)
+        thr = np.full(d, np.nan)
+        nan_right = np.zeros(d, dtype=np.uint8)
+        sums = np.zeros((d, 6))
+        gentle = criterion == "gentle"
+        if self.splitter == "exact":
+            if self._order.shape[1] >= 2:  # else no threshold anywhere
+                _confidence_search.confidence_exact(
+                    self._xs, self._order, self._boundary, self._n_valid, w2, gentle, tol,
+                    self.n_threads, loss, thr, nan_right, sums)
+        else:
+            _confidence_search.confidence_hist(
+                self._binned, self._rows, self._all_active, self.bin_edges,
+                self._nonempty, self._last_bin, w2, gentle, tol, self.n_threads, loss, thr,
+                nan_right, sums)
+        return ConfidenceSplits(loss, thr, nan_right.astype(bool),
+                                (sums[:, 4] > 0) | (sums[:, 5] > 0), sums, tol)
 
     def goes_right(self, feature, threshold, nan_right):
         """Boolean (n_samples,): the rows that go right at one stump.
