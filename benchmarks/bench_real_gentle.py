@@ -5,7 +5,9 @@ boost type, depth-1 trees, the same number of rounds and no weight trimming, on 
 data of ``bench_stump_adaboost.py`` (make_classification 20,000 x 300, or 5,000 x 100
 with ``--quick``, and breast cancer). Each row gives the fit time (best of three for
 fits under 5 s), the held-out accuracy (25 % stratified split) and the ratio
-``OpenCV time / our time`` for the same algorithm. Run
+``OpenCV time / our time`` for the same algorithm, and the time per boosting round
+(fit time over the rounds fitted), with StumpAdaBoost's discrete algorithm as the
+yardstick of a round. Run
 ``python benchmarks/bench_real_gentle.py``; OpenCV comes with
 ``pip install -e ".[benchmarks]"``.
 """
@@ -56,6 +58,15 @@ def opencv(algorithm):
 def table(X, y, T, title):
     Xtr, Xte, ytr, yte = train_test_split(X, y, test_size=0.25, random_state=0, stratify=y)
     rows = []
+    for splitter in ("exact", "hist"):
+        fit, predict = ours("discrete", splitter)
+        seconds, model = timed_fit(lambda: fit(Xtr, ytr, T))
+        acc = float(np.mean(predict(model, Xte) == yte))
+        per_round = 1e3 * seconds / model.n_estimators_
+        print(f"  StumpAdaBoost discrete {splitter}: {seconds:.3f} s, accuracy {acc:.4f}",
+              flush=True)
+        rows.append((f"StumpAdaBoost discrete {splitter}", f"{seconds:.3f}",
+                     f"{per_round:.2f}", f"{acc:.4f}", "", ""))
     for algorithm in ("real", "gentle"):
         runs = {f"StumpAdaBoost {algorithm} exact": ours(algorithm, "exact"),
                 f"StumpAdaBoost {algorithm} hist": ours(algorithm, "hist"),
@@ -67,14 +78,15 @@ def table(X, y, T, title):
             fit, predict = peer
             seconds, model = timed_fit(lambda: fit(Xtr, ytr, T))
             acc = float(np.mean(predict(model, Xte) == yte))
-            results[name] = (seconds, acc)
+            rounds = getattr(model, "n_estimators_", T)
+            results[name] = (seconds, acc, 1e3 * seconds / rounds)
             print(f"  {name}: {seconds:.3f} s, accuracy {acc:.4f}", flush=True)
         ref_exact = results[f"StumpAdaBoost {algorithm} exact"][0]
         ref_hist = results[f"StumpAdaBoost {algorithm} hist"][0]
-        rows += [(name, f"{s:.3f}", f"{acc:.4f}", f"{s / ref_exact:.2f}x",
-                  f"{s / ref_hist:.2f}x") for name, (s, acc) in results.items()]
+        rows += [(name, f"{s:.3f}", f"{r:.2f}", f"{acc:.4f}", f"{s / ref_exact:.2f}x",
+                  f"{s / ref_hist:.2f}x") for name, (s, acc, r) in results.items()]
     print(f"\n### {title}\n")
-    print(markdown(rows, ["estimator", "fit (s)", "held-out accuracy",
+    print(markdown(rows, ["estimator", "fit (s)", "per round (ms)", "held-out accuracy",
                           "time / ours exact", "time / ours hist"]))
 
 

@@ -61,6 +61,48 @@ cdef inline double _loss(double lp, double ln, double vp, double vn, double np_,
     return b if b < a else a
 
 
+cdef inline bint _below(double a, double b, double c, double d, double cut,
+                        bint gentle) noexcept nogil:
+    # A division- and root-free test, conservative: False only when the criterion of
+    # sides (a, b) | (c, d) is certainly above ``cut``, which is the best criterion so
+    # far plus the tolerance, inflated by a relative margin far above the rounding
+    # errors of the test and of the criterion.
+    # Real: sqrt(P) + sqrt(Q) < cut  <=>  4 P Q < (cut^2 - P - Q)^2 and cut^2 > P + Q,
+    #       with P = 4 max(a b, 0) and Q = 4 max(c d, 0);
+    # Gentle: P / S + Q / T < cut  <=>  P T + Q S < cut S T (S, T > 0), with the
+    #       floored side totals S and T (tested only where S T cannot underflow).
+    cdef double x = a * b, y = c * d, s, t, r
+    if not x > 0.0:
+        x = 0.0
+    if not y > 0.0:
+        y = 0.0
+    x = x * 4.0
+    y = y * 4.0
+    if gentle:
+        s = a + b
+        t = c + d
+        if not (s > 1e-150 and t > 1e-150):
+            return True
+        return x * t + y * s < cut * s * t
+    r = cut * cut - x - y
+    return r > 0.0 and 4.0 * x * y < r * r
+
+
+cdef inline bint _may_beat(double lp, double ln, double vp, double vn, double np_,
+                           double nn, bint has_nan, bint gentle,
+                           double cut) noexcept nogil:
+    # _below for the split (with NaN left or right when the NaN rows weigh something)
+    cdef double rp = vp - lp, rn = vn - ln
+    if not has_nan:
+        return _below(lp, ln, rp, rn, cut, gentle)
+    return (_below(lp + np_, ln + nn, rp, rn, cut, gentle)
+            or _below(lp, ln, rp + np_, rn + nn, cut, gentle))
+
+
+#: Relative margin of the pruning bound (the rounding errors are below 1e-15).
+cdef double MARGIN = 1e-9
+
+
 cdef inline uint8_t _nan_right(double lp, double ln, double vp, double vn, double np_,
                                double nn, bint gentle) noexcept nogil:
     # Does NaN right give the strictly lower criterion (left on a tie)?
@@ -91,105 +133,163 @@ cdef inline void _first_within(const int32_t* o, const uint8_t* bd, const double
             return
 
 
-cdef inline void _scan_exact(intp K, intp j0, const double[:, ::1] xs,
-                             const int32_t[:, ::1] order,
-                             const uint8_t[:, ::1] boundary, intp nv, const double* pw,
-                             bint gentle, double tol, double[::1] loss,
-                             double[::1] thr, uint8_t[::1] nan_right,
-                             double[:, ::1] sums) noexcept nogil:
-    # Features j0 .. j0 + K - 1 (K = 1 or 4, all with nv valid rows) in one pass: K
-    # independent chains of running sums hide the latency of the gathers.
-    cdef intp m = order.shape[1]
-    cdef intp k, p, j
-    cdef const int32_t* o[4]
-    cdef const uint8_t* bd[4]
-    cdef const double* row
-    cdef double lp[4]
-    cdef double ln[4]
-    cdef double vp[4]
-    cdef double vn[4]
-    cdef double np_[4]
-    cdef double nn[4]
-    cdef double best[4]
-    cdef double prev[4]
-    cdef double blp[4]
-    cdef double bln[4]
-    cdef intp pos[4]
-    cdef bint has_nan[4]
+cdef struct _Feature:
+    # The running state of one feature's scan.
+    const int32_t* o       # presorted rows
+    const uint8_t* bd      # boundaries between distinct values
+    double lp, ln          # running sums (W+, W-)
+    double vp, vn          # totals of the valid rows
+    double np_, nn         # totals of the NaN rows
+    double best, prev      # lowest criterion so far, and the one before it
+    double cut             # the pruning bound: (best + tol) (1 + MARGIN)
+    double blp, bln        # running sums at the best position
+    intp pos               # the best position, -1 for none
+    bint has_nan
+
+
+cdef inline void _start(_Feature* f, const int32_t* o, const uint8_t* bd) noexcept nogil:
+    f.o = o
+    f.bd = bd
+    f.lp = 0.0
+    f.ln = 0.0
+
+
+cdef inline void _add(_Feature* f, intp p, const double* pw) noexcept nogil:
+    cdef const double* row = pw + 2 * f.o[p]
+    f.lp = f.lp + row[0]
+    f.ln = f.ln + row[1]
+
+
+cdef inline void _set_valid(_Feature* f) noexcept nogil:
+    f.vp = f.lp
+    f.vn = f.ln
+
+
+cdef inline void _set_totals(_Feature* f, bint any_nan) noexcept nogil:
+    # NaN totals as (all rows) - (valid rows), as the prefix sums give them
+    if any_nan:
+        f.np_ = f.lp - f.vp
+        f.nn = f.ln - f.vn
+    else:
+        f.np_ = 0.0
+        f.nn = 0.0
+    f.has_nan = f.np_ > 0.0 or f.nn > 0.0
+    f.lp = 0.0
+    f.ln = 0.0
+    f.best = INFINITY
+    f.prev = INFINITY
+    f.cut = INFINITY
+    f.pos = -1
+    f.blp = 0.0
+    f.bln = 0.0
+
+
+cdef inline void _consider(_Feature* f, intp p, bint gentle, double tol) noexcept nogil:
+    # Score position p (after _add): the criterion is computed only where a cheap bound
+    # does not rule out that it is within the tolerance of the best so far. The
+    # positions left out can be neither the best nor tied with it, so the result is
+    # that of scoring all of them.
     cdef double l
-    for k in range(K):
-        o[k] = &order[j0 + k, 0]
-        bd[k] = &boundary[j0 + k, 0]
-        lp[k] = 0.0
-        ln[k] = 0.0
-    # totals of the valid rows and of all rows, as the prefix sums at nv - 1 and m - 1
+    if f.bd[p] and _may_beat(f.lp, f.ln, f.vp, f.vn, f.np_, f.nn, f.has_nan, gentle,
+                             f.cut):
+        l = _loss(f.lp, f.ln, f.vp, f.vn, f.np_, f.nn, f.has_nan, gentle)
+        if l < f.best:
+            f.prev = f.best
+            f.best = l
+            f.pos = p
+            f.blp = f.lp
+            f.bln = f.ln
+            f.cut = (l + tol) * (1.0 + MARGIN)
+
+
+cdef inline void _finish(_Feature* f, intp j, const double[:, ::1] xs, const double* pw,
+                         bint gentle, double tol, double[::1] loss, double[::1] thr,
+                         uint8_t[::1] nan_right, double[:, ::1] sums) noexcept nogil:
+    if f.pos < 0:
+        loss[j] = INFINITY
+        thr[j] = NAN
+        nan_right[j] = 0
+        sums[j, 0] = 0.0
+        sums[j, 1] = 0.0
+    else:
+        if f.prev <= f.best + tol:
+            # an earlier threshold may be within the tolerance: the lowest wins
+            _first_within(f.o, f.bd, pw, f.pos, f.vp, f.vn, f.np_, f.nn, f.has_nan,
+                          gentle, f.best + tol, &f.pos, &f.blp, &f.bln)
+        loss[j] = f.best
+        thr[j] = _midpoint(xs[j, f.pos], xs[j, f.pos + 1])
+        nan_right[j] = (_nan_right(f.blp, f.bln, f.vp, f.vn, f.np_, f.nn, gentle)
+                        if f.has_nan else 0)
+        sums[j, 0] = f.blp
+        sums[j, 1] = f.bln
+    sums[j, 2] = f.vp
+    sums[j, 3] = f.vn
+    sums[j, 4] = f.np_
+    sums[j, 5] = f.nn
+
+
+cdef void _scan_one(intp j, const double[:, ::1] xs, const int32_t[:, ::1] order,
+                    const uint8_t[:, ::1] boundary, intp nv, const double* pw,
+                    bint gentle, double tol, double[::1] loss, double[::1] thr,
+                    uint8_t[::1] nan_right, double[:, ::1] sums) noexcept nogil:
+    cdef intp m = order.shape[1], p
+    cdef _Feature f
+    _start(&f, &order[j, 0], &boundary[j, 0])
     for p in range(nv):
-        for k in range(K):
-            row = pw + 2 * o[k][p]
-            lp[k] = lp[k] + row[0]
-            ln[k] = ln[k] + row[1]
-    for k in range(K):
-        vp[k] = lp[k]
-        vn[k] = ln[k]
+        _add(&f, p, pw)
+    _set_valid(&f)
     for p in range(nv, m):
-        for k in range(K):
-            row = pw + 2 * o[k][p]
-            lp[k] = lp[k] + row[0]
-            ln[k] = ln[k] + row[1]
-    for k in range(K):
-        if nv < m:
-            np_[k] = lp[k] - vp[k]
-            nn[k] = ln[k] - vn[k]
-        else:
-            np_[k] = 0.0
-            nn[k] = 0.0
-        has_nan[k] = np_[k] > 0.0 or nn[k] > 0.0
-        lp[k] = 0.0
-        ln[k] = 0.0
-        best[k] = INFINITY
-        prev[k] = INFINITY
-        pos[k] = -1
-        blp[k] = 0.0
-        bln[k] = 0.0
-    # every threshold: the first lowest criterion, and the best one before it
+        _add(&f, p, pw)
+    _set_totals(&f, nv < m)
     for p in range(nv - 1):
-        for k in range(K):
-            row = pw + 2 * o[k][p]
-            lp[k] = lp[k] + row[0]
-            ln[k] = ln[k] + row[1]
-        for k in range(K):
-            if bd[k][p]:
-                l = _loss(lp[k], ln[k], vp[k], vn[k], np_[k], nn[k], has_nan[k], gentle)
-                if l < best[k]:
-                    prev[k] = best[k]
-                    best[k] = l
-                    pos[k] = p
-                    blp[k] = lp[k]
-                    bln[k] = ln[k]
-    for k in range(K):
-        j = j0 + k
-        if pos[k] < 0:
-            loss[j] = INFINITY
-            thr[j] = NAN
-            nan_right[j] = 0
-            sums[j, 0] = 0.0
-            sums[j, 1] = 0.0
-        else:
-            if prev[k] <= best[k] + tol:
-                # an earlier threshold may be within the tolerance: the lowest wins
-                _first_within(o[k], bd[k], pw, pos[k], vp[k], vn[k], np_[k], nn[k],
-                              has_nan[k], gentle, best[k] + tol, &pos[k], &blp[k],
-                              &bln[k])
-            loss[j] = best[k]
-            thr[j] = _midpoint(xs[j, pos[k]], xs[j, pos[k] + 1])
-            nan_right[j] = (_nan_right(blp[k], bln[k], vp[k], vn[k], np_[k], nn[k],
-                                       gentle) if has_nan[k] else 0)
-            sums[j, 0] = blp[k]
-            sums[j, 1] = bln[k]
-        sums[j, 2] = vp[k]
-        sums[j, 3] = vn[k]
-        sums[j, 4] = np_[k]
-        sums[j, 5] = nn[k]
+        _add(&f, p, pw)
+        _consider(&f, p, gentle, tol)
+    _finish(&f, j, xs, pw, gentle, tol, loss, thr, nan_right, sums)
+
+
+cdef void _scan_four(intp j, const double[:, ::1] xs, const int32_t[:, ::1] order,
+                     const uint8_t[:, ::1] boundary, intp nv, const double* pw,
+                     bint gentle, double tol, double[::1] loss, double[::1] thr,
+                     uint8_t[::1] nan_right, double[:, ::1] sums) noexcept nogil:
+    # _scan_one for features j .. j + 3, all with nv valid rows, in one pass: four
+    # independent chains of running sums hide the latency of the gathers.
+    cdef intp m = order.shape[1], p
+    cdef _Feature f0, f1, f2, f3
+    _start(&f0, &order[j, 0], &boundary[j, 0])
+    _start(&f1, &order[j + 1, 0], &boundary[j + 1, 0])
+    _start(&f2, &order[j + 2, 0], &boundary[j + 2, 0])
+    _start(&f3, &order[j + 3, 0], &boundary[j + 3, 0])
+    for p in range(nv):
+        _add(&f0, p, pw)
+        _add(&f1, p, pw)
+        _add(&f2, p, pw)
+        _add(&f3, p, pw)
+    _set_valid(&f0)
+    _set_valid(&f1)
+    _set_valid(&f2)
+    _set_valid(&f3)
+    for p in range(nv, m):
+        _add(&f0, p, pw)
+        _add(&f1, p, pw)
+        _add(&f2, p, pw)
+        _add(&f3, p, pw)
+    _set_totals(&f0, nv < m)
+    _set_totals(&f1, nv < m)
+    _set_totals(&f2, nv < m)
+    _set_totals(&f3, nv < m)
+    for p in range(nv - 1):
+        _add(&f0, p, pw)
+        _add(&f1, p, pw)
+        _add(&f2, p, pw)
+        _add(&f3, p, pw)
+        _consider(&f0, p, gentle, tol)
+        _consider(&f1, p, gentle, tol)
+        _consider(&f2, p, gentle, tol)
+        _consider(&f3, p, gentle, tol)
+    _finish(&f0, j, xs, pw, gentle, tol, loss, thr, nan_right, sums)
+    _finish(&f1, j + 1, xs, pw, gentle, tol, loss, thr, nan_right, sums)
+    _finish(&f2, j + 2, xs, pw, gentle, tol, loss, thr, nan_right, sums)
+    _finish(&f3, j + 3, xs, pw, gentle, tol, loss, thr, nan_right, sums)
 
 
 def confidence_exact(const double[:, ::1] xs, const int32_t[:, ::1] order,
@@ -215,13 +315,13 @@ def confidence_exact(const double[:, ::1] xs, const int32_t[:, ::1] order,
         nv = n_valid[j0]
         if (j0 + 3 < d and nv == n_valid[j0 + 1] and nv == n_valid[j0 + 2]
                 and nv == n_valid[j0 + 3]):
-            _scan_exact(4, j0, xs, order, boundary, nv, pw, gentle, tol, loss, thr,
-                        nan_right, sums)
+            _scan_four(j0, xs, order, boundary, nv, pw, gentle, tol, loss, thr,
+                       nan_right, sums)
         else:
             for q in range(4):
                 if j0 + q < d:
-                    _scan_exact(1, j0 + q, xs, order, boundary, n_valid[j0 + q], pw,
-                                gentle, tol, loss, thr, nan_right, sums)
+                    _scan_one(j0 + q, xs, order, boundary, n_valid[j0 + q], pw,
+                              gentle, tol, loss, thr, nan_right, sums)
 
 
 def confidence_hist(const uint8_t[:, ::1] binned, const int32_t[::1] rows, bint all_rows,
