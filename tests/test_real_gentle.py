@@ -257,3 +257,17 @@ def test_accuracy_importances_and_decision_list():
     y = np.digitize(X[:, 0] + 0.5 * X[:, 1], [-0.5, 0.5])
     dl = SequentialDecisionList(StumpAdaBoost(30, algorithm="real"), cv=None).fit(X, y)
     assert dl.score(X, y) > 0.85
+
+
+@pytest.mark.parametrize("algorithm", ALGORITHMS)
+@pytest.mark.parametrize("splitter", ["exact", "hist"])
+def test_fits_do_not_depend_on_n_jobs(algorithm, splitter):
+    # large enough for the compiled search to run in several threads
+    X, y = make_classification(n_samples=2_500, n_features=110, random_state=6)
+    X[np.random.default_rng(0).random(X.shape) < 0.03] = np.nan
+    a = StumpAdaBoost(6, algorithm=algorithm, splitter=splitter, n_jobs=1).fit(X, y)
+    b = StumpAdaBoost(6, algorithm=algorithm, splitter=splitter, n_jobs=2).fit(X, y)
+    np.testing.assert_array_equal(a.stump_features_, b.stump_features_)
+    np.testing.assert_array_equal(a.stump_thresholds_, b.stump_thresholds_)
+    np.testing.assert_array_equal(a.stump_missing_right_, b.stump_missing_right_)
+    np.testing.assert_array_equal(a.stump_outputs_, b.stump_outputs_)
