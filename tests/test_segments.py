@@ -380,3 +380,26 @@ def test_no_neighbour_with_infinite_range_max_uses_the_farthest_return():
     finite = segment_scans(LaserScans(r, 0.0, 0.01, range_max=8.0), jump_distance=0.5)
     np.testing.assert_array_equal(finite.prev_range, [8.0, 8.0, 5.0, 8.0, 8.0])
     np.testing.assert_array_equal(finite.next_range, [8.0, 4.0, 8.0, 8.0, 8.0])
+
+
+def test_label_segments_names_hostile_arguments():
+    # found by tests/test_fuzz_segments.py: these raised OverflowError, a bare
+    # TypeError or a numpy ufunc error, or (min_fraction=nan) silently gave all 0
+    segs = segment_scans(LaserScans(np.full((1, 6), 2.0), 0.0, 0.01, range_max=5.0))
+    labels = np.ones((1, 6), dtype=int)
+    for bad in (np.nan, -0.1, 1.5, "3", None, True):
+        with pytest.raises(ValueError, match="min_fraction"):
+            label_segments(segs, beam_labels=labels, min_fraction=bad)
+    for bad in (0, 3.0, [1e300], [[1.0, 2.0, 3.0]], "ab"):
+        with pytest.raises(ValueError, match="positions"):
+            label_segments(segs, bad)
+    for bad in (np.full((1, 6), "a"), np.full((1, 6), None)):
+        with pytest.raises(ValueError, match="beam_labels"):
+            label_segments(segs, beam_labels=bad)
+    # a radius whose square overflows float64 is infinite, not an OverflowError
+    assert label_segments(segs, [np.zeros((1, 2))], radius=1e300).tolist() == [1]
+    assert label_segments(segs, [np.zeros((1, 2))], radius=np.inf).tolist() == [1]
+    assert label_segments(segs, [np.zeros((0, 2))], radius=1e300).tolist() == [0]
+    # the limits of min_fraction are kept
+    assert label_segments(segs, beam_labels=0 * labels, min_fraction=0.0).tolist() == [1]
+    assert label_segments(segs, beam_labels=labels, min_fraction=1.0).tolist() == [1]

@@ -408,11 +408,12 @@ def label_segments(segments, positions=None, *, radius=0.1, beam_labels=None,
         Annotated positions per scan. When both ``positions`` and ``beam_labels`` are
         None, the annotations or else the beam labels of ``segments.scans`` are used.
     radius : float, default=0.1
-        Radius of the position rule in metres.
+        Radius of the position rule in metres (positive; ``inf`` makes every segment
+        of a scan with a finite annotated position positive).
     beam_labels : array-like of int of shape (n_scans, n_beams), default=None
         Per-beam labels; with ``segments.scans`` known, exactly its (n_scans, n_beams).
     min_fraction : float, default=0.5
-        Fraction of labelled beams that makes a segment positive.
+        Fraction of labelled beams that makes a segment positive, in [0, 1].
 
     Returns
     -------
@@ -432,6 +433,9 @@ def label_segments(segments, positions=None, *, radius=0.1, beam_labels=None,
         raise TypeError(f"segments must be a Segments; got {type(segments).__name__}.")
     if not isinstance(radius, numbers.Real) or not radius > 0:
         raise ValueError(f"radius must be a positive number; got {radius!r}.")
+    if (not isinstance(min_fraction, numbers.Real) or isinstance(min_fraction, bool)
+            or not 0 <= min_fraction <= 1):
+        raise ValueError(f"min_fraction must be a number in [0, 1]; got {min_fraction!r}.")
     scans = segments.scans
     if positions is None and beam_labels is None:
         if scans is None:
@@ -450,13 +454,23 @@ def label_segments(segments, positions=None, *, radius=0.1, beam_labels=None,
         if scans is not None:
             n_scans = max(n_scans, scans.n_scans)
         from skboostrange.scans._scan import _as_flat_annotations
-        if len(positions) < n_scans:
+        try:
+            n_given = len(positions)
+            pts, offs = _as_flat_annotations(positions, n_given)
+        except (TypeError, ValueError) as exc:
             raise ValueError(
-                f"positions has {len(positions)} entries; the segments refer to "
+                f"positions must be a list of (m_k, 2) arrays of positions, one per "
+                f"scan; got {type(positions).__name__} ({exc}).") from None
+        if n_given < n_scans:
+            raise ValueError(
+                f"positions has {n_given} entries; the segments refer to "
                 f"{n_scans} scans.")
-        pts, offs = _as_flat_annotations(positions, len(positions))
     if beam_labels is not None:
         lab = np.asarray(beam_labels)
+        if not (lab.dtype == bool or np.issubdtype(lab.dtype, np.integer)
+                or np.issubdtype(lab.dtype, np.floating)):
+            raise ValueError(
+                f"beam_labels must hold integer labels; got dtype {lab.dtype}.")
         if scans is not None:
             expected = (scans.n_scans, scans.n_beams)
             ok = lab.shape == expected
@@ -480,7 +494,10 @@ def label_segments(segments, positions=None, *, radius=0.1, beam_labels=None,
     pair_seg = np.repeat(np.arange(len(segments)), cnt)
     within = np.arange(cnt.sum()) - np.repeat(np.cumsum(cnt) - cnt, cnt)
     ann = pts[np.repeat(offs[k], cnt) + within]
-    d2 = np.sum((cent[pair_seg] - ann) ** 2, axis=1)
+    with np.errstate(over="ignore", invalid="ignore"):
+        # squares beyond float64 are inf, never an OverflowError
+        d2 = np.sum((cent[pair_seg] - ann) ** 2, axis=1)
+        r2 = np.float64(radius) ** 2
     hit = np.zeros(len(segments), dtype=bool)
-    hit[pair_seg[d2 <= radius ** 2]] = True
+    hit[pair_seg[d2 <= r2]] = True
     return hit.astype(np.int64)
