@@ -381,3 +381,28 @@ def test_huge_feature_numbers_raise_value_error(value):
         SegmentFeatures(features=value).fit_transform(segs)
     with pytest.raises(ValueError, match="features"):
         segment_features(segs, value)
+
+
+
+@pytest.mark.parametrize("scale", [1e-200, 1e-160, 1e160, 1e200])
+def test_lengths_scale_without_underflow_or_overflow(scale):
+    # found by tests/test_fuzz_segments.py: distances were sqrt(dx^2 + dy^2), which is
+    # 0 for steps below 1e-154 and inf above 1e154 (then a ValueError)
+    phi = np.linspace(0.2, 1.4, 9)
+    arc = np.column_stack([np.cos(phi), np.sin(phi)]) + [0.3, 0.1]
+    names = ["width", "boundary_length"]
+    ref = segment_features(_segments_from_polylines([arc]), names)[0]
+    got = segment_features(_segments_from_polylines([arc * scale]), names)[0]
+    np.testing.assert_allclose(got, ref * scale, rtol=1e-12)
+
+
+def test_tiny_ranges_between_ordinary_ones_match_the_reference():
+    # the scan the fuzz tests found: steps of 1e-300 m made the kernel's triangle
+    # sides 0 (curvature 0) where the reference's were not
+    r = np.array([[6.369616873214543e-03, 1e-300, 4.0973523936194692e-04, 1e-300,
+                   8.132702392002724e-03, 1e-300, 6.0663577576717991e-03,
+                   7.2949656098399845e-03, 1e-300, 1e-300]])
+    segs = segment_scans(LaserScans(r, 0.0, 2 * np.pi / 10), jump_distance=1.0,
+                         max_gap_beams=0, min_points=1)
+    np.testing.assert_allclose(segment_features(segs), features_numpy(segs, NAMES, 100.0),
+                               rtol=1e-7, atol=1e-9)

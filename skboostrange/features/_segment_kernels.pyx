@@ -15,7 +15,9 @@ cnp.import_array()
 
 
 cdef inline double _norm(double x, double y) noexcept nogil:
-    return sqrt(x * x + y * y)
+    # hypot, not sqrt(x * x + y * y): the squares underflow to 0 for steps below
+    # 1e-154 (a degenerate triangle, curvature 0) and overflow above 1e154
+    return hypot(x, y)
 
 
 cdef double _select(double* a, Py_ssize_t n, Py_ssize_t k) noexcept nogil:
