@@ -42,7 +42,7 @@ def _walk(scans, valid, full, jump_distance, max_gap_beams, min_points,
     if full:
         dbeam = np.mod(dbeam, B)
     dist2 = (px - px[pv]) ** 2 + (py - py[pv]) ** 2 if n else px
-    brk = ~has_prev | (dbeam - 1 > max_gap_beams) | (dist2 > jump_distance ** 2)
+    brk = ~has_prev | (dbeam - 1 > max_gap_beams) | (dist2 > np.float64(jump_distance) ** 2)
     if full:
         # a scan whose points are all joined (a closed loop) still starts at its head
         single = heads == tails
