@@ -374,3 +374,14 @@ def test_huge_ranges_scale_exactly_or_raise():
     with pytest.raises(ValueError, match=r"max_range=1e\+200"):
         features(np.r_[d[:-1], np.nan], max_range=1e200)
     assert np.isfinite(features(d, max_range=1e200).to_numpy()).all()
+
+
+def test_huge_line_min_points_and_n_fourier_are_handled():
+    # found by tests/test_fuzz_place.py: line_min_points=2**70 raised OverflowError and
+    # n_fourier=2**31 built a list of 2**31 column names (no end in sight)
+    X = np.ones((1, 10))
+    t = PlaceScanFeatures(line_min_points=2**70).fit(X)
+    j = list(t.get_feature_names_out()).index("B7_beams_on_lines")
+    assert t.transform(X)[0, j] == 0
+    with pytest.raises(ValueError, match="n_fourier"):
+        PlaceScanFeatures(n_fourier=2**31).fit(X)

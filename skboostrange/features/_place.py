@@ -93,7 +93,8 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
     n_fourier : int, default=200
         Number of Fourier descriptors (P.6): ``n_fourier - n_fourier // 2`` for
         ``k = 2, 3, ...`` and ``n_fourier // 2`` for ``k = -1, -2, ...``. Descriptors of
-        frequencies a scan of ``n_beams`` cannot represent are 0.
+        frequencies a scan of ``n_beams`` cannot represent are 0. At most 100,000 (a
+        scan of ``m`` beams has ``m - 2`` non-zero descriptors).
 
     Attributes
     ----------
@@ -181,7 +182,7 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
         "gap_thresholds": ["array-like", None],
         "line_min_points": [Interval(numbers.Integral, 2, None, closed="left")],
         "line_tolerance": [Interval(numbers.Real, 0, None, closed="left")],
-        "n_fourier": [Interval(numbers.Integral, 0, None, closed="left")],
+        "n_fourier": [Interval(numbers.Integral, 0, 100_000, closed="both")],
     }
 
     def __init__(self, *, max_range=30.0, angle_min=-np.pi, max_range_values=None,
@@ -329,7 +330,9 @@ class PlaceScanFeatures(TransformerMixin, BaseEstimator):
         angles = self.angle_min + 2.0 * np.pi * np.arange(m) / m
         x = d * np.cos(angles)
         y = d * np.sin(angles)
-        cols.append(beams_on_lines(d, 2.0 * np.pi / m, int(self.line_min_points),
+        # no line has more than m points: larger values count none (and fit a C int)
+        cols.append(beams_on_lines(d, 2.0 * np.pi / m,
+                                   min(int(self.line_min_points), m + 1),
                                    float(self.line_tolerance)))
         pair = minima_pair(d)
         cols += [pair[:, 0], pair[:, 1]]
