@@ -355,7 +355,8 @@ def _rosidl_like(store, drop=()):
             return make(ftype.replace("__", "/"))()
 
         def __init__(self, **kwargs):
-            assert all(k in spec for k in kwargs), f"unknown fields {set(kwargs) - set(spec)}"
+            unknown = set(kwargs) - set(spec)
+            assert not unknown, f"unknown fields {unknown}"
             for fname, ftype in spec.items():
                 value = kwargs[fname] if fname in kwargs else default(ftype)
                 check(fname, ftype, value)

@@ -548,7 +548,8 @@ class PeopleNodeCore:
         allowed = {"ns", "diameter", "height", "color", "text", "min_alpha"}
         unknown = sorted(set(marker_options) - allowed)
         if unknown:
-            raise TypeError(f"unknown marker options {unknown}; allowed: {sorted(allowed)}.")
+            raise TypeError(
+                f"unknown marker options {unknown}; allowed: {sorted(allowed)}.")
         self.marker_options = marker_options
         self.n_messages_ = 0
         self.last_detections_ = None

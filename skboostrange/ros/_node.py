@@ -37,9 +37,10 @@ def _usage():
     lines = [
         f"usage: {PROG} [--ros-args -p NAME:=VALUE ...]",
         "",
-        "Detect people in sensor_msgs/msg/LaserScan messages and publish their positions",
-        "(geometry_msgs/msg/PoseArray) and RViz markers (visualization_msgs/msg/MarkerArray)",
-        "in the scan's frame and at its stamp. Needs a sourced ROS 2 environment.",
+        "Detect people in sensor_msgs/msg/LaserScan messages and publish their",
+        "positions (geometry_msgs/msg/PoseArray) and RViz markers",
+        "(visualization_msgs/msg/MarkerArray) in the scan's frame and at its stamp.",
+        "Needs a sourced ROS 2 environment.",
         "",
         "parameters (default):",
     ]
