@@ -38,6 +38,8 @@ SECTIONS = [
     ("maps", "Maps and simulated scans", "Labelled occupancy grids and ray casting."),
     ("datasets", "Datasets and generators", "Loaders for recorded data and generators."),
     ("labelling", "Map labelling", "Place labels for every free cell of a map."),
+    ("ros", "ROS 2 node", "The people detector as a ROS 2 node; its message core runs "
+     "without ROS."),
     ("model_selection", "Validation across domains",
      "Hold out whole recordings, sensors or buildings."),
     ("pretrained", "Shipped models", "Pretrained models and safe loading of model files."),
