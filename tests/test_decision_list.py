@@ -272,25 +272,49 @@ def test_cv_must_partition_the_samples(four_classes):
         SequentialDecisionList(LogisticRegression(), order=[0, 1, 2, 3]).fit(X, y)
 
 
+class _Separate(StumpAdaBoost):
+    """StumpAdaBoost under another name: its classifiers are fitted one at a time."""
+
+
 def test_parallel_jobs_fit_inner_kernels_on_one_thread(four_classes, monkeypatch):
+    from skboostrange._stumps import StumpSearch
+    from skboostrange.ensemble._base import effective_n_threads
+
     X, y = four_classes
-    seen = []
-    original = StumpAdaBoost._fit  # behind fit and the shared-search fit
+    fitted, predicting, threads = [], [], []
+    original_fit = StumpAdaBoost._fit  # behind fit and the shared-search fit
+    monkeypatch.setattr(StumpAdaBoost, "_fit", lambda self, *a, **k: fitted.append(
+        self.n_jobs) or original_fit(self, *a, **k))
+    original_decision = StumpAdaBoost.decision_function
+    monkeypatch.setattr(StumpAdaBoost, "decision_function", lambda self, X: predicting.append(
+        self.n_jobs) or original_decision(self, X))
+    original_init = StumpSearch.__init__
 
-    def recording_fit(self, *args, **kwargs):
-        seen.append(self.n_jobs)
-        return original(self, *args, **kwargs)
+    def recording_init(self, X, sample_weight, **kwargs):
+        threads.append(kwargs.get("n_threads", 1))
+        original_init(self, X, sample_weight, **kwargs)
 
-    monkeypatch.setattr(StumpAdaBoost, "_fit", recording_fit)
-    base = StumpAdaBoost(n_estimators=5)  # n_jobs=None: all cores for its own kernel
-    with parallel_backend("threading", n_jobs=2):
-        par = SequentialDecisionList(base).fit(X, y)
-    assert seen and set(seen) == {1}
-    assert all(e.n_jobs is None for e in par.estimators_.values())
-    seen.clear()
-    seq = SequentialDecisionList(base, n_jobs=1).fit(X, y)
-    assert set(seen) == {None}
-    np.testing.assert_array_equal(par.decision_function(X), seq.decision_function(X))
+    monkeypatch.setattr(StumpSearch, "__init__", recording_init)
+    for cls in (StumpAdaBoost, _Separate):  # boosted jointly / fitted one at a time
+        for log in (fitted, predicting, threads):
+            log.clear()
+        base = cls(n_estimators=5)  # n_jobs=None: all cores for its own kernel
+        with parallel_backend("threading", n_jobs=2):
+            par = SequentialDecisionList(base).fit(X, y)
+        assert threads == [1]  # the search shared by the fits is prepared for one thread
+        assert predicting and set(predicting) == {1}
+        if cls is _Separate:
+            assert fitted and set(fitted) == {1}
+        else:
+            assert fitted == []
+        assert all(e.n_jobs is None for e in par.estimators_.values())
+        for log in (fitted, predicting, threads):
+            log.clear()
+        seq = SequentialDecisionList(base, n_jobs=1).fit(X, y)
+        assert threads == [effective_n_threads(None)]
+        assert set(predicting) == {None}
+        assert set(fitted) == ({None} if cls is _Separate else set())
+        np.testing.assert_array_equal(par.decision_function(X), seq.decision_function(X))
 
 
 def test_shared_presorted_search_gives_the_same_list_as_separate_fits(
@@ -315,3 +339,211 @@ def test_shared_presorted_search_gives_the_same_list_as_separate_fits(
     assert len(subsets) == 3
     assert shared.order_scores_ == plain.order_scores_
     np.testing.assert_array_equal(shared.decision_function(X), plain.decision_function(X))
+
+
+# --------------------------------------------------------------------------------------
+# the K one-vs-rest classifiers of a split boosted together
+
+def _fitted_state(est):
+    """Every attribute a fit sets (the parameters included), by name."""
+    return {k: v for k, v in vars(est).items()}
+
+
+def _assert_same_fit(joint, alone, where):
+    a, b = _fitted_state(joint), _fitted_state(alone)
+    assert sorted(a) == sorted(b), where
+    for key in a:
+        va, vb = a[key], b[key]
+        if key == "_leaf_scores":
+            for x, z in zip(va, vb):
+                np.testing.assert_array_equal(x, z, err_msg=f"{where}: {key}")
+        elif isinstance(va, np.ndarray):
+            assert va.dtype == vb.dtype, f"{where}: {key}"
+            np.testing.assert_array_equal(va, vb, err_msg=f"{where}: {key}")
+        else:
+            assert va == vb or (va != va and vb != vb), f"{where}: {key}: {va} {vb}"
+
+
+def _xor_cells():
+    """Class 0 is a XOR b: no stump beats chance (a constant stump, then a stop)."""
+    X = np.array([[0, 0], [0, 1], [1, 0], [1, 1]] * 16, dtype=float)
+    a, b = X[:, 0], X[:, 1]
+    return X, np.where(a != b, 0, np.where(a == 1, 1, 2))
+
+
+def _separable_class():
+    """Class 2 is x0 > 0 (a perfect first stump, then a stop); the others overlap."""
+    X, y = make_blobs(n_samples=300, centers=[[0, 0], [1.5, 0], [0, 1.5]],
+                      cluster_std=1.0, random_state=3)
+    X = np.column_stack([(y == 2).astype(float), X])
+    return X, y
+
+
+def _noisy(nan=False, n=300, d=6, seed=0):
+    X, y = make_classification(n_samples=n, n_features=d, n_informative=4, n_classes=4,
+                               n_clusters_per_class=1, flip_y=0.1, random_state=seed)
+    X = np.round(X, 1)  # ties between values
+    if nan:
+        rng = np.random.default_rng(seed)
+        X[rng.random(X.shape) < 0.15] = np.nan
+        X[:, 0] = np.where(y == 1, np.nan, X[:, 0])  # NaN that tells a class
+    return X, y
+
+
+def _sample_weight(y, seed=0):
+    rng = np.random.default_rng(seed)
+    return np.where(rng.random(y.size) < 0.1, 0.0, rng.exponential(size=y.size))
+
+
+JOINT_CASES = {
+    "plain": lambda: (*_noisy(), None, {}),
+    "nan": lambda: (*_noisy(nan=True), None, {}),
+    "sample_weight": lambda: (*_noisy(nan=True), _sample_weight(_noisy()[1]), {}),
+    "class_weight_balanced": lambda: (*_noisy(), None, {"class_weight": "balanced"}),
+    "class_weight_dict_and_sample_weight": lambda: (
+        *_noisy(seed=1), _sample_weight(_noisy(seed=1)[1], 1),
+        {"class_weight": {0: 1.0, 1: 3.5}}),
+    "perfect_stump_stops": lambda: (*_separable_class(), None, {}),
+    "chance_stump_stops": lambda: (*_xor_cells(), None, {}),
+    "learning_rate": lambda: (*_noisy(seed=2), None, {"learning_rate": 0.3}),
+}
+
+
+def _record_splits(monkeypatch):
+    """Record, per split, the rows, the classifiers the joint boosting returns and the
+    stump search it used."""
+    import skboostrange.ensemble._decision_list as dl
+
+    calls = []
+    original = dl._fit_one_vs_rest
+
+    def recording(base, X, y_bins, train, test, sample_weight, single_thread, search):
+        out = original(base, X, y_bins, train, test, sample_weight, single_thread, search)
+        calls.append((train, test, out, search))
+        return out
+
+    monkeypatch.setattr(dl, "_fit_one_vs_rest", recording)
+    return calls
+
+
+@pytest.mark.parametrize("case", list(JOINT_CASES))
+def test_joint_boosting_equals_fitting_each_classifier_alone(case, monkeypatch):
+    X, y, sw, params = JOINT_CASES[case]()
+    base = StumpAdaBoost(n_estimators=25, random_state=0, n_jobs=1, **params)
+    calls = _record_splits(monkeypatch)
+    clf = SequentialDecisionList(base).fit(X, y, sample_weight=sw)
+    assert len(calls) == 3 + 1
+    classes = np.unique(y)
+    stopped = []
+    for train, test, out, search in calls:
+        for k, (est, margin) in enumerate(out):
+            # the classifier fitted alone on the same prepared search (the features of
+            # the folds are not sorted again: a fresh sort may order tied values
+            # differently, which can flip the NaN side of a stump whose two sides
+            # weigh exactly the same)
+            yk = (y[train] == classes[k]).astype(np.int64)
+            alone = clone(base)._fit_with_search(
+                X[train], yk, None if sw is None else sw[train], search)
+            _assert_same_fit(est, alone, f"{case}, class {k}, {train.size} rows")
+            np.testing.assert_array_equal(margin, alone.decision_function(X[test]))
+            stopped.append(alone.n_estimators_ < base.n_estimators)
+    if case.endswith("_stops"):
+        # a classifier stopped early while others of its split went on
+        assert any(stopped) and not all(stopped)
+    for c in clf.classes_:  # on all rows: the same as a plain fit
+        yc = (y == c).astype(np.int64)
+        _assert_same_fit(clf.estimators_[c], clone(base).fit(X, yc, sample_weight=sw),
+                         f"{case}, final classifier of {c}")
+    # and the list as a whole equals the one made of separate fits
+    monkeypatch.setattr("skboostrange.ensemble._decision_list._boosts_jointly",
+                        lambda base: False)
+    separate = SequentialDecisionList(base).fit(X, y, sample_weight=sw)
+    assert clf.order_scores_ == separate.order_scores_
+    np.testing.assert_array_equal(clf.order_, separate.order_)
+    assert clf.binary_training_errors_ == separate.binary_training_errors_
+    np.testing.assert_array_equal(clf.decision_function(X), separate.decision_function(X))
+    np.testing.assert_array_equal(clf.predict(X), separate.predict(X))
+
+
+def test_joint_boosting_does_not_depend_on_threads(monkeypatch):
+    # large enough that the search runs threaded (>= 250,000 entries per fold)
+    X, y = make_classification(n_samples=4000, n_features=100, n_informative=10,
+                               n_classes=4, random_state=0)
+    X[::7, 3] = np.nan
+    calls = _record_splits(monkeypatch)
+    one = SequentialDecisionList(StumpAdaBoost(8, n_jobs=1, random_state=0)).fit(X, y)
+    two = SequentialDecisionList(StumpAdaBoost(8, n_jobs=2, random_state=0)).fit(X, y)
+    assert len(calls) == 8
+    assert all(c[3].n_threads == 1 for c in calls[:4])
+    assert all(c[3].n_threads == 2 for c in calls[4:])
+    calls1, calls2 = calls[:4], calls[4:]
+    assert one.order_scores_ == two.order_scores_
+    for (_, _, out1, _), (_, _, out2, _) in zip(calls1, calls2):
+        for (e1, m1), (e2, m2) in zip(out1, out2):
+            _assert_same_fit(e1, e2.set_params(n_jobs=1), "threads")
+            np.testing.assert_array_equal(m1, m2)
+    np.testing.assert_array_equal(one.decision_function(X), two.decision_function(X))
+
+
+def test_one_joint_fit_per_split_and_one_search_pass_per_round(monkeypatch):
+    # the joint counterpart of test_order_search_does_not_refit_per_order: K * (3 + 1)
+    # classifiers come from 3 + 1 joint fits, no classifier is fitted on its own, and
+    # every round of a split asks the stump search once for all K classifiers
+    import skboostrange.ensemble._decision_list as dl
+    from skboostrange._stumps import StumpSearch
+
+    X, y = _noisy(n=400)
+    joint, alone, passes, single = [], [], [], []
+    original_boost = dl._boost_jointly
+    monkeypatch.setattr(dl, "_boost_jointly",
+                        lambda ests, *a: joint.append(len(ests)) or original_boost(ests, *a))
+    original_fit = StumpAdaBoost._fit
+    monkeypatch.setattr(StumpAdaBoost, "_fit",
+                        lambda self, *a, **k: alone.append(1) or original_fit(self, *a, **k))
+    original_columns = StumpSearch.halfline_columns
+    monkeypatch.setattr(StumpSearch, "halfline_columns",
+                        lambda self, V: passes.append(V.shape[0]) or original_columns(self, V))
+    original_halfline = StumpSearch.halfline
+    monkeypatch.setattr(StumpSearch, "halfline",
+                        lambda self, v: single.append(1) or original_halfline(self, v))
+    clf = SequentialDecisionList(StumpAdaBoost(n_estimators=7, n_jobs=1), cv=3).fit(X, y)
+    assert joint == [4] * (3 + 1)
+    assert alone == [] and single == []
+    assert passes == [4] * (7 * (3 + 1))
+    assert all(e.n_estimators_ == 7 for e in clf.estimators_.values())
+
+
+def test_classifiers_that_cannot_share_the_search_are_fitted_alone(four_classes,
+                                                                    monkeypatch):
+    # a class weight of zero takes rows out of one classifier's search: that classifier
+    # is fitted on its own, the others of its split together
+    X, y = four_classes
+    base = StumpAdaBoost(n_estimators=10, n_jobs=1, class_weight={0: 0.0, 1: 1.0})
+    calls = _record_splits(monkeypatch)
+    clf = SequentialDecisionList(base).fit(X, y)
+    for train, test, out, search in calls:
+        for k, (est, margin) in enumerate(out):
+            yk = (y[train] == clf.classes_[k]).astype(np.int64)
+            alone = clone(base)._fit_with_search(X[train], yk, None, search)
+            np.testing.assert_array_equal(est.stump_thresholds_, alone.stump_thresholds_)
+            np.testing.assert_array_equal(margin, alone.decision_function(X[test]))
+
+
+def test_halfline_columns_equal_single_halfline_queries():
+    from skboostrange._stumps import StumpSearch
+
+    rng = np.random.default_rng(0)
+    for trial in range(12):
+        n, d = int(rng.integers(3, 400)), int(rng.integers(1, 9))
+        X = rng.normal(size=(n, d)).round(int(rng.integers(0, 3)))
+        X[rng.random((n, d)) < 0.1] = np.nan
+        sw = rng.random(n) * (rng.random(n) > 0.2)
+        search = StumpSearch(X, sw)
+        if trial % 2:
+            rows = np.sort(rng.choice(n, n // 2 + 1, replace=False))
+            search, n = search.subset(rows, sw[rows]), rows.size
+        V = rng.normal(size=(int(rng.integers(1, 10)), n))
+        for v, got in zip(V, search.halfline_columns(V)):
+            want = search.halfline(v)
+            for name in ("gain", "nan_mass", "nan_in_region", "total", "threshold", "right"):
+                np.testing.assert_array_equal(getattr(got, name), getattr(want, name))

@@ -257,6 +257,55 @@ class StumpSearch:
                                     gain, thr, right, nan_mass)
         return HalflineSplits(gain, nan_mass, total, thr, right.astype(bool))
 
+    def halfline_columns(self, V):
+        """Several independent :meth:`halfline` queries answered in shared passes.
+
+        ``V`` has shape (m, n_samples), one query per row (the weights of m binary
+        boosting problems on the same rows). Returns m HalflineSplits, the i-th equal
+        bit for bit to ``halfline(V[i])``: in exact mode every four queries share one
+        pass over the sorted order (the (n, 4) kernel), and each column's gains, totals
+        and tolerances are formed with the arithmetic of the single-column pass.
+        """
+        V = np.ascontiguousarray(V, dtype=np.float64)
+        if self.splitter != "exact":
+            return [self.halfline(v) for v in V]
+        m, d = V.shape[0], self.n_features
+        # totals and tolerances per column, as halfline(V[i]) forms them (the row sums
+        # of a C-ordered array are the sums of its rows taken one by one)
+        Va = V if self._all_active else np.ascontiguousarray(V[:, self.active])
+        totals = Va.sum(axis=1)
+        tols = self.rtol * np.abs(Va).sum(axis=1)
+        out = []
+        for k0 in range(0, m, 4):
+            width = min(4, m - k0)
+            cols = slice(k0, k0 + width)
+            v4 = np.zeros((V.shape[1], 4))
+            v4[:, :width] = V[cols].T
+            low, high, nm = np.empty((d, 4)), np.empty((d, 4)), np.empty((d, 4))
+            _splitter.halfline_gains_4(self._order, self._boundary, self._n_valid, v4,
+                                       self.n_threads, low, high, nm)
+            low, high, nm = low[:, :width], high[:, :width], nm[:, :width]
+            # as halfline_gains_1 forms them: the best right region is total - NaN mass
+            # - the lowest partial sum, the best left one the highest; -inf for both
+            # where a feature has no threshold
+            g_right = np.where(high == -np.inf, -np.inf, totals[cols] - nm - low)
+            gain = np.maximum(g_right, high) + np.maximum(nm, 0.0)
+            for c in range(width):
+                i = k0 + c
+                out.append(HalflineSplits(
+                    gain[:, c:c + 1].copy(), nm[:, c:c + 1].copy(), totals[i:i + 1],
+                    locate=self._locator(V[i], totals[i], tols[i])))
+        return out
+
+    def _locator(self, v, total, tol):
+        def locate(j, k=0):
+            _, t, r = _splitter.locate_1(self._xs, self._order, self._boundary,
+                                         self._n_valid, v, float(total), float(tol),
+                                         int(j))
+            return t, r
+
+        return locate
+
     def samme(self, v):
         """Best two-leaf stump for nonnegative class weights ``v`` of shape (n, K).
 

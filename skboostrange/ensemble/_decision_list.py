@@ -7,7 +7,7 @@ import numpy as np
 from joblib import Parallel, delayed, effective_n_jobs
 from sklearn.base import BaseEstimator, ClassifierMixin, _fit_context, clone
 from sklearn.model_selection import check_cv
-from sklearn.utils import get_tags
+from sklearn.utils import check_random_state, compute_sample_weight, get_tags
 from sklearn.utils._param_validation import HasMethods, Interval, StrOptions
 from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import (
@@ -18,7 +18,11 @@ from sklearn.utils.validation import (
 )
 
 from skboostrange._stumps import StumpSearch
-from skboostrange.ensemble._base import effective_n_threads, validate_predict_input
+from skboostrange.ensemble._base import (
+    best_region_stump,
+    effective_n_threads,
+    validate_predict_input,
+)
 
 __all__ = ["SequentialDecisionList"]
 
@@ -79,9 +83,10 @@ def _fit_binary(estimator, X, y_bin, train, test, sample_weight, single_thread=F
 
     A training fold holding one class only (possible for a tiny class in a cross-
     validation fold) is not fitted: its margins are the constant +1 or -1 of that class.
-    ``single_thread``: fit with ``n_jobs=1`` and restore ``n_jobs=None`` afterwards, so
-    parallel jobs do not each start a full set of kernel threads (nested threads made
-    fits several times slower); the fitted model does not depend on ``n_jobs``.
+    ``single_thread``: fit and predict the margins with ``n_jobs=1`` and restore
+    ``n_jobs=None`` afterwards, so parallel jobs do not each start a full set of kernel
+    threads (nested threads made fits several times slower); the fitted model does not
+    depend on ``n_jobs``.
     """
     n = X.shape[0]
     yt = y_bin[train]
@@ -97,9 +102,189 @@ def _fit_binary(estimator, X, y_bin, train, test, sample_weight, single_thread=F
         estimator._fit_with_search(Xt, yt, params.get("sample_weight"), search)
     else:
         estimator.fit(Xt, yt, **params)
+    margin = _binary_margin(estimator, X if test.size == n else X[test])
     if single_thread:
         estimator.set_params(n_jobs=None)
-    return estimator, _binary_margin(estimator, X if test.size == n else X[test])
+    return estimator, margin
+
+
+#: The parameters of StumpAdaBoost that the joint one-vs-rest boosting reproduces; a
+#: classifier with any other parameter is fitted on its own.
+_JOINT_PARAMS = frozenset({
+    "n_estimators", "learning_rate", "splitter", "max_bins", "class_weight", "warm_start",
+    "early_stopping", "validation_fraction", "n_iter_no_change", "tol", "n_jobs",
+    "random_state", "verbose",
+})
+
+
+def _boosts_jointly(base):
+    """Whether the one-vs-rest classifiers of a split can be boosted together.
+
+    For the library's ``StumpAdaBoost`` itself (not a subclass, which may change the
+    rounds) with the exact splitter, without early stopping and without progress
+    output: the joint rounds then give exactly the classifiers of separate fits.
+    """
+    from skboostrange.ensemble._stump_adaboost import StumpAdaBoost
+
+    if type(base) is not StumpAdaBoost:
+        return False
+    params = base.get_params(deep=False)
+    return (set(params) == _JOINT_PARAMS and params["splitter"] == "exact"
+            and not params["early_stopping"] and not params["verbose"])
+
+
+class _Answered:
+    """A StumpSearch whose next halfline query was answered by a joint pass.
+
+    ``best_region_stump`` takes its gains from here and everything else (tolerance,
+    NaN side, the search's other methods) from the search itself, so a round of the
+    joint boosting chooses its stump by the same code as a separate fit.
+    """
+
+    def __init__(self, search, answer):
+        self._search = search
+        self._answer = answer
+
+    def halfline(self, v):
+        return self._answer
+
+    def __getattr__(self, name):
+        return getattr(self._search, name)
+
+
+def _joint_start(estimator, n_features, y, sample_weight, search):
+    """Prepare ``estimator`` (a fresh StumpAdaBoost) as its ``fit(X, y, sample_weight)``
+    would before its first round; return ``(y_enc, weights)``, or None when that fit
+    could not use ``search`` (then the estimator is left untouched)."""
+    estimator._validate_params()
+    sw = (np.ones(y.shape[0]) if sample_weight is None
+          else np.asarray(sample_weight, dtype=np.float64))
+    if estimator.class_weight is not None:
+        sw = sw * compute_sample_weight(estimator.class_weight, y)
+    if not (sw.sum() > 0 and search.n_samples == y.shape[0]
+            and np.array_equal(search.active, np.flatnonzero(sw > 0))):
+        return None
+    classes, y_enc = np.unique(y, return_inverse=True)
+    estimator.n_features_in_ = n_features
+    estimator.classes_ = classes
+    estimator.n_classes_ = classes.shape[0]
+    estimator._init_state()
+    estimator._split_seed = check_random_state(estimator.random_state).randint(2**31 - 1)
+    return y_enc, sw
+
+
+def _boost_jointly(estimators, ys, sws, search):
+    """Boost binary StumpAdaBoost classifiers on the same rows round by round together.
+
+    ``estimators`` are prepared by ``_joint_start`` with labels ``ys`` (0/1) and sample
+    weights ``sws``. Every round, the weights of the classifiers still boosting go
+    through the stump search in one pass (``StumpSearch.halfline_columns``); the rest of
+    the round is StumpAdaBoost's binary round, written with the same floating-point
+    operations, so each classifier comes out exactly as its own fit makes it: a
+    classifier whose stump is perfect or no better than chance stops while the others
+    go on.
+    """
+    from skboostrange.ensemble._stump_adaboost import EPS_FLOOR
+
+    m = len(estimators)
+    K = 2
+    Y = np.array(ys)
+    YY = 2.0 * Y - 1.0
+    SW = np.array(sws)
+    log_w = np.zeros(Y.shape)  # log of the boosting weights relative to sample_weight
+    new = [{"feature": [], "threshold": [], "missing_right": [], "values": [],
+            "alpha": [], "eps": []} for _ in range(m)]
+    alive = list(range(m))
+    t = 0
+    while True:
+        alive = [i for i in alive if t < estimators[i].n_estimators]
+        if not alive:
+            break
+        rows = np.array(alive)
+        lw = log_w if len(alive) == m else log_w[rows]
+        W = (SW if len(alive) == m else SW[rows]) * np.exp(
+            lw - lw.max(axis=1, keepdims=True))
+        W /= W.sum(axis=1, keepdims=True)
+        V = W * (YY if len(alive) == m else YY[rows])
+        answers = search.halfline_columns(V)
+        going_on = []
+        for r, i in enumerate(alive):
+            w, ytr = W[r], Y[i]
+            feature, thr, nan_r, lc, rc = best_region_stump(
+                _Answered(search, answers[r]), V[r], w)
+            # the rows whose predicted class (rc going right, lc left) is not theirs
+            if feature < 0 or lc == rc:
+                wrong = ytr != lc
+            else:
+                right = search.goes_right(feature, thr, nan_r)
+                wrong = right != ytr if rc == 1 else right == ytr
+            eps = float(w[wrong].sum())
+            perfect = eps <= 0.0
+            chance = eps >= 1.0 - 1.0 / K
+            if chance:
+                if t > 0:
+                    estimators[i]._finished = True
+                    continue
+                # no stump beats chance in the first round: keep the constant stump
+                lc = int(np.argmax(np.bincount(ytr, weights=w, minlength=K)))
+                feature, thr, nan_r, rc = -1, np.nan, False, lc
+                wrong = ytr != lc
+                eps = float(w[wrong].sum())
+            e = max(eps, EPS_FLOOR)
+            alpha = estimators[i].learning_rate * 0.5 * (
+                np.log((1.0 - e) / e) + np.log(K - 1.0))
+            for key, value in zip(new[i], (feature, thr, nan_r, (lc, rc), alpha, eps)):
+                new[i][key].append(value)
+            log_w[i] = log_w[i] + 2.0 * alpha * wrong
+            if perfect or chance:
+                estimators[i]._finished = True
+                continue
+            going_on.append(i)
+        alive = going_on
+        t += 1
+    for est, fitted in zip(estimators, new):
+        est._append(fitted)
+
+
+def _fit_one_vs_rest(base, X, y_bins, train, test, sample_weight, single_thread=False,
+                     search=None):
+    """The K one-vs-rest classifiers of one split, boosted together on ``search``.
+
+    Returns ``[(classifier, margins on test)] * K`` as ``_fit_binary`` gives them one
+    by one; a classifier that cannot share the search (say, a class weight of zero
+    leaves other rows without weight) is fitted on its own.
+    """
+    n = X.shape[0]
+    out = [None] * len(y_bins)
+    joint, ys, sws = [], [], []
+    for k, y_bin in enumerate(y_bins):
+        yt = y_bin[train]
+        est = clone(base)
+        start = None
+        if np.unique(yt).size == 2:
+            start = _joint_start(est, X.shape[1], yt,
+                                 None if sample_weight is None else sample_weight[train],
+                                 search)
+        if start is None:
+            out[k] = _fit_binary(est, X, y_bin, train, test, sample_weight, single_thread,
+                                 search)
+            continue
+        joint.append(k)
+        out[k] = est
+        ys.append(start[0])
+        sws.append(start[1])
+    if joint:
+        _boost_jointly([out[k] for k in joint], ys, sws, search)
+    Xtest = X if test.size == n else X[test]
+    for k in joint:
+        est = out[k]
+        if single_thread:
+            est.set_params(n_jobs=1)
+        margin = _binary_margin(est, Xtest)
+        if single_thread:
+            est.set_params(n_jobs=None)
+        out[k] = (est, margin)
+    return out
 
 
 def _effective(f):
@@ -379,11 +564,20 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
             base, X, weights, splits,
             1 if single else effective_n_threads(base.get_params().get("n_jobs")),
         )
-        results = Parallel(n_jobs=self.n_jobs)(
-            delayed(_fit_binary)(clone(base), X, y_bins[k], splits[s][0], splits[s][1], sw,
-                                 single, None if searches is None else searches[s])
-            for k, s in jobs
-        )
+        if searches is not None and _boosts_jointly(base):
+            # the K classifiers of a split boosted together: one search pass per round
+            per_split = Parallel(n_jobs=self.n_jobs)(
+                delayed(_fit_one_vs_rest)(base, X, y_bins, train, test, sw, single,
+                                          searches[s])
+                for s, (train, test) in enumerate(splits)
+            )
+            results = [per_split[s][k] for k, s in jobs]
+        else:
+            results = Parallel(n_jobs=self.n_jobs)(
+                delayed(_fit_binary)(clone(base), X, y_bins[k], splits[s][0], splits[s][1],
+                                     sw, single, None if searches is None else searches[s])
+                for k, s in jobs
+            )
         train_margin = np.empty((n, K))
         oof_margin = np.empty((n, K)) if len(splits) > 1 else None
         self.estimators_ = {}
