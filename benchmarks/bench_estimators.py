@@ -3,12 +3,20 @@
 Run ``python benchmarks/bench_estimators.py [--n-samples 20000] [--n-features 300]
 [--rounds 100] [--classes 4]``. Each estimator is compared with scikit-learn's
 ``AdaBoostClassifier(DecisionTreeClassifier(max_depth=1))`` (SAMME) on the same data:
-binary data for ViolaJonesBoost, ``K`` classes for AdaBoostM2 and the decision list
-(whose time includes the ``K * 3`` out-of-fold fits and the search over all ``K!``
-orders). A second table compares the cost of one AdaBoostM2 round (one kernel pass
-with ``(n, K)`` weights) with a binary round. Targets: an AdaBoostM2 round costs at
-most ``K`` binary rounds; the decision list with its order search fits >= 10x faster
-than scikit-learn's SAMME.
+binary data for ViolaJonesBoost, ``K`` classes for AdaBoostM2. A second table compares
+the cost of one AdaBoostM2 round (one kernel pass with ``(n, K)`` weights) with a binary
+round. Targets: an AdaBoostM2 round costs at most ``K`` binary rounds.
+
+The decision-list table (``--decision-list-only`` prints only it) fits
+``SequentialDecisionList`` with its defaults (``cv=3``, all ``K!`` orders, 100 rounds per
+classifier, so ``K * 4`` boosted classifiers and the order search are in its time) and
+scikit-learn's SAMME with 100 stumps, on one core and on two, at 10,000 x 100 and
+20,000 x 300 (``--decision-list-sizes``). One core: the threads of every library are
+limited to one with threadpoolctl and the binary classifier gets ``n_jobs=1``; two
+cores: the defaults (scikit-learn's stump boosting runs on one core whatever the
+limit). Target: >= 10x on one core and on two. Fits that take under
+``--short-fit`` CPU seconds are timed three times and the fastest kept, since the
+machine may be loaded by other work; CPU time is reported with the wall time.
 
 ``--sklearn-rounds R`` times scikit-learn on ``R`` rounds and scales its time to
 ``--rounds`` (its cost per round does not depend on the round); accuracy is then that
@@ -16,14 +24,15 @@ of the ``R``-round model, and the table says so.
 """
 
 import argparse
+import math
 import time
 
 import numpy as np
-from joblib import parallel_backend
 from sklearn.datasets import make_classification
 from sklearn.ensemble import AdaBoostClassifier
 from sklearn.model_selection import train_test_split
 from sklearn.tree import DecisionTreeClassifier
+from threadpoolctl import threadpool_limits
 
 from skboostrange import AdaBoostM2, SequentialDecisionList, StumpAdaBoost, ViolaJonesBoost
 from skboostrange._stumps import StumpSearch
@@ -92,7 +101,18 @@ def main():
     parser.add_argument("--classes", type=int, default=4)
     parser.add_argument("--sklearn-rounds", type=int, default=None)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--decision-list-only", action="store_true")
+    parser.add_argument("--decision-list-sizes", default="10000x100,20000x300",
+                        help="comma-separated n_samples x n_features")
+    parser.add_argument("--short-fit", type=float, default=5.0,
+                        help="fits under this many CPU seconds are timed best-of-3")
     args = parser.parse_args()
+    sizes = [tuple(int(v) for v in size.split("x"))
+             for size in args.decision_list_sizes.split(",")]
+    if args.decision_list_only:
+        print(decision_list_table(sizes, args.classes, args.rounds, args.seed,
+                                  args.short_fit))
+        return
     n, d, T, K = args.n_samples, args.n_features, args.rounds, args.classes
     sk_T = args.sklearn_rounds or T
 
@@ -123,24 +143,6 @@ def main():
     *skk, sk_acck = sklearn_samme(Xtr, ytr, Xte, yte, T, sk_T)
     *t_m2, m2 = timed(lambda: AdaBoostM2(n_estimators=T, n_jobs=1).fit(Xtr, ytr))
     row("AdaBoostM2", K, t_m2, skk, m2.score(Xte, yte), sk_acck)
-    *t_sdl, sdl = timed(lambda: SequentialDecisionList(
-        StumpAdaBoost(n_estimators=T, n_jobs=1), cv=3, n_jobs=1).fit(Xtr, ytr))
-    name = f"SequentialDecisionList (cv=3, {len(sdl.order_scores_)} orders)"
-    row(name, K, t_sdl, skk, sdl.score(Xte, yte), sk_acck)
-    # the 16 binary fits in parallel: joblib processes (loky, the default) and threads
-    # (the stump kernel releases the GIL)
-    _, w_def, _ = timed(lambda: SequentialDecisionList(
-        StumpAdaBoost(n_estimators=T), cv=3).fit(Xtr, ytr))
-    rows.append([name.replace("orders)", "orders), defaults: kernel threads"), str(K),
-                 f"(wall {w_def:.2f})", f"({skk[1]:.1f})", f"{skk[1] / w_def:.1f}x wall",
-                 "same", f"{sk_acck:.3f}"])
-    for label, backend in (("loky", "loky"), ("threads", "threading")):
-        with parallel_backend(backend, n_jobs=-1):
-            _, w_par, _ = timed(lambda: SequentialDecisionList(
-                StumpAdaBoost(n_estimators=T, n_jobs=1), cv=3).fit(Xtr, ytr))
-        rows.append([name.replace("orders)", f"orders), n_jobs=-1 {label}"), str(K),
-                     f"(wall {w_par:.2f})", f"({skk[1]:.1f})",
-                     f"{skk[1] / w_par:.1f}x wall", "same", f"{sk_acck:.3f}"])
     r_m2 = per_round_cpu(lambda t: AdaBoostM2(n_estimators=t, n_jobs=1), Xtr, ytr, T)
     note = "" if sk_T == T else f" (scikit-learn timed on {sk_T} rounds, scaled to {T})"
     print(table(header, rows))
@@ -165,11 +167,59 @@ def main():
     print(f"\nKernel alone (random weights): one (n,) pass {1e3 * k1:.1f} ms, one "
           f"(n, {K}) pass {1e3 * kk:.1f} ms ({kk / k1:.1f}x), {K} single-column passes "
           f"{1e3 * kc:.1f} ms ({kc / k1:.1f}x).")
-    print(f"\nDecision list order: {sdl.order_.tolist()}; the best out-of-fold accuracy "
-          f"{max(sdl.order_scores_.values()):.3f}, the worst "
-          f"{min(sdl.order_scores_.values()):.3f}.")
 
     print("\n" + small_datasets_table(T))
+    print("\n" + decision_list_table(sizes, K, T, args.seed, args.short_fit))
+
+
+def best_of(fn, short):
+    """(CPU s, wall s, result) of ``fn``: the least CPU and the least wall time of three
+    runs when one run takes under ``short`` CPU seconds, else of one run."""
+    runs = [timed(fn)]
+    if runs[0][0] < short:
+        runs += [timed(fn) for _ in range(2)]
+    cpu = min(r[0] for r in runs)
+    wall = min(r[1] for r in runs)
+    return cpu, wall, runs[0][2]
+
+
+def decision_list_table(sizes, K, rounds, seed, short):
+    """SequentialDecisionList with its defaults against scikit-learn's SAMME, 1 and 2 cores."""
+    import inspect
+    import warnings
+
+    kwargs = {}
+    if "algorithm" in inspect.signature(AdaBoostClassifier).parameters:
+        kwargs["algorithm"] = "SAMME"
+    header = ["n x d", "cores", "SequentialDecisionList CPU s (wall)",
+              "sklearn SAMME CPU s (wall)", "speed-up CPU", "speed-up wall",
+              "accuracy", "sklearn accuracy"]
+    rows = []
+    for n, d in sizes:
+        Xtr, Xte, ytr, yte = make_data(n, d, K, seed + 1)
+        for cores in (1, 2):
+            # the defaults; on one core the binary classifiers' kernel gets one thread
+            ours = SequentialDecisionList(
+                StumpAdaBoost(n_estimators=rounds, n_jobs=1 if cores == 1 else None))
+            sk = AdaBoostClassifier(DecisionTreeClassifier(max_depth=1),
+                                    n_estimators=rounds, **kwargs)
+            with threadpool_limits(limits=cores), warnings.catch_warnings():
+                warnings.simplefilter("ignore", FutureWarning)
+                sk_cpu, sk_wall, sk_fit = best_of(lambda: sk.fit(Xtr, ytr), short)
+                cpu, wall, fit = best_of(lambda: ours.fit(Xtr, ytr), short)
+            rows.append([f"{n:,} x {d}", str(cores), f"{cpu:.2f} ({wall:.2f})",
+                         f"{sk_cpu:.1f} ({sk_wall:.1f})", f"{sk_cpu / cpu:.1f}x",
+                         f"{sk_wall / wall:.1f}x", f"{fit.score(Xte, yte):.3f}",
+                         f"{sk_fit.score(Xte, yte):.3f}"])
+            print(f"  [{n:,} x {d}, {cores} core(s) done]", flush=True)
+    return (f"# SequentialDecisionList (defaults: cv=3, all {math.factorial(K)} orders, "
+            f"{rounds} rounds per classifier) vs AdaBoostClassifier(DecisionTreeClassifier("
+            f"max_depth=1), n_estimators={rounds}), K = {K}\n\n"
+            + table(header, rows)
+            + "\n\nOne core: threadpoolctl limits every library to one thread and the "
+            "binary classifiers run with n_jobs=1; two cores: the defaults (the stump "
+            "kernel on both cores; scikit-learn's stump boosting uses one). Held-out "
+            f"accuracy on {sizes[0][0] // 4:,} / {sizes[-1][0] // 4:,} rows.")
 
 
 def small_datasets_table(rounds):

@@ -465,21 +465,41 @@ def test_joint_boosting_equals_fitting_each_classifier_alone(case, monkeypatch):
     np.testing.assert_array_equal(clf.predict(X), separate.predict(X))
 
 
-def test_joint_boosting_does_not_depend_on_threads(monkeypatch):
-    # large enough that the search runs threaded (>= 250,000 entries per fold)
+@pytest.mark.parametrize("cv", [3, None], ids=["splits_in_threads", "kernel_threads"])
+def test_joint_boosting_does_not_depend_on_threads(cv, monkeypatch):
+    # large enough that the search runs threaded (>= 250,000 entries per fold). With
+    # folds, two kernel threads go to two splits boosted in parallel threads; with one
+    # split (cv=None), the kernel passes run on two threads
+    import threading
+
     X, y = make_classification(n_samples=4000, n_features=100, n_informative=10,
                                n_classes=4, random_state=0)
     X[::7, 3] = np.nan
     calls = _record_splits(monkeypatch)
-    one = SequentialDecisionList(StumpAdaBoost(8, n_jobs=1, random_state=0)).fit(X, y)
-    two = SequentialDecisionList(StumpAdaBoost(8, n_jobs=2, random_state=0)).fit(X, y)
-    assert len(calls) == 8
-    assert all(c[3].n_threads == 1 for c in calls[:4])
-    assert all(c[3].n_threads == 2 for c in calls[4:])
-    calls1, calls2 = calls[:4], calls[4:]
+    import skboostrange.ensemble._decision_list as dl
+
+    where = []
+    recording = dl._fit_one_vs_rest
+    monkeypatch.setattr(dl, "_fit_one_vs_rest", lambda *a: where.append(
+        threading.get_ident()) or recording(*a))
+    one = SequentialDecisionList(StumpAdaBoost(8, n_jobs=1, random_state=0),
+                                 cv=cv).fit(X, y)
+    two = SequentialDecisionList(StumpAdaBoost(8, n_jobs=2, random_state=0),
+                                 cv=cv).fit(X, y)
+    n_splits = 4 if cv else 1
+    assert len(calls) == 2 * n_splits
+    calls1, calls2 = calls[:n_splits], calls[n_splits:]
+    # the threads record the splits in the order they finish
+    calls2 = [next(c for c in calls2 if np.array_equal(c[0], c1[0])) for c1 in calls1]
+    assert all(c[3].n_threads == 1 for c in calls1)
+    assert all(c[3].n_threads == (1 if cv else 2) for c in calls2)
+    assert set(where[:n_splits]) == {threading.get_ident()}
+    if cv:
+        assert threading.get_ident() not in where[n_splits:]
     assert one.order_scores_ == two.order_scores_
     for (_, _, out1, _), (_, _, out2, _) in zip(calls1, calls2):
         for (e1, m1), (e2, m2) in zip(out1, out2):
+            assert e2.n_jobs == 2
             _assert_same_fit(e1, e2.set_params(n_jobs=1), "threads")
             np.testing.assert_array_equal(m1, m2)
     np.testing.assert_array_equal(one.decision_function(X), two.decision_function(X))
@@ -496,7 +516,8 @@ def test_one_joint_fit_per_split_and_one_search_pass_per_round(monkeypatch):
     joint, alone, passes, single = [], [], [], []
     original_boost = dl._boost_jointly
     monkeypatch.setattr(dl, "_boost_jointly",
-                        lambda ests, *a: joint.append(len(ests)) or original_boost(ests, *a))
+                        lambda ests, *a, **k: joint.append(len(ests))
+                        or original_boost(ests, *a, **k))
     original_fit = StumpAdaBoost._fit
     monkeypatch.setattr(StumpAdaBoost, "_fit",
                         lambda self, *a, **k: alone.append(1) or original_fit(self, *a, **k))

@@ -54,6 +54,11 @@ def _binary_margin(estimator, X):
         p = np.asarray(estimator.predict_proba(X), dtype=np.float64)[:, positive]
         p = np.clip(p, _P_CLIP, 1.0 - _P_CLIP)
         f = np.log(p) - np.log1p(-p)
+    return _finite(f)
+
+
+def _finite(f):
+    """Margins with NaN made 0 and infinities clipped to the largest finite double."""
     if not np.isfinite(f).all():
         big = np.finfo(np.float64).max
         f = np.clip(np.nan_to_num(f, nan=0.0), -big, big)
@@ -83,10 +88,10 @@ def _fit_binary(estimator, X, y_bin, train, test, sample_weight, single_thread=F
 
     A training fold holding one class only (possible for a tiny class in a cross-
     validation fold) is not fitted: its margins are the constant +1 or -1 of that class.
-    ``single_thread``: fit and predict the margins with ``n_jobs=1`` and restore
-    ``n_jobs=None`` afterwards, so parallel jobs do not each start a full set of kernel
-    threads (nested threads made fits several times slower); the fitted model does not
-    depend on ``n_jobs``.
+    ``single_thread``: fit and predict the margins with ``n_jobs=1`` and restore the
+    classifier's ``n_jobs`` afterwards, so parallel jobs do not each start a full set of
+    kernel threads (nested threads made fits several times slower); the fitted model
+    does not depend on ``n_jobs``.
     """
     n = X.shape[0]
     yt = y_bin[train]
@@ -95,6 +100,7 @@ def _fit_binary(estimator, X, y_bin, train, test, sample_weight, single_thread=F
     params = {}
     if sample_weight is not None:
         params["sample_weight"] = sample_weight[train]
+    own = estimator.get_params().get("n_jobs")
     if single_thread:
         estimator.set_params(n_jobs=1)
     Xt = X if train.size == n else X[train]
@@ -104,7 +110,7 @@ def _fit_binary(estimator, X, y_bin, train, test, sample_weight, single_thread=F
         estimator.fit(Xt, yt, **params)
     margin = _binary_margin(estimator, X if test.size == n else X[test])
     if single_thread:
-        estimator.set_params(n_jobs=None)
+        estimator.set_params(n_jobs=own)
     return estimator, margin
 
 
@@ -173,7 +179,7 @@ def _joint_start(estimator, n_features, y, sample_weight, search):
     return y_enc, sw
 
 
-def _boost_jointly(estimators, ys, sws, search):
+def _boost_jointly(estimators, ys, sws, search, margins=False):
     """Boost binary StumpAdaBoost classifiers on the same rows round by round together.
 
     ``estimators`` are prepared by ``_joint_start`` with labels ``ys`` (0/1) and sample
@@ -183,6 +189,11 @@ def _boost_jointly(estimators, ys, sws, search):
     operations, so each classifier comes out exactly as its own fit makes it: a
     classifier whose stump is perfect or no better than chance stops while the others
     go on.
+
+    ``margins``: also return the classifiers' decision functions on the search's rows,
+    shape (m, n), summed round by round in the order and with the leaf values of
+    ``decision_function``, so equal to it where every row has weight (the sides of the
+    other rows are not in the search).
     """
     from skboostrange.ensemble._stump_adaboost import EPS_FLOOR
 
@@ -192,6 +203,7 @@ def _boost_jointly(estimators, ys, sws, search):
     YY = 2.0 * Y - 1.0
     SW = np.array(sws)
     log_w = np.zeros(Y.shape)  # log of the boosting weights relative to sample_weight
+    F = np.zeros(Y.shape) if margins else None
     new = [{"feature": [], "threshold": [], "missing_right": [], "values": [],
             "alpha": [], "eps": []} for _ in range(m)]
     alive = list(range(m))
@@ -213,6 +225,7 @@ def _boost_jointly(estimators, ys, sws, search):
             feature, thr, nan_r, lc, rc = best_region_stump(
                 _Answered(search, answers[r]), V[r], w)
             # the rows whose predicted class (rc going right, lc left) is not theirs
+            right = None
             if feature < 0 or lc == rc:
                 wrong = ytr != lc
             else:
@@ -227,7 +240,7 @@ def _boost_jointly(estimators, ys, sws, search):
                     continue
                 # no stump beats chance in the first round: keep the constant stump
                 lc = int(np.argmax(np.bincount(ytr, weights=w, minlength=K)))
-                feature, thr, nan_r, rc = -1, np.nan, False, lc
+                feature, thr, nan_r, rc, right = -1, np.nan, False, lc, None
                 wrong = ytr != lc
                 eps = float(w[wrong].sum())
             e = max(eps, EPS_FLOOR)
@@ -236,6 +249,10 @@ def _boost_jointly(estimators, ys, sws, search):
             for key, value in zip(new[i], (feature, thr, nan_r, (lc, rc), alpha, eps)):
                 new[i][key].append(value)
             log_w[i] = log_w[i] + 2.0 * alpha * wrong
+            if margins:  # the leaf values of decision_function: alpha * (2 class - 1)
+                left_value, right_value = alpha * (2.0 * lc - 1.0), alpha * (2.0 * rc - 1.0)
+                F[i] += left_value if right is None else np.where(right, right_value,
+                                                                  left_value)
             if perfect or chance:
                 estimators[i]._finished = True
                 continue
@@ -244,6 +261,7 @@ def _boost_jointly(estimators, ys, sws, search):
         t += 1
     for est, fitted in zip(estimators, new):
         est._append(fitted)
+    return F
 
 
 def _fit_one_vs_rest(base, X, y_bins, train, test, sample_weight, single_thread=False,
@@ -273,16 +291,24 @@ def _fit_one_vs_rest(base, X, y_bins, train, test, sample_weight, single_thread=
         out[k] = est
         ys.append(start[0])
         sws.append(start[1])
+    # on all rows, every one weighted, the margins come out of the boosting itself
+    in_search = (train.size == n and test.size == n
+                 and search.active.size == search.n_samples)
+    F = None
     if joint:
-        _boost_jointly([out[k] for k in joint], ys, sws, search)
+        F = _boost_jointly([out[k] for k in joint], ys, sws, search, margins=in_search)
     Xtest = X if test.size == n else X[test]
-    for k in joint:
+    for r, k in enumerate(joint):
         est = out[k]
+        if F is not None:
+            out[k] = (est, _finite(F[r]))
+            continue
+        own = est.get_params()["n_jobs"]
         if single_thread:
             est.set_params(n_jobs=1)
         margin = _binary_margin(est, Xtest)
         if single_thread:
-            est.set_params(n_jobs=None)
+            est.set_params(n_jobs=own)
         out[k] = (est, margin)
     return out
 
@@ -378,11 +404,17 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         ordered greedily by ascending binary error (out-of-fold, or training error when
         ``cv=None``), the most reliable classifier first, and only that order is scored.
     n_jobs : int, default=None
-        Parallel jobs (joblib) over the ``K * (n_splits + 1)`` binary fits (every class,
-        every fold). None means 1 unless in a ``joblib.parallel_backend`` context, so a
-        Dask or Ray backend spreads the fits over a cluster. With more than one job, a
-        binary classifier whose own ``n_jobs`` is None is fitted with ``n_jobs=1`` (then
-        reset to None), so the jobs do not each start threads on every core.
+        Parallel jobs (joblib) over the ``n_splits + 1`` training sets (every fold and
+        all data); for the library's ``StumpAdaBoost`` (exact splitter, no early
+        stopping, no progress output) the K one-vs-rest classifiers of a training set
+        are boosted together in one job, otherwise every classifier is a job of its
+        own. None means 1 unless in a ``joblib.parallel_backend`` context, so a Dask or
+        Ray backend spreads the fits over a cluster. With more than one job, a binary
+        classifier whose own ``n_jobs`` is None is fitted with ``n_jobs=1`` (then reset
+        to None), so the jobs do not each start threads on every core. With one job
+        and jointly boosted classifiers whose kernel has several threads (their
+        ``n_jobs``), those threads boost the training sets in parallel instead, one
+        thread (or an equal share) each. None of this changes the fitted model.
 
     Attributes
     ----------
@@ -426,6 +458,14 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
     the class the list assigns, so ``argmax(decision_function) == predict``.
     ``predict_proba`` is the softmax of these margins (a ranking, not a calibrated
     probability).
+
+    Joint boosting. With the library's ``StumpAdaBoost`` the K one-vs-rest classifiers
+    of one training set are boosted round by round together: the features are sorted
+    once for all data (and filtered for each fold), and each round asks the stump
+    search once for all K classifiers' weights (one pass over the sorted features for
+    four weight columns). The classifiers are exactly those of separate fits, stump
+    by stump; one whose stump is perfect or no better than chance stops while the
+    others go on.
 
     Order search. The ``K * n_splits`` out-of-fold classifiers are fitted once; their
     binary decisions on the held-out rows are stored and every order is scored by
@@ -566,8 +606,19 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         )
         if searches is not None and _boosts_jointly(base):
             # the K classifiers of a split boosted together: one search pass per round
-            per_split = Parallel(n_jobs=self.n_jobs)(
-                delayed(_fit_one_vs_rest)(base, X, y_bins, train, test, sw, single,
+            n_jobs, backend, one_thread = self.n_jobs, None, single
+            threads = max(search.n_threads for search in searches)
+            if effective_n_jobs(self.n_jobs) == 1 and threads > 1 and len(splits) > 1:
+                # one job, a threaded kernel: its threads go to the splits instead,
+                # each boosted in a thread of its own (on kernel threads of its own
+                # when there are more threads than splits). The rounds of different
+                # splits need not wait for each other, as the threads of one kernel
+                # pass do at its end; the model does not depend on the threads.
+                n_jobs, backend, one_thread = min(threads, len(splits)), "threading", True
+                for search in searches:
+                    search.n_threads = min(search.n_threads, max(1, threads // n_jobs))
+            per_split = Parallel(n_jobs=n_jobs, backend=backend)(
+                delayed(_fit_one_vs_rest)(base, X, y_bins, train, test, sw, one_thread,
                                           searches[s])
                 for s, (train, test) in enumerate(splits)
             )
