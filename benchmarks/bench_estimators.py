@@ -184,7 +184,7 @@ def best_of(fn, short):
 
 
 def decision_list_table(sizes, K, rounds, seed, short):
-    """SequentialDecisionList with its defaults against scikit-learn's SAMME, 1 and 2 cores."""
+    """SequentialDecisionList (defaults) against scikit-learn's SAMME on 1 and 2 cores."""
     import inspect
     import warnings
 

@@ -286,8 +286,9 @@ def test_parallel_jobs_fit_inner_kernels_on_one_thread(four_classes, monkeypatch
     monkeypatch.setattr(StumpAdaBoost, "_fit", lambda self, *a, **k: fitted.append(
         self.n_jobs) or original_fit(self, *a, **k))
     original_decision = StumpAdaBoost.decision_function
-    monkeypatch.setattr(StumpAdaBoost, "decision_function", lambda self, X: predicting.append(
-        self.n_jobs) or original_decision(self, X))
+    monkeypatch.setattr(StumpAdaBoost, "decision_function",
+                        lambda self, X: predicting.append(self.n_jobs)
+                        or original_decision(self, X))
     original_init = StumpSearch.__init__
 
     def recording_init(self, X, sample_weight, **kwargs):
@@ -520,10 +521,12 @@ def test_one_joint_fit_per_split_and_one_search_pass_per_round(monkeypatch):
                         or original_boost(ests, *a, **k))
     original_fit = StumpAdaBoost._fit
     monkeypatch.setattr(StumpAdaBoost, "_fit",
-                        lambda self, *a, **k: alone.append(1) or original_fit(self, *a, **k))
+                        lambda self, *a, **k: alone.append(1)
+                        or original_fit(self, *a, **k))
     original_columns = StumpSearch.halfline_columns
     monkeypatch.setattr(StumpSearch, "halfline_columns",
-                        lambda self, V: passes.append(V.shape[0]) or original_columns(self, V))
+                        lambda self, V: passes.append(V.shape[0])
+                        or original_columns(self, V))
     original_halfline = StumpSearch.halfline
     monkeypatch.setattr(StumpSearch, "halfline",
                         lambda self, v: single.append(1) or original_halfline(self, v))
@@ -566,5 +569,6 @@ def test_halfline_columns_equal_single_halfline_queries():
         V = rng.normal(size=(int(rng.integers(1, 10)), n))
         for v, got in zip(V, search.halfline_columns(V)):
             want = search.halfline(v)
-            for name in ("gain", "nan_mass", "nan_in_region", "total", "threshold", "right"):
+            for name in ("gain", "nan_mass", "nan_in_region", "total", "threshold",
+                         "right"):
                 np.testing.assert_array_equal(getattr(got, name), getattr(want, name))
