@@ -71,3 +71,23 @@ def test_learning_rate_is_bounded_and_probabilities_stay_finite():
         for out in (clf.decision_function(X), clf.predict_proba(X),
                     clf.predict_log_proba(X)):
             assert np.isfinite(out).all()
+
+
+@pytest.mark.parametrize("scale", [1e308, 1e-320])
+def test_decision_list_with_huge_and_subnormal_weights_is_the_unit_weight_list(scale):
+    # the list weighs its out-of-fold accuracies by sample_weight: 1e308 each summed to
+    # inf and every order scored NaN
+    from skboostrange import SequentialDecisionList
+
+    X, y = load_wine(return_X_y=True)
+    base = StumpAdaBoost(20, n_jobs=1)
+    unit = SequentialDecisionList(base).fit(X, y)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)  # no overflow on the way
+        scaled = SequentialDecisionList(base).fit(X, y, sample_weight=np.full(len(y), scale))
+    assert all(np.isfinite(v) for v in scaled.order_scores_.values())
+    assert scaled.order_scores_ == unit.order_scores_
+    np.testing.assert_array_equal(scaled.order_, unit.order_)
+    assert scaled.binary_training_errors_ == unit.binary_training_errors_
+    np.testing.assert_array_equal(scaled.decision_function(X), unit.decision_function(X))
+    np.testing.assert_array_equal(scaled.predict(X), unit.predict(X))

@@ -7,7 +7,7 @@ import numpy as np
 from joblib import Parallel, delayed, effective_n_jobs
 from sklearn.base import BaseEstimator, ClassifierMixin, _fit_context, clone
 from sklearn.model_selection import check_cv
-from sklearn.utils import get_tags
+from sklearn.utils import check_random_state, compute_sample_weight, get_tags
 from sklearn.utils._param_validation import HasMethods, Interval, StrOptions
 from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import (
@@ -22,6 +22,8 @@ from skboostrange.ensemble._base import (
     _TINY,
     _fix_argmax,
     effective_n_threads,
+    normalised_weights,
+    rescale_sample_weight,
     validate_predict_input,
 )
 
@@ -51,6 +53,11 @@ def _binary_margin(estimator, X):
         p = np.asarray(estimator.predict_proba(X), dtype=np.float64)[:, positive]
         p = np.clip(p, _P_CLIP, 1.0 - _P_CLIP)
         f = np.log(p) - np.log1p(-p)
+    return _finite(f)
+
+
+def _finite(f):
+    """Margins with NaN made 0 and infinities clipped to the largest finite double."""
     if not np.isfinite(f).all():
         big = np.finfo(np.float64).max
         f = np.clip(np.nan_to_num(f, nan=0.0), -big, big)
@@ -80,9 +87,10 @@ def _fit_binary(estimator, X, y_bin, train, test, sample_weight, single_thread=F
 
     A training fold holding one class only (possible for a tiny class in a cross-
     validation fold) is not fitted: its margins are the constant +1 or -1 of that class.
-    ``single_thread``: fit with ``n_jobs=1`` and restore ``n_jobs=None`` afterwards, so
-    parallel jobs do not each start a full set of kernel threads (nested threads made
-    fits several times slower); the fitted model does not depend on ``n_jobs``.
+    ``single_thread``: fit and predict the margins with ``n_jobs=1`` and restore the
+    classifier's ``n_jobs`` afterwards, so parallel jobs do not each start a full set of
+    kernel threads (nested threads made fits several times slower); the fitted model
+    does not depend on ``n_jobs``.
     """
     n = X.shape[0]
     yt = y_bin[train]
@@ -91,6 +99,7 @@ def _fit_binary(estimator, X, y_bin, train, test, sample_weight, single_thread=F
     params = {}
     if sample_weight is not None:
         params["sample_weight"] = sample_weight[train]
+    own = estimator.get_params().get("n_jobs")
     if single_thread:
         estimator.set_params(n_jobs=1)
     Xt = X if train.size == n else X[train]
@@ -98,9 +107,165 @@ def _fit_binary(estimator, X, y_bin, train, test, sample_weight, single_thread=F
         estimator._fit_with_search(Xt, yt, params.get("sample_weight"), search)
     else:
         estimator.fit(Xt, yt, **params)
+    margin = _binary_margin(estimator, X if test.size == n else X[test])
     if single_thread:
-        estimator.set_params(n_jobs=None)
-    return estimator, _binary_margin(estimator, X if test.size == n else X[test])
+        estimator.set_params(n_jobs=own)
+    return estimator, margin
+
+
+#: The parameters of StumpAdaBoost that the joint one-vs-rest boosting reproduces; a
+#: classifier with any other parameter is fitted on its own.
+_JOINT_PARAMS = frozenset({
+    "n_estimators", "algorithm", "learning_rate", "splitter", "max_bins", "class_weight",
+    "warm_start", "early_stopping", "validation_fraction", "n_iter_no_change", "tol",
+    "n_jobs", "random_state", "verbose",
+})
+
+
+def _boosts_jointly(base):
+    """Whether the one-vs-rest classifiers of a split can be boosted together.
+
+    For the library's ``StumpAdaBoost`` itself (not a subclass, which may change the
+    rounds) with the discrete algorithm and the exact splitter, without early stopping
+    and without progress output: the joint rounds then give exactly the classifiers of
+    separate fits.
+    """
+    from skboostrange.ensemble._stump_adaboost import StumpAdaBoost
+
+    if type(base) is not StumpAdaBoost:
+        return False
+    params = base.get_params(deep=False)
+    return (set(params) == _JOINT_PARAMS and params["algorithm"] == "discrete"
+            and params["splitter"] == "exact" and not params["early_stopping"]
+            and not params["verbose"])
+
+
+class _Answered:
+    """A StumpSearch whose next halfline query has been answered by a joint pass.
+
+    A classifier's own ``_boost_round`` runs on this proxy: its one ``halfline`` query
+    of the round gets the answer of the shared pass (then the answer is spent and a
+    further query goes to the search), everything else (tolerance, NaN side, sides of
+    the rows) comes from the search itself. So a round of the joint boosting is the
+    classifier's own round, with no arithmetic of its own.
+    """
+
+    def __init__(self, search):
+        self._search = search
+        self.answer = None
+
+    def halfline(self, v):
+        answer, self.answer = self.answer, None
+        return self._search.halfline(v) if answer is None else answer
+
+    def __getattr__(self, name):
+        return getattr(self._search, name)
+
+
+def _joint_start(estimator, X, y, sample_weight, search):
+    """Prepare ``estimator`` (a fresh StumpAdaBoost) as ``fit(X, y, sample_weight)``
+    would before its first round; return its boosting state on an ``_Answered`` proxy
+    of ``search``, or None when that fit could not use ``search`` (the estimator is
+    then left untouched)."""
+    estimator._validate_params()
+    sw = _check_sample_weight(sample_weight, X, dtype=np.float64, ensure_non_negative=True)
+    sw = rescale_sample_weight(sw)
+    if estimator.class_weight is not None:
+        sw = rescale_sample_weight(sw * compute_sample_weight(estimator.class_weight, y))
+    if not (sw.sum() > 0 and search.n_samples == y.shape[0]
+            and np.array_equal(search.active, np.flatnonzero(sw > 0))):
+        return None
+    classes, y_enc = np.unique(y, return_inverse=True)
+    estimator.n_features_in_ = X.shape[1]
+    estimator.classes_ = classes
+    estimator.n_classes_ = classes.shape[0]
+    estimator._init_state()
+    estimator._split_seed = check_random_state(estimator.random_state).randint(2**31 - 1)
+    return estimator._begin_boosting(X, y_enc, sw, _Answered(search))
+
+
+def _boost_jointly(estimators, states, search):
+    """Boost binary StumpAdaBoost classifiers on the same rows round by round together.
+
+    ``states`` are the classifiers' boosting states from ``_joint_start``. Every round,
+    the weights of the classifiers still boosting (``normalised_weights``, as their own
+    round forms them) go through the stump search in one shared pass
+    (``StumpSearch.halfline_columns``); then each classifier's own ``_boost_round``
+    runs on that answer. Each classifier so comes out exactly as its own fit makes it:
+    one whose stump is perfect or no better than chance stops while the others go on.
+    """
+    records = [[] for _ in estimators]
+    alive = list(range(len(estimators)))
+    t = 0
+    while True:
+        alive = [i for i in alive if t < estimators[i].n_estimators]
+        if not alive:
+            break
+        V = np.empty((len(alive), search.n_samples))
+        for r, i in enumerate(alive):
+            s = states[i]
+            np.multiply(normalised_weights(s.log_w, s.sw, s.active), s.yy, out=V[r])
+        answers = search.halfline_columns(V)
+        going_on = []
+        for r, i in enumerate(alive):
+            states[i].search.answer = answers[r]
+            record = estimators[i]._boost_round(t, states[i])
+            states[i].search.answer = None
+            if record is None:
+                estimators[i]._finished = True
+                continue
+            records[i].append(record)
+            if record["last"]:
+                # the fit's own loop (BaseStumpBoosting._boost) stops here without
+                # marking the classifier finished; so does this one
+                continue
+            going_on.append(i)
+        alive = going_on
+        t += 1
+    for est, fitted in zip(estimators, records):
+        est._append(fitted)
+
+
+def _fit_one_vs_rest(base, X, y_bins, train, test, sample_weight, single_thread=False,
+                     search=None):
+    """The K one-vs-rest classifiers of one split, boosted together on ``search``.
+
+    Returns ``[(classifier, margins on test)] * K`` as ``_fit_binary`` gives them one
+    by one; a classifier that cannot share the search (say, a class weight of zero
+    leaves other rows without weight) is fitted on its own.
+    """
+    n = X.shape[0]
+    Xt = X if train.size == n else X[train]
+    out = [None] * len(y_bins)
+    joint, states = [], []
+    for k, y_bin in enumerate(y_bins):
+        yt = y_bin[train]
+        est = clone(base)
+        state = None
+        if np.unique(yt).size == 2:
+            state = _joint_start(est, Xt, yt,
+                                 None if sample_weight is None else sample_weight[train],
+                                 search)
+        if state is None:
+            out[k] = _fit_binary(est, X, y_bin, train, test, sample_weight, single_thread,
+                                 search)
+            continue
+        joint.append(k)
+        out[k] = est
+        states.append(state)
+    if joint:
+        _boost_jointly([out[k] for k in joint], states, search)
+    Xtest = X if test.size == n else X[test]
+    for k in joint:
+        est = out[k]
+        own = est.get_params()["n_jobs"]
+        if single_thread:
+            est.set_params(n_jobs=1)
+        margin = _binary_margin(est, Xtest)
+        if single_thread:
+            est.set_params(n_jobs=own)
+        out[k] = (est, margin)
+    return out
 
 
 def _effective(f):
@@ -181,11 +346,17 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         ordered greedily by ascending binary error (out-of-fold, or training error when
         ``cv=None``), the most reliable classifier first, and only that order is scored.
     n_jobs : int, default=None
-        Parallel jobs (joblib) over the ``K * (n_splits + 1)`` binary fits (every class,
-        every fold). None means 1 unless in a ``joblib.parallel_backend`` context, so a
-        Dask or Ray backend spreads the fits over a cluster. With more than one job, a
-        binary classifier whose own ``n_jobs`` is None is fitted with ``n_jobs=1`` (then
-        reset to None), so the jobs do not each start threads on every core.
+        Parallel jobs (joblib) over the ``n_splits + 1`` training sets (every fold and
+        all data); for the library's ``StumpAdaBoost`` (exact splitter, no early
+        stopping, no progress output) the K one-vs-rest classifiers of a training set
+        are boosted together in one job, otherwise every classifier is a job of its
+        own. None means 1 unless in a ``joblib.parallel_backend`` context, so a Dask or
+        Ray backend spreads the fits over a cluster. With more than one job, a binary
+        classifier whose own ``n_jobs`` is None is fitted with ``n_jobs=1`` (then reset
+        to None), so the jobs do not each start threads on every core. With one job
+        and jointly boosted classifiers whose kernel has several threads (their
+        ``n_jobs``), those threads boost the training sets in parallel instead, one
+        thread (or an equal share) each. None of this changes the fitted model.
 
     Attributes
     ----------
@@ -229,6 +400,14 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
     the class the list assigns, so ``argmax(decision_function) == predict``.
     ``predict_proba`` is the softmax of these margins (a ranking, not a calibrated
     probability).
+
+    Joint boosting. With the library's ``StumpAdaBoost`` the K one-vs-rest classifiers
+    of one training set are boosted round by round together: the features are sorted
+    once for all data (and filtered for each fold), and each round asks the stump
+    search once for all K classifiers' weights (one pass over the sorted features for
+    four weight columns). The classifiers are exactly those of separate fits, stump
+    by stump; one whose stump is perfect or no better than chance stops while the
+    others go on.
 
     Order search. The ``K * n_splits`` out-of-fold classifiers are fitted once; their
     binary decisions on the held-out rows are stored and every order is scored by
@@ -336,7 +515,10 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
                     "not accept sample_weight in fit."
                 )
             sw = _check_sample_weight(sample_weight, X, ensure_non_negative=True)
-        weights = np.ones(X.shape[0]) if sw is None else sw
+        # only the ratios matter: weights near overflow (1e308 each) or underflow must
+        # not turn the weighted accuracies into NaN. The binary classifiers get the
+        # weights as given (each scales its own, as a separate fit does)
+        weights = np.ones(X.shape[0]) if sw is None else rescale_sample_weight(sw)
         if weights.sum() <= 0:
             raise ValueError("sample_weight sums to zero; at least one must be positive.")
 
@@ -367,11 +549,31 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
             base, X, weights, splits,
             1 if single else effective_n_threads(base.get_params().get("n_jobs")),
         )
-        results = Parallel(n_jobs=self.n_jobs)(
-            delayed(_fit_binary)(clone(base), X, y_bins[k], splits[s][0], splits[s][1], sw,
-                                 single, None if searches is None else searches[s])
-            for k, s in jobs
-        )
+        if searches is not None and _boosts_jointly(base):
+            # the K classifiers of a split boosted together: one search pass per round
+            n_jobs, backend, one_thread = self.n_jobs, None, single
+            threads = max(search.n_threads for search in searches)
+            if effective_n_jobs(self.n_jobs) == 1 and threads > 1 and len(splits) > 1:
+                # one job, a threaded kernel: its threads go to the splits instead,
+                # each boosted in a thread of its own (on kernel threads of its own
+                # when there are more threads than splits). The rounds of different
+                # splits need not wait for each other, as the threads of one kernel
+                # pass do at its end; the model does not depend on the threads.
+                n_jobs, backend, one_thread = min(threads, len(splits)), "threading", True
+                for search in searches:
+                    search.n_threads = min(search.n_threads, max(1, threads // n_jobs))
+            per_split = Parallel(n_jobs=n_jobs, backend=backend)(
+                delayed(_fit_one_vs_rest)(base, X, y_bins, train, test, sw, one_thread,
+                                          searches[s])
+                for s, (train, test) in enumerate(splits)
+            )
+            results = [per_split[s][k] for k, s in jobs]
+        else:
+            results = Parallel(n_jobs=self.n_jobs)(
+                delayed(_fit_binary)(clone(base), X, y_bins[k], splits[s][0], splits[s][1],
+                                     sw, single, None if searches is None else searches[s])
+                for k, s in jobs
+            )
         train_margin = np.empty((n, K))
         oof_margin = np.empty((n, K)) if len(splits) > 1 else None
         self.estimators_ = {}
