@@ -306,3 +306,47 @@ def test_heavier_side_against_numpy(splitter):
         x, keep = X[:, j], w > 0
         expected.append(mass[keep & (x > t)].sum() > mass[keep & (x <= t)].sum())
     np.testing.assert_array_equal(s.heavier_side(feats, thrs, mass), expected)
+
+
+@pytest.mark.parametrize("nans", [False, True], ids=["equal_valid_counts", "nan"])
+def test_four_column_pass_equals_single_column_passes_bit_for_bit(nans):
+    # the (n, 4) kernel scans features in pairs where their valid counts agree and one
+    # by one elsewhere; either way every column's gains must be those of its own
+    # single-column pass, exactly, whatever the thread count. d is odd (a lone last
+    # feature), and with NaN only some neighbouring features have equal valid counts
+    from skboostrange._stumps import _split_search
+
+    rng = np.random.default_rng(3)
+    n, d = 3000, 101
+    X = rng.normal(size=(n, d)).round(1)
+    if nans:
+        X[:, ::3][rng.random((n, (d + 2) // 3)) < 0.1] = np.nan
+    w = rng.random(n)
+    w[:300] = 0.0
+    v = rng.normal(size=(n, 4))
+    v[w == 0] = 0.0
+    ref = None
+    for n_threads in (1, 2, 3):
+        s = StumpSearch(X, w, n_threads=n_threads)
+        if nans:
+            nv = s._n_valid
+            assert (nv[0::2][: d // 2] == nv[1::2]).any()
+            assert (nv[0::2][: d // 2] != nv[1::2]).any()
+        low, high, nm = np.empty((d, 4)), np.empty((d, 4)), np.empty((d, 4))
+        _split_search.halfline_gains_4(s._order, s._boundary, s._n_valid, v,
+                                       n_threads, low, high, nm)
+        if ref is None:
+            ref = (low, high, nm)
+        for a, b in zip(ref, (low, high, nm)):
+            np.testing.assert_array_equal(a, b)
+        for k in range(4):
+            total = float(v[:, k].sum())
+            g_r, g_l, m = np.empty(d), np.empty(d), np.empty(d)
+            _split_search.halfline_gains_1(s._order, s._boundary, s._n_valid,
+                                           np.ascontiguousarray(v[:, k]), total, 1,
+                                           g_r, g_l, m)
+            np.testing.assert_array_equal(nm[:, k], m)
+            np.testing.assert_array_equal(high[:, k], g_l)
+            has = np.isfinite(g_l)
+            np.testing.assert_array_equal(total - nm[has, k] - low[has, k], g_r[has])
+            assert np.all(low[~has, k] == np.inf)

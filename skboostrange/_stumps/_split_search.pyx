@@ -156,76 +156,150 @@ def halfline_gains_1(const int32_t[:, ::1] order, const uint8_t[:, ::1] boundary
                 _gains_out(j, nm0, mn0, mx0, total, gain_right, gain_left, nan_mass)
 
 
+cdef inline void _gains_4_one(const int32_t* o, const uint8_t* bd, intp nv, intp n_act,
+                              const double* pv, double* lo, double* hi,
+                              double* nm) noexcept nogil:
+    # one feature, four weight columns: lowest / highest partial sum at a threshold and
+    # the NaN rows' summed weight per column
+    cdef intp p
+    cdef double l0 = 0.0, l1 = 0.0, l2 = 0.0, l3 = 0.0
+    cdef double a0 = INFINITY, a1 = INFINITY, a2 = INFINITY, a3 = INFINITY
+    cdef double b0 = -INFINITY, b1 = -INFINITY, b2 = -INFINITY, b3 = -INFINITY
+    cdef const double* row
+    for p in range(nv - 1):
+        row = pv + 4 * o[p]
+        l0 = l0 + row[0]
+        l1 = l1 + row[1]
+        l2 = l2 + row[2]
+        l3 = l3 + row[3]
+        if bd[p]:
+            a0 = l0 if l0 < a0 else a0
+            a1 = l1 if l1 < a1 else a1
+            a2 = l2 if l2 < a2 else a2
+            a3 = l3 if l3 < a3 else a3
+            b0 = l0 if l0 > b0 else b0
+            b1 = l1 if l1 > b1 else b1
+            b2 = l2 if l2 > b2 else b2
+            b3 = l3 if l3 > b3 else b3
+    lo[0] = a0
+    lo[1] = a1
+    lo[2] = a2
+    lo[3] = a3
+    hi[0] = b0
+    hi[1] = b1
+    hi[2] = b2
+    hi[3] = b3
+    _nan_mass_4(o, nv, n_act, pv, nm)
+
+
+cdef inline void _nan_mass_4(const int32_t* o, intp nv, intp n_act, const double* pv,
+                             double* nm) noexcept nogil:
+    cdef intp p
+    cdef double l0 = 0.0, l1 = 0.0, l2 = 0.0, l3 = 0.0
+    cdef const double* row
+    for p in range(nv, n_act):
+        row = pv + 4 * o[p]
+        l0 = l0 + row[0]
+        l1 = l1 + row[1]
+        l2 = l2 + row[2]
+        l3 = l3 + row[3]
+    nm[0] = l0
+    nm[1] = l1
+    nm[2] = l2
+    nm[3] = l3
+
+
+cdef inline void _gains_4_two(const int32_t* o, const uint8_t* bd, const int32_t* u,
+                              const uint8_t* be, intp nv, intp n_act, const double* pv,
+                              double* lo, double* hi, double* nm) noexcept nogil:
+    # two features with the same valid count (rows of lo / hi / nm 4 apart), four
+    # columns each: eight independent running sums in flight. Each feature's sums,
+    # minima and maxima are formed in the same order as by _gains_4_one, so the results
+    # are the same bit for bit
+    cdef intp p
+    cdef double l0 = 0.0, l1 = 0.0, l2 = 0.0, l3 = 0.0
+    cdef double m0 = 0.0, m1 = 0.0, m2 = 0.0, m3 = 0.0
+    cdef double a0 = INFINITY, a1 = INFINITY, a2 = INFINITY, a3 = INFINITY
+    cdef double b0 = -INFINITY, b1 = -INFINITY, b2 = -INFINITY, b3 = -INFINITY
+    cdef double c0 = INFINITY, c1 = INFINITY, c2 = INFINITY, c3 = INFINITY
+    cdef double e0 = -INFINITY, e1 = -INFINITY, e2 = -INFINITY, e3 = -INFINITY
+    cdef const double* row
+    cdef const double* rw
+    for p in range(nv - 1):
+        row = pv + 4 * o[p]
+        rw = pv + 4 * u[p]
+        l0 = l0 + row[0]
+        l1 = l1 + row[1]
+        l2 = l2 + row[2]
+        l3 = l3 + row[3]
+        m0 = m0 + rw[0]
+        m1 = m1 + rw[1]
+        m2 = m2 + rw[2]
+        m3 = m3 + rw[3]
+        if bd[p]:
+            a0 = l0 if l0 < a0 else a0
+            a1 = l1 if l1 < a1 else a1
+            a2 = l2 if l2 < a2 else a2
+            a3 = l3 if l3 < a3 else a3
+            b0 = l0 if l0 > b0 else b0
+            b1 = l1 if l1 > b1 else b1
+            b2 = l2 if l2 > b2 else b2
+            b3 = l3 if l3 > b3 else b3
+        if be[p]:
+            c0 = m0 if m0 < c0 else c0
+            c1 = m1 if m1 < c1 else c1
+            c2 = m2 if m2 < c2 else c2
+            c3 = m3 if m3 < c3 else c3
+            e0 = m0 if m0 > e0 else e0
+            e1 = m1 if m1 > e1 else e1
+            e2 = m2 if m2 > e2 else e2
+            e3 = m3 if m3 > e3 else e3
+    lo[0] = a0
+    lo[1] = a1
+    lo[2] = a2
+    lo[3] = a3
+    hi[0] = b0
+    hi[1] = b1
+    hi[2] = b2
+    hi[3] = b3
+    lo[4] = c0
+    lo[5] = c1
+    lo[6] = c2
+    lo[7] = c3
+    hi[4] = e0
+    hi[5] = e1
+    hi[6] = e2
+    hi[7] = e3
+    _nan_mass_4(o, nv, n_act, pv, nm)
+    _nan_mass_4(u, nv, n_act, pv, nm + 4)
+
+
 def halfline_gains_4(const int32_t[:, ::1] order, const uint8_t[:, ::1] boundary,
                      const int32_t[::1] n_valid, const double[:, ::1] v4, int n_threads,
                      double[:, ::1] low, double[:, ::1] high, double[:, ::1] nan_mass):
     """halfline_gains_1 for four weight columns at once (``v4`` of shape (n, 4)).
 
     The four weights of a row share a cache line and their running sums are
-    independent, so one pass costs far less than four. Per feature and column: the
-    lowest and highest partial sum at a threshold (+inf / -inf without threshold) and
-    the NaN rows' summed weight.
+    independent, so one pass costs far less than four; two features with the same
+    valid count are scanned together (eight running sums in flight, as
+    halfline_gains_1 keeps four), each with the arithmetic of a feature scanned alone.
+    Per feature and column: the lowest and highest partial sum at a threshold (+inf /
+    -inf without threshold) and the NaN rows' summed weight.
     """
     cdef intp d = order.shape[0], n_act = order.shape[1]
-    cdef intp j, p, nv
-    cdef double l0, l1, l2, l3, a0, a1, a2, a3, b0, b1, b2, b3
-    cdef const int32_t* o
-    cdef const uint8_t* bd
+    cdef intp n_pairs = (d + 1) // 2
+    cdef intp g, j, j0
     cdef const double* pv = &v4[0, 0]
-    cdef const double* row
-    for j in prange(d, nogil=True, num_threads=n_threads, schedule="dynamic"):
-        nv = n_valid[j]
-        o = &order[j, 0]
-        bd = &boundary[j, 0]
-        l0 = 0.0
-        l1 = 0.0
-        l2 = 0.0
-        l3 = 0.0
-        a0 = INFINITY
-        a1 = INFINITY
-        a2 = INFINITY
-        a3 = INFINITY
-        b0 = -INFINITY
-        b1 = -INFINITY
-        b2 = -INFINITY
-        b3 = -INFINITY
-        for p in range(nv - 1):
-            row = pv + 4 * o[p]
-            l0 = l0 + row[0]
-            l1 = l1 + row[1]
-            l2 = l2 + row[2]
-            l3 = l3 + row[3]
-            if bd[p]:
-                a0 = l0 if l0 < a0 else a0
-                a1 = l1 if l1 < a1 else a1
-                a2 = l2 if l2 < a2 else a2
-                a3 = l3 if l3 < a3 else a3
-                b0 = l0 if l0 > b0 else b0
-                b1 = l1 if l1 > b1 else b1
-                b2 = l2 if l2 > b2 else b2
-                b3 = l3 if l3 > b3 else b3
-        low[j, 0] = a0
-        low[j, 1] = a1
-        low[j, 2] = a2
-        low[j, 3] = a3
-        high[j, 0] = b0
-        high[j, 1] = b1
-        high[j, 2] = b2
-        high[j, 3] = b3
-        l0 = 0.0
-        l1 = 0.0
-        l2 = 0.0
-        l3 = 0.0
-        for p in range(nv, n_act):
-            row = pv + 4 * o[p]
-            l0 = l0 + row[0]
-            l1 = l1 + row[1]
-            l2 = l2 + row[2]
-            l3 = l3 + row[3]
-        nan_mass[j, 0] = l0
-        nan_mass[j, 1] = l1
-        nan_mass[j, 2] = l2
-        nan_mass[j, 3] = l3
+    for g in prange(n_pairs, nogil=True, num_threads=n_threads, schedule="dynamic"):
+        j0 = 2 * g
+        if j0 + 1 < d and n_valid[j0] == n_valid[j0 + 1]:
+            _gains_4_two(&order[j0, 0], &boundary[j0, 0], &order[j0 + 1, 0],
+                         &boundary[j0 + 1, 0], n_valid[j0], n_act, pv,
+                         &low[j0, 0], &high[j0, 0], &nan_mass[j0, 0])
+        else:
+            for j in range(j0, min(j0 + 2, d)):
+                _gains_4_one(&order[j, 0], &boundary[j, 0], n_valid[j], n_act, pv,
+                             &low[j, 0], &high[j, 0], &nan_mass[j, 0])
 
 
 cdef inline void _gains_out(intp j, double nm, double mn, double mx, double total,
