@@ -469,6 +469,21 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         return tags
 
     @_fit_context(prefer_skip_nested_validation=False)
+    def __getstate__(self):
+        # safe model files (skops) store dicts with str, int, float, bool or None keys
+        # only: the tuple-keyed order scores travel as [order, score] pairs
+        state = super().__getstate__()
+        if isinstance(state.get("order_scores_"), dict):
+            state = dict(state)
+            state["order_scores_"] = [[list(k), v] for k, v in state["order_scores_"].items()]
+        return state
+
+    def __setstate__(self, state):
+        if isinstance(state.get("order_scores_"), list):
+            state = dict(state)
+            state["order_scores_"] = {tuple(k): v for k, v in state["order_scores_"]}
+        super().__setstate__(state)
+
     def fit(self, X, y, sample_weight=None):
         """Fit the K one-vs-rest classifiers and choose the order of the list.
 
