@@ -100,6 +100,23 @@ def validate(classifier, F, y, domains, test_domains, verbose=0, sample_weight=N
     return table
 
 
+def validate_and_fit(cfg, data_home, features, fov, make_model, verbose=0):
+    """What both place trainers do: validate one building out, then fit on all.
+
+    Returns the leave-one-building-out table, the fitted pipeline (``features`` then
+    ``make_model(cfg)``), its predictions on the check subset and the training size.
+    """
+    from sklearn.pipeline import Pipeline
+
+    F, y, domains, ipa = dataset(cfg, data_home, features, fov, verbose)
+    w = domain_weights(domains, cfg["generated_weight"])
+    table = validate(make_model(cfg), F, y, domains, ipa, verbose, sample_weight=w)
+    classifier = make_model(cfg).fit(F, y, sample_weight=w)
+    features.fit(np.zeros((1, fov["n_beams"])))
+    model = Pipeline([("features", features), ("classifier", classifier)])
+    return table, model, check_subset(model, fov, cfg), int(len(y))
+
+
 def check_subset(model, fov, cfg):
     """Predictions on a fixed small set of generated scans (data-free check)."""
     from skboostrange.datasets import make_floor_plans

@@ -8,8 +8,6 @@ that the tests reproduce). The model card is in the user guide (model_places).
 import logging
 import math
 
-import numpy as np
-
 from skboostrange.pretrained import _places_common as common
 
 log = logging.getLogger("skboostrange.pretrained")
@@ -49,21 +47,14 @@ def train(out_dir, *, data_home=None, verbose=0, config=None):
     table : DataFrame
         Accuracy and balanced accuracy per held-out ipa building, mean and worst.
     """
-    from sklearn.pipeline import Pipeline
-
     from skboostrange.features import PlaceScanFeatures
 
     cfg = {**CONFIG, **(config or {})}
     features = PlaceScanFeatures(max_range=30.0, angle_min=FOV["angle_min"])
-    F, y, domains, ipa = common.dataset(cfg, data_home, features, FOV, verbose)
-    w = common.domain_weights(domains, cfg["generated_weight"])
-    table = common.validate(make_model(cfg), F, y, domains, ipa, verbose, sample_weight=w)
-    classifier = make_model(cfg).fit(F, y, sample_weight=w)
-    features.fit(np.zeros((1, FOV["n_beams"])))
-    model = Pipeline([("features", features), ("classifier", classifier)])
-    subset = common.check_subset(model, FOV, cfg)
+    table, model, subset, n_train = common.validate_and_fit(cfg, data_home, features, FOV,
+                                                            make_model, verbose)
     path = common.write(out_dir, "places", model, table, subset,
-                        dict(config=cfg, n_train=int(len(y))))
+                        dict(config=cfg, n_train=n_train))
     if verbose:
         log.info("wrote %s (%d bytes)", path, path.stat().st_size)
     return table

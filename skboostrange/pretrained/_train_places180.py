@@ -83,27 +83,20 @@ def train(out_dir, *, data_home=None, verbose=0, config=None):
     table : DataFrame
         Accuracy and balanced accuracy per held-out ipa building, mean and worst.
     """
-    from sklearn.pipeline import Pipeline
-
     from skboostrange.features import PlaceScanFeatures
 
     cfg = {**CONFIG, **(config or {})}
     features = PlaceScanFeatures(max_range=30.0, angle_min=FOV["angle_min"],
                                  field_of_view=math.pi)
-    F, y, domains, ipa = common.dataset(cfg, data_home, features, FOV, verbose)
-    w = common.domain_weights(domains, cfg["generated_weight"])
-    table = common.validate(make_model(cfg), F, y, domains, ipa, verbose, sample_weight=w)
-    classifier = make_model(cfg).fit(F, y, sample_weight=w)
-    features.fit(np.zeros((1, FOV["n_beams"])))
-    model = Pipeline([("features", features), ("classifier", classifier)])
-    subset = common.check_subset(model, FOV, cfg)
+    table, model, subset, n_train = common.validate_and_fit(cfg, data_home, features, FOV,
+                                                            make_model, verbose)
     carmen = classify_carmen(model, data_home)
     shares = carmen.groupby("log")["label"].value_counts(normalize=True).unstack(
         fill_value=0.0)
     if verbose:
         log.info("CARMEN class shares:\n%s", shares.round(3).to_string())
     path = common.write(out_dir, "places180", model, table, subset, dict(
-        config=cfg, n_train=int(len(y)),
+        config=cfg, n_train=n_train,
         carmen_shares={k: {c: float(v) for c, v in row.items()}
                        for k, row in shares.iterrows()}))
     if verbose:
