@@ -182,7 +182,9 @@ class DetectionWriter:
             self._file.close()
         else:
             if self._parquet is None:  # no batch: an empty table with the schema
-                self.write(_empty_detections())
+                from skboostrange._detect import _empty
+
+                self.write(_empty())
             self._parquet.close()
         os.replace(self.tmp, self.path)
 
@@ -195,13 +197,6 @@ class DetectionWriter:
         finally:
             self.tmp.unlink(missing_ok=True)
 
-
-def _empty_detections():
-    import numpy as np
-    import pandas as pd
-
-    return pd.DataFrame({"scan": np.empty(0, np.int64), "time": np.empty(0),
-                         "x": np.empty(0), "y": np.empty(0), "score": np.empty(0)})
 
 
 # ---------------------------------------------------------------- subcommands
