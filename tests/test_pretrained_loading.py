@@ -56,3 +56,21 @@ def test_missing_file_and_unknown_name():
     with pytest.raises(ValueError, match="unknown pretrained model 'nope'"):
         load_pretrained("nope")
     assert isinstance(available_pretrained(), list)
+
+
+def test_trainers_writer_records_the_table_and_loads_back(tmp_path):
+    import pandas as pd
+
+    from skboostrange.pretrained._common import write
+
+    rng = np.random.default_rng(1)
+    X = rng.normal(size=(40, 2))
+    y = (X[:, 1] > 0).astype(int)
+    model = StumpAdaBoost(n_estimators=3).fit(X, y)
+    table = pd.DataFrame({"accuracy": [0.5, np.nan]}, index=["a", "mean"])
+    path = write(tmp_path / "new", "m", model, table, {"n": 2}, {"config": {"k": 1}})
+    assert path == tmp_path / "new" / "m.skops"
+    np.testing.assert_array_equal(load_model(path).predict(X), model.predict(X))
+    record = json.loads((tmp_path / "new" / "m.json").read_text())
+    assert record == {"validation": {"a": {"accuracy": 0.5}, "mean": {"accuracy": None}},
+                      "subset": {"n": 2}, "config": {"k": 1}}

@@ -3,7 +3,8 @@
 Each model ``NAME`` has a training module ``_train_NAME`` in this package with a
 function ``train(out_dir, *, data_home=None, verbose=0)`` that writes
 ``NAME.skops`` into ``out_dir`` (deterministic, seeded) and returns its validation
-table. Without names every model is trained.
+table (see :mod:`skboostrange.pretrained._common`). Without names every model is
+trained.
 """
 
 import argparse

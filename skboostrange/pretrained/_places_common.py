@@ -6,13 +6,10 @@ building out (the generated buildings are always in the training set), so every
 figure is measured on a real building the model has not seen.
 """
 
-import json
 import logging
 import time
-from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 log = logging.getLogger("skboostrange.pretrained")
 
@@ -127,17 +124,3 @@ def check_subset(model, fov, cfg):
     return dict(labels=y.tolist(), predicted=pred.tolist(),
                 accuracy=float(np.mean(pred == y)))
 
-
-def write(out_dir, name, model, table, subset, extra):
-    import skops.io as sio
-
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    path = out_dir / f"{name}.skops"
-    sio.dump(model, path)
-    record = dict(
-        validation={d: {k: (None if pd.isna(v) else float(v)) for k, v in row.items()}
-                    for d, row in table.iterrows()},
-        subset=subset, **extra)
-    (out_dir / f"{name}.json").write_text(json.dumps(record, indent=1) + "\n")
-    return path

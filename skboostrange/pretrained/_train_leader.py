@@ -104,16 +104,8 @@ def check_subset(model, cfg):
 def train(out_dir, *, data_home=None, verbose=0, config=None):
     """Fit the leader model with and without crowds and validate both on real scenes.
 
-    Parameters
-    ----------
-    out_dir : path-like
-        Folder for ``leader.skops`` and ``leader.json``.
-    data_home : path-like, default=None
-        Folder of the recorded data (must hold ``tracks/``).
-    verbose : int, default=0
-        Log progress.
-    config : dict, default=None
-        Overrides of :data:`CONFIG`.
+    The parameters of every trainer (:mod:`skboostrange.pretrained._common`);
+    ``data_home`` must hold ``tracks/``.
 
     Returns
     -------
@@ -122,7 +114,7 @@ def train(out_dir, *, data_home=None, verbose=0, config=None):
         trained with crowds (shipped) and without.
     """
     from skboostrange.datasets import load_pedestrian_tracks
-    from skboostrange.pretrained import _places_common as common
+    from skboostrange.pretrained._common import write
 
     cfg = {**CONFIG, **(config or {})}
     real = load_pedestrian_tracks(data_home)
@@ -142,5 +134,5 @@ def train(out_dir, *, data_home=None, verbose=0, config=None):
     subset = check_subset(model, cfg)
     flat = table.copy()
     flat.columns = [f"{a}: {b}" for a, b in flat.columns]
-    common.write(out_dir, "leader", model, flat, subset, dict(config=cfg))
+    write(out_dir, "leader", model, flat, subset, dict(config=cfg), verbose)
     return table

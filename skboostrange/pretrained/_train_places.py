@@ -5,12 +5,10 @@
 that the tests reproduce). The model card is in the user guide (model_places).
 """
 
-import logging
 import math
 
 from skboostrange.pretrained import _places_common as common
-
-log = logging.getLogger("skboostrange.pretrained")
+from skboostrange.pretrained._common import write
 
 #: Training set and model, chosen by leave-one-building-out validation (model card).
 CONFIG = dict(
@@ -31,16 +29,8 @@ def make_model(cfg=CONFIG):
 def train(out_dir, *, data_home=None, verbose=0, config=None):
     """Fit the model on every building, after validating it one building out.
 
-    Parameters
-    ----------
-    out_dir : path-like
-        Folder for ``places.skops`` and ``places.json``.
-    data_home : path-like, default=None
-        Folder of the recorded data (must hold ``places/ipa_maps``).
-    verbose : int, default=0
-        Log progress.
-    config : dict, default=None
-        Overrides of :data:`CONFIG`.
+    The parameters of every trainer (:mod:`skboostrange.pretrained._common`);
+    ``data_home`` must hold ``places/ipa_maps``.
 
     Returns
     -------
@@ -53,8 +43,6 @@ def train(out_dir, *, data_home=None, verbose=0, config=None):
     features = PlaceScanFeatures(max_range=30.0, angle_min=FOV["angle_min"])
     table, model, subset, n_train = common.validate_and_fit(cfg, data_home, features, FOV,
                                                             make_model, verbose)
-    path = common.write(out_dir, "places", model, table, subset,
-                        dict(config=cfg, n_train=n_train))
-    if verbose:
-        log.info("wrote %s (%d bytes)", path, path.stat().st_size)
+    write(out_dir, "places", model, table, subset, dict(config=cfg, n_train=n_train),
+          verbose)
     return table

@@ -15,6 +15,7 @@ import math
 import numpy as np
 
 from skboostrange.pretrained import _places_common as common
+from skboostrange.pretrained._common import write
 from skboostrange.pretrained._train_places import CONFIG as _PLACES_CONFIG
 
 log = logging.getLogger("skboostrange.pretrained")
@@ -67,16 +68,8 @@ def classify_carmen(model, data_home=None):
 def train(out_dir, *, data_home=None, verbose=0, config=None):
     """Validate one building out, fit on all, classify the CARMEN logs.
 
-    Parameters
-    ----------
-    out_dir : path-like
-        Folder for ``places180.skops`` and ``places180.json``.
-    data_home : path-like, default=None
-        Folder of the recorded data (``places/ipa_maps`` and ``places/carmen``).
-    verbose : int, default=0
-        Log progress.
-    config : dict, default=None
-        Overrides of :data:`CONFIG`.
+    The parameters of every trainer (:mod:`skboostrange.pretrained._common`);
+    ``data_home`` must hold ``places/ipa_maps`` and ``places/carmen``.
 
     Returns
     -------
@@ -95,10 +88,8 @@ def train(out_dir, *, data_home=None, verbose=0, config=None):
         fill_value=0.0)
     if verbose:
         log.info("CARMEN class shares:\n%s", shares.round(3).to_string())
-    path = common.write(out_dir, "places180", model, table, subset, dict(
+    write(out_dir, "places180", model, table, subset, dict(
         config=cfg, n_train=n_train,
         carmen_shares={k: {c: float(v) for c, v in row.items()}
-                       for k, row in shares.iterrows()}))
-    if verbose:
-        log.info("wrote %s (%d bytes)", path, path.stat().st_size)
+                       for k, row in shares.iterrows()}), verbose)
     return table
