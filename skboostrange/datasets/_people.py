@@ -187,40 +187,38 @@ def _make_people_scans_plain(n_scans, n_beams, fov, n_sequences, max_people, clu
                       beam_labels=np.concatenate(all_lab))
 
 
+# the sensor models, one row a sensor: geometry, then nuisance
+_GEOMETRY_KEYS = ("fov", "n_beams", "range_max", "scan_period")
+_NUISANCE_KEYS = ("noise", "noise_rel", "mixed_pixels", "edge_dropout", "dropout",
+                  "far_dropout", "leg_radius")
+_SENSOR_KEYS = _GEOMETRY_KEYS + _NUISANCE_KEYS
+_GEOMETRY = {
+    "leg_tracker":    (270.0, 768, 11.0, 0.133),
+    "hokuyo_utm30":   (270.0, 1080, 30.0, 0.025),
+    "hokuyo_urg04":   (240.0, 682, 5.6, 0.1),
+    "hokuyo_86deg":   (86.1, 245, 20.0, 0.025),
+    "sick_270_05deg": (270.0, 541, 20.0, 0.02),
+    "sick_180_1deg":  (180.0, 181, 30.0, 0.0133),
+    "lidar360_05deg": (360.0, 720, 12.0, 0.1),
+    "lidar360_1deg":  (360.0, 360, 8.0, 0.2),
+}
+_NUISANCE = {
+    "leg_tracker":    (0.01, 0.0, 0.3, 0.2, 0.02, 0.1, (0.045, 0.07)),
+    "hokuyo_utm30":   (0.01, 0.001, 0.4, 0.3, 0.02, 0.2, (0.045, 0.075)),
+    "hokuyo_urg04":   (0.015, 0.01, 0.4, 0.3, 0.05, 0.3, (0.04, 0.065)),
+    "hokuyo_86deg":   (0.012, 0.002, 0.4, 0.3, 0.03, 0.3, (0.05, 0.085)),
+    "sick_270_05deg": (0.012, 0.0, 0.2, 0.1, 0.01, 0.1, (0.05, 0.09)),
+    "sick_180_1deg":  (0.015, 0.0, 0.2, 0.1, 0.01, 0.1, (0.05, 0.09)),
+    "lidar360_05deg": (0.02, 0.005, 0.3, 0.4, 0.15, 0.5, (0.04, 0.09)),
+    "lidar360_1deg":  (0.02, 0.01, 0.3, 0.4, 0.1, 0.5, (0.04, 0.09)),
+}
 #: Sensor models of :func:`make_people_scans` (``sensor=NAME``). Geometry: field of
 #: view in degrees, beams, ``range_max`` (m), scan period (s); nuisance: range noise
 #: ``noise`` + ``noise_rel`` * range (m), probability of a mixed pixel / a dropped
 #: return at an object's edge, random and far-range missing returns, and the mounting
 #: height as the range of leg cross-section radii (m) it sees.
-PEOPLE_SENSORS = {
-    "leg_tracker": dict(fov=270.0, n_beams=768, range_max=11.0, scan_period=0.133,
-                        noise=0.01, noise_rel=0.0, mixed_pixels=0.3, edge_dropout=0.2,
-                        dropout=0.02, far_dropout=0.1, leg_radius=(0.045, 0.07)),
-    "hokuyo_utm30": dict(fov=270.0, n_beams=1080, range_max=30.0, scan_period=0.025,
-                         noise=0.01, noise_rel=0.001, mixed_pixels=0.4, edge_dropout=0.3,
-                         dropout=0.02, far_dropout=0.2, leg_radius=(0.045, 0.075)),
-    "hokuyo_urg04": dict(fov=240.0, n_beams=682, range_max=5.6, scan_period=0.1,
-                         noise=0.015, noise_rel=0.01, mixed_pixels=0.4, edge_dropout=0.3,
-                         dropout=0.05, far_dropout=0.3, leg_radius=(0.04, 0.065)),
-    "hokuyo_86deg": dict(fov=86.1, n_beams=245, range_max=20.0, scan_period=0.025,
-                         noise=0.012, noise_rel=0.002, mixed_pixels=0.4, edge_dropout=0.3,
-                         dropout=0.03, far_dropout=0.3, leg_radius=(0.05, 0.085)),
-    "sick_270_05deg": dict(fov=270.0, n_beams=541, range_max=20.0, scan_period=0.02,
-                           noise=0.012, noise_rel=0.0, mixed_pixels=0.2, edge_dropout=0.1,
-                           dropout=0.01, far_dropout=0.1, leg_radius=(0.05, 0.09)),
-    "sick_180_1deg": dict(fov=180.0, n_beams=181, range_max=30.0, scan_period=0.0133,
-                          noise=0.015, noise_rel=0.0, mixed_pixels=0.2, edge_dropout=0.1,
-                          dropout=0.01, far_dropout=0.1, leg_radius=(0.05, 0.09)),
-    "lidar360_05deg": dict(fov=360.0, n_beams=720, range_max=12.0, scan_period=0.1,
-                           noise=0.02, noise_rel=0.005, mixed_pixels=0.3, edge_dropout=0.4,
-                           dropout=0.15, far_dropout=0.5, leg_radius=(0.04, 0.09)),
-    "lidar360_1deg": dict(fov=360.0, n_beams=360, range_max=8.0, scan_period=0.2,
-                          noise=0.02, noise_rel=0.01, mixed_pixels=0.3, edge_dropout=0.4,
-                          dropout=0.1, far_dropout=0.5, leg_radius=(0.04, 0.09)),
-}
-
-_SENSOR_KEYS = ("fov", "n_beams", "range_max", "scan_period", "noise", "noise_rel",
-                "mixed_pixels", "edge_dropout", "dropout", "far_dropout", "leg_radius")
+PEOPLE_SENSORS = {name: dict(zip(_SENSOR_KEYS, _GEOMETRY[name] + _NUISANCE[name]))
+                  for name in _GEOMETRY}
 
 
 def _random_geometry(rng):
