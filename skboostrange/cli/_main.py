@@ -214,6 +214,8 @@ def _cmd_experiments(args):
         argv.append("--simulated")
     if args.output:
         argv += ["--output", args.output]
+    if args.plots:
+        argv += ["--plots", args.plots]
     argv += ["--seed", str(args.seed)]
     if args.verbose:
         argv.append("-" + "v" * args.verbose)
@@ -346,6 +348,8 @@ def build_parser():
     p.add_argument("--data", metavar="DIR", help="folder of the recorded data")
     p.add_argument("--simulated", action="store_true", help="use the simulators only")
     p.add_argument("--output", metavar="FILE", help="also write the reports (Markdown)")
+    p.add_argument("--plots", metavar="DIR",
+                   help="also write the figures of each experiment as PNG files into DIR")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("-v", "--verbose", action="count", default=0,
                    help="the experiments' own progress messages (-vv: debug)")

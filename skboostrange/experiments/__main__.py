@@ -2,7 +2,9 @@
 
 With the recorded data present (``--data``, ``SKBOOSTRANGE_DATA`` or
 ``../shared/data``) the experiments run on it; otherwise on the library's simulators.
-The reports (Markdown) go to stdout, progress (the ``skboostrange.experiments``
+With ``--plots DIR`` the figures of each experiment are written to ``DIR`` as PNG
+files (``people_precision_recall.png``, ``places_map.png``, ...). The reports
+(Markdown) go to stdout, progress (the ``skboostrange.experiments``
 logger) to stderr: which experiment runs and how long it took, and with ``-v`` the
 experiments' own progress messages (``-vv`` adds DEBUG messages).
 """
@@ -44,6 +46,9 @@ def main(argv=None):
                         help="use the simulators even when recorded data is present")
     parser.add_argument("--output", metavar="FILE", default=None,
                         help="also write the reports to this Markdown file")
+    parser.add_argument("--plots", metavar="DIR", default=None,
+                        help="also write the figures of each experiment as PNG files "
+                        "into DIR (needs matplotlib)")
     parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     parser.add_argument("-v", "--verbose", action="count", default=0,
                         help="log the experiments' progress to stderr (-vv: debug)")
@@ -74,6 +79,11 @@ def main(argv=None):
             print(text, flush=True)
             logger.info("== %s: %.1f s", name, time.perf_counter() - start)
             texts.append(text)
+            if args.plots:
+                from skboostrange.experiments._figures import write_figures
+
+                paths = write_figures(name, report, args.plots)
+                logger.info("== %s: %d figures written to %s", name, len(paths), args.plots)
         if args.output:
             Path(args.output).write_text("\n\n".join(texts) + "\n")
             logger.info("reports written to %s", args.output)

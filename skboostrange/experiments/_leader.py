@@ -148,7 +148,9 @@ def run_leader_experiment(data_home=None, *, simulated=None, quick=False, random
         ``"top8"`` (DataFrame vs the paper), ``"comparison"`` (dict of shares),
         ``"real"`` (DataFrame or None), ``"real_features"`` (DataFrame or None),
         ``"data"`` (the simulated table with its features and out-of-fold
-        predictions) and ``"model"`` (the 8-feature model fitted on all runs).
+        predictions), ``"scores"`` (the out-of-fold decision function with 24
+        features, higher meaning ``"positive_class"``) and ``"model"`` (the
+        8-feature model fitted on all runs).
 
     References
     ----------
@@ -200,6 +202,7 @@ def run_leader_experiment(data_home=None, *, simulated=None, quick=False, random
     log("cross-validating")
     cv = GroupKFold(n_splits=n_splits)
     pred = {size: np.empty(len(y), dtype=object) for size in _SIZES}
+    score = np.zeros(len(y))  # out-of-fold decision function, 24 features
     fold_contrib = []
     for train, test in cv.split(X, y, groups):
         kept = _eliminate(booster, X.iloc[train], y[train])
@@ -207,6 +210,8 @@ def run_leader_experiment(data_home=None, *, simulated=None, quick=False, random
             model = clone(booster).fit(X.iloc[train][kept[size]], y[train])
             pred[size][test] = model.predict(X.iloc[test][kept[size]])
             if size == 24:
+                score[test] = model.decision_function(X.iloc[test][kept[size]])
+                positive = model.classes_[1]
                 fold_contrib.append(contribution_ratio(model).reindex(names).fillna(0.0))
     table2 = _errors(y, pred[24], situation)
     report.add(
@@ -368,6 +373,8 @@ def run_leader_experiment(data_home=None, *, simulated=None, quick=False, random
         "real": real_table,
         "real_features": real_features,
         "data": data,
+        "scores": score,
+        "positive_class": positive,
         "model": model8,
         "data_source": "real+simulated" if home is not None else "simulated",
     })

@@ -131,11 +131,14 @@ def _real_samples(data_home, quick, jump_distance, radius, n_folds):
             block = (segs.scan_index * n_folds) // scans.n_scans
             neg_parts.append((segs, block))
     parts = pos_parts + neg_parts
+    # the scans of the first positive bag (fold 0), for a figure of whole scans
+    example = next(s for s, p in zip(data.scans, data.positive) if p)
+    example = example[::4] if quick else example
     segs = Segments.concatenate([p[0] for p in parts])
     y = np.concatenate([np.full(len(p[0]), int(i < len(pos_parts)))
                         for i, p in enumerate(parts)])
     folds = np.concatenate([p[1] for p in parts])
-    return segs, y, folds
+    return segs, y, folds, example
 
 
 def _simulated_samples(quick, random_state, jump_distance, n_folds):
@@ -145,20 +148,36 @@ def _simulated_samples(quick, random_state, jump_distance, n_folds):
     # every simulated segment has a reliable label (a merged pair of legs is a person)
     y = label_segments(segs, beam_labels=scans.beam_labels)
     folds = scans.sequence[segs.scan_index] % n_folds
-    return segs, y, folds
+    return segs, y, folds, scans[scans.sequence == 0]
+
+
+def _example(scans, jump_distance, radius, real, fold_models):
+    """Whole scans of fold 0 with their segments, true labels and the held-out
+    T=100 model's decisions (for the figures)."""
+    segs = segment_scans(scans, jump_distance=jump_distance)
+    truth = (label_segments(segs, radius=radius) if real
+             else label_segments(segs, beam_labels=scans.beam_labels))
+    model = next(m for m, held_out in fold_models if 0 in held_out)
+    return {"segments": segs, "truth": truth, "detected": model.predict(segs),
+            "fold": 0}
 
 
 def _cross_validate(make_model, segs, y, folds, n_folds):
+    """Out-of-fold predictions, decision scores, mean contributions and the fold
+    models with the fold ids each one held out."""
     pred = np.zeros(len(y), dtype=np.int64)
-    contributions = []
+    scores = np.zeros(len(y))
+    contributions, models = [], []
     scan_key = segs.scan_index
     for train, test in GroupKFold(n_splits=n_folds).split(np.zeros(len(y)), y, folds):
         assert not set(scan_key[train]) & set(scan_key[test])
         model = make_model().fit(segs[train], y[train])
         pred[test] = model.predict(segs[test])
+        scores[test] = model.decision_function(segs[test])
         names = model[0].get_feature_names_out()
         contributions.append(pd.Series(model[-1].feature_importances_, index=names))
-    return pred, pd.concat(contributions, axis=1).mean(axis=1)
+        models.append((model, set(np.unique(folds[test]).tolist())))
+    return pred, pd.concat(contributions, axis=1).mean(axis=1), scores, models
 
 
 def run_people_experiment(data_home=None, *, simulated=None, quick=False, random_state=0,
@@ -207,7 +226,11 @@ def run_people_experiment(data_home=None, *, simulated=None, quick=False, random
         detected person / no person), ``contributions`` (Series), ``top_features``,
         ``data`` ("leg_tracker" or "simulated"), ``n_persons``, ``n_no_persons``, and
         the samples: ``segments`` (Segments), ``y`` (labels) and ``folds`` (the group
-        of every segment for ``GroupKFold``).
+        of every segment for ``GroupKFold``); per boosted detector the out-of-fold
+        ``predictions`` and ``scores`` (decision function) of every segment, and
+        ``example``: the whole scans of fold 0 (the first positive bag, or the first
+        simulated room) as ``segments``, their ``truth`` (annotated legs) and the
+        ``detected`` labels of the AdaBoost T=100 model that held fold 0 out.
 
     References
     ----------
@@ -245,7 +268,7 @@ def run_people_experiment(data_home=None, *, simulated=None, quick=False, random
             return _real_samples(home, quick, jump, radius, n_folds)
         return _simulated_samples(quick, random_state, jump, n_folds)
 
-    segs, y, folds = samples(jd)
+    segs, y, folds, example = samples(jd)
     log(f"{len(segs)} segments: {int(y.sum())} persons, {int((y == 0).sum())} others")
 
     def boost(T, features=None, class_weight="balanced"):
@@ -268,17 +291,21 @@ def run_people_experiment(data_home=None, *, simulated=None, quick=False, random
             100, [f for f in no_motion if f in no_jumps]),
     }
     confusion, rows, contributions = {}, {}, None
+    predictions, scores = {}, {}
     for name, make in variants.items():
-        pred, contrib = _cross_validate(make, segs, y, folds, n_folds)
+        pred, contrib, scores[name], models = _cross_validate(make, segs, y, folds,
+                                                              n_folds)
+        predictions[name] = pred
         confusion[name] = _confusion(y, pred)
         rows[name] = _rates(confusion[name])
         if name == "AdaBoost T=100":
             contributions = contrib.sort_values(ascending=False)
+            fold_models = models
         log(f"{name}: total error {rows[name]['total_error_%']:.2f} %")
 
     # the hand-tuned detector on its own segmentation (jump distance 0.30 m), and on
     # the segments the boosted detectors see (same samples, same counts)
-    hsegs, hy, _ = samples(0.30)
+    hsegs, hy, _, _ = samples(0.30)
     hname = "heuristic (jump 0.30 m)"
     confusion[hname] = _confusion(hy, heuristic_people_detector(hsegs))
     rows[hname] = _rates(confusion[hname])
@@ -324,6 +351,8 @@ def run_people_experiment(data_home=None, *, simulated=None, quick=False, random
                           data="leg_tracker" if use_real else "simulated",
                           n_persons=int(y.sum()), n_no_persons=int((y == 0).sum()),
                           segments=segs, y=y, folds=folds,
+                          predictions=predictions, scores=scores,
+                          example=_example(example, jd, radius, use_real, fold_models),
                           seconds=time.perf_counter() - t0)
     log("done")
     return report
