@@ -413,7 +413,7 @@ def plot_scan_segments(segments, scan=0, *, detected=None, truth=None, ax=None,
     >>> from skboostrange.datasets import make_people_scans
     >>> from skboostrange.plotting import plot_scan_segments
     >>> from skboostrange.scans import label_segments, segment_scans
-    >>> segs = segment_scans(make_people_scans(n_scans=2, random_state=0))
+    >>> segs = segment_scans(make_people_scans(n_scans=2, n_sequences=1, random_state=0))
     >>> people = label_segments(segs) == 1
     >>> ax = plot_scan_segments(segs, 0, detected=people, truth=people)
     """
