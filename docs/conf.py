@@ -2,6 +2,7 @@
 
 import importlib
 import inspect
+import warnings
 from pathlib import Path
 
 import skboostrange
@@ -18,13 +19,41 @@ extensions = [
     "sphinx.ext.intersphinx",
     "sphinx.ext.mathjax",
     "numpydoc",
+    "sphinx_gallery.gen_gallery",
+    "sphinx.ext.doctest",
 ]
 autosummary_generate = True
 autodoc_default_options = {"inherited-members": False}
 numpydoc_show_class_members = False
 numpydoc_class_members_toctree = False
 templates_path = ["_templates"]
-exclude_patterns = ["_build"]
+exclude_patterns = ["_build", "gallery"]
+
+# The user guide's code blocks are ``testcode`` blocks run by the doctest builder
+# (``python -m sphinx -b doctest -D plot_gallery=0 docs OUT``, tests/test_docs.py);
+# the docstrings' examples run under pytest, so plain ``>>>`` blocks are not rerun.
+doctest_test_doctest_blocks = ""
+doctest_global_setup = "import matplotlib\nmatplotlib.use('Agg')"
+doctest_global_cleanup = "import matplotlib.pyplot\nmatplotlib.pyplot.close('all')"
+
+# The gallery: docs/gallery/plot_*.py run at every build (the experiments' quick
+# versions, about half a minute in all) and become docs/auto_gallery/.
+sphinx_gallery_conf = {
+    "examples_dirs": "gallery",
+    "gallery_dirs": "auto_gallery",
+    "filename_pattern": r"/plot_",
+    "within_subsection_order": "FileNameSortKey",
+    "download_all_examples": False,
+    "write_computation_times": False,
+    "show_signature": False,
+    "abort_on_example_error": True,
+    "image_scrapers": ("matplotlib",),
+    "matplotlib_animations": False,
+}
+# sphinx-gallery looks every name of the examples up under each parent module, which
+# touches the deprecated top-level aliases of skboostrange; that lookup is not a use
+warnings.filterwarnings("ignore", message=".*no longer exported by the top level",
+                        category=FutureWarning, module="sphinx_gallery")
 html_theme = "pydata_sphinx_theme"
 html_title = "skboostrange"
 intersphinx_mapping = {}  # offline builds: no inventories are fetched
