@@ -403,7 +403,7 @@ def plot_scan_segments(segments, scan=0, *, detected=None, truth=None, ax=None,
     -------
     ax : matplotlib Axes
         The axes; the lines labelled "detected as person" and "other segments" hold
-        the points of those segments, the circles (a collection labelled "person")
+        the points of those segments, the circles (a collection labelled "true person")
         sit at the centroids of the true people segments.
 
     Examples
@@ -454,7 +454,7 @@ def plot_scan_segments(segments, scan=0, *, detected=None, truth=None, ax=None,
     else:
         centroids = np.zeros((0, 2))
     ax.scatter(centroids[:, 0], centroids[:, 1], s=250, facecolors="none",
-               edgecolors="black", linewidths=1.2, label="person")
+               edgecolors="black", linewidths=1.2, label="true person")
     ax.plot([0], [0], marker=(3, 0, -90), color="black", markersize=10, linestyle="none",
             label="sensor")
     if extent is not None:

@@ -134,7 +134,7 @@ def test_scan_segments_draws_the_segments_of_its_scan(people_segments):
     people = np.flatnonzero(mine & truth)
     centroids = [segs.points[segs.offsets[i]:segs.offsets[i + 1]].mean(axis=0)
                  for i in people]
-    circles = next(c for c in ax.collections if c.get_label() == "person")
+    circles = next(c for c in ax.collections if c.get_label() == "true person")
     np.testing.assert_allclose(circles.get_offsets(), centroids)
     with pytest.raises(ValueError, match="detected must have shape"):
         plot_scan_segments(segs, scan, detected=detected[:-1])
