@@ -32,7 +32,7 @@ fig, ax = plt.subplots(figsize=(6.5, 5.2))
 for name in ("AdaBoost T=100", "AdaBoost T=10", "AdaBoost T=100, no motion (14)"):
     plot_precision_recall(results["y"], results["scores"][name], pos_label=1, name=name,
                           threshold=0.0, ax=ax)
-heuristic = results["summary"].loc["heuristic on the 0.15 m segments"]
+heuristic = results["summary"].loc["heuristic on the 0.15 m segments"]  # same segments
 ax.plot(heuristic["recall"], heuristic["precision"], "s", color="black",
         label="hand-tuned heuristic")
 ax.legend(loc="lower left", fontsize="small")

@@ -51,7 +51,9 @@ def _people(report):
                          ("AdaBoost T=100, no motion (14)", "C2")):
         plot_precision_recall(y, r["scores"][name], pos_label=1, name=name, threshold=0.0,
                               ax=ax, color=colour)
-    heuristic = r["summary"].loc["heuristic on the 0.15 m segments"]
+    # the paper's heuristic on the boosted detectors' own segments (same samples)
+    same = next(i for i in r["summary"].index if str(i).startswith("heuristic on the"))
+    heuristic = r["summary"].loc[same]
     ax.plot([heuristic["recall"]], [heuristic["precision"]], "s", color="black",
             label="hand-tuned heuristic (same segments)")
     ax.legend(loc="lower left", fontsize="small")

@@ -172,8 +172,9 @@ def _cross_validate(make_model, segs, y, folds, n_folds):
     for train, test in GroupKFold(n_splits=n_folds).split(np.zeros(len(y)), y, folds):
         assert not set(scan_key[train]) & set(scan_key[test])
         model = make_model().fit(segs[train], y[train])
-        pred[test] = model.predict(segs[test])
+        # one pass over the test segments: predict is the sign of the decision
         scores[test] = model.decision_function(segs[test])
+        pred[test] = model.classes_[(scores[test] > 0).astype(np.intp)]
         names = model[0].get_feature_names_out()
         contributions.append(pd.Series(model[-1].feature_importances_, index=names))
         models.append((model, set(np.unique(folds[test]).tolist())))
