@@ -235,8 +235,11 @@ def test_places_figures_hold_the_reports_numbers(cli_run):
     assert len(bar_axes) == len(ratio.columns) - 1  # one per binary classifier
     for ax in bar_axes:
         col = ax.get_title().split(" vs rest")[0]
+        used = ratio[col][ratio[col] > 0]
         np.testing.assert_allclose([p.get_height() for p in ax.patches],
-                                   ratio[col].sort_values(ascending=False).head(10))
+                                   used.sort_values(ascending=False).head(10))
+        assert [t.get_text() for t in ax.get_xticklabels()] == list(
+            used.sort_values(ascending=False, kind="stable").head(10).index)
 
 
 def test_leader_figures_hold_the_reports_numbers(cli_run):

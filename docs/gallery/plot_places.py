@@ -46,12 +46,14 @@ plt.tight_layout()
 # The most useful features
 # ------------------------
 # The ten features of the 302 with the largest contribution ratio in each binary
-# classifier of the decision list (Table VII of the paper).
+# classifier of the decision list (Table VII of the paper); a classifier that found a
+# perfect stump early uses fewer.
 
 ratio = report.results["contribution_ratio"]
 classes = [c for c in ratio.columns if c != "total"]
 fig, axes = plt.subplots(1, len(classes), figsize=(4.6 * len(classes), 4.8))
 for ax, name in zip(axes, classes):
-    plot_contributions(ratio, column=name, top=10, ax=ax, title=f"{name} vs rest")
+    used = ratio[name][ratio[name] > 0]
+    plot_contributions(used, top=10, ax=ax, title=f"{name} vs rest")
     ax.tick_params(axis="x", labelrotation=60)
 fig.tight_layout()

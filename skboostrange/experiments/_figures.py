@@ -166,7 +166,8 @@ def _places(report):
     columns = [c for c in ratio.columns if c != "total"]
     fig, axes = _new_figure(1, len(columns), figsize=(4.6 * len(columns), 4.8))
     for ax, col in zip(axes[0], columns):
-        plot_contributions(ratio, column=col, top=10, ax=ax,
+        used = ratio[col][ratio[col] > 0]  # as Table VII: no bar for unused features
+        plot_contributions(used, top=10, ax=ax,
                            color=_place_colour(col),
                            title=f"{col} vs rest")
         _rotate(ax)
