@@ -20,6 +20,7 @@ from skboostrange.experiments import (
     run_people_experiment,
     run_places_experiment,
 )
+from skboostrange.experiments._figures import write_figures
 from skboostrange.experiments._report import logger
 
 EXPERIMENTS = {
@@ -80,8 +81,6 @@ def main(argv=None):
             logger.info("== %s: %.1f s", name, time.perf_counter() - start)
             texts.append(text)
             if args.plots:
-                from skboostrange.experiments._figures import write_figures
-
                 paths = write_figures(name, report, args.plots)
                 logger.info("== %s: %d figures written to %s", name, len(paths), args.plots)
         if args.output:

@@ -10,7 +10,15 @@ from pathlib import Path
 
 import numpy as np
 
-from skboostrange._optional import import_optional
+from skboostrange.datasets import LEADER_SITUATION_NAMES
+from skboostrange.plotting import (
+    plot_confusion_matrix,
+    plot_contributions,
+    plot_leader_run,
+    plot_place_map,
+    plot_precision_recall,
+    plot_scan_segments,
+)
 
 __all__ = ["experiment_figures", "write_figures", "FIGURE_NAMES"]
 
@@ -24,9 +32,14 @@ FIGURE_NAMES = {
 
 def _new_figure(nrows=1, ncols=1, **kw):
     """A figure outside pyplot (no GUI, nothing to close) drawn by the Agg canvas."""
-    import_optional("matplotlib", extra="plots", purpose="writing the figures")
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+    try:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+    except ImportError as exc:  # pragma: no cover - depends on the environment
+        raise ImportError(
+            "writing the figures needs the optional package 'matplotlib': install it "
+            "with `pip install 'skboostrange[plots]'` (or `pip install matplotlib`)."
+        ) from exc
 
     fig = Figure(layout="constrained", **kw)
     FigureCanvasAgg(fig)
@@ -35,12 +48,6 @@ def _new_figure(nrows=1, ncols=1, **kw):
 
 
 def _people(report):
-    from skboostrange.plotting import (
-        plot_confusion_matrix,
-        plot_contributions,
-        plot_precision_recall,
-        plot_scan_segments,
-    )
 
     r = report.results
     y = r["y"]
@@ -130,11 +137,6 @@ def _window(segs, sel, truth, margin=2.5):
 
 
 def _places(report):
-    from skboostrange.plotting import (
-        plot_confusion_matrix,
-        plot_contributions,
-        plot_place_map,
-    )
 
     r = report.results
     cross = r["cross_building"]
@@ -167,9 +169,7 @@ def _places(report):
     fig, axes = _new_figure(1, len(columns), figsize=(4.6 * len(columns), 4.8))
     for ax, col in zip(axes[0], columns):
         used = ratio[col][ratio[col] > 0]  # as Table VII: no bar for unused features
-        plot_contributions(used, top=10, ax=ax,
-                           color=_place_colour(col),
-                           title=f"{col} vs rest")
+        plot_contributions(used, top=10, ax=ax, title=f"{col} vs rest")
         _rotate(ax)
     fig.suptitle(f"Places: the 10 features with the largest contribution ratio per binary "
                  f"classifier ({r['within_map']}, of 302)")
@@ -177,20 +177,7 @@ def _places(report):
     return figs
 
 
-def _place_colour(name):
-    from skboostrange.plotting import _PLACE_COLOURS
-
-    return _PLACE_COLOURS.get(name, "C0")
-
-
 def _leader(report):
-    from skboostrange.plotting import (
-        plot_confusion_matrix,
-        plot_contributions,
-        plot_leader_run,
-        plot_precision_recall,
-    )
-    from skboostrange.datasets import LEADER_SITUATION_NAMES
 
     r = report.results
     data = r["data"]
