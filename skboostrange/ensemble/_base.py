@@ -214,6 +214,22 @@ STUMP_FIELDS = (
 )
 
 
+def _doc_of_X(summary, section, output, x_note=""):
+    """Decorator: the numpydoc docstring of a method whose one parameter is ``X``.
+
+    ``summary``, then ``X`` (input samples, ``x_note`` appended to its description),
+    then the ``section`` ("Returns" or "Yields") holding ``output`` (a name and type
+    line and its indented description), as the prediction methods share them.
+    """
+    def decorate(method):
+        method.__doc__ = (f"{summary}\n\nParameters\n----------\n"
+                          f"X : array-like of shape (n_samples, n_features)\n"
+                          f"    Input samples{x_note}.\n\n"
+                          f"{section}\n{'-' * len(section)}\n{output}\n")
+        return method
+    return decorate
+
+
 class BaseStumpBoosting(ClassifierMixin, BaseEstimator, metaclass=ABCMeta):
     """Base class of the boosted decision-stump classifiers.
 
@@ -526,119 +542,57 @@ class BaseStumpBoosting(ClassifierMixin, BaseEstimator, metaclass=ABCMeta):
         return hasattr(self, "stump_features_") and hasattr(self, "estimator_weights_")
 
     # -------------------------------------------------------------- prediction
+    def _validated_scores(self, X):
+        return self._raw_scores(validate_predict_input(self, X))
+
+    @_doc_of_X("The boosted score of every sample.", "Returns", """\
+score : ndarray of shape (n_samples,) or (n_samples, n_classes)
+    Binary: positive means ``classes_[1]``; otherwise one column per class in
+    the order of ``classes_``, the largest for the predicted class. What the
+    score is for each estimator is given in its Notes.""", "; NaN marks a missing value")
     def decision_function(self, X):
-        """The boosted score of every sample.
+        return self._decision_from(self._validated_scores(X))
 
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples; NaN marks a missing value.
-
-        Returns
-        -------
-        score : ndarray of shape (n_samples,) or (n_samples, n_classes)
-            Binary: positive means ``classes_[1]``; otherwise one column per class in
-            the order of ``classes_``, the largest for the predicted class. What the
-            score is for each estimator is given in its Notes.
-        """
-        X = validate_predict_input(self, X)
-        return self._decision_from(self._raw_scores(X))
-
+    @_doc_of_X("Predict class labels.", "Returns", """\
+y : ndarray of shape (n_samples,)
+    The predicted classes.""")
     def predict(self, X):
-        """Predict class labels.
+        index = self._index_from(self._validated_scores(X))  # validates before classes_
+        return self.classes_[index]
 
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Returns
-        -------
-        y : ndarray of shape (n_samples,)
-            The predicted classes.
-        """
-        X = validate_predict_input(self, X)
-        return self.classes_[self._index_from(self._raw_scores(X))]
-
+    @_doc_of_X("Class probabilities from the boosted score.", "Returns", """\
+proba : ndarray of shape (n_samples, n_classes)
+    Rows sum to 1, columns in the order of ``classes_``; the argmax agrees with
+    :meth:`predict`. The mapping from scores is given in the estimator's Notes.""")
     def predict_proba(self, X):
-        """Class probabilities from the boosted score.
+        return self._proba_from(self._validated_scores(X))
 
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Returns
-        -------
-        proba : ndarray of shape (n_samples, n_classes)
-            Rows sum to 1, columns in the order of ``classes_``; the argmax agrees with
-            :meth:`predict`. The mapping from scores is given in the estimator's Notes.
-        """
-        X = validate_predict_input(self, X)
-        return self._proba_from(self._raw_scores(X))
-
+    @_doc_of_X("Logarithm of :meth:`predict_proba`.", "Returns", """\
+log_proba : ndarray of shape (n_samples, n_classes)
+    Log class probabilities (``-inf`` where a probability is 0).""")
     def predict_log_proba(self, X):
-        """Logarithm of :meth:`predict_proba`.
+        return self._log_proba_from(self._validated_scores(X))
 
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Returns
-        -------
-        log_proba : ndarray of shape (n_samples, n_classes)
-            Log class probabilities (``-inf`` where a probability is 0).
-        """
-        X = validate_predict_input(self, X)
-        return self._log_proba_from(self._raw_scores(X))
-
+    @_doc_of_X("Decision function after each round, in one cumulative pass over the "
+               "stumps.", "Yields", """\
+score : ndarray of shape (n_samples,) or (n_samples, n_classes)
+    :meth:`decision_function` of the first ``t`` rounds,
+    ``t = 1 .. n_estimators_``.""")
     def staged_decision_function(self, X):
-        """Decision function after each round, in one cumulative pass over the stumps.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Yields
-        ------
-        score : ndarray of shape (n_samples,) or (n_samples, n_classes)
-            :meth:`decision_function` of the first ``t`` rounds,
-            ``t = 1 .. n_estimators_``.
-        """
         for F in self._staged_raw_scores(X):
             yield self._decision_from(F.copy())
 
+    @_doc_of_X("Predicted classes after each round.", "Yields", """\
+y : ndarray of shape (n_samples,)
+    Predictions of the first ``t`` rounds.""")
     def staged_predict(self, X):
-        """Predicted classes after each round.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Yields
-        ------
-        y : ndarray of shape (n_samples,)
-            Predictions of the first ``t`` rounds.
-        """
         for F in self._staged_raw_scores(X):
             yield self.classes_[self._index_from(F)]
 
+    @_doc_of_X("Class probabilities after each round.", "Yields", """\
+proba : ndarray of shape (n_samples, n_classes)
+    Probabilities of the first ``t`` rounds.""")
     def staged_predict_proba(self, X):
-        """Class probabilities after each round.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Input samples.
-
-        Yields
-        ------
-        proba : ndarray of shape (n_samples, n_classes)
-            Probabilities of the first ``t`` rounds.
-        """
         for F in self._staged_raw_scores(X):
             yield self._proba_from(F)
 
