@@ -11,6 +11,42 @@ from libc.math cimport cos, sin, floor, INFINITY
 cdef double _BLOCK_VISITS = 4.0e6
 
 
+cdef inline bint _slab(double g, double d, double size, double* t_in,
+                       double* t_out) noexcept nogil:
+    """The ray parameters ``t_in <= t_out`` between which ``g + t * d`` lies in
+    ``[0, size)``, on one axis; False when it never does (``d == 0`` outside)."""
+    if d > 0:
+        t_in[0] = -g / d
+        t_out[0] = (size - g) / d
+    elif d < 0:
+        t_in[0] = (size - g) / d
+        t_out[0] = -g / d
+    elif 0.0 <= g < size:
+        t_in[0] = -INFINITY
+        t_out[0] = INFINITY
+    else:
+        return False
+    return True
+
+
+cdef inline void _axis_steps(double g, Py_ssize_t i, double d, Py_ssize_t* step,
+                             double* t_delta, double* t_next) noexcept nogil:
+    """Grid traversal along one axis from position ``g`` in cell ``i``, direction
+    ``d``: the cell step, the ray length per cell and to the next cell boundary."""
+    if d > 0:
+        step[0] = 1
+        t_delta[0] = 1.0 / d
+        t_next[0] = (i + 1 - g) * t_delta[0]
+    elif d < 0:
+        step[0] = -1
+        t_delta[0] = -1.0 / d
+        t_next[0] = (g - i) * t_delta[0]
+    else:
+        step[0] = 0
+        t_delta[0] = INFINITY
+        t_next[0] = INFINITY
+
+
 cdef inline double _cast_one(const unsigned char[:, ::1] blocked, Py_ssize_t height,
                              Py_ssize_t width, double gx, double gy, double angle,
                              double max_t) noexcept nogil:
@@ -34,27 +70,7 @@ cdef inline double _cast_one(const unsigned char[:, ::1] blocked, Py_ssize_t hei
         iy = <Py_ssize_t> floor(gy)
     else:
         # entry into the grid [0, w) x [0, h) by the slab method
-        if dx > 0:
-            tx0 = -gx / dx
-            tx1 = (w - gx) / dx
-        elif dx < 0:
-            tx0 = (w - gx) / dx
-            tx1 = -gx / dx
-        elif 0.0 <= gx < w:
-            tx0 = -INFINITY
-            tx1 = INFINITY
-        else:
-            return max_t
-        if dy > 0:
-            ty0 = -gy / dy
-            ty1 = (h - gy) / dy
-        elif dy < 0:
-            ty0 = (h - gy) / dy
-            ty1 = -gy / dy
-        elif 0.0 <= gy < h:
-            ty0 = -INFINITY
-            ty1 = INFINITY
-        else:
+        if not (_slab(gx, dx, w, &tx0, &tx1) and _slab(gy, dy, h, &ty0, &ty1)):
             return max_t
         t0 = tx0 if tx0 > ty0 else ty0
         t1 = tx1 if tx1 < ty1 else ty1
@@ -71,30 +87,8 @@ cdef inline double _cast_one(const unsigned char[:, ::1] blocked, Py_ssize_t hei
         iy = 0 if ey < 0.0 else (height - 1 if ey >= h else <Py_ssize_t> floor(ey))
     if blocked[iy, ix]:
         return t0
-    if dx > 0:
-        step_x = 1
-        t_delta_x = 1.0 / dx
-        t_max_x = (ix + 1 - gx) * t_delta_x
-    elif dx < 0:
-        step_x = -1
-        t_delta_x = -1.0 / dx
-        t_max_x = (gx - ix) * t_delta_x
-    else:
-        step_x = 0
-        t_delta_x = INFINITY
-        t_max_x = INFINITY
-    if dy > 0:
-        step_y = 1
-        t_delta_y = 1.0 / dy
-        t_max_y = (iy + 1 - gy) * t_delta_y
-    elif dy < 0:
-        step_y = -1
-        t_delta_y = -1.0 / dy
-        t_max_y = (gy - iy) * t_delta_y
-    else:
-        step_y = 0
-        t_delta_y = INFINITY
-        t_max_y = INFINITY
+    _axis_steps(gx, ix, dx, &step_x, &t_delta_x, &t_max_x)
+    _axis_steps(gy, iy, dy, &step_y, &t_delta_y, &t_max_y)
     # every step crosses one cell boundary: a ray crosses at most width + height of
     # them before it leaves the grid, so the bound only guards against rounding
     for n_steps in range(max_steps):
