@@ -16,6 +16,25 @@ cdef inline bint _goes_right(double x, double t, uint8_t nan_r) noexcept nogil:
     return x > t
 
 
+cdef inline void _add_leaf_values(const double[:, :] X, intp i, const intp[::1] features,
+                                  const double[::1] thresholds,
+                                  const uint8_t[::1] nan_right,
+                                  const double[:, ::1] left_values,
+                                  const double[:, ::1] right_values,
+                                  double* out_row) noexcept nogil:
+    """Add the leaf value of row ``i`` at every stump to ``out_row`` (K values)."""
+    cdef intp t, k, f, K = left_values.shape[1]
+    cdef const double* val
+    for t in range(features.shape[0]):
+        f = features[t]
+        if f >= 0 and _goes_right(X[i, f], thresholds[t], nan_right[t]):
+            val = &right_values[t, 0]
+        else:
+            val = &left_values[t, 0]
+        for k in range(K):
+            out_row[k] += val[k]
+
+
 def stumps_decision(const double[:, :] X, const intp[::1] features,
                     const double[::1] thresholds, const uint8_t[::1] nan_right,
                     const double[:, ::1] left_values, const double[:, ::1] right_values,
@@ -24,29 +43,16 @@ def stumps_decision(const double[:, :] X, const intp[::1] features,
     cdef intp n = X.shape[0], T = features.shape[0], K = left_values.shape[1]
     out_arr = np.zeros((n, K), dtype=np.float64)
     cdef double[:, ::1] out = out_arr
-    cdef intp i, t, k, f
-    cdef const double* val
+    cdef intp i
     if n_threads <= 1 or n < 256:
         with nogil:
             for i in range(n):
-                for t in range(T):
-                    f = features[t]
-                    if f >= 0 and _goes_right(X[i, f], thresholds[t], nan_right[t]):
-                        val = &right_values[t, 0]
-                    else:
-                        val = &left_values[t, 0]
-                    for k in range(K):
-                        out[i, k] += val[k]
+                _add_leaf_values(X, i, features, thresholds, nan_right, left_values,
+                                 right_values, &out[i, 0])
     else:
         for i in prange(n, nogil=True, num_threads=n_threads, schedule="static"):
-            for t in range(T):
-                f = features[t]
-                if f >= 0 and _goes_right(X[i, f], thresholds[t], nan_right[t]):
-                    val = &right_values[t, 0]
-                else:
-                    val = &left_values[t, 0]
-                for k in range(K):
-                    out[i, k] += val[k]
+            _add_leaf_values(X, i, features, thresholds, nan_right, left_values,
+                             right_values, &out[i, 0])
     return out_arr
 
 
