@@ -18,6 +18,22 @@ cdef inline bint _valid(double r, double range_min, double range_max) noexcept n
     return isfinite(r) and r > 0 and r >= range_min and r <= range_max
 
 
+cdef inline double _neighbour_range(const long long[::1] idx, const double[::1] rr,
+                                    Py_ssize_t pos, Py_ssize_t q, Py_ssize_t B, bint full,
+                                    Py_ssize_t max_gap, double range_max) noexcept nogil:
+    """Range of the valid beam at position ``q``, the neighbour of position ``pos``;
+    ``range_max`` when there is none (``q < 0``) or more than ``max_gap`` beams lie
+    between them (counted round the circle on a full scan)."""
+    if q < 0:
+        return range_max
+    cdef long long d = idx[pos] - idx[q]
+    if d < 0:
+        d = -d
+    if full and B - d < d:
+        d = B - d
+    return rr[q] if d <= max_gap + 1 else range_max
+
+
 def segment_kernel(const double[:, ::1] R, const double[::1] cosa, const double[::1] sina,
                    double range_min, double range_max, double jump_distance,
                    Py_ssize_t max_gap, Py_ssize_t min_points, Py_ssize_t max_points,
@@ -30,7 +46,7 @@ def segment_kernel(const double[:, ::1] R, const double[::1] cosa, const double[
     ranges, beams, prev_scan_ranges, offsets, scan_index, first, last, prev_r, next_r).
     """
     cdef Py_ssize_t S = R.shape[0], B = R.shape[1]
-    cdef Py_ssize_t s, i, nv, k, q, start, cnt, m = 0, npt = 0, nbrk, pstart, pos, nb, d
+    cdef Py_ssize_t s, i, nv, k, q, start, cnt, m = 0, npt = 0, nbrk, pstart, pos, nb
     cdef Py_ssize_t n_valid = 0
     cdef double jd2 = jump_distance * jump_distance, r, dx, dy, pr
     cdef bint use_first = first_prev.shape[0] == B
@@ -127,29 +143,13 @@ def segment_kernel(const double[:, ::1] R, const double[::1] cosa, const double[
                 scan[m] = s
                 pos = (pstart + start) % nv
                 first[m] = idx[pos]
-                # previous valid beam of the first point
-                if pos > 0 or full:
-                    q = pos - 1 if pos > 0 else nv - 1
-                    d = idx[pos] - idx[q]
-                    if d < 0:
-                        d = -d
-                    if full and B - d < d:
-                        d = B - d
-                    prv[m] = rr[q] if d <= max_gap + 1 else range_max
-                else:
-                    prv[m] = range_max
+                # the valid beams before the first point and after the last (-1: none)
+                q = pos - 1 if pos > 0 else (nv - 1 if full else -1)
+                prv[m] = _neighbour_range(idx, rr, pos, q, B, full, max_gap, range_max)
                 pos = (pstart + start + cnt - 1) % nv
                 last[m] = idx[pos]
-                if pos < nv - 1 or full:
-                    q = pos + 1 if pos < nv - 1 else 0
-                    d = idx[q] - idx[pos]
-                    if d < 0:
-                        d = -d
-                    if full and B - d < d:
-                        d = B - d
-                    nxt[m] = rr[q] if d <= max_gap + 1 else range_max
-                else:
-                    nxt[m] = range_max
+                q = pos + 1 if pos < nv - 1 else (0 if full else -1)
+                nxt[m] = _neighbour_range(idx, rr, pos, q, B, full, max_gap, range_max)
                 m += 1
         off[m] = npt
     return (pts_a[:npt], ran_a[:npt], beam_a[:npt], pscan_a[:npt], off_a[:m + 1], scan_a[:m],
