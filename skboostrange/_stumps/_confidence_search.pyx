@@ -202,30 +202,38 @@ cdef inline void _consider(_Feature* f, intp p, bint gentle, double tol) noexcep
             f.cut = (l + tol) * (1.0 + MARGIN)
 
 
+cdef inline void _store(intp j, double best, double threshold, uint8_t nan_r, double lp,
+                        double ln, double vp, double vn, double np_, double nn,
+                        double[::1] loss, double[::1] thr, uint8_t[::1] nan_right,
+                        double[:, ::1] sums) noexcept nogil:
+    """Feature ``j``'s result: its loss, threshold and NaN side, and the class weights
+    left of the threshold, of the valid values and of the NaNs (no stump: INFINITY,
+    NaN, 0 and no weight on the left)."""
+    loss[j] = best
+    thr[j] = threshold
+    nan_right[j] = nan_r
+    sums[j, 0] = lp
+    sums[j, 1] = ln
+    sums[j, 2] = vp
+    sums[j, 3] = vn
+    sums[j, 4] = np_
+    sums[j, 5] = nn
+
+
 cdef inline void _finish(_Feature* f, intp j, const double[:, ::1] xs, const double* pw,
                          bint gentle, double tol, double[::1] loss, double[::1] thr,
                          uint8_t[::1] nan_right, double[:, ::1] sums) noexcept nogil:
     if f.pos < 0:
-        loss[j] = INFINITY
-        thr[j] = NAN
-        nan_right[j] = 0
-        sums[j, 0] = 0.0
-        sums[j, 1] = 0.0
-    else:
-        if f.prev <= f.best + tol:
-            # an earlier threshold may be within the tolerance: the lowest wins
-            _first_within(f.o, f.bd, pw, f.pos, f.vp, f.vn, f.np_, f.nn, f.has_nan,
-                          gentle, f.best + tol, &f.pos, &f.blp, &f.bln)
-        loss[j] = f.best
-        thr[j] = _midpoint(xs[j, f.pos], xs[j, f.pos + 1])
-        nan_right[j] = (_nan_right(f.blp, f.bln, f.vp, f.vn, f.np_, f.nn, gentle)
-                        if f.has_nan else 0)
-        sums[j, 0] = f.blp
-        sums[j, 1] = f.bln
-    sums[j, 2] = f.vp
-    sums[j, 3] = f.vn
-    sums[j, 4] = f.np_
-    sums[j, 5] = f.nn
+        _store(j, INFINITY, NAN, 0, 0.0, 0.0, f.vp, f.vn, f.np_, f.nn, loss, thr,
+               nan_right, sums)
+        return
+    if f.prev <= f.best + tol:
+        # an earlier threshold may be within the tolerance: the lowest wins
+        _first_within(f.o, f.bd, pw, f.pos, f.vp, f.vn, f.np_, f.nn, f.has_nan,
+                      gentle, f.best + tol, &f.pos, &f.blp, &f.bln)
+    _store(j, f.best, _midpoint(xs[j, f.pos], xs[j, f.pos + 1]),
+           _nan_right(f.blp, f.bln, f.vp, f.vn, f.np_, f.nn, gentle) if f.has_nan else 0,
+           f.blp, f.bln, f.vp, f.vn, f.np_, f.nn, loss, thr, nan_right, sums)
 
 
 cdef void _scan_one(intp j, const double[:, ::1] xs, const int32_t[:, ::1] order,
@@ -391,25 +399,16 @@ def confidence_hist(const uint8_t[:, ::1] binned, const int32_t[::1] rows, bint 
                     if buf[b] <= bound:
                         pos = b
                         break
-            sums[j, 2] = vp
-            sums[j, 3] = vn
-            sums[j, 4] = np_
-            sums[j, 5] = nn
             if pos < 0:
-                loss[j] = INFINITY
-                thr[j] = NAN
-                nan_right[j] = 0
-                sums[j, 0] = 0.0
-                sums[j, 1] = 0.0
+                _store(j, INFINITY, NAN, 0, 0.0, 0.0, vp, vn, np_, nn, loss, thr,
+                       nan_right, sums)
             else:
                 lp = 0.0
                 ln = 0.0
                 for b in range(pos + 1):
                     lp = lp + H[2 * b]
                     ln = ln + H[2 * b + 1]
-                loss[j] = best
-                thr[j] = edges[j, pos]
-                nan_right[j] = _nan_right(lp, ln, vp, vn, np_, nn, gentle) if has_nan else 0
-                sums[j, 0] = lp
-                sums[j, 1] = ln
+                _store(j, best, edges[j, pos],
+                       _nan_right(lp, ln, vp, vn, np_, nn, gentle) if has_nan else 0,
+                       lp, ln, vp, vn, np_, nn, loss, thr, nan_right, sums)
         free(H)
