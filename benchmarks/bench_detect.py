@@ -15,49 +15,31 @@ import os
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
-import time  # noqa: E402
+
+from _bench import best, markdown, people_scans  # noqa: E402
 
 from skboostrange._detect import PeopleDetector, detect_people  # noqa: E402
-from skboostrange.datasets import (  # noqa: E402
-    get_data_home, load_leg_tracker, make_people_scans)
+from skboostrange.datasets import get_data_home  # noqa: E402
 from skboostrange.pretrained import load_pretrained  # noqa: E402
-from skboostrange.scans import LaserScans, segment_scans  # noqa: E402
-
-
-def best(fn, repeat):
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t)
-    return min(times), out
+from skboostrange.scans import segment_scans  # noqa: E402
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
-    home = get_data_home()
-    if home is not None and (home / "people" / "leg_tracker").is_dir():
-        data = load_leg_tracker(home)
-        scans = LaserScans.concatenate(data.scans, new_sequences=True)
-        source = f"leg_tracker bags ({scans.n_beams} beams, all {scans.n_scans} scans)"
-    else:
-        scans = make_people_scans(n_scans=2500, n_beams=768, random_state=0)
-        source = "simulated (make_people_scans, 768 beams)"
+    scans, source = people_scans(get_data_home())
     S = scans.n_scans
     t_load, model = best(lambda: load_pretrained("people"), args.repeat)
     t_seg, segs = best(lambda: segment_scans(scans), args.repeat)
     t_feat, X = best(lambda: model[0].transform(segs), args.repeat)
     t_cls, _ = best(lambda: model[-1].predict_proba(X), args.repeat)
     t_all, det = best(lambda: detect_people(scans, model=model), args.repeat)
-    print(f"Data: {source}; {len(segs)} segments, {len(det)} detections.\n")
-    print("| stage | seconds | scans/s | share of detect_people |")
-    print("|---|---:|---:|---:|")
-    for name, t in (("segment_scans", t_seg), ("features", t_feat),
-                    ("classification (predict_proba)", t_cls),
-                    ("detect_people (all, one batch)", t_all)):
-        print(f"| {name} | {t:.4f} | {S / t:,.0f} | {t / t_all:.2f} |")
+    print(f"Data: {source}; {S} scans, {len(segs)} segments, {len(det)} detections.\n")
+    rows = [(name, f"{t:.4f}", f"{S / t:,.0f}", f"{t / t_all:.2f}")
+            for name, t in (("segment_scans", t_seg), ("features", t_feat),
+                            ("classification (predict_proba)", t_cls),
+                            ("detect_people (all, one batch)", t_all))]
     for bs in (1, 10, 100):
         n = min(S, 2000 if bs == 1 else S)
         batches = [scans[i:i + bs] for i in range(0, n, bs)]
@@ -68,8 +50,9 @@ def main():
                 det.update(b)
 
         t, _ = best(stream, max(1, args.repeat // 2))
-        print(f"| PeopleDetector.update, batches of {bs} | {t:.4f} | {n / t:,.0f} | "
-              f"{(t / n) / (t_all / S):.2f} |")
+        rows.append((f"PeopleDetector.update, batches of {bs}", f"{t:.4f}", f"{n / t:,.0f}",
+                     f"{(t / n) / (t_all / S):.2f}"))
+    print(markdown(rows, ["stage", "seconds", "scans/s", "share of detect_people"]))
     print(f"\nload_pretrained('people'): {1000 * t_load:.1f} ms (best of {args.repeat})")
 
 

@@ -28,6 +28,7 @@ import math
 import time
 
 import numpy as np
+from _bench import markdown
 from sklearn.datasets import make_classification
 from sklearn.ensemble import AdaBoostClassifier
 from sklearn.model_selection import train_test_split
@@ -47,12 +48,6 @@ def timed(fn):
     c0, w0 = time.process_time(), time.perf_counter()
     out = fn()
     return time.process_time() - c0, time.perf_counter() - w0, out
-
-
-def table(header, rows):
-    out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
-    return "\n".join(out)
 
 
 def make_data(n_train, n_features, n_classes, seed):
@@ -145,16 +140,16 @@ def main():
     row("AdaBoostM2", K, t_m2, skk, m2.score(Xte, yte), sk_acck)
     r_m2 = per_round_cpu(lambda t: AdaBoostM2(n_estimators=t, n_jobs=1), Xtr, ytr, T)
     note = "" if sk_T == T else f" (scikit-learn timed on {sk_T} rounds, scaled to {T})"
-    print(table(header, rows))
+    print(markdown(rows, header))
     print(f"\nsklearn: AdaBoostClassifier(DecisionTreeClassifier(max_depth=1), "
           f"n_estimators={sk_T}){note}.\n")
 
     # cost of one round, presort excluded
-    print(table(
-        ["CPU ms per round", "ViolaJonesBoost (binary)", "StumpAdaBoost (binary)",
-         f"AdaBoostM2 (K={K})", "M2 / binary", "target"],
+    print(markdown(
         [["", f"{1e3 * r_vj:.1f}", f"{1e3 * r_sa:.1f}", f"{1e3 * r_m2:.1f}",
           f"{r_m2 / r_vj:.1f} / {r_m2 / r_sa:.1f}", f"<= {K}"]],
+        ["CPU ms per round", "ViolaJonesBoost (binary)", "StumpAdaBoost (binary)",
+         f"AdaBoostM2 (K={K})", "M2 / binary", "target"],
     ))
     # the kernel alone: one (n, K) pass against one (n,) pass, on the M2 data
     search = StumpSearch(np.ascontiguousarray(Xtr), np.ones(len(ytr)), n_threads=1)
@@ -215,7 +210,7 @@ def decision_list_table(sizes, K, rounds, seed, short):
     return (f"# SequentialDecisionList (defaults: cv=3, all {math.factorial(K)} orders, "
             f"{rounds} rounds per classifier) vs AdaBoostClassifier(DecisionTreeClassifier("
             f"max_depth=1), n_estimators={rounds}), K = {K}\n\n"
-            + table(header, rows)
+            + markdown(rows, header)
             + "\n\nOne core: threadpoolctl limits every library to one thread and the "
             "binary classifiers run with n_jobs=1; two cores: the defaults (the stump "
             "kernel on both cores; scikit-learn's stump boosting uses one). Held-out "
@@ -237,8 +232,8 @@ def small_datasets_table(rounds):
         )]
         rows.append([loader.__name__[5:], str(np.unique(y).size)]
                     + [f"{a:.3f}" for a in accs])
-    return table(["data", "K", f"AdaBoostM2 ({rounds})", f"SAMME ({rounds})",
-                  f"SequentialDecisionList ({rounds} per class)"], rows)
+    return markdown(rows, ["data", "K", f"AdaBoostM2 ({rounds})", f"SAMME ({rounds})",
+                           f"SequentialDecisionList ({rounds} per class)"])
 
 
 if __name__ == "__main__":

@@ -13,20 +13,9 @@ default stride on 2 cores; model files <= 200 KB; load_pretrained <= 50 ms.
 
 import argparse
 import os
-import time
 from importlib import resources
 
-import numpy as np
-
-
-def _best(fn, repeat):
-    best = np.inf
-    out = None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
+from _bench import best, markdown
 
 
 def main(argv=None):
@@ -55,31 +44,27 @@ def main(argv=None):
     # the per-cell rate: one scan per free cell on a band of the map
     band = grid.crop(rows=slice(0, max(1, grid.shape[0] // 8)))
     n_band = int(band.free.sum())
-    t_band, _ = _best(lambda: label_map(band, model, stride=1), 1)
+    t_band, _ = best(lambda: label_map(band, model, stride=1), 1)
     per_cell = t_band / max(n_band, 1)
     every_cell = per_cell * n_free
-    rows = []
+    rows = [(f"1 (extrapolated from {n_band:,} cells)", f"{n_free:,}", f"{every_cell:.1f}",
+             "1.000")]
     for stride in ((5, 3) if not args.quick else (8, 5)):
-        t, (image, cast) = _best(lambda: label_map(grid, model, stride=stride,
-                                                   return_classes=True),
-                                 1 if not args.quick else 2)
+        t, (image, cast) = best(lambda: label_map(grid, model, stride=stride,
+                                                  return_classes=True),
+                                1 if not args.quick else 2)
         assert (image[grid.free] > 0).all()
-        rows.append((stride, len(cast), t, t / every_cell))
-    print("| stride | scans cast | time (s) | time / one scan per cell |")
-    print("|---:|---:|---:|---:|")
-    print(f"| 1 (extrapolated from {n_band:,} cells) | {n_free:,} | {every_cell:.1f} | "
-          "1.000 |")
-    for stride, n_cast, t, ratio in rows:
-        print(f"| {stride} | {n_cast:,} | {t:.1f} | {ratio:.3f} |")
+        rows.append((stride, f"{len(cast):,}", f"{t:.1f}", f"{t / every_cell:.3f}"))
+    print(markdown(rows, ["stride", "scans cast", "time (s)", "time / one scan per cell"]))
 
-    print("\n| model | file size (KB) | load_pretrained (ms, best of 5) |")
-    print("|---|---:|---:|")
     root = resources.files("skboostrange.pretrained")
+    rows = []
     for m in available_pretrained():
         size = (root / f"{m}.skops").stat().st_size / 1024
-        t, _ = _best(lambda: load_pretrained(m), 5)
-        print(f"| {m} | {size:.0f} | {1000 * t:.1f} |")
-
+        t, _ = best(lambda: load_pretrained(m), 5)
+        rows.append((m, f"{size:.0f}", f"{1000 * t:.1f}"))
+    print()
+    print(markdown(rows, ["model", "file size (KB)", "load_pretrained (ms, best of 5)"]))
 
 if __name__ == "__main__":
     main()

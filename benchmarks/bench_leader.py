@@ -10,6 +10,7 @@ import time
 
 import numpy as np
 import pandas as pd
+from _bench import markdown
 
 from skboostrange.features import LeaderTrackFeatures
 
@@ -75,13 +76,8 @@ def main():
     print(f"LeaderTrackFeatures on {len(base):,} rows, {args.tracks:,} tracks, "
           f"best of {args.repeat} (single-threaded: CPU time is robust on a busy machine; "
           "'met' judges the wall-clock rate)\n")
-    head = ("smoother", "displacement_frame", "input row order", "wall s", "rows/s",
-            "CPU s", "rows/CPU-s", "target rows/s", "met")
-    print("| " + " | ".join(head) + " |")
-    print("|" + "|".join("---" for _ in head) + "|")
-    for r in rows:
-        print("| " + " | ".join(r) + " |")
-
+    print(markdown(rows, ["smoother", "displacement_frame", "input row order", "wall s",
+                          "rows/s", "CPU s", "rows/CPU-s", "target rows/s", "met"]))
 
 if __name__ == "__main__":
     main()

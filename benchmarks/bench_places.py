@@ -9,27 +9,12 @@ number of scans (the cost should grow linearly).
 
 import argparse
 import os
-import time
 
 import numpy as np
+from _bench import best, markdown
 
 from skboostrange.datasets import get_data_home, make_floor_plan
 from skboostrange.features import PlaceScanFeatures
-
-
-def best_time(fn, repeat):
-    best = np.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
-
-
-def table(header, rows):
-    out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
-    return "\n".join(out)
 
 
 def load_maps():
@@ -71,21 +56,21 @@ def main():
         t = PlaceScanFeatures().fit(X)
         if threadpool_limits is not None:
             with threadpool_limits(1):
-                sec = best_time(lambda: t.transform(X), args.repeat)
+                sec, _ = best(lambda: t.transform(X), args.repeat)
         else:
-            sec = best_time(lambda: t.transform(X), args.repeat)
+            sec, _ = best(lambda: t.transform(X), args.repeat)
         rows.append([n_beams, f"{len(X) / sec:,.0f}", f"{1e6 * sec / len(X):.1f}"])
-    print(table(["beams", "scans/s", "us/scan"], rows))
+    print(markdown(rows, ["beams", "scans/s", "us/scan"]))
     print()
     X = pool[360]
     rows = []
     for n in (1000, 5000, 20000):
         Xn = np.tile(X, (int(np.ceil(n / len(X))), 1))[:n]
         t = PlaceScanFeatures().fit(Xn)
-        sec = best_time(lambda: t.transform(Xn), args.repeat)
+        sec, _ = best(lambda: t.transform(Xn), args.repeat)
         rows.append([n, f"{sec:.3f}", f"{n / sec:,.0f}"])
     print("### Against the number of scans (360 beams)\n")
-    print(table(["scans", "seconds", "scans/s"], rows))
+    print(markdown(rows, ["scans", "seconds", "scans/s"]))
     print()
 
     print(f"## Ray casting ({source}, random free cells)\n")
@@ -98,21 +83,21 @@ def main():
             for grid in maps.values():
                 poses = grid.sample_poses("random", n_poses=max(args.scans // len(maps), 1),
                                           random_state=0)
-                sec += best_time(lambda: grid.simulate_scans(poses, n_beams=n_beams,
-                                                             n_jobs=n_jobs), args.repeat)
+                sec += best(lambda: grid.simulate_scans(poses, n_beams=n_beams,
+                                                        n_jobs=n_jobs), args.repeat)[0]
                 total += len(poses)
             cells.append(f"{total / sec:,.0f}")
         rows.append([n_beams, *cells])
-    print(table(["beams", "scans/s, 1 thread", f"scans/s, {threads} threads"], rows))
+    print(markdown(rows, ["beams", "scans/s, 1 thread", f"scans/s, {threads} threads"]))
     print()
     rows = []
     for name, grid in maps.items():
         poses = grid.sample_poses("random", n_poses=2000, random_state=0)
-        sec = best_time(lambda: grid.simulate_scans(poses, n_beams=360, n_jobs=1),
-                        args.repeat)
+        sec, _ = best(lambda: grid.simulate_scans(poses, n_beams=360, n_jobs=1),
+                      args.repeat)
         rows.append([name, f"{grid.shape[0]}x{grid.shape[1]}", f"{2000 / sec:,.0f}"])
     print("### Per map (360 beams, max range 30 m, 1 thread)\n")
-    print(table(["map", "cells", "scans/s"], rows))
+    print(markdown(rows, ["map", "cells", "scans/s"]))
 
 
 if __name__ == "__main__":

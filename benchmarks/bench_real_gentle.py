@@ -12,11 +12,10 @@ yardstick of a round. Run
 ``pip install -e ".[benchmarks]"``.
 """
 
-import argparse
-
 import numpy as np
-from bench_stump_adaboost import N_THREADS, markdown, timed_fit
-from sklearn.datasets import load_breast_cancer, make_classification
+from _bench import markdown
+from bench_stump_adaboost import opencv_boost, problems, timed_fit
+from sklearn.datasets import load_breast_cancer
 from sklearn.model_selection import train_test_split
 
 from skboostrange import StumpAdaBoost
@@ -28,31 +27,6 @@ def ours(algorithm, splitter):
         return model.fit(X, y)
 
     return fit, lambda m, X: m.predict(X)
-
-
-def opencv(algorithm):
-    try:
-        import cv2
-
-        cv2.ml  # noqa: B018 - the ml module left OpenCV 5
-    except (ImportError, AttributeError):
-        return None
-    boost_type = {"real": cv2.ml.BOOST_REAL, "gentle": cv2.ml.BOOST_GENTLE}[algorithm]
-
-    def fit(X, y, T):
-        model = cv2.ml.Boost_create()
-        model.setBoostType(boost_type)
-        model.setWeakCount(T)
-        model.setMaxDepth(1)
-        model.setWeightTrimRate(0.0)
-        model.setUseSurrogates(False)
-        model.train(X.astype(np.float32), cv2.ml.ROW_SAMPLE, y.astype(np.int32))
-        return model
-
-    def predict(model, X):
-        return model.predict(X.astype(np.float32))[1].ravel().astype(int)
-
-    return fit, predict
 
 
 def table(X, y, T, title):
@@ -70,7 +44,7 @@ def table(X, y, T, title):
     for algorithm in ("real", "gentle"):
         runs = {f"StumpAdaBoost {algorithm} exact": ours(algorithm, "exact"),
                 f"StumpAdaBoost {algorithm} hist": ours(algorithm, "hist"),
-                f"OpenCV Boost {algorithm.upper()} (depth 1)": opencv(algorithm)}
+                f"OpenCV Boost {algorithm.upper()} (depth 1)": opencv_boost(algorithm.upper())}
         results = {}
         for name, peer in runs.items():
             if peer is None:
@@ -91,17 +65,10 @@ def table(X, y, T, title):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="5,000 x 100 instead")
-    args = parser.parse_args()
-    n, d, T = (5_000, 100, 100) if args.quick else (20_000, 300, 100)
-    print(f"threads: {N_THREADS}")
-    X, y = make_classification(n_samples=n, n_features=d, n_informative=30,
-                               n_redundant=20, flip_y=0.05, random_state=0)
+    (n, d, T), (X, y) = problems(__doc__.splitlines()[0])
     table(X, y, T, f"Real and Gentle AdaBoost, make_classification {n:,} x {d}, {T} rounds")
     Xb, yb = load_breast_cancer(return_X_y=True)
     table(Xb, yb, T, f"Real and Gentle AdaBoost, breast cancer (569 x 30), {T} rounds")
-
 
 if __name__ == "__main__":
     main()

@@ -9,29 +9,19 @@ Single process, single thread; each timing is the best of ``--repeat`` runs.
 
 import argparse
 import sys
-import time
 from pathlib import Path
 
-import numpy as np
+from _bench import best, markdown, people_scans
 
-from skboostrange.datasets import get_data_home, load_leg_tracker, make_people_scans
+from skboostrange.datasets import get_data_home
 from skboostrange.features import segment_features
 from skboostrange.features import SEGMENT_FEATURE_NAMES
-from skboostrange.scans import LaserScans, iter_rosbag, segment_scans
+from skboostrange.scans import iter_rosbag, segment_scans
 
 # the numpy reference implementations the tests compare the kernels with
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from reference.segment_features import features_numpy  # noqa: E402
 from reference.segmentation import segment_scans_numpy  # noqa: E402
-
-
-def best(fn, repeat):
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t)
-    return min(times), out
 
 
 def main():
@@ -40,9 +30,9 @@ def main():
     args = parser.parse_args()
     home = get_data_home()
     rows = []
+    scans, source = people_scans(home)
     if home is not None and (home / "people" / "leg_tracker").is_dir():
         folder = home / "people" / "leg_tracker"
-        source = "leg_tracker bags (768 beams, 270 deg)"
         bags = sorted(folder.glob("positive_*_extracted.bag"))
 
         def read_all():
@@ -57,10 +47,6 @@ def main():
 
         t, n = best(read_all, max(1, args.repeat // 3))
         rows.append(("read ROS1 bags (rosbags AnyReader)", n, t))
-        scans = LaserScans.concatenate(load_leg_tracker(home).scans, new_sequences=True)
-    else:
-        source = "simulated (make_people_scans, 768 beams)"
-        scans = make_people_scans(n_scans=2500, n_beams=768, random_state=0)
     S = scans.n_scans
 
     t_seg, segs = best(lambda: segment_scans(scans), args.repeat)
@@ -81,10 +67,8 @@ def main():
 
     print(f"Data: {source}; {S} scans, {len(segs)} segments "
           f"({len(segs) / S:.1f} per scan), {len(segs.points) / S:.0f} points per scan.\n")
-    print("| step | scans | seconds | scans/s |")
-    print("|---|---:|---:|---:|")
-    for name, n, t in rows:
-        print(f"| {name} | {n} | {t:.4f} | {n / t:,.0f} |")
+    print(markdown([(name, n, f"{t:.4f}", f"{n / t:,.0f}") for name, n, t in rows],
+                   ["step", "scans", "seconds", "scans/s"]))
     print("\nTarget (DESIGN.md): segmentation + 14 features >= 10,000 scans/s on one core.")
 
 

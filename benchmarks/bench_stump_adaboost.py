@@ -9,9 +9,9 @@ our time). Run ``python benchmarks/bench_stump_adaboost.py``
 
 import argparse
 import pickle
-import time
 
 import numpy as np
+from _bench import best, markdown
 from joblib import cpu_count
 from sklearn.datasets import load_breast_cancer, make_classification
 from sklearn.ensemble import AdaBoostClassifier
@@ -23,22 +23,11 @@ from skboostrange import StumpAdaBoost
 N_THREADS = cpu_count()  # the cores the process may use (affinity, cgroup quotas)
 
 
-def timed(fn, repeat=1):
-    """Best wall time of ``repeat`` runs (the least disturbed by the rest of the machine)."""
-    best = np.inf
-    out = None
-    for _ in range(repeat):
-        t = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t)
-    return best, out
-
-
 def timed_fit(fn):
     """Best of three runs for fits under 5 s, one run for slower ones."""
-    seconds, out = timed(fn)
+    seconds, out = best(fn)
     if seconds < 5.0:
-        again, out = timed(fn, repeat=2)
+        again, out = best(fn, repeat=2)
         seconds = min(seconds, again)
     return seconds, out
 
@@ -58,7 +47,9 @@ def sklearn_stumps():
     return fit, lambda m, X: m.predict(X)
 
 
-def opencv_boost():
+def opencv_boost(boost_type="DISCRETE"):
+    """OpenCV's ``cv2.ml.Boost`` of ``boost_type`` ("DISCRETE", "REAL", "GENTLE") with
+    depth-1 trees and no weight trimming; None without OpenCV's ml module."""
     try:
         import cv2
 
@@ -68,7 +59,7 @@ def opencv_boost():
 
     def fit(X, y, T):
         model = cv2.ml.Boost_create()
-        model.setBoostType(cv2.ml.BOOST_DISCRETE)
+        model.setBoostType(getattr(cv2.ml, f"BOOST_{boost_type}"))
         model.setWeakCount(T)
         model.setMaxDepth(1)
         model.setWeightTrimRate(0.0)
@@ -106,12 +97,6 @@ def peers():
     return {k: v for k, v in table.items() if v is not None}
 
 
-def markdown(rows, header):
-    out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    out += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
-    return "\n".join(out)
-
-
 def fit_table(X, y, T, title):
     Xtr, Xte, ytr, yte = train_test_split(X, y, test_size=0.25, random_state=0, stratify=y)
     results = {}
@@ -143,7 +128,7 @@ def scaling_table(n, d, T):
         X = rng.normal(size=(cfg["n"], cfg["d"]))
         y = (X[:, :5].sum(axis=1) + rng.normal(size=cfg["n"]) > 0).astype(int)
         for splitter in ("exact", "hist"):
-            s, _ = timed(lambda: StumpAdaBoost(cfg["T"], splitter=splitter).fit(X, y),
+            s, _ = best(lambda: StumpAdaBoost(cfg["T"], splitter=splitter).fit(X, y),
                          repeat=2)
             per = s / (cfg["n"] * cfg["d"] * cfg["T"]) * 1e9
             rows.append((splitter, cfg["n"], cfg["d"], cfg["T"], f"{s:.3f}", f"{per:.2f}"))
@@ -160,8 +145,8 @@ def latency_table(X, y, T):
     many = np.ascontiguousarray(np.resize(X, (10_000, X.shape[1])))
     rows = []
     for name, m in (("StumpAdaBoost", model), ("sklearn AdaBoost (stumps)", sk)):
-        t1, _ = timed(lambda: [m.predict(one) for _ in range(200)], repeat=3)
-        tm, _ = timed(lambda: m.predict(many), repeat=3)
+        t1, _ = best(lambda: [m.predict(one) for _ in range(200)], repeat=3)
+        tm, _ = best(lambda: m.predict(many), repeat=3)
         rows.append((name, f"{t1 / 200 * 1e6:.1f}", f"{tm * 1e3:.2f}",
                      f"{len(pickle.dumps(m)) / 1024:.1f}"))
     print(f"\n### Prediction with {T} stumps, {X.shape[1]} features\n")
@@ -169,20 +154,26 @@ def latency_table(X, y, T):
                           "pickled size (KiB)"]))
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def problems(description):
+    """The data of this benchmark and of ``bench_real_gentle.py``, after parsing the
+    command line (``--quick``): ``(n, d, T)`` and the make_classification problem."""
+    parser = argparse.ArgumentParser(description=description)
     parser.add_argument("--quick", action="store_true", help="5,000 x 100 instead")
     args = parser.parse_args()
     n, d, T = (5_000, 100, 100) if args.quick else (20_000, 300, 100)
     print(f"threads: {N_THREADS}")
     X, y = make_classification(n_samples=n, n_features=d, n_informative=30,
                                n_redundant=20, flip_y=0.05, random_state=0)
+    return (n, d, T), (X, y)
+
+
+def main():
+    (n, d, T), (X, y) = problems(__doc__.splitlines()[0])
     fit_table(X, y, T, f"Fit, make_classification {n:,} x {d}, {T} rounds")
     Xb, yb = load_breast_cancer(return_X_y=True)
     fit_table(Xb, yb, T, f"Fit, breast cancer (569 x 30, real), {T} rounds")
     scaling_table(n, d, T)
     latency_table(X, y, T)
-
 
 if __name__ == "__main__":
     main()
