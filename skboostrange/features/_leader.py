@@ -15,6 +15,7 @@ from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted, validate_data
 
+from skboostrange._validation import check_finite
 from skboostrange.features import _leader_kernels as _kernels
 
 __all__ = ["LeaderTrackFeatures"]
@@ -353,14 +354,10 @@ class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
             values = frame[name].to_numpy(dtype=np.float64)
         except (TypeError, ValueError) as exc:
             raise ValueError(f"Column {name!r} ({role}) must be numeric: {exc}") from None
-        bad = ~np.isfinite(values)
-        if bad.any():
-            row = int(np.flatnonzero(bad)[0])
-            raise ValueError(
-                f"Column {name!r} ({role}) has {int(bad.sum())} missing or infinite "
-                f"value(s), the first in row {row}; drop or fill them before computing "
-                "leader features."
-            )
+        check_finite(lambda count, row: (
+            f"Column {name!r} ({role}) has {count} missing or infinite value(s), the "
+            f"first in row {row}; drop or fill them before computing leader features."),
+            values)
         return values
 
     def _compute(self, frame, names):

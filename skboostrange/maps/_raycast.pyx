@@ -2,6 +2,8 @@
 
 import numpy as np
 
+from skboostrange._validation import check_finite
+
 from cpython.exc cimport PyErr_CheckSignals
 from cython.parallel cimport prange
 from libc.math cimport cos, sin, floor, INFINITY
@@ -132,24 +134,16 @@ cdef void _cast_block(const unsigned char[:, ::1] blocked, const double[::1] gx,
 
 
 def _check_poses(gx, gy, theta):
-    bad = ~(np.isfinite(gx) & np.isfinite(gy) & np.isfinite(theta))
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        raise ValueError(
-            f"poses must be finite; {int(bad.sum())} pose(s) are not, the first is pose "
-            f"{i}: grid position ({float(gx[i])!r}, {float(gy[i])!r}) (the pose minus "
-            f"the map origin, over the resolution), heading {float(theta[i])!r}."
-        )
+    check_finite(lambda count, i: (
+        f"poses must be finite; {count} pose(s) are not, the first is pose {i}: grid "
+        f"position ({float(gx[i])!r}, {float(gy[i])!r}) (the pose minus the map origin, "
+        f"over the resolution), heading {float(theta[i])!r}."), gx, gy, theta)
 
 
 def _check_angles(angles):
-    bad = ~np.isfinite(angles)
-    if bad.any():
-        k = int(np.flatnonzero(bad)[0])
-        raise ValueError(
-            f"angles must be finite; {int(bad.sum())} beam angle(s) are not, the first "
-            f"is beam {k}: {float(angles[k])!r} (check angle_min)."
-        )
+    check_finite(lambda count, k: (
+        f"angles must be finite; {count} beam angle(s) are not, the first is beam {k}: "
+        f"{float(angles[k])!r} (check angle_min)."), angles)
 
 
 def cast_rays(blocked, gx, gy, theta, angles, max_t, scale, int n_threads=0):
