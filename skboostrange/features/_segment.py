@@ -205,15 +205,20 @@ class SegmentFeatures(TransformerMixin, BaseEstimator):
 
     Examples
     --------
+    A leg detector: two features of the labelled segments of simulated scans, then
+    boosted stumps.
+
+    >>> from sklearn.pipeline import make_pipeline
     >>> from skboostrange.datasets import make_people_scans
-    >>> from skboostrange.scans import segment_scans
+    >>> from skboostrange.ensemble import StumpAdaBoost
     >>> from skboostrange.features import SegmentFeatures
-    >>> segs = segment_scans(make_people_scans(n_scans=2, n_sequences=1,
-    ...                                      random_state=0))
-    >>> sf = SegmentFeatures(features=["width", "radius"]).fit(segs)
-    >>> sf.get_feature_names_out().tolist()
+    >>> from skboostrange.scans import label_segments, segment_scans
+    >>> segs = segment_scans(make_people_scans(n_scans=20, random_state=0))
+    >>> model = make_pipeline(SegmentFeatures(features=["width", "radius"]),
+    ...                       StumpAdaBoost(n_estimators=5))
+    >>> model.fit(segs, label_segments(segs))[0].get_feature_names_out().tolist()
     ['width', 'radius']
-    >>> sf.transform(segs).shape == (len(segs), 2)
+    >>> model[0].transform(segs).shape == (len(segs), 2)
     True
     """
 
