@@ -10,25 +10,8 @@ import numpy as np
 def polygon_moments_numpy(x, y):
     """Area, perimeter, centroid and central moments up to order 3 of closed polygons.
 
-    Row ``i`` of ``x`` and ``y`` holds the vertices of polygon ``i`` in order (the last
-    vertex joins the first). The moments are those of the enclosed region,
-    ``mu_pq = integral (x - cx)^p (y - cy)^q dA``, computed exactly by Green's theorem
-    with the vertices moved to the centroid first (for precision). Polygons are
-    expected counter-clockwise (a clockwise polygon gets the negated signed moments; its
-    area is returned as the absolute value).
-
-    Parameters
-    ----------
-    x, y : ndarray of shape (n, m)
-        Vertex coordinates.
-
-    Returns
-    -------
-    moments : dict of str -> ndarray of shape (n,)
-        ``area`` (absolute), ``perimeter`` (closed), ``cx``, ``cy`` (area centroid; the
-        vertex mean for degenerate polygons), ``mu00`` .. ``mu03`` (central moments,
-        signs normalised to a counter-clockwise orientation) and ``valid`` (area
-        larger than ``1e-12`` times the squared perimeter).
+    The inputs and outputs of ``skboostrange.features._polygon.polygon_moments`` (see
+    its docstring), computed on whole arrays instead of one polygon at a time.
     """
     x = np.asarray(x, dtype=np.float64)
     y = np.asarray(y, dtype=np.float64)
