@@ -118,12 +118,42 @@ def _check_report(report, data):
             < summary.loc["heuristic (jump 0.30 m)", "total_error_%"])
     text = str(report)
     assert "Confusion matrix" in text and "paper" in text
+    # leave-one-domain-out section: one row per held-out domain, then mean and worst
+    lodo = res["leave_one_domain_out"]
+    assert list(lodo.index[-2:]) == ["mean", "worst"]
+    per = lodo.drop(index=["mean", "worst"])
+    assert all(d.startswith("sim:") for d in per.index) == (data == "simulated")
+    if data == "leg_tracker":
+        assert {f"positive_{i}" for i in (1, 2, 3, 4, 6, 7)} <= set(per.index)
+    for col in ("average_precision", "precision", "recall"):
+        assert lodo.loc["mean", col] == pytest.approx(per[col].mean())
+        assert lodo.loc["worst", col] == pytest.approx(per[col].min())
+        assert per[col].between(0, 1).all()
+    assert "leave one domain out" in text
 
 
 def test_experiment_quick_simulated():
     report = run_people_experiment(simulated=True, quick=True, random_state=0)
     _check_report(report, "simulated")
     assert "simulated" in report.sections[0][1]
+    # one held-out domain recomputed by hand: train on the others, score it
+    from sklearn.metrics import average_precision_score
+
+    from skboostrange.experiments._people import (_LODO_ROUNDS, _LODO_SCAN_STEP,
+                                                  _LODO_SIM_SCANS)
+    from skboostrange.pretrained import _train_people as tp
+    segs, y, domains, testable = tp.people_domains(
+        real=False, n_sim_scans=_LODO_SIM_SCANS[True], scan_step=_LODO_SCAN_STEP[True],
+        random_state=0)
+    held = testable[0]
+    w = tp.domain_weights(y, domains, tp.SIM_SHARE)
+    tr = domains != held
+    m = tp.make_people_model(n_estimators=_LODO_ROUNDS[True])
+    m.fit(segs[tr], y[tr], boost__sample_weight=w[tr])
+    ap = average_precision_score(y[~tr], m.predict_proba(segs[~tr])[:, 1])
+    lodo = report.results["leave_one_domain_out"]
+    assert lodo.loc[held, "average_precision"] == pytest.approx(ap)
+    assert lodo.loc[held, "n_test"] == (~tr).sum()
 
 
 @needs_rosbags

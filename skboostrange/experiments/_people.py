@@ -161,6 +161,23 @@ def _cross_validate(make_model, segs, y, folds, n_folds):
     return pred, pd.concat(contributions, axis=1).mean(axis=1)
 
 
+#: Subsample of the leave-one-domain-out section, by ``quick``: real scan step,
+#: scans per simulated sensor, boosting rounds.
+_LODO_SCAN_STEP = {True: 8, False: 6}
+_LODO_SIM_SCANS = {True: 40, False: 60}
+_LODO_ROUNDS = {True: 50, False: 100}
+
+
+def _domain_transfer(home, use_real, quick, random_state):
+    """Leave-one-domain-out table of the shipped configuration on a subsample."""
+    from skboostrange.pretrained._train_people import people_domains, validate_people_model
+
+    samples = people_domains(home, real=use_real, n_sim_scans=_LODO_SIM_SCANS[quick],
+                             scan_step=_LODO_SCAN_STEP[quick], random_state=random_state)
+    table, _ = validate_people_model(samples, n_estimators=_LODO_ROUNDS[quick])
+    return table
+
+
 def run_people_experiment(data_home=None, *, simulated=None, quick=False, random_state=0,
                           verbose=0):
     """People detection with boosted segment features (Arras et al. 2007, Sec. V).
@@ -319,7 +336,21 @@ def run_people_experiment(data_home=None, *, simulated=None, quick=False, random
                "the jump features (4, 5), which describe the background as much as the "
                "segment, to "
                f"{rows['AdaBoost T=100, no jumps (4, 5)']['total_error_%']:.2f} %.")
+    lodo = _domain_transfer(home, use_real, quick, random_state)
+    log(f"leave-one-domain-out: mean AP {lodo.loc['mean', 'average_precision']:.3f}, "
+        f"worst {lodo.loc['worst', 'average_precision']:.3f}")
+    report.add("Transfer to unseen lidars and recordings (leave one domain out)",
+               "The shipped detector's configuration (skboostrange.pretrained, see its "
+               "model card), trained on all domains but one and scored on the held-out "
+               "one: each recording, and each simulated sensor model of PEOPLE_SENSORS. "
+               f"A subsample (every {_LODO_SCAN_STEP[quick]}th real scan, "
+               f"{_LODO_SIM_SCANS[quick]} scans per simulated sensor, "
+               f"{_LODO_ROUNDS[quick]} rounds), so the figures are close to, not equal "
+               "to, the model card's.")
+    report.add("Leave-one-domain-out average precision, precision and recall",
+               lodo.astype(float).round(4))
     report.results.update(summary=summary, confusion=confusion, contributions=contributions,
+                          leave_one_domain_out=lodo,
                           top_features=list(top.index),
                           data="leg_tracker" if use_real else "simulated",
                           n_persons=int(y.sum()), n_no_persons=int((y == 0).sum()),

@@ -116,7 +116,8 @@ def _sim_parts(n_scans, random_state):
     return parts
 
 
-def people_domains(data_home=None, *, n_sim_scans=300, scan_step=1, random_state=SEED):
+def people_domains(data_home=None, *, real=True, n_sim_scans=300, scan_step=1,
+                   random_state=SEED):
     """Samples of the people detector with their domain.
 
     Real domains, one per recording (``load_leg_tracker``): a positive bag holds its
@@ -131,6 +132,8 @@ def people_domains(data_home=None, *, n_sim_scans=300, scan_step=1, random_state
     ----------
     data_home : str or path-like, default=None
         The recorded-data folder; without it only the simulated domains are built.
+    real : bool, default=True
+        Include the recorded bags when they are found (False: simulated domains only).
     n_sim_scans : int, default=300
         Scans per simulated domain.
     scan_step : int, default=1
@@ -147,7 +150,7 @@ def people_domains(data_home=None, *, n_sim_scans=300, scan_step=1, random_state
         The domains holding both classes (the ones held out by the study).
     """
     parts = []
-    home = get_data_home(data_home)
+    home = get_data_home(data_home) if real else None
     if home is not None and (Path(home) / "people" / "leg_tracker").is_dir():
         parts += _real_parts(home, scan_step)
     parts += _sim_parts(n_sim_scans, random_state)
