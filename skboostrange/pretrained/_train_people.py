@@ -29,16 +29,20 @@ __all__ = ["PEOPLE_FEATURES", "make_people_model", "people_domains",
 log = logging.getLogger(__name__)
 
 #: Features of the shipped model, chosen by leave-one-domain-out validation (see the
-#: model card): the jump features (4, 5) describe a recording's background and are
-#: left out; see ``people_domain_study`` for the other candidates.
-PEOPLE_FEATURES = [f for f in SEGMENT_FEATURE_NAMES if f not in ("jump_prev", "jump_next")]
+#: model card): all 14. With the jump features (4, 5) both the mean and the worst
+#: held-out average precision are higher than without them, at the shipped simulated
+#: share; see ``people_domain_study`` for the other candidates.
+PEOPLE_FEATURES = list(SEGMENT_FEATURE_NAMES)
 
 #: Leg annotations: a segment whose centroid lies within this radius of an annotated
 #: leg position is a leg.
 LABEL_RADIUS = 0.1
-#: Segments of the positive bags this far outside the annotated window (|bearing| >
-#: 30 degrees or range > 6 m; the window is +-15 degrees, < 5 m) are used as negatives.
-FAR_BEARING, FAR_RANGE = np.radians(30.0), 6.0
+#: Segments of the positive bags more than 30 degrees off the sensor's axis but
+#: within 5 m are used as negatives (the annotated window is +-15 degrees, < 5 m):
+#: outside the window, so not people, and in the positives' range band, so that
+#: range-dependent features (point count, width, ...) cannot separate the classes by
+#: range alone; that band lifts the held-out average precision (see the model card).
+FAR_BEARING, NEGATIVE_MAX_RANGE = np.radians(30.0), 5.0
 
 SEED = 0
 
@@ -75,6 +79,16 @@ def make_people_model(features=None, n_estimators=150):
     ])
 
 
+def _positive_bag_samples(segs):
+    """Legs and the negatives of a positive bag: (Segments, y)."""
+    y = label_segments(segs, radius=LABEL_RADIUS)
+    c = segs.centroids
+    negative = ((np.abs(np.arctan2(c[:, 1], c[:, 0])) > FAR_BEARING)
+                & (np.hypot(c[:, 0], c[:, 1]) < NEGATIVE_MAX_RANGE) & (y == 0))
+    keep = (y == 1) | negative
+    return segs[keep], y[keep]
+
+
 def _real_parts(data_home, scan_step=1):
     """(domain, Segments, y) of the leg_tracker bags."""
     data = load_leg_tracker(data_home)
@@ -83,12 +97,7 @@ def _real_parts(data_home, scan_step=1):
         scans = scans[::scan_step]
         segs = segment_scans(scans)
         if positive:
-            y = label_segments(segs, radius=LABEL_RADIUS)
-            c = segs.centroids
-            far = (np.abs(np.arctan2(c[:, 1], c[:, 0])) > FAR_BEARING) | (
-                np.hypot(c[:, 0], c[:, 1]) > FAR_RANGE)
-            keep = (y == 1) | far
-            parts.append((name, segs[keep], y[keep]))
+            parts.append((name, *_positive_bag_samples(segs)))
         else:
             parts.append((name, segs, np.zeros(len(segs), dtype=np.int64)))
     return parts
@@ -121,10 +130,10 @@ def people_domains(data_home=None, *, real=True, n_sim_scans=300, scan_step=1,
     """Samples of the people detector with their domain.
 
     Real domains, one per recording (``load_leg_tracker``): a positive bag holds its
-    annotated leg segments (positives) and its segments far outside the annotated
-    window (negatives: more than 30 degrees off the sensor's axis or beyond 6 m,
-    where the window is +-15 degrees and < 5 m); each ``negative_2`` topic holds
-    negatives only. Simulated domains, one per sensor of ``PEOPLE_SENSORS``
+    annotated leg segments (positives) and its segments outside the annotated window
+    but in its range band (negatives: more than 30 degrees off the sensor's axis and
+    nearer than 5 m, where the window is +-15 degrees and < 5 m); each
+    ``negative_2`` topic holds negatives only. Simulated domains, one per sensor of ``PEOPLE_SENSORS``
     (``sim:NAME``, ``randomize=True``), and four of random geometries
     (``sim:random0..3``).
 
@@ -223,7 +232,7 @@ def people_domain_study(data_home=None, *, candidates=None, n_sim_scans=300, sca
         all14 = list(SEGMENT_FEATURE_NAMES)
         candidates = {
             "all 14": all14,
-            "no jumps": PEOPLE_FEATURES,
+            "no jumps": [f for f in all14 if f not in ("jump_prev", "jump_next")],
         }
     segs, y, domains, testable = (people_domains(data_home, n_sim_scans=n_sim_scans,
                                                  scan_step=scan_step)
@@ -259,7 +268,7 @@ def check_subsets(data_home=None):
     subsets : dict of str to (Segments, y)
         ``"sim:lidar360_05deg"`` and ``"sim:hokuyo_86deg"`` (seeded simulator calls,
         always available) and, with the recorded data, ``"positive_2"`` (every 4th
-        scan, positives and far negatives as in :func:`people_domains`).
+        scan, positives and negatives as in :func:`people_domains`).
     """
     out = {}
     for k, name in enumerate(("lidar360_05deg", "hokuyo_86deg")):
@@ -273,13 +282,7 @@ def check_subsets(data_home=None):
         if importlib.util.find_spec("rosbags") is not None:
             data = load_leg_tracker(home, bags=["positive_2"])
             scans = data.scans[0][::4]
-            segs = segment_scans(scans)
-            y = label_segments(segs, radius=LABEL_RADIUS)
-            c = segs.centroids
-            far = (np.abs(np.arctan2(c[:, 1], c[:, 0])) > FAR_BEARING) | (
-                np.hypot(c[:, 0], c[:, 1]) > FAR_RANGE)
-            keep = (y == 1) | far
-            out["positive_2"] = (segs[keep], y[keep])
+            out["positive_2"] = _positive_bag_samples(segment_scans(scans))
     return out
 
 
