@@ -164,8 +164,8 @@ def _cross_validate(make_model, segs, y, folds, n_folds):
 #: Subsample of the leave-one-domain-out section, by ``quick``: real scan step,
 #: scans per simulated sensor, boosting rounds.
 _LODO_SCAN_STEP = {True: 8, False: 6}
-_LODO_SIM_SCANS = {True: 40, False: 60}
-_LODO_ROUNDS = {True: 50, False: 100}
+_LODO_SIM_SCANS = {True: 40, False: 40}
+_LODO_ROUNDS = {True: 50, False: 60}
 
 
 def _domain_transfer(home, use_real, quick, random_state):
