@@ -345,8 +345,9 @@ def run_people_experiment(data_home=None, *, simulated=None, quick=False, random
                "one: each recording, and each simulated sensor model of PEOPLE_SENSORS. "
                f"A subsample (every {_LODO_SCAN_STEP[quick]}th real scan, "
                f"{_LODO_SIM_SCANS[quick]} scans per simulated sensor, "
-               f"{_LODO_ROUNDS[quick]} rounds), so the figures are close to, not equal "
-               "to, the model card's.")
+               f"{_LODO_ROUNDS[quick]} rounds): the figures scatter around the model "
+               "card's by a few hundredths on the mean and more per domain, and a "
+               "simulated sensor whose few scans hold only one class is not held out.")
     report.add("Leave-one-domain-out average precision, precision and recall",
                lodo.astype(float).round(4))
     report.results.update(summary=summary, confusion=confusion, contributions=contributions,
