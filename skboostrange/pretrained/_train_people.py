@@ -133,9 +133,9 @@ def people_domains(data_home=None, *, real=True, n_sim_scans=300, scan_step=1,
     annotated leg segments (positives) and its segments outside the annotated window
     but in its range band (negatives: more than 30 degrees off the sensor's axis and
     nearer than 5 m, where the window is +-15 degrees and < 5 m); each
-    ``negative_2`` topic holds negatives only. Simulated domains, one per sensor of ``PEOPLE_SENSORS``
-    (``sim:NAME``, ``randomize=True``), and four of random geometries
-    (``sim:random0..3``).
+    ``negative_2`` topic holds negatives only. Simulated domains, one per sensor of
+    ``PEOPLE_SENSORS`` (``sim:NAME``, ``randomize=True``), and four of random
+    geometries (``sim:random0..3``).
 
     Parameters
     ----------
