@@ -232,3 +232,20 @@ def test_nan_goes_to_the_heavier_side_for_a_feature_without_nan_at_fit():
     Xn = X[:3].copy()
     Xn[:, j] = np.nan
     assert np.isfinite(clf.decision_function(Xn)).all()
+
+
+@pytest.mark.parametrize("verbose, n_lines", [(0, 0), (1, 10), (2, 20)])
+def test_verbose_prints_progress_and_leaves_the_model_alone(capsys, verbose, n_lines):
+    X, y = make_classification(n_samples=300, n_classes=3, n_informative=4,
+                               random_state=4)
+    quiet = AdaBoostM2(n_estimators=20).fit(X, y)
+    capsys.readouterr()
+    loud = AdaBoostM2(n_estimators=20, verbose=verbose).fit(X, y)
+    assert loud.n_estimators_ == 20
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert len(lines) == n_lines
+    if n_lines:
+        assert all(line.startswith("[AdaBoostM2] round ") for line in lines)
+        assert "round 20/20" in lines[-1] and "training error" in lines[-1]
+    np.testing.assert_array_equal(loud.predict(X), quiet.predict(X))
+    np.testing.assert_array_equal(loud.predict_proba(X), quiet.predict_proba(X))

@@ -576,3 +576,27 @@ def test_halfline_columns_equal_single_halfline_queries():
             for name in ("gain", "nan_mass", "nan_in_region", "total", "threshold",
                          "right"):
                 np.testing.assert_array_equal(getattr(got, name), getattr(want, name))
+
+
+@pytest.mark.parametrize("verbose", [0, 1])
+def test_verbose_prints_the_fits_and_the_order_search(capsys, four_classes, verbose):
+    X, y = four_classes
+    est = StumpAdaBoost(n_estimators=10)
+    quiet = SequentialDecisionList(est).fit(X, y)
+    capsys.readouterr()
+    loud = SequentialDecisionList(est, verbose=verbose).fit(X, y)
+    out = capsys.readouterr().out
+    if verbose:
+        fits, search = out.strip().splitlines()
+        # 4 classes on all data and on 3 folds
+        assert fits.startswith("[SequentialDecisionList] fitted 16 one-vs-rest")
+        for c, e in loud.binary_training_errors_.items():
+            assert f"{c!r}: {e:.4f}" in fits
+        assert "scored 24 orders" in search
+        assert repr(loud.order_.tolist()) in search
+        assert f"{max(loud.order_scores_.values()):.4f}" in search
+    else:
+        assert out == ""
+    np.testing.assert_array_equal(loud.order_, quiet.order_)
+    np.testing.assert_array_equal(loud.predict(X), quiet.predict(X))
+    np.testing.assert_array_equal(loud.decision_function(X), quiet.decision_function(X))

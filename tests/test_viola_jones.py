@@ -238,3 +238,19 @@ def test_tuned_threshold_classifier_cv():
                                        scoring="balanced_accuracy").fit(X, y)
     d = tuned.estimator_.decision_function(X)
     np.testing.assert_array_equal(tuned.predict(X), (d >= tuned.best_threshold_) * 1)
+
+
+@pytest.mark.parametrize("verbose, n_lines", [(0, 0), (1, 10), (2, 20)])
+def test_verbose_prints_progress_and_leaves_the_model_alone(capsys, verbose, n_lines):
+    X, y = make_classification(n_samples=200, random_state=3)
+    quiet = ViolaJonesBoost(n_estimators=20).fit(X, y)
+    capsys.readouterr()
+    loud = ViolaJonesBoost(n_estimators=20, verbose=verbose).fit(X, y)
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert len(lines) == n_lines
+    if n_lines:
+        assert all(line.startswith("[ViolaJonesBoost] round ") for line in lines)
+        assert f"round {loud.n_estimators_}/20" in lines[-1]
+        assert "training error" in lines[-1]
+    np.testing.assert_array_equal(loud.predict(X), quiet.predict(X))
+    np.testing.assert_array_equal(loud.decision_function(X), quiet.decision_function(X))

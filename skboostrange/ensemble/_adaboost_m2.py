@@ -80,6 +80,10 @@ class AdaBoostM2(BaseStumpBoosting):
     n_jobs : int, default=None
         Threads over features for the one (n, K) search of each round (None or -1:
         every core); the fitted model is the same for any value.
+    verbose : int, default=0
+        ``1``: a progress line every tenth of the rounds; ``2``: every round. Each line
+        gives the round, the pseudo-loss, the hypothesis weight, the training error of
+        the ensemble and the elapsed time (printed, as :class:`StumpAdaBoost` does).
 
     Attributes
     ----------
@@ -153,13 +157,16 @@ class AdaBoostM2(BaseStumpBoosting):
         "splitter": [StrOptions({"exact", "hist"})],
         "max_bins": [Interval(Integral, 2, 255, closed="both")],
         "n_jobs": [Integral, None],
+        "verbose": ["verbose"],
     }
 
-    def __init__(self, n_estimators=100, *, splitter="exact", max_bins=255, n_jobs=None):
+    def __init__(self, n_estimators=100, *, splitter="exact", max_bins=255, n_jobs=None,
+                 verbose=0):
         self.n_estimators = n_estimators
         self.splitter = splitter
         self.max_bins = max_bins
         self.n_jobs = n_jobs
+        self.verbose = verbose
 
     @property
     def _kernel_per_round(self):

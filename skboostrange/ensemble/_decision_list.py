@@ -1,6 +1,7 @@
 """A multi-class decision list of one-vs-rest binary boosted classifiers."""
 
 import itertools
+import time
 from numbers import Integral
 
 import numpy as np
@@ -357,6 +358,11 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         and jointly boosted classifiers whose kernel has several threads (their
         ``n_jobs``), those threads boost the training sets in parallel instead, one
         thread (or an equal share) each. None of this changes the fitted model.
+    verbose : int, default=0
+        ``1`` or more: progress lines on standard output (the fits of the one-vs-rest
+        classifiers with their time and binary training errors, then the order
+        search), as the library's boosting estimators print theirs. The binary
+        classifiers keep their own ``verbose``.
 
     Attributes
     ----------
@@ -442,15 +448,17 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         "cv": ["cv_object"],
         "max_exhaustive_classes": [Interval(Integral, 1, None, closed="left")],
         "n_jobs": [Integral, None],
+        "verbose": ["verbose"],
     }
 
     def __init__(self, estimator=None, *, order="auto", cv=3, max_exhaustive_classes=7,
-                 n_jobs=None):
+                 n_jobs=None, verbose=0):
         self.estimator = estimator
         self.order = order
         self.cv = cv
         self.max_exhaustive_classes = max_exhaustive_classes
         self.n_jobs = n_jobs
+        self.verbose = verbose
 
     def _base_estimator(self):
         if self.estimator is not None:
@@ -556,6 +564,7 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
                 )
         y_bins = [(y_idx == k).astype(np.int64) for k in range(K)]
         jobs = [(k, s) for k in range(K) for s in range(len(splits))]
+        started = time.perf_counter()
         # parallel jobs and a classifier left at n_jobs=None (all cores for its own
         # threads): let each job's classifier use one thread
         single = (effective_n_jobs(self.n_jobs) > 1
@@ -604,6 +613,12 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
             for k in range(K)
         ]
         self.binary_training_errors_ = dict(zip(self.classes_.tolist(), errors))
+        if self.verbose:
+            print(f"[SequentialDecisionList] fitted {len(jobs)} one-vs-rest classifiers "
+                  f"({K} classes, {len(splits)} training sets) in "
+                  f"{time.perf_counter() - started:.2f} s; binary training errors "
+                  + ", ".join(f"{c!r}: {e:.4f}"
+                              for c, e in zip(self.classes_.tolist(), errors)))
 
         self.order_scores_ = {}
         if fixed is not None:
@@ -621,6 +636,10 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
             for o, s in zip(orders, scores):
                 self.order_scores_[tuple(self.classes_[o].tolist())] = float(s)
             order_idx = orders[int(np.argmax(scores))]
+            if self.verbose:
+                print(f"[SequentialDecisionList] scored {len(orders)} orders; best "
+                      f"{self.classes_[order_idx].tolist()!r}, accuracy "
+                      f"{float(np.max(scores)):.4f}")
         self._order_idx = np.asarray(order_idx, dtype=np.intp)
         self.order_ = self.classes_[self._order_idx]
         return self

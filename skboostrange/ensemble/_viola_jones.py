@@ -66,6 +66,10 @@ class ViolaJonesBoost(BaseStumpBoosting):
         Bins per feature for ``splitter="hist"``.
     n_jobs : int, default=None
         Threads of the stump kernel (None or -1: all cores); results do not depend on it.
+    verbose : int, default=0
+        ``1``: a progress line every tenth of the rounds; ``2``: every round. Each line
+        gives the round, the stump's error, its vote, the training error of the ensemble
+        and the elapsed time (printed, as :class:`StumpAdaBoost` does).
 
     Attributes
     ----------
@@ -142,15 +146,17 @@ class ViolaJonesBoost(BaseStumpBoosting):
         "splitter": [StrOptions({"exact", "hist"})],
         "max_bins": [Interval(Integral, 2, 255, closed="both")],
         "n_jobs": [Integral, None],
+        "verbose": ["verbose"],
     }
 
     def __init__(self, n_estimators=100, *, threshold=0.5, splitter="exact", max_bins=255,
-                 n_jobs=None):
+                 n_jobs=None, verbose=0):
         self.n_estimators = n_estimators
         self.threshold = threshold
         self.splitter = splitter
         self.max_bins = max_bins
         self.n_jobs = n_jobs
+        self.verbose = verbose
 
     def _binary_only_hint(self):
         return "use SequentialDecisionList or AdaBoostM2 for more classes."
