@@ -200,7 +200,7 @@ def decision_list_table(sizes, K, rounds, seed, short):
         for cores in (1, 2):
             # the defaults; on one core the binary classifiers' kernel gets one thread
             ours = SequentialDecisionList(
-                StumpAdaBoost(n_estimators=rounds, n_jobs=1 if cores == 1 else None))
+                StumpAdaBoost(n_estimators=rounds, n_jobs=1 if cores == 1 else -1))
             sk = AdaBoostClassifier(DecisionTreeClassifier(max_depth=1),
                                     n_estimators=rounds, **kwargs)
             with threadpool_limits(limits=cores), warnings.catch_warnings():
@@ -217,7 +217,7 @@ def decision_list_table(sizes, K, rounds, seed, short):
             f"max_depth=1), n_estimators={rounds}), K = {K}\n\n"
             + table(header, rows)
             + "\n\nOne core: threadpoolctl limits every library to one thread and the "
-            "binary classifiers run with n_jobs=1; two cores: the defaults (the stump "
+            "binary classifiers run with n_jobs=1; two cores: n_jobs=-1 (the stump "
             "kernel on both cores; scikit-learn's stump boosting uses one). Held-out "
             f"accuracy on {sizes[0][0] // 4:,} / {sizes[-1][0] // 4:,} rows.")
 

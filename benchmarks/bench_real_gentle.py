@@ -24,7 +24,8 @@ from skboostrange import StumpAdaBoost
 
 def ours(algorithm, splitter):
     def fit(X, y, T):
-        model = StumpAdaBoost(n_estimators=T, algorithm=algorithm, splitter=splitter)
+        model = StumpAdaBoost(n_estimators=T, algorithm=algorithm, splitter=splitter,
+                              n_jobs=-1)
         return model.fit(X, y)
 
     return fit, lambda m, X: m.predict(X)

@@ -45,7 +45,7 @@ def timed_fit(fn):
 
 def ours(splitter):
     def fit(X, y, T):
-        return StumpAdaBoost(n_estimators=T, splitter=splitter).fit(X, y)
+        return StumpAdaBoost(n_estimators=T, splitter=splitter, n_jobs=-1).fit(X, y)
 
     return fit, lambda m, X: m.predict(X)
 
@@ -143,8 +143,8 @@ def scaling_table(n, d, T):
         X = rng.normal(size=(cfg["n"], cfg["d"]))
         y = (X[:, :5].sum(axis=1) + rng.normal(size=cfg["n"]) > 0).astype(int)
         for splitter in ("exact", "hist"):
-            s, _ = timed(lambda: StumpAdaBoost(cfg["T"], splitter=splitter).fit(X, y),
-                         repeat=2)
+            s, _ = timed(lambda: StumpAdaBoost(cfg["T"], splitter=splitter,
+                                               n_jobs=-1).fit(X, y), repeat=2)
             per = s / (cfg["n"] * cfg["d"] * cfg["T"]) * 1e9
             rows.append((splitter, cfg["n"], cfg["d"], cfg["T"], f"{s:.3f}", f"{per:.2f}"))
     print("\n### How fit time grows (it should be linear: constant ns per entry-round)\n")
@@ -153,7 +153,7 @@ def scaling_table(n, d, T):
 
 
 def latency_table(X, y, T):
-    model = StumpAdaBoost(n_estimators=T).fit(X, y)
+    model = StumpAdaBoost(n_estimators=T, n_jobs=-1).fit(X, y)
     sk = AdaBoostClassifier(DecisionTreeClassifier(max_depth=1), n_estimators=T,
                             random_state=0).fit(X, y)
     one = X[:1].copy()

@@ -299,7 +299,7 @@ def test_parallel_jobs_fit_inner_kernels_on_one_thread(four_classes, monkeypatch
     for cls in (StumpAdaBoost, _Separate):  # boosted jointly / fitted one at a time
         for log in (fitted, predicting, threads):
             log.clear()
-        base = cls(n_estimators=5)  # n_jobs=None: all cores for its own kernel
+        base = cls(n_estimators=5)  # n_jobs=None: the context's 2 threads on its own
         with parallel_backend("threading", n_jobs=2):
             par = SequentialDecisionList(base).fit(X, y)
         assert threads == [1]  # the search shared by the fits is prepared for one thread

@@ -9,6 +9,7 @@ from sklearn.utils._param_validation import Interval, StrOptions
 from skboostrange._stumps import best_index
 from skboostrange.ensemble._base import (
     EPS_FLOOR,
+    N_JOBS_CONSTRAINT,
     BaseStumpBoosting,
     _fix_argmax,
     normalised_weights,
@@ -78,8 +79,11 @@ class AdaBoostM2(BaseStumpBoosting):
     max_bins : int, default=255
         Quantile bins per feature when ``splitter="hist"`` (2 to 255).
     n_jobs : int, default=None
-        Threads over features for the one (n, K) search of each round (None or -1:
-        every core); the fitted model is the same for any value.
+        OpenMP threads of the compiled stump kernels (the stump search of each round,
+        threaded over features, and predictions on 4096 rows or more), not processes.
+        ``None`` means 1 unless a ``joblib.parallel_config`` context sets ``n_jobs``
+        (scikit-learn's convention); ``-1`` means every available core, ``-2`` all but
+        one; ``0`` is rejected. The fitted model does not depend on it.
     verbose : int, default=0
         ``1``: a progress line every tenth of the rounds; ``2``: every round. Each line
         gives the round, the pseudo-loss, the hypothesis weight, the training error of
@@ -156,7 +160,7 @@ class AdaBoostM2(BaseStumpBoosting):
         "n_estimators": [Interval(Integral, 1, None, closed="left")],
         "splitter": [StrOptions({"exact", "hist"})],
         "max_bins": [Interval(Integral, 2, 255, closed="both")],
-        "n_jobs": [Integral, None],
+        "n_jobs": N_JOBS_CONSTRAINT,
         "verbose": ["verbose"],
     }
 

@@ -20,12 +20,14 @@ and ``feature_importances_``). A subclass supplies a few hooks:
 
 import time
 from abc import ABCMeta, abstractmethod
+from numbers import Integral
 
 import numpy as np
-from joblib import cpu_count
+from joblib import cpu_count, effective_n_jobs
 from sklearn.base import BaseEstimator, ClassifierMixin, _fit_context
 from sklearn.model_selection import train_test_split
 from sklearn.utils import check_random_state, compute_sample_weight
+from sklearn.utils._param_validation import Interval
 from sklearn.utils.multiclass import check_classification_targets, type_of_target
 from sklearn.utils.validation import _check_sample_weight, check_is_fitted, validate_data
 
@@ -46,19 +48,32 @@ _THREADED_ROWS = 4096
 
 
 def effective_n_threads(n_jobs):
-    """Threads for the compiled kernels.
+    """OpenMP threads of the compiled kernels for an estimator's ``n_jobs``.
 
-    ``None`` means every core available to the process (``joblib.cpu_count``, which
-    honours the CPU affinity mask and cgroup quotas), as scikit-learn's OpenMP
-    estimators do (the kernels' results do not depend on the thread count); ``-1``
-    too; ``-k`` leaves ``k - 1`` cores free.
+    scikit-learn's convention for ``n_jobs`` (the glossary's): ``None`` means 1 unless
+    a :func:`joblib.parallel_config` (or ``parallel_backend``) context sets
+    ``n_jobs``, ``-1`` means every core available to the process
+    (:func:`joblib.cpu_count`, which honours the CPU affinity mask and cgroup quotas),
+    ``-k`` leaves ``k - 1`` cores free, and a positive value is taken as it is. A
+    ``None`` resolved by the context is capped at the local cores (a cluster backend
+    counts the workers of the whole cluster, which the threads of this process
+    cannot use). ``0`` is rejected. The kernels' results do not depend on the count.
     """
-    n_cpu = cpu_count()
+    if n_jobs == 0:
+        raise ValueError("n_jobs=0 has no meaning; use None, -1 or a positive number.")
     if n_jobs is None:
-        return n_cpu
+        return max(1, min(int(effective_n_jobs(None)), cpu_count()))
     if n_jobs < 0:
-        return max(1, n_cpu + 1 + n_jobs)
+        return max(1, cpu_count() + 1 + int(n_jobs))
     return int(n_jobs)
+
+
+#: The ``_parameter_constraints`` entry of ``n_jobs``: None or a nonzero integer.
+N_JOBS_CONSTRAINT = [
+    Interval(Integral, None, -1, closed="right"),
+    Interval(Integral, 1, None, closed="left"),
+    None,
+]
 
 
 def validate_predict_input(estimator, X):

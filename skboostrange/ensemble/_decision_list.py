@@ -20,6 +20,7 @@ from sklearn.utils.validation import (
 
 from skboostrange._stumps import StumpSearch
 from skboostrange.ensemble._base import (
+    N_JOBS_CONSTRAINT,
     _TINY,
     _fix_argmax,
     effective_n_threads,
@@ -351,8 +352,8 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         all data); for the library's ``StumpAdaBoost`` (exact splitter, no early
         stopping, no progress output) the K one-vs-rest classifiers of a training set
         are boosted together in one job, otherwise every classifier is a job of its
-        own. None means 1 unless in a ``joblib.parallel_backend`` context, so a Dask or
-        Ray backend spreads the fits over a cluster. With more than one job, a binary
+        own. None means 1 unless in a ``joblib.parallel_config`` context, so a Dask or
+        Ray backend spreads the fits over a cluster; -1 means all cores; 0 is rejected. With more than one job, a binary
         classifier whose own ``n_jobs`` is None is fitted with ``n_jobs=1`` (then reset
         to None), so the jobs do not each start threads on every core. With one job
         and jointly boosted classifiers whose kernel has several threads (their
@@ -447,7 +448,7 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         "order": [StrOptions({"auto"}), "array-like"],
         "cv": ["cv_object"],
         "max_exhaustive_classes": [Interval(Integral, 1, None, closed="left")],
-        "n_jobs": [Integral, None],
+        "n_jobs": N_JOBS_CONSTRAINT,
         "verbose": ["verbose"],
     }
 
@@ -476,7 +477,6 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
             tags.input_tags.allow_nan = False
         return tags
 
-    @_fit_context(prefer_skip_nested_validation=False)
     def __getstate__(self):
         # safe model files (skops) store dicts with str, int, float, bool or None keys
         # only: the tuple-keyed order scores travel as [order, score] pairs
@@ -492,6 +492,7 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
             state["order_scores_"] = {tuple(k): v for k, v in state["order_scores_"]}
         super().__setstate__(state)
 
+    @_fit_context(prefer_skip_nested_validation=False)
     def fit(self, X, y, sample_weight=None):
         """Fit the K one-vs-rest classifiers and choose the order of the list.
 

@@ -11,6 +11,7 @@ from sklearn.utils._param_validation import Interval, StrOptions
 from skboostrange._stumps import stumps_sides
 from skboostrange.ensemble._base import (
     EPS_FLOOR,
+    N_JOBS_CONSTRAINT,
     STUMP_FIELDS,
     BaseStumpBoosting,
     best_region_stump,
@@ -113,8 +114,11 @@ class StumpAdaBoost(BaseStumpBoosting):
     tol : float, default=1e-7
         The improvement early stopping asks for.
     n_jobs : int, default=None
-        Threads of the stump kernel. ``None`` or ``-1``: all available cores. The fitted
-        model does not depend on it.
+        OpenMP threads of the compiled stump kernels (the stump search of each round,
+        threaded over features, and predictions on 4096 rows or more), not processes.
+        ``None`` means 1 unless a ``joblib.parallel_config`` context sets ``n_jobs``
+        (scikit-learn's convention); ``-1`` means every available core, ``-2`` all but
+        one; ``0`` is rejected. The fitted model does not depend on it.
     random_state : int, RandomState instance or None, default=None
         Used only for the validation split of early stopping.
     verbose : int, default=0
@@ -241,7 +245,7 @@ class StumpAdaBoost(BaseStumpBoosting):
         ],
         "n_iter_no_change": [Interval(Integral, 1, None, closed="left")],
         "tol": [Interval(Real, 0, None, closed="left")],
-        "n_jobs": [Integral, None],
+        "n_jobs": N_JOBS_CONSTRAINT,
         "random_state": ["random_state"],
         "verbose": ["verbose"],
     }

@@ -10,6 +10,7 @@ from sklearn.utils._param_validation import Interval, StrOptions
 from skboostrange.ensemble._base import (
     _TINY,
     EPS_FLOOR,
+    N_JOBS_CONSTRAINT,
     STUMP_FIELDS,
     BaseStumpBoosting,
     _fix_argmax,
@@ -65,7 +66,11 @@ class ViolaJonesBoost(BaseStumpBoosting):
     max_bins : int, default=255
         Bins per feature for ``splitter="hist"``.
     n_jobs : int, default=None
-        Threads of the stump kernel (None or -1: all cores); results do not depend on it.
+        OpenMP threads of the compiled stump kernels (the stump search of each round,
+        threaded over features, and predictions on 4096 rows or more), not processes.
+        ``None`` means 1 unless a ``joblib.parallel_config`` context sets ``n_jobs``
+        (scikit-learn's convention); ``-1`` means every available core, ``-2`` all but
+        one; ``0`` is rejected. The fitted model does not depend on it.
     verbose : int, default=0
         ``1``: a progress line every tenth of the rounds; ``2``: every round. Each line
         gives the round, the stump's error, its vote, the training error of the ensemble
@@ -145,7 +150,7 @@ class ViolaJonesBoost(BaseStumpBoosting):
         "threshold": [Interval(Real, 0, 1, closed="both")],
         "splitter": [StrOptions({"exact", "hist"})],
         "max_bins": [Interval(Integral, 2, 255, closed="both")],
-        "n_jobs": [Integral, None],
+        "n_jobs": N_JOBS_CONSTRAINT,
         "verbose": ["verbose"],
     }
 
