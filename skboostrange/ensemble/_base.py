@@ -31,6 +31,7 @@ from sklearn.utils._param_validation import Interval
 from sklearn.utils.multiclass import check_classification_targets, type_of_target
 from sklearn.utils.validation import _check_sample_weight, check_is_fitted, validate_data
 
+from skboostrange._doc_link import DocLinkMixin
 from skboostrange._stumps import StumpSearch, best_index, stumps_decision, stumps_sides
 from skboostrange.ensemble._importance import _stump_contributions
 
@@ -229,7 +230,8 @@ STUMP_FIELDS = (
 )
 
 
-class BaseStumpBoosting(ClassifierMixin, BaseEstimator, metaclass=ABCMeta):
+class BaseStumpBoosting(DocLinkMixin, ClassifierMixin, BaseEstimator,
+                        metaclass=ABCMeta):
     """Base class of the boosted decision-stump classifiers.
 
     Warning: not for direct use; use the derived classes. Subclasses set the

@@ -18,6 +18,7 @@ from sklearn.utils.validation import (
     validate_data,
 )
 
+from skboostrange._doc_link import DocLinkMixin
 from skboostrange._stumps import StumpSearch
 from skboostrange.ensemble._base import (
     N_JOBS_CONSTRAINT,
@@ -320,7 +321,7 @@ def _walk_scores(decisions, y_idx, weights, orders):
     return ((pred == labels[None, :]) * w[None, :]).sum(axis=1) / w.sum()
 
 
-class SequentialDecisionList(ClassifierMixin, BaseEstimator):
+class SequentialDecisionList(DocLinkMixin, ClassifierMixin, BaseEstimator):
     """Multi-class classification by a decision list of one-vs-rest binary classifiers.
 
     One binary classifier is trained per class (that class against all others). The

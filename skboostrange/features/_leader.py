@@ -15,6 +15,7 @@ from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted, validate_data
 
+from skboostrange._doc_link import DocLinkMixin
 from skboostrange.features import _leader_kernels as _kernels
 
 __all__ = ["LeaderTrackFeatures"]
@@ -81,7 +82,7 @@ def _as_frame(X):
     )
 
 
-class LeaderTrackFeatures(TransformerMixin, BaseEstimator):
+class LeaderTrackFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
     """The 24 leader-candidate features of Stein et al. (IROS 2014), per track.
 
     One sample is one tracked candidate at one time step. For every row, the eight

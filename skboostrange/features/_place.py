@@ -7,6 +7,7 @@ from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
 from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import _check_feature_names_in, check_is_fitted, validate_data
 
+from skboostrange._doc_link import DocLinkMixin
 from skboostrange.features._line_extraction import beams_on_lines
 from skboostrange.features._polygon import hu_invariants, polygon_moments
 from skboostrange.features._range_differences import capped_diff_stats
@@ -39,7 +40,7 @@ def _as_thresholds(name, values, default):
     return arr
 
 
-class PlaceScanFeatures(TransformerMixin, BaseEstimator):
+class PlaceScanFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
     """The 302 single-scan features for place classification (Martinez Mozos et al.).
 
     Turns 360-degree range scans into the features of sets B (raw beams) and P (the

@@ -7,6 +7,7 @@ from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
 from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import check_is_fitted
 
+from skboostrange._doc_link import DocLinkMixin
 from skboostrange.features._segment_kernels import segment_features_kernel
 from skboostrange.scans._segments import Segments
 
@@ -134,7 +135,7 @@ def _features_compiled(segments, max_radius):
     return out
 
 
-class SegmentFeatures(TransformerMixin, BaseEstimator):
+class SegmentFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
     """The 14 segment features of Arras, Martinez Mozos & Burgard (2007).
 
     Input is a :class:`~skboostrange.scans.Segments` collection (from
