@@ -22,7 +22,7 @@ from skboostrange.scans._scan import LaserScans
 __all__ = ["read_scan_csv", "iter_scan_csv", "write_scan_csv"]
 
 _REQUIRED = ("theta", "range")
-_OPTIONAL = ("label", "scan", "timestamp")
+_OPTIONAL = ("label", "scan", "timestamp", "intensity")
 _META = "# skboostrange-scans "  # the writer's comment line: the exact beam geometry
 _NAN = ["nan", "NaN", "NAN", "-nan", "-NaN", "-NAN", "+nan", "+NaN", "+NAN"]
 _CHUNK = 1 << 18   # rows parsed at a time
@@ -89,7 +89,7 @@ def _header(text, path, lineno):
     if unknown:
         raise ValueError(
             f"{path}: line {lineno}: unknown column(s) {unknown}; expected theta, range "
-            f"and optionally label, scan, timestamp.")
+            f"and optionally label, scan, timestamp, intensity.")
     missing = [c for c in _REQUIRED if c not in cols]
     if missing:
         raise ValueError(f"{path}: line {lineno}: missing column(s) {missing}.")
@@ -272,17 +272,18 @@ def _csv_batches(path, batch_size, range_max, range_min, errors):
         _geometry_check(theta, state["ref"], where, path)
         label = rows["label"] if "label" in rows else None
         ts = rows["timestamp"][0] if "timestamp" in rows else np.nan
-        state["scans"].append((rows["range"], label, ts))
+        state["scans"].append((rows["range"], label, ts, rows.get("intensity")))
         state["n_scans"] += 1
 
     def flush():
         amin, inc, n = state["ref"]
         scans = state["scans"]
         labels = None if "label" not in cols else np.array([s[1] for s in scans])
+        inten = None if "intensity" not in cols else np.array([s[3] for s in scans])
         batch = LaserScans(np.array([s[0] for s in scans]).reshape(len(scans), n),
                            angle_min=amin, angle_increment=inc, range_min=range_min,
                            range_max=range_max, timestamps=np.array([s[2] for s in scans]),
-                           beam_labels=labels, frame_id=frame)
+                           beam_labels=labels, frame_id=frame, intensities=inten)
         batch.n_skipped = report.pop_batch_skipped()
         state["scans"] = []
         return batch
@@ -397,7 +398,8 @@ def iter_scan_csv(path, *, batch_size=1000, range_max=None, range_min=None,
     The file has a header naming its columns: ``theta`` (radians) and ``range``
     (metres), and optionally ``label`` (int, per beam), ``scan`` (an id; a new scan
     starts where it changes; without it the file is one scan) and ``timestamp``
-    (seconds, constant within a scan: the first row's value is taken). ``#`` starts
+    (seconds, constant within a scan: the first row's value is taken) and
+    ``intensity`` (float, per beam; ``nan`` where unknown). ``#`` starts
     a comment; blank lines are passed over. Within a scan, ``theta`` must increase
     (or decrease) in equal steps; all scans must share the first scan's angles. A
     comment line ``# skboostrange-scans {...}`` (JSON, written by
@@ -429,7 +431,8 @@ def iter_scan_csv(path, *, batch_size=1000, range_max=None, range_min=None,
     Yields
     ------
     scans : LaserScans
-        With ``beam_labels`` when the file has a ``label`` column.
+        With ``beam_labels`` when the file has a ``label`` column and
+        ``intensities`` when it has an ``intensity`` column.
 
     See Also
     --------
@@ -506,10 +509,13 @@ def read_scan_csv(path, *, range_max=None, range_min=None, max_scans=None,
 
 
 def write_scan_csv(scans, path):
-    """Write scans as CSV (``scan,timestamp,theta,range[,label]``, one row per beam).
+    """Write scans as CSV (``scan,timestamp,theta,range[,label][,intensity]``, one row
+    per beam; ``label`` when the scans have beam labels, ``intensity`` when they have
+    intensities).
 
     Floats are written with 17 significant digits and labels as integers, so that
-    :func:`read_scan_csv` gives the same ranges, timestamps and labels back, bit for
+    :func:`read_scan_csv` gives the same ranges, timestamps, labels and intensities
+    back, bit for
     bit (no-returns as they are stored, e.g. ``nan``, ``inf``). A first comment line
     records the exact beam geometry, range limits and frame id (JSON), which the
     reader uses.
@@ -545,14 +551,19 @@ def write_scan_csv(scans, path):
     fcols = [np.repeat(scans.timestamps, B), np.tile(scans.angles, S),
              scans.ranges.ravel()]
     header = "scan,timestamp,theta,range"
+    has_inten = scans.intensities is not None
     buf = io.StringIO()
     buf.write(_META + json.dumps(meta) + "\n" + header
-              + (",label" if scans.beam_labels is not None else "") + "\n")
+              + (",label" if scans.beam_labels is not None else "")
+              + (",intensity" if has_inten else "") + "\n")
     if S * B:
         # %.17g: every float64 reads back bit for bit; labels stay int64 (no float cast)
-        fmt = "%d,%.17g,%.17g,%.17g" + (",%d" if scans.beam_labels is not None else "")
+        fmt = ("%d,%.17g,%.17g,%.17g" + (",%d" if scans.beam_labels is not None else "")
+               + (",%.17g" if has_inten else ""))
         cols = [np.repeat(np.arange(S), B).tolist()] + [c.tolist() for c in fcols]
         if scans.beam_labels is not None:
             cols.append(scans.beam_labels.ravel().tolist())
+        if has_inten:
+            cols.append(scans.intensities.ravel().tolist())
         buf.write("\n".join(map(fmt.__mod__, zip(*cols))) + "\n")
     Path(path).write_text(buf.getvalue(), encoding="utf-8")

@@ -134,16 +134,17 @@ def _decode_scan_ros1(raw):
     f = np.frombuffer(buf, _F32, 7, o)
     n = int(np.frombuffer(buf, "<u4", 1, o + 28)[0])
     ranges = np.frombuffer(buf, _F32, n, o + 32).astype(np.float64)
-    _check_tail(buf, o + 32 + 4 * n, exact=True)
-    return f, ranges, frame, sec + 1e-9 * nsec
+    intensities = _intensities(buf, o + 32 + 4 * n, exact=True)
+    return f, ranges, frame, sec + 1e-9 * nsec, intensities
 
 
-def _check_tail(buf, o, exact):
-    """The intensities array must end the message (CDR may pad to 4 bytes)."""
+def _intensities(buf, o, exact):
+    """The intensities array, which must end the message (CDR may pad to 4 bytes)."""
     m = int(np.frombuffer(buf, "<u4", 1, o)[0])
     extra = len(buf) - (o + 4 + 4 * m)
     if extra < 0 or (extra != 0 if exact else extra > 3):
         raise ValueError("LaserScan byte length does not match its arrays")
+    return np.frombuffer(buf, _F32, m, o + 4).astype(np.float64)
 
 
 def _decode_scan_cdr(raw):
@@ -159,24 +160,26 @@ def _decode_scan_cdr(raw):
     f = np.frombuffer(buf, _F32, 7, o)
     n = int(np.frombuffer(buf, "<u4", 1, o + 28)[0])
     ranges = np.frombuffer(buf, _F32, n, o + 32).astype(np.float64)
-    _check_tail(buf, o + 32 + 4 * n, exact=False)
-    return f, ranges, frame, sec + 1e-9 * nsec
+    intensities = _intensities(buf, o + 32 + 4 * n, exact=False)
+    return f, ranges, frame, sec + 1e-9 * nsec, intensities
 
 
 def _decode_scan(reader, raw, msgtype, bag_ns, fast):
-    """(n, angle_min, increment, range_min, range_max, frame, ranges, stamp)."""
+    """(n, angle_min, increment, range_min, range_max, frame, ranges, stamp,
+    intensities)."""
     if fast:
         try:
-            f, ranges, frame, stamp = (_decode_scan_cdr if reader.is2
-                                       else _decode_scan_ros1)(raw)
+            f, ranges, frame, stamp, intensities = (_decode_scan_cdr if reader.is2
+                                                    else _decode_scan_ros1)(raw)
             return (len(ranges), float(f[0]), float(f[2]), float(f[5]), float(f[6]),
-                    frame, ranges, stamp if stamp > 0 else bag_ns * 1e-9)
+                    frame, ranges, stamp if stamp > 0 else bag_ns * 1e-9, intensities)
         except (ValueError, IndexError, TypeError):
             pass  # anything unusual goes through the full deserializer
     msg = reader.deserialize(raw, msgtype)
     return (len(msg.ranges), float(msg.angle_min), float(msg.angle_increment),
             float(msg.range_min), float(msg.range_max), msg.header.frame_id,
-            np.asarray(msg.ranges, dtype=np.float64), _stamp(msg, bag_ns))
+            np.asarray(msg.ranges, dtype=np.float64), _stamp(msg, bag_ns),
+            np.asarray(msg.intensities, dtype=np.float64))
 
 
 def _stamp(msg, bag_ns):
@@ -276,11 +279,17 @@ def _rosbag_batches(path, topic, annotation_topic, batch_size, errors, recover=F
             and ann[2].damage is None
 
         geom = None
-        rows, stamps, bag_times = [], [], []
+        rows, stamps, bag_times, inten = [], [], [], []
 
         def flush():
-            nonlocal rows, stamps, bag_times
+            nonlocal rows, stamps, bag_times, inten
             ranges = np.array(rows, dtype=np.float64).reshape(len(rows), geom[0])
+            intensities = None
+            if any(v is not None for v in inten):
+                intensities = np.full(ranges.shape, np.nan)
+                for k, v in enumerate(inten):
+                    if v is not None:
+                        intensities[k] = v
             annotations = None
             if ann is not None:
                 annotations = [_match(ann, k, bt, by_order, period)
@@ -289,9 +298,9 @@ def _rosbag_batches(path, topic, annotation_topic, batch_size, errors, recover=F
                                range_min=geom[3], range_max=geom[4],
                                timestamps=np.array(stamps), frame_id=geom[5],
                                sequence=np.zeros(len(rows), dtype=np.int64),
-                               annotations=annotations)
+                               annotations=annotations, intensities=intensities)
             batch.n_skipped = report.pop_batch_skipped()
-            rows, stamps, bag_times = [], [], []
+            rows, stamps, bag_times, inten = [], [], [], []
             return batch
 
         period = None
@@ -328,7 +337,7 @@ def _rosbag_batches(path, topic, annotation_topic, batch_size, errors, recover=F
 
         for i, ts, d, exc in all_items():
             if exc is None:
-                n, amin, inc, rmin, rmax, frame, row, stamp = d
+                n, amin, inc, rmin, rmax, frame, row, stamp, intensity = d
                 g = (n, amin, inc)
                 if g != geom[:3] and (
                         g[0] != geom[0] or not math.isclose(g[1], geom[1], abs_tol=1e-8)
@@ -343,6 +352,8 @@ def _rosbag_batches(path, topic, annotation_topic, batch_size, errors, recover=F
                             exc)
                 continue
             rows.append(row)
+            # an empty or mis-sized intensities array: the scan has none (NaN)
+            inten.append(intensity if len(intensity) == n else None)
             stamps.append(stamp)
             bag_times.append((i, ts))
             if len(rows) == batch_size:
@@ -404,7 +415,10 @@ def iter_rosbag(path, topic=None, *, annotation_topic="auto", batch_size=1000,
     Yields
     ------
     scans : LaserScans
-        Consecutive batches (one ``sequence`` id per bag topic: 0).
+        Consecutive batches (one ``sequence`` id per bag topic: 0). ``intensities``
+        holds the messages' intensities where they are non-empty and have one value
+        per beam (NaN for the other scans of the batch), None when no scan of the
+        batch has them.
 
     See Also
     --------
@@ -456,7 +470,8 @@ def read_rosbag(path, topic=None, *, annotation_topic="auto", max_scans=None,
     Returns
     -------
     scans : LaserScans
-        With ``n_skipped`` (number of skipped messages) and ``truncated`` (bool).
+        With ``n_skipped`` (number of skipped messages) and ``truncated`` (bool);
+        ``intensities`` as :func:`iter_rosbag` fills them.
 
     See Also
     --------

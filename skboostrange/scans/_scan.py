@@ -72,6 +72,9 @@ class LaserScans:
     labels : array-like of shape (n_scans,), default=None
         Optional label of every scan (e.g. the place class under its pose); kept with
         its dtype (strings stay strings), usable as ``y``.
+    intensities : array-like of float of shape (n_scans, n_beams), default=None
+        Optional return intensity of every beam (``sensor_msgs/LaserScan.intensities``,
+        in the sensor's own units); NaN where a scan of the batch has none.
 
     Attributes
     ----------
@@ -88,7 +91,8 @@ class LaserScans:
     -----
     Indexing with an int, a slice, an integer array or a boolean mask returns a
     ``LaserScans`` of the selected scans (an int gives a batch of one), keeping
-    timestamps, poses, sequence ids, annotations, beam labels and labels. Like
+    timestamps, poses, sequence ids, annotations, beam labels, labels and
+    intensities. Like
     scikit-learn's arrays it also takes ``scans[idx, ...]``, so the splitters of
     ``cross_val_score`` and ``GridSearchCV`` hand a ``LaserScans`` to every fold.
     ``np.asarray(scans)`` is the ``(n_scans, n_beams)`` array of ranges.
@@ -116,7 +120,8 @@ class LaserScans:
 
     def __init__(self, ranges, angle_min, angle_increment, range_min=0.0,
                  range_max=np.inf, timestamps=None, frame_id="", poses=None,
-                 sequence=None, annotations=None, beam_labels=None, labels=None):
+                 sequence=None, annotations=None, beam_labels=None, labels=None,
+                 intensities=None):
         ranges = np.asarray(ranges, dtype=np.float64)
         if ranges.ndim == 1:
             ranges = ranges[None, :]
@@ -163,6 +168,16 @@ class LaserScans:
             beam_labels = beam_labels.astype(np.int64, copy=False)
         self.beam_labels = beam_labels
         self.labels = None if labels is None else self._check_rows(labels, "labels", None)
+        if intensities is not None:
+            intensities = np.asarray(intensities, dtype=np.float64)
+            if intensities.ndim == 1 and n_scans == 1:
+                intensities = intensities[None, :]
+            if intensities.shape != ranges.shape:
+                raise ValueError(
+                    f"intensities must have the shape of ranges {ranges.shape}; got "
+                    f"{intensities.shape}."
+                )
+        self.intensities = intensities
 
     def _check_rows(self, values, name, dtype, trailing=()):
         values = np.asarray(values, dtype=dtype)
@@ -275,6 +290,7 @@ class LaserScans:
             annotations=ann,
             beam_labels=None if self.beam_labels is None else self.beam_labels[idx],
             labels=None if self.labels is None else self.labels[idx],
+            intensities=None if self.intensities is None else self.intensities[idx],
             **self._meta())
 
     @classmethod
@@ -292,6 +308,9 @@ class LaserScans:
         Returns
         -------
         scans : LaserScans
+            Intensities are kept when any batch has them (NaN for the scans of the
+            batches without); the other optional fields only when every batch has
+            them (sequence ids: see ``new_sequences``).
         """
         batches = list(batches)
         if not batches:
@@ -323,10 +342,15 @@ class LaserScans:
                        if all(b.beam_labels is not None for b in batches) else None)
         labels = (np.concatenate([b.labels for b in batches])
                   if all(b.labels is not None for b in batches) else None)
+        intensities = None
+        if any(b.intensities is not None for b in batches):
+            intensities = np.concatenate([
+                np.full(b.ranges.shape, np.nan) if b.intensities is None
+                else b.intensities for b in batches])
         return cls(np.concatenate([b.ranges for b in batches]),
                    timestamps=np.concatenate([b.timestamps for b in batches]),
                    poses=poses, sequence=seq, annotations=ann, beam_labels=beam_labels,
-                   labels=labels,
+                   labels=labels, intensities=intensities,
                    angle_min=first.angle_min, angle_increment=first.angle_increment,
                    range_min=min(b.range_min for b in batches),
                    range_max=max(b.range_max for b in batches), frame_id=first.frame_id)
