@@ -1,10 +1,15 @@
 """Detect people in 2D laser scans with a trained segment classifier."""
 
+from __future__ import annotations
+
 import numbers
+from collections.abc import Iterable, Iterator
+from os import PathLike
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from sklearn.base import BaseEstimator
 
 from skboostrange.scans._scan import LaserScans
 from skboostrange.scans._segments import segment_scans
@@ -96,7 +101,8 @@ class PeopleDetector:
     True
     """
 
-    def __init__(self, model=None, threshold=None):
+    def __init__(self, model: BaseEstimator | str | PathLike[str] | None = None,
+                 threshold: float | None = None) -> None:
         self.model_ = _resolve_model(model)
         use_proba = hasattr(self.model_, "predict_proba")
         if threshold is None:
@@ -115,7 +121,7 @@ class PeopleDetector:
         self._previous = None
         return self
 
-    def update(self, scans):
+    def update(self, scans: LaserScans) -> pd.DataFrame:
         """Detect people in the next batch of scans.
 
         Parameters
@@ -162,7 +168,10 @@ class PeopleDetector:
         })
 
 
-def detect_people(scans, model=None, threshold=None, *, previous=None):
+def detect_people(scans: LaserScans,
+                  model: BaseEstimator | str | PathLike[str] | None = None,
+                  threshold: float | None = None, *,
+                  previous: LaserScans | None = None) -> pd.DataFrame:
     """Detect people in a batch of 2D laser scans.
 
     The scans are split into segments by :func:`~skboostrange.scans.segment_scans`
@@ -221,7 +230,9 @@ def detect_people(scans, model=None, threshold=None, *, previous=None):
     return det.update(scans)
 
 
-def iter_detect_people(scan_batches, model=None, threshold=None):
+def iter_detect_people(scan_batches: Iterable[LaserScans],
+                       model: BaseEstimator | str | PathLike[str] | None = None,
+                       threshold: float | None = None) -> Iterator[pd.DataFrame]:
     """Detect people in a stream of scan batches, one DataFrame per batch.
 
     Parameters

@@ -1,9 +1,16 @@
 """Label every free cell of an occupancy grid with a place classifier."""
 
+from __future__ import annotations
+
 import numbers
+from collections.abc import Mapping
 
 import numpy as np
+import pandas as pd
 from scipy import ndimage as ndi
+from sklearn.base import BaseEstimator
+
+from skboostrange.maps import LabelledMap
 
 __all__ = ["IPA_LABEL_VALUES", "label_map"]
 
@@ -21,8 +28,18 @@ def _n_beams_of(model):
     return int(n)
 
 
-def label_map(grid, model=None, *, stride=5, n_beams=None, max_range=30.0,
-              class_values=None, batch_size=20000, n_jobs=None, return_classes=False):
+def label_map(
+    grid: LabelledMap,
+    model: BaseEstimator | None = None,
+    *,
+    stride: int = 5,
+    n_beams: int | None = None,
+    max_range: float = 30.0,
+    class_values: Mapping[int, str] | None = None,
+    batch_size: int = 20000,
+    n_jobs: int | None = None,
+    return_classes: bool = False,
+) -> np.ndarray | tuple[np.ndarray, pd.DataFrame]:
     """Label image of a map: every free cell gets the class of a place classifier.
 
     Scans are ray-cast from the free cells whose row and column are multiples of

@@ -1,6 +1,9 @@
 """Where the real recorded data lives, and how the package finds it."""
 
+from __future__ import annotations
+
 import os
+from os import PathLike
 from pathlib import Path
 
 __all__ = ["get_data_home"]
@@ -21,7 +24,8 @@ def _candidates():
     yield Path(__file__).resolve().parents[2].parent / "shared" / "data"
 
 
-def get_data_home(data_home=None, *, required=False):
+def get_data_home(data_home: str | PathLike[str] | None = None, *,
+                  required: bool = False) -> Path | None:
     """Return the folder that holds the real recorded data, or None.
 
     The folder is looked up in this order: the ``data_home`` argument, the

@@ -1,9 +1,13 @@
 """Many different labelled buildings for training place classifiers that transfer."""
 
+from __future__ import annotations
+
 import numbers
 
 import numpy as np
 from scipy import ndimage as ndi
+
+from skboostrange.maps import LabelledMap
 
 __all__ = ["make_floor_plans"]
 
@@ -442,14 +446,29 @@ def _one_plan(rng, *, res, corridor_width, room_size, hall_size, hall_prob, l_ro
     return plan.occ, plan.lab, info
 
 
-def make_floor_plans(n_plans=10, *, corridor_width=(1.2, 5.0), room_size=(2.5, 9.0),
-                     hall_size=(10.0, 20.0), hall_prob=0.15, l_room_prob=0.3,
-                     open_plan_prob=0.3, chamfer_prob=0.2, rotation_prob=0.5,
-                     clutter=(0.0, 1.5), door_width=(0.7, 1.1),
-                     wide_door_width=(1.3, 2.2), wide_door_prob=0.2, irregular=0.5,
-                     building_length=(18.0, 55.0), wall_thickness=(0.1, 0.3),
-                     doorway_depth=0.4, resolution=0.05, random_state=None,
-                     return_info=False):
+def make_floor_plans(
+    n_plans: int = 10,
+    *,
+    corridor_width: tuple[float, float] = (1.2, 5.0),
+    room_size: tuple[float, float] = (2.5, 9.0),
+    hall_size: tuple[float, float] = (10.0, 20.0),
+    hall_prob: float = 0.15,
+    l_room_prob: float = 0.3,
+    open_plan_prob: float = 0.3,
+    chamfer_prob: float = 0.2,
+    rotation_prob: float = 0.5,
+    clutter: float | tuple[float, float] = (0.0, 1.5),
+    door_width: tuple[float, float] = (0.7, 1.1),
+    wide_door_width: tuple[float, float] = (1.3, 2.2),
+    wide_door_prob: float = 0.2,
+    irregular: float = 0.5,
+    building_length: tuple[float, float] = (18.0, 55.0),
+    wall_thickness: float | tuple[float, float] = (0.1, 0.3),
+    doorway_depth: float = 0.4,
+    resolution: float = 0.05,
+    random_state: int | np.random.RandomState | None = None,
+    return_info: bool = False,
+) -> list[LabelledMap] | tuple[list[LabelledMap], list[dict]]:
     """Generate many different labelled buildings.
 
     Each building is a stack of strips of rooms between one or two horizontal

@@ -1,5 +1,7 @@
 """A procedural generator of labelled floor plans (rooms along corridors, doorways)."""
 
+from __future__ import annotations
+
 import numbers
 
 import numpy as np
@@ -19,10 +21,21 @@ def _check_range(name, value, low=0.0):
     return float(lo), float(hi)
 
 
-def make_floor_plan(n_rooms=8, *, n_corridors=1, corridor_width=(1.6, 2.6),
-                    room_width=(3.0, 6.0), room_depth=(3.0, 6.0), wall_thickness=0.15,
-                    door_width=(0.8, 1.1), doorway_depth=0.4, inner_door_prob=0.3,
-                    clutter=0.0, resolution=0.05, random_state=None):
+def make_floor_plan(
+    n_rooms: int = 8,
+    *,
+    n_corridors: int = 1,
+    corridor_width: float | tuple[float, float] = (1.6, 2.6),
+    room_width: float | tuple[float, float] = (3.0, 6.0),
+    room_depth: float | tuple[float, float] = (3.0, 6.0),
+    wall_thickness: float = 0.15,
+    door_width: float | tuple[float, float] = (0.8, 1.1),
+    doorway_depth: float = 0.4,
+    inner_door_prob: float = 0.3,
+    clutter: float = 0.0,
+    resolution: float = 0.05,
+    random_state: int | np.random.RandomState | None = None,
+) -> LabelledMap:
     """Generate a labelled occupancy grid of rooms on both sides of corridors.
 
     Each corridor is a horizontal strip with rooms above and below it; rooms are

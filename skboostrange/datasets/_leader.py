@@ -5,6 +5,10 @@ robot that follows a candidate down a corridor; ``load_pedestrian_tracks`` turns
 ETH/UCY ``obsmat.txt`` annotations into the same table with a virtual follower.
 """
 
+from __future__ import annotations
+
+from collections.abc import Sequence
+from os import PathLike
 from pathlib import Path
 
 import numpy as np
@@ -50,23 +54,15 @@ def _wrap(a):
     return np.remainder(a + np.pi, 2 * np.pi) - np.pi
 
 
-def make_leader_tracks(
-    n_runs=48,
-    *,
-    situations=None,
-    dt=0.1,
-    position_noise=0.04,
-    dropout=0.03,
-    corridor_width=3.0,
-    random_state=None,
-    crowd=False,
-    n_pedestrians=(6, 20),
-    group_prob=0.3,
-    crossing_rate=0.15,
-    sensor_range=8.0,
-    field_of_view=1.5 * np.pi,
-    max_gap=0.5,
-):
+def make_leader_tracks(n_runs: int = 48, *, situations: Sequence[str] | None = None,
+                       dt: float = 0.1, position_noise: float = 0.04,
+                       dropout: float = 0.03,
+                       corridor_width: float | tuple[float, float] = 3.0,
+                       random_state: int | np.random.RandomState | None = None,
+                       crowd: bool = False, n_pedestrians: tuple[int, int] = (6, 20),
+                       group_prob: float = 0.3, crossing_rate: float = 0.15,
+                       sensor_range: float = 8.0, field_of_view: float = 1.5 * np.pi,
+                       max_gap: float = 0.5) -> pd.DataFrame:
     """Simulate a robot following leader candidates through the six situations.
 
     A corridor runs along the x axis of each run's own frame. In the four following
@@ -425,15 +421,10 @@ def _read_groups(path):
     return pairs
 
 
-def load_pedestrian_tracks(
-    data_home=None,
-    *,
-    scenes=None,
-    delay=1.2,
-    radius=8.0,
-    min_leader_duration=6.0,
-    min_leader_speed=0.3,
-):
+def load_pedestrian_tracks(data_home: str | PathLike[str] | None = None, *,
+                           scenes: Sequence[str] | None = None, delay: float = 1.2,
+                           radius: float = 8.0, min_leader_duration: float = 6.0,
+                           min_leader_speed: float = 0.3) -> pd.DataFrame:
     """Real pedestrian trajectories (ETH/UCY) with a virtual follower.
 
     Reads ``tracks/<scene>/obsmat.txt`` (one annotated position every 0.4 s) and

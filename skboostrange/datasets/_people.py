@@ -1,9 +1,15 @@
 """People in 2D range data: a scan simulator and the leg_tracker bags loader."""
 
+from __future__ import annotations
+
 import numbers
+from collections.abc import Sequence
+from os import PathLike
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
+import pandas as pd
 from sklearn.utils import Bunch, check_random_state
 
 from skboostrange.datasets._base import get_data_home
@@ -494,10 +500,24 @@ def _simulate_sequence(rng, p, S, rel, max_people, n_clutter):
     return R, lab, leg, P
 
 
-def make_people_scans(n_scans=200, n_beams=None, *, fov=None, n_sequences=4,
-                      max_people=3, clutter=6, range_max=None, noise=None, dropout=None,
-                      scan_period=None, leg_radius=None, sensor=None, randomize=False,
-                      return_info=False, random_state=None):
+def make_people_scans(
+    n_scans: int = 200,
+    n_beams: int | None = None,
+    *,
+    fov: float | None = None,
+    n_sequences: int = 4,
+    max_people: int = 3,
+    clutter: int = 6,
+    range_max: float | None = None,
+    noise: float | None = None,
+    dropout: float | None = None,
+    scan_period: float | None = None,
+    leg_radius: tuple[float, float] | None = None,
+    sensor: str | None = None,
+    randomize: bool = False,
+    return_info: bool = False,
+    random_state: int | np.random.RandomState | None = None,
+) -> LaserScans | tuple[LaserScans, pd.DataFrame]:
     """Simulate laser scans of people walking in cluttered rooms, with leg labels.
 
     Without ``sensor`` and ``randomize`` (the defaults) this is the original simple
@@ -705,7 +725,9 @@ def make_people_scans(n_scans=200, n_beams=None, *, fov=None, n_sequences=4,
     return scans
 
 
-def load_leg_tracker(data_home=None, *, bags=None, max_scans=None, errors="raise"):
+def load_leg_tracker(data_home: str | PathLike[str] | None = None, *,
+                     bags: Sequence[str] | None = None, max_scans: int | None = None,
+                     errors: Literal["raise", "skip"] = "raise") -> Bunch:
     """Load the leg_tracker bags: laser scans with leg annotations.
 
     The recordings of the open-source ``leg_tracker`` ROS package (A. Leigh, BSD-3;

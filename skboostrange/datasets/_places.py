@@ -1,7 +1,11 @@
 """Loader for the labelled floor plans of ipa_room_segmentation (place classification)."""
 
+from __future__ import annotations
+
+from os import PathLike
+
 from skboostrange.datasets._base import get_data_home
-from skboostrange.maps import load_labelled_map
+from skboostrange.maps import LabelledMap, load_labelled_map
 
 __all__ = ["IPA_MAPS", "load_ipa_map"]
 
@@ -18,7 +22,8 @@ IPA_MAPS = {
 }
 
 
-def load_ipa_map(name, data_home=None):
+def load_ipa_map(name: str,
+                 data_home: str | PathLike[str] | None = None) -> LabelledMap:
     """Load one labelled floor plan of ipa_room_segmentation as a labelled map.
 
     The maps (0.05 m per pixel) come from Fraunhofer IPA's ``ipa_room_segmentation``

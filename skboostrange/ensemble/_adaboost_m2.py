@@ -1,7 +1,10 @@
 """AdaBoost.M2: multi-class boosting with the pseudo-loss and per-class stumps."""
 
+from __future__ import annotations
+
 from numbers import Integral
 from types import SimpleNamespace
+from typing import Literal
 
 import numpy as np
 from sklearn.utils._param_validation import Interval, StrOptions
@@ -164,8 +167,9 @@ class AdaBoostM2(BaseStumpBoosting):
         "verbose": ["verbose"],
     }
 
-    def __init__(self, n_estimators=100, *, splitter="exact", max_bins=255, n_jobs=None,
-                 verbose=0):
+    def __init__(self, n_estimators: int = 100, *,
+                 splitter: Literal["exact", "hist"] = "exact", max_bins: int = 255,
+                 n_jobs: int | None = None, verbose: int = 0) -> None:
         self.n_estimators = n_estimators
         self.splitter = splitter
         self.max_bins = max_bins

@@ -18,12 +18,15 @@ and ``feature_importances_``). A subclass supplies a few hooks:
 - optionally ``_binary_only_hint`` (a binary-only estimator) and ``_check_weights``.
 """
 
+from __future__ import annotations
+
 import time
 from abc import ABCMeta, abstractmethod
 from numbers import Integral
 
 import numpy as np
 from joblib import cpu_count, effective_n_jobs
+from numpy.typing import ArrayLike
 from sklearn.base import BaseEstimator, ClassifierMixin, _fit_context
 from sklearn.model_selection import train_test_split
 from sklearn.utils import check_random_state, compute_sample_weight
@@ -302,7 +305,8 @@ class BaseStumpBoosting(DocLinkMixin, ClassifierMixin, BaseEstimator,
 
     # ---------------------------------------------------------------- fitting
     @_fit_context(prefer_skip_nested_validation=True)
-    def fit(self, X, y, sample_weight=None):
+    def fit(self, X: ArrayLike, y: ArrayLike,
+            sample_weight: ArrayLike | None = None) -> BaseStumpBoosting:
         """Fit the boosted stumps.
 
         Parameters
@@ -543,7 +547,7 @@ class BaseStumpBoosting(DocLinkMixin, ClassifierMixin, BaseEstimator,
         return hasattr(self, "stump_features_") and hasattr(self, "estimator_weights_")
 
     # -------------------------------------------------------------- prediction
-    def decision_function(self, X):
+    def decision_function(self, X: ArrayLike) -> np.ndarray:
         """The boosted score of every sample.
 
         Parameters
@@ -561,7 +565,7 @@ class BaseStumpBoosting(DocLinkMixin, ClassifierMixin, BaseEstimator,
         X = validate_predict_input(self, X)
         return self._decision_from(self._raw_scores(X))
 
-    def predict(self, X):
+    def predict(self, X: ArrayLike) -> np.ndarray:
         """Predict class labels.
 
         Parameters
@@ -577,7 +581,7 @@ class BaseStumpBoosting(DocLinkMixin, ClassifierMixin, BaseEstimator,
         X = validate_predict_input(self, X)
         return self.classes_[self._index_from(self._raw_scores(X))]
 
-    def predict_proba(self, X):
+    def predict_proba(self, X: ArrayLike) -> np.ndarray:
         """Class probabilities from the boosted score.
 
         Parameters
@@ -594,7 +598,7 @@ class BaseStumpBoosting(DocLinkMixin, ClassifierMixin, BaseEstimator,
         X = validate_predict_input(self, X)
         return self._proba_from(self._raw_scores(X))
 
-    def predict_log_proba(self, X):
+    def predict_log_proba(self, X: ArrayLike) -> np.ndarray:
         """Logarithm of :meth:`predict_proba`.
 
         Parameters

@@ -1,11 +1,15 @@
 """A multi-class decision list of one-vs-rest binary boosted classifiers."""
 
+from __future__ import annotations
+
 import itertools
 import time
 from numbers import Integral
+from typing import Literal
 
 import numpy as np
 from joblib import Parallel, delayed, effective_n_jobs
+from numpy.typing import ArrayLike
 from sklearn.base import BaseEstimator, ClassifierMixin, _fit_context, clone
 from sklearn.model_selection import check_cv
 from sklearn.utils import check_random_state, compute_sample_weight, get_tags
@@ -453,8 +457,10 @@ class SequentialDecisionList(DocLinkMixin, ClassifierMixin, BaseEstimator):
         "verbose": ["verbose"],
     }
 
-    def __init__(self, estimator=None, *, order="auto", cv=3, max_exhaustive_classes=7,
-                 n_jobs=None, verbose=0):
+    def __init__(self, estimator: BaseEstimator | None = None, *,
+                 order: Literal["auto"] | ArrayLike = "auto",
+                 cv: int | object | None = 3, max_exhaustive_classes: int = 7,
+                 n_jobs: int | None = None, verbose: int = 0) -> None:
         self.estimator = estimator
         self.order = order
         self.cv = cv
@@ -494,7 +500,8 @@ class SequentialDecisionList(DocLinkMixin, ClassifierMixin, BaseEstimator):
         super().__setstate__(state)
 
     @_fit_context(prefer_skip_nested_validation=False)
-    def fit(self, X, y, sample_weight=None):
+    def fit(self, X: ArrayLike, y: ArrayLike,
+            sample_weight: ArrayLike | None = None) -> SequentialDecisionList:
         """Fit the K one-vs-rest classifiers and choose the order of the list.
 
         Parameters
@@ -684,7 +691,7 @@ class SequentialDecisionList(DocLinkMixin, ClassifierMixin, BaseEstimator):
         out[:, self._order_idx] = chain  # back to the order of classes_
         return out
 
-    def decision_function(self, X):
+    def decision_function(self, X: ArrayLike) -> np.ndarray:
         """Chain margins: positive for exactly one class, the one the list assigns.
 
         Parameters
@@ -701,7 +708,7 @@ class SequentialDecisionList(DocLinkMixin, ClassifierMixin, BaseEstimator):
         m = self._chain(X)
         return m[:, 1] if self.classes_.size == 2 else m
 
-    def predict(self, X):
+    def predict(self, X: ArrayLike) -> np.ndarray:
         """Walk the decision list: the first class whose classifier says positive.
 
         Parameters
@@ -721,7 +728,7 @@ class SequentialDecisionList(DocLinkMixin, ClassifierMixin, BaseEstimator):
         pos = np.where(g.any(axis=1), np.argmax(g, axis=1), K - 1)
         return self.order_[pos]
 
-    def predict_proba(self, X):
+    def predict_proba(self, X: ArrayLike) -> np.ndarray:
         """Softmax of the chain margins (argmax-consistent with ``predict``).
 
         Parameters
@@ -740,7 +747,7 @@ class SequentialDecisionList(DocLinkMixin, ClassifierMixin, BaseEstimator):
         proba = z / z.sum(axis=1, keepdims=True)
         return _fix_argmax(proba, winner)
 
-    def predict_log_proba(self, X):
+    def predict_log_proba(self, X: ArrayLike) -> np.ndarray:
         """Logarithm of :meth:`predict_proba`.
 
         Parameters

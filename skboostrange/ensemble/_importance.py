@@ -1,6 +1,10 @@
 """The contribution ratio of Stein et al. (feature importances of boosted stumps)."""
 
+from __future__ import annotations
+
 import numpy as np
+import pandas as pd
+from sklearn.base import BaseEstimator
 
 __all__ = ["contribution_ratio"]
 
@@ -69,7 +73,7 @@ def _decision_list_contributions(estimator):
     return per_class, total
 
 
-def contribution_ratio(estimator):
+def contribution_ratio(estimator: BaseEstimator) -> pd.Series | pd.DataFrame:
     """Contribution ratio of every feature to a boosted stump classifier (Stein et al.).
 
     ``C(f) = sum_t |alpha_t| [feature(h_t) = f] / sum_t |alpha_t|``: the share of the

@@ -1,8 +1,11 @@
 """AdaBoost with decision stumps: discrete (SAMME for more than two classes), Real and
 Gentle AdaBoost."""
 
+from __future__ import annotations
+
 from numbers import Integral, Real
 from types import SimpleNamespace
+from typing import Literal
 
 import numpy as np
 from scipy.special import expit, logsumexp, softmax
@@ -250,24 +253,16 @@ class StumpAdaBoost(BaseStumpBoosting):
         "verbose": ["verbose"],
     }
 
-    def __init__(
-        self,
-        n_estimators=100,
-        *,
-        algorithm="discrete",
-        learning_rate=1.0,
-        splitter="exact",
-        max_bins=255,
-        class_weight=None,
-        warm_start=False,
-        early_stopping=False,
-        validation_fraction=0.1,
-        n_iter_no_change=10,
-        tol=1e-7,
-        n_jobs=None,
-        random_state=None,
-        verbose=0,
-    ):
+    def __init__(self, n_estimators: int = 100, *,
+                 algorithm: Literal["discrete", "real", "gentle"] = "discrete",
+                 learning_rate: float = 1.0,
+                 splitter: Literal["exact", "hist"] = "exact", max_bins: int = 255,
+                 class_weight: dict | Literal["balanced"] | None = None,
+                 warm_start: bool = False, early_stopping: bool = False,
+                 validation_fraction: float = 0.1, n_iter_no_change: int = 10,
+                 tol: float = 1e-7, n_jobs: int | None = None,
+                 random_state: int | np.random.RandomState | None = None,
+                 verbose: int = 0) -> None:
         self.n_estimators = n_estimators
         self.algorithm = algorithm
         self.learning_rate = learning_rate

@@ -1,7 +1,10 @@
 """The asymmetric boosting of Viola & Jones (Table I of Martinez Mozos et al. 2005)."""
 
+from __future__ import annotations
+
 from numbers import Integral, Real
 from types import SimpleNamespace
+from typing import Literal
 
 import numpy as np
 from scipy.special import expit
@@ -154,8 +157,9 @@ class ViolaJonesBoost(BaseStumpBoosting):
         "verbose": ["verbose"],
     }
 
-    def __init__(self, n_estimators=100, *, threshold=0.5, splitter="exact", max_bins=255,
-                 n_jobs=None, verbose=0):
+    def __init__(self, n_estimators: int = 100, *, threshold: float = 0.5,
+                 splitter: Literal["exact", "hist"] = "exact", max_bins: int = 255,
+                 n_jobs: int | None = None, verbose: int = 0) -> None:
         self.n_estimators = n_estimators
         self.threshold = threshold
         self.splitter = splitter

@@ -7,10 +7,14 @@ filter, the base features, and the derivatives and sliding-window standard devia
 restarted at every track boundary; one gather of whole rows restores the input's order.
 """
 
+from __future__ import annotations
+
 from numbers import Real
+from typing import Literal
 
 import numpy as np
 import pandas as pd
+from numpy.typing import ArrayLike
 from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted, validate_data
@@ -223,16 +227,11 @@ class LeaderTrackFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
         "kalman_measurement_noise": [Interval(Real, 0, None, closed="neither")],
     }
 
-    def __init__(
-        self,
-        columns=None,
-        *,
-        window=2.0,
-        displacement_frame="robot",
-        smoother="kalman",
-        kalman_process_noise=1.0,
-        kalman_measurement_noise=0.05,
-    ):
+    def __init__(self, columns: dict[str, str] | None = None, *, window: float = 2.0,
+                 displacement_frame: Literal["robot", "track"] = "robot",
+                 smoother: Literal["kalman", "diff", "given"] = "kalman",
+                 kalman_process_noise: float = 1.0,
+                 kalman_measurement_noise: float = 0.05) -> None:
         self.columns = columns
         self.window = window
         self.displacement_frame = displacement_frame
@@ -279,7 +278,8 @@ class LeaderTrackFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
 
     # ------------------------------------------------------------------ API
     @_fit_context(prefer_skip_nested_validation=True)
-    def fit(self, X, y=None):
+    def fit(self, X: pd.DataFrame | np.ndarray,
+            y: ArrayLike | None = None) -> LeaderTrackFeatures:
         """Check the table's columns (the transformer learns nothing from data).
 
         Parameters
@@ -299,7 +299,7 @@ class LeaderTrackFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
         self.input_columns_ = self._check_columns(frame)
         return self
 
-    def transform(self, X):
+    def transform(self, X: pd.DataFrame | np.ndarray) -> np.ndarray:
         """Compute the 24 features of every row.
 
         Parameters

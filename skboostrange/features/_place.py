@@ -1,8 +1,12 @@
 """PlaceScanFeatures: the 302 features of Martinez Mozos, Stachniss & Burgard (2005)."""
 
+from __future__ import annotations
+
 import numbers
+from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
 from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import _check_feature_names_in, check_is_fitted, validate_data
@@ -211,9 +215,11 @@ class PlaceScanFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
         "field_of_view": [Interval(numbers.Real, 0, 2 * np.pi, closed="right"), None],
     }
 
-    def __init__(self, *, max_range=30.0, angle_min=-np.pi, max_range_values=None,
-                 gap_thresholds=None, line_min_points=10, line_tolerance=0.05,
-                 n_fourier=200, field_of_view=None):
+    def __init__(self, *, max_range: float = 30.0, angle_min: float = -np.pi,
+                 max_range_values: Sequence[float] | None = None,
+                 gap_thresholds: Sequence[float] | None = None,
+                 line_min_points: int = 10, line_tolerance: float = 0.05,
+                 n_fourier: int = 200, field_of_view: float | None = None) -> None:
         self.max_range = max_range
         self.angle_min = angle_min
         self.max_range_values = max_range_values
@@ -229,7 +235,8 @@ class PlaceScanFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
         return tags
 
     @_fit_context(prefer_skip_nested_validation=True)
-    def fit(self, X, y=None):
+    def fit(self, X: LaserScans | ArrayLike,
+            y: ArrayLike | None = None) -> PlaceScanFeatures:
         """Check the parameters and record the number of beams.
 
         Parameters
@@ -252,7 +259,7 @@ class PlaceScanFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
         self.n_features_out_ = len(self._names())
         return self
 
-    def transform(self, X):
+    def transform(self, X: LaserScans | ArrayLike) -> np.ndarray:
         """Compute the features of each scan.
 
         Parameters

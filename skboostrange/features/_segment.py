@@ -1,8 +1,12 @@
 """The 14 segment features of Arras, Martinez Mozos & Burgard (ICRA 2007)."""
 
+from __future__ import annotations
+
 import numbers
+from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
 from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import check_is_fitted
@@ -224,7 +228,8 @@ class SegmentFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
         "max_radius": [Interval(numbers.Real, 0, None, closed="neither")],
     }
 
-    def __init__(self, features=None, max_radius=100.0):
+    def __init__(self, features: Sequence[str | int] | None = None,
+                 max_radius: float = 100.0) -> None:
         self.features = features
         self.max_radius = max_radius
 
@@ -235,7 +240,7 @@ class SegmentFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
         return tags
 
     @_fit_context(prefer_skip_nested_validation=True)
-    def fit(self, X, y=None):
+    def fit(self, X: Segments, y: ArrayLike | None = None) -> SegmentFeatures:
         """Check the parameters and the input.
 
         Parameters
@@ -257,7 +262,7 @@ class SegmentFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
         self.n_features_out_ = len(self.feature_names_)
         return self
 
-    def transform(self, X):
+    def transform(self, X: Segments) -> np.ndarray:
         """Compute the selected features of every segment.
 
         Parameters

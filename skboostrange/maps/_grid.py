@@ -1,12 +1,17 @@
 """Labelled occupancy grids: loading (PNG/PGM + map_server YAML), poses, simulated scans."""
 
+from __future__ import annotations
+
 import math
 import numbers
+from collections.abc import Mapping, Sequence
+from os import PathLike
 from pathlib import Path
 
 import numpy as np
 import yaml
 from PIL import Image
+from numpy.typing import ArrayLike
 from sklearn.utils import check_random_state
 
 __all__ = [
@@ -314,8 +319,10 @@ class LabelledMap:
     (0.05, (4, 3))
     """
 
-    def __init__(self, occupancy, *, resolution=0.05, origin=(0.0, 0.0, 0.0), labels=None,
-                 classes=None):
+    def __init__(self, occupancy: ArrayLike, *, resolution: float = 0.05,
+                 origin: Sequence[float] = (0.0, 0.0, 0.0),
+                 labels: ArrayLike | None = None,
+                 classes: Sequence[str] | None = None) -> None:
         occupancy = np.asarray(occupancy)
         if occupancy.ndim != 2 or occupancy.size == 0:
             raise ValueError(
@@ -676,9 +683,14 @@ class LabelledMap:
             labels=None if self.labels is None else self.labels_at(poses))
 
 
-def load_labelled_map(occupancy, labels=None, *, class_values=None, resolution=None,
-                      origin=None, occupied_thresh=None, free_thresh=None, negate=None,
-                      obstacle_value=0):
+def load_labelled_map(occupancy: str | PathLike[str] | None,
+                      labels: str | PathLike[str] | None = None, *,
+                      class_values: Mapping[int, str] | None = None,
+                      resolution: float | None = None,
+                      origin: Sequence[float] | None = None,
+                      occupied_thresh: float | None = None,
+                      free_thresh: float | None = None, negate: bool | None = None,
+                      obstacle_value: int = 0) -> LabelledMap:
     """Read an occupancy grid and, optionally, a label image.
 
     Parameters

@@ -7,18 +7,35 @@ whole domain (a recording, a simulated sensor model, a building) and testing onl
 that domain's own samples measures transfer instead.
 """
 
+from __future__ import annotations
+
 import numbers
+from collections.abc import Callable
+from typing import Any, Literal
 
 import numpy as np
 import pandas as pd
+from numpy.typing import ArrayLike
+from sklearn.base import BaseEstimator
 from sklearn.model_selection import cross_validate
 
 __all__ = ["leave_one_domain_out"]
 
 
-def leave_one_domain_out(estimator, X, y, domains, *, scoring="accuracy",
-                         test_domains=None, params=None, n_jobs=None, verbose=0,
-                         return_estimators=False, error_score=np.nan):
+def leave_one_domain_out(
+    estimator: BaseEstimator,
+    X: ArrayLike | Any,
+    y: ArrayLike,
+    domains: ArrayLike,
+    *,
+    scoring: str | Callable | list | dict = "accuracy",
+    test_domains: ArrayLike | None = None,
+    params: dict | None = None,
+    n_jobs: int | None = None,
+    verbose: int = 0,
+    return_estimators: bool = False,
+    error_score: Literal["raise"] | float = np.nan,
+) -> pd.DataFrame:
     """Score a model on each domain after training it on all the others.
 
     For every held-out domain ``d`` the estimator is fitted on the samples of every

@@ -1,7 +1,12 @@
 """Load skops model files while trusting only skboostrange, scikit-learn and numpy."""
 
+from __future__ import annotations
+
 from importlib import resources
+from os import PathLike
 from pathlib import Path
+
+from sklearn.base import BaseEstimator
 
 __all__ = ["available_pretrained", "load_model", "load_pretrained"]
 
@@ -26,7 +31,7 @@ def available_pretrained():
                   if p.name.endswith(".skops"))
 
 
-def load_model(path):
+def load_model(path: str | PathLike[str]) -> BaseEstimator:
     """Load a model saved with ``skops.io.dump``, trusting only known packages.
 
     Parameters
@@ -70,7 +75,7 @@ def load_model(path):
         raise ValueError(f"model file {str(path)!r} could not be loaded: {exc}") from exc
 
 
-def load_pretrained(name):
+def load_pretrained(name: str) -> BaseEstimator:
     """Load one of the models shipped with the library.
 
     Parameters

@@ -1,11 +1,15 @@
 """Read laser messages from CARMEN log files (plain or gzip)."""
 
+from __future__ import annotations
+
 import gzip
 import math
 import numbers
 import zlib
 from collections import Counter
+from os import PathLike
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 
@@ -327,8 +331,10 @@ def iter_carmen_log(path, message=None, *, batch_size=1000, range_max=None, fov=
     report.warn()
 
 
-def read_carmen_log(path, message=None, *, max_scans=None, range_max=None, fov=None,
-                    errors="raise"):
+def read_carmen_log(path: str | PathLike[str], message: str | None = None, *,
+                    max_scans: int | None = None, range_max: float | None = None,
+                    fov: float | None = None,
+                    errors: Literal["raise", "skip"] = "raise") -> LaserScans:
     """Read the laser scans of a CARMEN log into one LaserScans.
 
     Parameters

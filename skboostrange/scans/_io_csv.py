@@ -1,11 +1,16 @@
 """Scans as CSV text: one row per beam, ``theta,range[,label]``."""
 
+from __future__ import annotations
+
 import csv
 import io
 import json
 import numbers
 import warnings
+from collections.abc import Sequence
+from os import PathLike
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 import pandas as pd
@@ -445,8 +450,10 @@ def iter_scan_csv(path, *, batch_size=1000, range_max=None, range_min=None,
     report.warn()
 
 
-def read_scan_csv(path, *, range_max=None, range_min=None, max_scans=None,
-                  errors="raise"):
+def read_scan_csv(path: str | PathLike[str] | Sequence[str | PathLike[str]], *,
+                  range_max: float | None = None, range_min: float | None = None,
+                  max_scans: int | None = None,
+                  errors: Literal["raise", "skip"] = "raise") -> LaserScans:
     """Read a CSV file of beams (``theta,range[,label]``) into one LaserScans.
 
     Parameters
@@ -508,7 +515,7 @@ def read_scan_csv(path, *, range_max=None, range_min=None, max_scans=None,
     return out
 
 
-def write_scan_csv(scans, path):
+def write_scan_csv(scans: LaserScans, path: str | PathLike[str]) -> None:
     """Write scans as CSV (``scan,timestamp,theta,range[,label][,intensity]``, one row
     per beam; ``label`` when the scans have beam labels, ``intensity`` when they have
     intensities).

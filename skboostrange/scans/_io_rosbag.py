@@ -1,9 +1,13 @@
 """Read sensor_msgs/LaserScan topics (and PoseArray annotations) from ROS1/ROS2 bags."""
 
+from __future__ import annotations
+
 import contextlib
 import math
 from collections import Counter
+from os import PathLike
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 
@@ -444,8 +448,9 @@ def _match(ann, k, bag_time, by_order, period):
     return poses[j] if abs(times[j] - bag_time) <= limit else np.empty((0, 2))
 
 
-def read_rosbag(path, topic=None, *, annotation_topic="auto", max_scans=None,
-                errors="raise"):
+def read_rosbag(path: str | PathLike[str], topic: str | None = None, *,
+                annotation_topic: str | None = "auto", max_scans: int | None = None,
+                errors: Literal["raise", "skip"] = "raise") -> LaserScans:
     """Read the LaserScan messages of one topic of a bag into one LaserScans.
 
     Parameters

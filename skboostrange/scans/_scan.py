@@ -1,8 +1,12 @@
 """A batch of 2D laser scans that share one beam geometry."""
 
+from __future__ import annotations
+
 import numbers
+from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["LaserScans"]
 
@@ -118,10 +122,22 @@ class LaserScans:
     (2, ['corridor'], (2, 3))
     """
 
-    def __init__(self, ranges, angle_min, angle_increment, range_min=0.0,
-                 range_max=np.inf, timestamps=None, frame_id="", poses=None,
-                 sequence=None, annotations=None, beam_labels=None, labels=None,
-                 intensities=None):
+    def __init__(
+        self,
+        ranges: ArrayLike,
+        angle_min: float,
+        angle_increment: float,
+        range_min: float = 0.0,
+        range_max: float = np.inf,
+        timestamps: ArrayLike | None = None,
+        frame_id: str = "",
+        poses: ArrayLike | None = None,
+        sequence: ArrayLike | None = None,
+        annotations: Sequence[ArrayLike] | tuple[ArrayLike, ArrayLike] | None = None,
+        beam_labels: ArrayLike | None = None,
+        labels: ArrayLike | None = None,
+        intensities: ArrayLike | None = None,
+    ) -> None:
         ranges = np.asarray(ranges, dtype=np.float64)
         if ranges.ndim == 1:
             ranges = ranges[None, :]

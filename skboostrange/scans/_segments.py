@@ -1,8 +1,12 @@
 """Jump-distance segmentation of scan batches and the columnar Segments collection."""
 
+from __future__ import annotations
+
 import numbers
+from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from skboostrange.scans._scan import LaserScans
 
@@ -91,8 +95,11 @@ class Segments:
                     "dt")
     _per_point = ("points", "ranges", "beams", "prev_scan_ranges")
 
-    def __init__(self, points, offsets, scan_index, first_beam, last_beam, ranges, beams,
-                 prev_scan_ranges, prev_range, next_range, dt, scans=None):
+    def __init__(self, points: np.ndarray, offsets: np.ndarray, scan_index: np.ndarray,
+                 first_beam: np.ndarray, last_beam: np.ndarray, ranges: np.ndarray,
+                 beams: np.ndarray, prev_scan_ranges: np.ndarray,
+                 prev_range: np.ndarray, next_range: np.ndarray, dt: np.ndarray,
+                 scans: LaserScans | None = None) -> None:
         self.points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
         self.offsets = np.asarray(offsets, dtype=np.int64)
         if (self.offsets.ndim != 1 or len(self.offsets) < 1 or self.offsets[0] != 0
@@ -280,8 +287,10 @@ def _predecessors(scans, previous):
     return has_prev, first_prev, dt_scan
 
 
-def segment_scans(scans, *, jump_distance=0.15, max_gap_beams=3, min_points=3,
-                  max_points=None, previous=None):
+def segment_scans(scans: LaserScans, *, jump_distance: float = 0.15,
+                  max_gap_beams: int = 3, min_points: int = 3,
+                  max_points: int | None = None,
+                  previous: LaserScans | None = None) -> Segments:
     """Split every scan of a batch into segments by jump distance.
 
     Valid beams are walked in index order; a new segment starts when more than
@@ -392,8 +401,9 @@ def segment_scans(scans, *, jump_distance=0.15, max_gap_beams=3, min_points=3,
     )
 
 
-def label_segments(segments, positions=None, *, radius=0.1, beam_labels=None,
-                   min_fraction=0.5):
+def label_segments(segments: Segments, positions: Sequence[ArrayLike] | None = None, *,
+                   radius: float = 0.1, beam_labels: ArrayLike | None = None,
+                   min_fraction: float = 0.5) -> np.ndarray:
     """Label segments from annotated positions (radius rule) or per-beam labels.
 
     With positions, a segment is positive (1) when its centroid lies within
