@@ -21,6 +21,9 @@ extensions = [
 ]
 autosummary_generate = True
 autodoc_default_options = {"inherited-members": False}
+# the numpydoc sections give every parameter's type in words; the annotations (for
+# editors and type checkers) would only repeat them, ArrayLike expanded to its union
+autodoc_typehints = "none"
 numpydoc_show_class_members = False
 numpydoc_class_members_toctree = False
 templates_path = ["_templates"]
