@@ -38,7 +38,8 @@ def test_the_api_is_found():
     assert len(CALLABLES) > 50
 
 
-@pytest.mark.parametrize("func", [f for _, f in CALLABLES], ids=[n for n, _ in CALLABLES])
+@pytest.mark.parametrize("func", [f for _, f in CALLABLES],
+                         ids=[n for n, _ in CALLABLES])
 def test_every_parameter_and_the_return_are_annotated(func):
     sig = inspect.signature(func)
     missing = [n for n, p in sig.parameters.items()
@@ -55,4 +56,5 @@ def test_array_inputs_take_array_likes():
 
     hints = typing.get_type_hints(skboostrange.StumpAdaBoost.fit)
     assert hints["X"] == ArrayLike and hints["y"] == ArrayLike
-    assert typing.get_type_hints(skboostrange.StumpAdaBoost.__init__)["return"] is type(None)
+    init = typing.get_type_hints(skboostrange.StumpAdaBoost.__init__)
+    assert init["return"] is type(None)

@@ -45,7 +45,8 @@ def test_a_class_outside_the_top_level_links_to_its_subpackage_page():
         pass
 
     Local.__module__ = "skboostrange.features._segment"
-    assert Local()._get_doc_link() == DOCS_URL + "generated/skboostrange.features.Local.html"
+    assert Local()._get_doc_link() == \
+        DOCS_URL + "generated/skboostrange.features.Local.html"
     assert issubclass(BaseStumpBoosting, DocLinkMixin)
 
 
@@ -62,7 +63,8 @@ def test_template_uses_the_documentation_url_of_the_project():
     urls = tomllib.loads(PYPROJECT.read_text())["project"]["urls"]
     assert set(urls) == {"Homepage", "Documentation", "Source", "Changelog"}
     assert urls["Documentation"] == DOCS_URL
-    assert skboostrange.StumpAdaBoost._doc_link_template.startswith(urls["Documentation"])
+    template = skboostrange.StumpAdaBoost._doc_link_template
+    assert template.startswith(urls["Documentation"])
     assert urls["Homepage"] == "https://github.com/skboostrange/skboostrange"
 
 

@@ -49,7 +49,8 @@ def _write_bag(path, n, kind, intensities=True):
         from rosbags.rosbag2 import StoragePlugin, Writer
 
         plugin = StoragePlugin.MCAP if kind == "mcap" else StoragePlugin.SQLITE3
-        writer, ser = Writer(path, version=8, storage_plugin=plugin), store.serialize_cdr
+        writer = Writer(path, version=8, storage_plugin=plugin)
+        ser = store.serialize_cdr
     else:
         from rosbags.rosbag1 import Writer
 

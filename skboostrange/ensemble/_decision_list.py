@@ -358,9 +358,10 @@ class SequentialDecisionList(DocLinkMixin, ClassifierMixin, BaseEstimator):
         stopping, no progress output) the K one-vs-rest classifiers of a training set
         are boosted together in one job, otherwise every classifier is a job of its
         own. None means 1 unless in a ``joblib.parallel_config`` context, so a Dask or
-        Ray backend spreads the fits over a cluster; -1 means all cores; 0 is rejected. With more than one job, a binary
-        classifier whose own ``n_jobs`` is None is fitted with ``n_jobs=1`` (then reset
-        to None), so the jobs do not each start threads on every core. With one job
+        Ray backend spreads the fits over a cluster; -1 means all cores; 0 is
+        rejected. With more than one job, a binary classifier whose own ``n_jobs`` is
+        None is fitted with ``n_jobs=1`` (then reset to None), so the jobs do not each
+        start the context's number of threads. With one job
         and jointly boosted classifiers whose kernel has several threads (their
         ``n_jobs``), those threads boost the training sets in parallel instead, one
         thread (or an equal share) each. None of this changes the fitted model.
@@ -574,8 +575,8 @@ class SequentialDecisionList(DocLinkMixin, ClassifierMixin, BaseEstimator):
         y_bins = [(y_idx == k).astype(np.int64) for k in range(K)]
         jobs = [(k, s) for k in range(K) for s in range(len(splits))]
         started = time.perf_counter()
-        # parallel jobs and a classifier left at n_jobs=None (all cores for its own
-        # threads): let each job's classifier use one thread
+        # parallel jobs and a classifier left at n_jobs=None (the context's thread
+        # count for its own kernel): let each job's classifier use one thread
         single = (effective_n_jobs(self.n_jobs) > 1
                   and base.get_params().get("n_jobs", "absent") is None)
         searches = _shared_searches(
@@ -623,8 +624,8 @@ class SequentialDecisionList(DocLinkMixin, ClassifierMixin, BaseEstimator):
         ]
         self.binary_training_errors_ = dict(zip(self.classes_.tolist(), errors))
         if self.verbose:
-            print(f"[SequentialDecisionList] fitted {len(jobs)} one-vs-rest classifiers "
-                  f"({K} classes, {len(splits)} training sets) in "
+            print(f"[SequentialDecisionList] fitted {len(jobs)} one-vs-rest "
+                  f"classifiers ({K} classes, {len(splits)} training sets) in "
                   f"{time.perf_counter() - started:.2f} s; binary training errors "
                   + ", ".join(f"{c!r}: {e:.4f}"
                               for c, e in zip(self.classes_.tolist(), errors)))
