@@ -74,9 +74,9 @@ def _child(mode, bag, out, batch_size, traced):
         n = None
     seconds = time.perf_counter() - t0
     peak_traced = tracemalloc.get_traced_memory()[1] if traced else None
+    maxrss_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     print(json.dumps({"seconds": seconds, "startup": startup, "n": n,
-                      "peak_traced": peak_traced,
-                      "maxrss_kib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss}))
+                      "peak_traced": peak_traced, "maxrss_kib": maxrss_kib}))
 
 
 def _run(mode, bag, out, batch_size, traced=False):
@@ -110,8 +110,8 @@ def _repeat_bag(src, dst, copies):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeat", type=int, default=3, help="timed runs (best kept)")
     parser.add_argument("--copies", type=int, nargs="+", default=[1, 4, 16])
     parser.add_argument("--batch-size", type=int, default=1000)
@@ -153,7 +153,8 @@ def main():
                 pass
             for label, mode, suffix in stages:
                 out = tmp / f"out{suffix}"
-                runs = [_run(mode, bag, out, args.batch_size) for _ in range(args.repeat)]
+                runs = [_run(mode, bag, out, args.batch_size)
+                        for _ in range(args.repeat)]
                 best = min(runs, key=lambda r: r["seconds"])
                 traced = _run(mode, bag, out, args.batch_size, traced=True)
                 if mode != "cli":
