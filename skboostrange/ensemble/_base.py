@@ -18,17 +18,23 @@ and ``feature_importances_``). A subclass supplies a few hooks:
 - optionally ``_binary_only_hint`` (a binary-only estimator) and ``_check_weights``.
 """
 
+from __future__ import annotations
+
 import time
 from abc import ABCMeta, abstractmethod
+from numbers import Integral
 
 import numpy as np
-from joblib import cpu_count
+from joblib import cpu_count, effective_n_jobs
+from numpy.typing import ArrayLike
 from sklearn.base import BaseEstimator, ClassifierMixin, _fit_context
 from sklearn.model_selection import train_test_split
 from sklearn.utils import check_random_state, compute_sample_weight
+from sklearn.utils._param_validation import Interval
 from sklearn.utils.multiclass import check_classification_targets, type_of_target
 from sklearn.utils.validation import _check_sample_weight, check_is_fitted, validate_data
 
+from skboostrange._doc_link import DocLinkMixin
 from skboostrange._stumps import StumpSearch, best_index, stumps_decision, stumps_sides
 from skboostrange.ensemble._importance import _stump_contributions
 
@@ -46,19 +52,32 @@ _THREADED_ROWS = 4096
 
 
 def effective_n_threads(n_jobs):
-    """Threads for the compiled kernels.
+    """OpenMP threads of the compiled kernels for an estimator's ``n_jobs``.
 
-    ``None`` means every core available to the process (``joblib.cpu_count``, which
-    honours the CPU affinity mask and cgroup quotas), as scikit-learn's OpenMP
-    estimators do (the kernels' results do not depend on the thread count); ``-1``
-    too; ``-k`` leaves ``k - 1`` cores free.
+    scikit-learn's convention for ``n_jobs`` (the glossary's): ``None`` means 1 unless
+    a :func:`joblib.parallel_config` (or ``parallel_backend``) context sets
+    ``n_jobs``, ``-1`` means every core available to the process
+    (:func:`joblib.cpu_count`, which honours the CPU affinity mask and cgroup quotas),
+    ``-k`` leaves ``k - 1`` cores free, and a positive value is taken as it is. A
+    ``None`` resolved by the context is capped at the local cores (a cluster backend
+    counts the workers of the whole cluster, which the threads of this process
+    cannot use). ``0`` is rejected. The kernels' results do not depend on the count.
     """
-    n_cpu = cpu_count()
+    if n_jobs == 0:
+        raise ValueError("n_jobs=0 has no meaning; use None, -1 or a positive number.")
     if n_jobs is None:
-        return n_cpu
+        return max(1, min(int(effective_n_jobs(None)), cpu_count()))
     if n_jobs < 0:
-        return max(1, n_cpu + 1 + n_jobs)
+        return max(1, cpu_count() + 1 + int(n_jobs))
     return int(n_jobs)
+
+
+#: The ``_parameter_constraints`` entry of ``n_jobs``: None or a nonzero integer.
+N_JOBS_CONSTRAINT = [
+    Interval(Integral, None, -1, closed="right"),
+    Interval(Integral, 1, None, closed="left"),
+    None,
+]
 
 
 def validate_predict_input(estimator, X):
@@ -230,7 +249,8 @@ def _doc_of_X(summary, section, output, x_note=""):
     return decorate
 
 
-class BaseStumpBoosting(ClassifierMixin, BaseEstimator, metaclass=ABCMeta):
+class BaseStumpBoosting(DocLinkMixin, ClassifierMixin, BaseEstimator,
+                        metaclass=ABCMeta):
     """Base class of the boosted decision-stump classifiers.
 
     Warning: not for direct use; use the derived classes. Subclasses set the
@@ -301,7 +321,8 @@ class BaseStumpBoosting(ClassifierMixin, BaseEstimator, metaclass=ABCMeta):
 
     # ---------------------------------------------------------------- fitting
     @_fit_context(prefer_skip_nested_validation=True)
-    def fit(self, X, y, sample_weight=None):
+    def fit(self, X: ArrayLike, y: ArrayLike,
+            sample_weight: ArrayLike | None = None) -> BaseStumpBoosting:
         """Fit the boosted stumps.
 
         Parameters
@@ -550,13 +571,13 @@ score : ndarray of shape (n_samples,) or (n_samples, n_classes)
     Binary: positive means ``classes_[1]``; otherwise one column per class in
     the order of ``classes_``, the largest for the predicted class. What the
     score is for each estimator is given in its Notes.""", "; NaN marks a missing value")
-    def decision_function(self, X):
+    def decision_function(self, X: ArrayLike) -> np.ndarray:
         return self._decision_from(self._validated_scores(X))
 
     @_doc_of_X("Predict class labels.", "Returns", """\
 y : ndarray of shape (n_samples,)
     The predicted classes.""")
-    def predict(self, X):
+    def predict(self, X: ArrayLike) -> np.ndarray:
         index = self._index_from(self._validated_scores(X))  # validates before classes_
         return self.classes_[index]
 
@@ -564,13 +585,13 @@ y : ndarray of shape (n_samples,)
 proba : ndarray of shape (n_samples, n_classes)
     Rows sum to 1, columns in the order of ``classes_``; the argmax agrees with
     :meth:`predict`. The mapping from scores is given in the estimator's Notes.""")
-    def predict_proba(self, X):
+    def predict_proba(self, X: ArrayLike) -> np.ndarray:
         return self._proba_from(self._validated_scores(X))
 
     @_doc_of_X("Logarithm of :meth:`predict_proba`.", "Returns", """\
 log_proba : ndarray of shape (n_samples, n_classes)
     Log class probabilities (``-inf`` where a probability is 0).""")
-    def predict_log_proba(self, X):
+    def predict_log_proba(self, X: ArrayLike) -> np.ndarray:
         return self._log_proba_from(self._validated_scores(X))
 
     @_doc_of_X("Decision function after each round, in one cumulative pass over the "

@@ -1,10 +1,15 @@
 """A multi-class decision list of one-vs-rest binary boosted classifiers."""
 
+from __future__ import annotations
+
 import itertools
+import time
 from numbers import Integral
+from typing import Literal
 
 import numpy as np
 from joblib import Parallel, delayed, effective_n_jobs
+from numpy.typing import ArrayLike
 from sklearn.base import BaseEstimator, ClassifierMixin, _fit_context, clone
 from sklearn.model_selection import check_cv
 from sklearn.utils import check_random_state, compute_sample_weight, get_tags
@@ -17,8 +22,10 @@ from sklearn.utils.validation import (
     validate_data,
 )
 
+from skboostrange._doc_link import DocLinkMixin
 from skboostrange._stumps import StumpSearch
 from skboostrange.ensemble._base import (
+    N_JOBS_CONSTRAINT,
     _TINY,
     _fix_argmax,
     effective_n_threads,
@@ -318,7 +325,7 @@ def _walk_scores(decisions, y_idx, weights, orders):
     return ((pred == labels[None, :]) * w[None, :]).sum(axis=1) / w.sum()
 
 
-class SequentialDecisionList(ClassifierMixin, BaseEstimator):
+class SequentialDecisionList(DocLinkMixin, ClassifierMixin, BaseEstimator):
     """Multi-class classification by a decision list of one-vs-rest binary classifiers.
 
     One binary classifier is trained per class (that class against all others). The
@@ -350,13 +357,19 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         all data); for the library's ``StumpAdaBoost`` (exact splitter, no early
         stopping, no progress output) the K one-vs-rest classifiers of a training set
         are boosted together in one job, otherwise every classifier is a job of its
-        own. None means 1 unless in a ``joblib.parallel_backend`` context, so a Dask or
-        Ray backend spreads the fits over a cluster. With more than one job, a binary
-        classifier whose own ``n_jobs`` is None is fitted with ``n_jobs=1`` (then reset
-        to None), so the jobs do not each start threads on every core. With one job
+        own. None means 1 unless in a ``joblib.parallel_config`` context, so a Dask or
+        Ray backend spreads the fits over a cluster; -1 means all cores; 0 is
+        rejected. With more than one job, a binary classifier whose own ``n_jobs`` is
+        None is fitted with ``n_jobs=1`` (then reset to None), so the jobs do not each
+        start the context's number of threads. With one job
         and jointly boosted classifiers whose kernel has several threads (their
         ``n_jobs``), those threads boost the training sets in parallel instead, one
         thread (or an equal share) each. None of this changes the fitted model.
+    verbose : int, default=0
+        ``1`` or more: progress lines on standard output (the fits of the one-vs-rest
+        classifiers with their time and binary training errors, then the order
+        search), as the library's boosting estimators print theirs. The binary
+        classifiers keep their own ``verbose``.
 
     Attributes
     ----------
@@ -441,16 +454,20 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         "order": [StrOptions({"auto"}), "array-like"],
         "cv": ["cv_object"],
         "max_exhaustive_classes": [Interval(Integral, 1, None, closed="left")],
-        "n_jobs": [Integral, None],
+        "n_jobs": N_JOBS_CONSTRAINT,
+        "verbose": ["verbose"],
     }
 
-    def __init__(self, estimator=None, *, order="auto", cv=3, max_exhaustive_classes=7,
-                 n_jobs=None):
+    def __init__(self, estimator: BaseEstimator | None = None, *,
+                 order: Literal["auto"] | ArrayLike = "auto",
+                 cv: int | object | None = 3, max_exhaustive_classes: int = 7,
+                 n_jobs: int | None = None, verbose: int = 0) -> None:
         self.estimator = estimator
         self.order = order
         self.cv = cv
         self.max_exhaustive_classes = max_exhaustive_classes
         self.n_jobs = n_jobs
+        self.verbose = verbose
 
     def _base_estimator(self):
         if self.estimator is not None:
@@ -468,7 +485,6 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
             tags.input_tags.allow_nan = False
         return tags
 
-    @_fit_context(prefer_skip_nested_validation=False)
     def __getstate__(self):
         # safe model files (skops) store dicts with str, int, float, bool or None keys
         # only: the tuple-keyed order scores travel as [order, score] pairs
@@ -484,7 +500,9 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
             state["order_scores_"] = {tuple(k): v for k, v in state["order_scores_"]}
         super().__setstate__(state)
 
-    def fit(self, X, y, sample_weight=None):
+    @_fit_context(prefer_skip_nested_validation=False)
+    def fit(self, X: ArrayLike, y: ArrayLike,
+            sample_weight: ArrayLike | None = None) -> SequentialDecisionList:
         """Fit the K one-vs-rest classifiers and choose the order of the list.
 
         Parameters
@@ -556,8 +574,9 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
                 )
         y_bins = [(y_idx == k).astype(np.int64) for k in range(K)]
         jobs = [(k, s) for k in range(K) for s in range(len(splits))]
-        # parallel jobs and a classifier left at n_jobs=None (all cores for its own
-        # threads): let each job's classifier use one thread
+        started = time.perf_counter()
+        # parallel jobs and a classifier left at n_jobs=None (the context's thread
+        # count for its own kernel): let each job's classifier use one thread
         single = (effective_n_jobs(self.n_jobs) > 1
                   and base.get_params().get("n_jobs", "absent") is None)
         searches = _shared_searches(
@@ -604,6 +623,12 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
             for k in range(K)
         ]
         self.binary_training_errors_ = dict(zip(self.classes_.tolist(), errors))
+        if self.verbose:
+            print(f"[SequentialDecisionList] fitted {len(jobs)} one-vs-rest "
+                  f"classifiers ({K} classes, {len(splits)} training sets) in "
+                  f"{time.perf_counter() - started:.2f} s; binary training errors "
+                  + ", ".join(f"{c!r}: {e:.4f}"
+                              for c, e in zip(self.classes_.tolist(), errors)))
 
         self.order_scores_ = {}
         if fixed is not None:
@@ -621,6 +646,10 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
             for o, s in zip(orders, scores):
                 self.order_scores_[tuple(self.classes_[o].tolist())] = float(s)
             order_idx = orders[int(np.argmax(scores))]
+            if self.verbose:
+                print(f"[SequentialDecisionList] scored {len(orders)} orders; best "
+                      f"{self.classes_[order_idx].tolist()!r}, accuracy "
+                      f"{float(np.max(scores)):.4f}")
         self._order_idx = np.asarray(order_idx, dtype=np.intp)
         self.order_ = self.classes_[self._order_idx]
         return self
@@ -663,7 +692,7 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         out[:, self._order_idx] = chain  # back to the order of classes_
         return out
 
-    def decision_function(self, X):
+    def decision_function(self, X: ArrayLike) -> np.ndarray:
         """Chain margins: positive for exactly one class, the one the list assigns.
 
         Parameters
@@ -680,7 +709,7 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         m = self._chain(X)
         return m[:, 1] if self.classes_.size == 2 else m
 
-    def predict(self, X):
+    def predict(self, X: ArrayLike) -> np.ndarray:
         """Walk the decision list: the first class whose classifier says positive.
 
         Parameters
@@ -700,7 +729,7 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         pos = np.where(g.any(axis=1), np.argmax(g, axis=1), K - 1)
         return self.order_[pos]
 
-    def predict_proba(self, X):
+    def predict_proba(self, X: ArrayLike) -> np.ndarray:
         """Softmax of the chain margins (argmax-consistent with ``predict``).
 
         Parameters
@@ -719,7 +748,7 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         proba = z / z.sum(axis=1, keepdims=True)
         return _fix_argmax(proba, winner)
 
-    def predict_log_proba(self, X):
+    def predict_log_proba(self, X: ArrayLike) -> np.ndarray:
         """Logarithm of :meth:`predict_proba`.
 
         Parameters

@@ -1,8 +1,11 @@
 """AdaBoost with decision stumps: discrete (SAMME for more than two classes), Real and
 Gentle AdaBoost."""
 
+from __future__ import annotations
+
 from numbers import Integral, Real
 from types import SimpleNamespace
+from typing import Literal
 
 import numpy as np
 from scipy.special import expit, logsumexp, softmax
@@ -11,6 +14,7 @@ from sklearn.utils._param_validation import Interval, StrOptions
 from skboostrange._stumps import stumps_sides
 from skboostrange.ensemble._base import (
     EPS_FLOOR,
+    N_JOBS_CONSTRAINT,
     STUMP_FIELDS,
     BaseStumpBoosting,
     best_region_stump,
@@ -113,8 +117,11 @@ class StumpAdaBoost(BaseStumpBoosting):
     tol : float, default=1e-7
         The improvement early stopping asks for.
     n_jobs : int, default=None
-        Threads of the stump kernel. ``None`` or ``-1``: all available cores. The fitted
-        model does not depend on it.
+        OpenMP threads of the compiled stump kernels (the stump search of each round,
+        threaded over features, and predictions on 4096 rows or more), not processes.
+        ``None`` means 1 unless a ``joblib.parallel_config`` context sets ``n_jobs``
+        (scikit-learn's convention); ``-1`` means every available core, ``-2`` all but
+        one; ``0`` is rejected. The fitted model does not depend on it.
     random_state : int, RandomState instance or None, default=None
         Used only for the validation split of early stopping.
     verbose : int, default=0
@@ -241,29 +248,21 @@ class StumpAdaBoost(BaseStumpBoosting):
         ],
         "n_iter_no_change": [Interval(Integral, 1, None, closed="left")],
         "tol": [Interval(Real, 0, None, closed="left")],
-        "n_jobs": [Integral, None],
+        "n_jobs": N_JOBS_CONSTRAINT,
         "random_state": ["random_state"],
         "verbose": ["verbose"],
     }
 
-    def __init__(
-        self,
-        n_estimators=100,
-        *,
-        algorithm="discrete",
-        learning_rate=1.0,
-        splitter="exact",
-        max_bins=255,
-        class_weight=None,
-        warm_start=False,
-        early_stopping=False,
-        validation_fraction=0.1,
-        n_iter_no_change=10,
-        tol=1e-7,
-        n_jobs=None,
-        random_state=None,
-        verbose=0,
-    ):
+    def __init__(self, n_estimators: int = 100, *,
+                 algorithm: Literal["discrete", "real", "gentle"] = "discrete",
+                 learning_rate: float = 1.0,
+                 splitter: Literal["exact", "hist"] = "exact", max_bins: int = 255,
+                 class_weight: dict | Literal["balanced"] | None = None,
+                 warm_start: bool = False, early_stopping: bool = False,
+                 validation_fraction: float = 0.1, n_iter_no_change: int = 10,
+                 tol: float = 1e-7, n_jobs: int | None = None,
+                 random_state: int | np.random.RandomState | None = None,
+                 verbose: int = 0) -> None:
         self.n_estimators = n_estimators
         self.algorithm = algorithm
         self.learning_rate = learning_rate

@@ -1,12 +1,17 @@
 """The 14 segment features of Arras, Martinez Mozos & Burgard (ICRA 2007)."""
 
+from __future__ import annotations
+
 import numbers
+from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
 from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import check_is_fitted
 
+from skboostrange._doc_link import DocLinkMixin
 from skboostrange.features._segment_kernels import segment_features_kernel
 from skboostrange.scans._segments import Segments
 
@@ -134,7 +139,7 @@ def _features_compiled(segments, max_radius):
     return out
 
 
-class SegmentFeatures(TransformerMixin, BaseEstimator):
+class SegmentFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
     """The 14 segment features of Arras, Martinez Mozos & Burgard (2007).
 
     Input is a :class:`~skboostrange.scans.Segments` collection (from
@@ -228,7 +233,8 @@ class SegmentFeatures(TransformerMixin, BaseEstimator):
         "max_radius": [Interval(numbers.Real, 0, None, closed="neither")],
     }
 
-    def __init__(self, features=None, max_radius=100.0):
+    def __init__(self, features: Sequence[str | int] | None = None,
+                 max_radius: float = 100.0) -> None:
         self.features = features
         self.max_radius = max_radius
 
@@ -239,7 +245,7 @@ class SegmentFeatures(TransformerMixin, BaseEstimator):
         return tags
 
     @_fit_context(prefer_skip_nested_validation=True)
-    def fit(self, X, y=None):
+    def fit(self, X: Segments, y: ArrayLike | None = None) -> SegmentFeatures:
         """Check the parameters and the input.
 
         Parameters
@@ -261,7 +267,7 @@ class SegmentFeatures(TransformerMixin, BaseEstimator):
         self.n_features_out_ = len(self.feature_names_)
         return self
 
-    def transform(self, X):
+    def transform(self, X: Segments) -> np.ndarray:
         """Compute the selected features of every segment.
 
         Parameters

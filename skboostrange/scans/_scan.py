@@ -1,8 +1,12 @@
 """A batch of 2D laser scans that share one beam geometry."""
 
+from __future__ import annotations
+
 import numbers
+from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["LaserScans"]
 
@@ -72,6 +76,9 @@ class LaserScans:
     labels : array-like of shape (n_scans,), default=None
         Optional label of every scan (e.g. the place class under its pose); kept with
         its dtype (strings stay strings), usable as ``y``.
+    intensities : array-like of float of shape (n_scans, n_beams), default=None
+        Optional return intensity of every beam (``sensor_msgs/LaserScan.intensities``,
+        in the sensor's own units); NaN where a scan of the batch has none.
 
     Attributes
     ----------
@@ -88,7 +95,8 @@ class LaserScans:
     -----
     Indexing with an int, a slice, an integer array or a boolean mask returns a
     ``LaserScans`` of the selected scans (an int gives a batch of one), keeping
-    timestamps, poses, sequence ids, annotations, beam labels and labels. Like
+    timestamps, poses, sequence ids, annotations, beam labels, labels and
+    intensities. Like
     scikit-learn's arrays it also takes ``scans[idx, ...]``, so the splitters of
     ``cross_val_score`` and ``GridSearchCV`` hand a ``LaserScans`` to every fold.
     ``np.asarray(scans)`` is the ``(n_scans, n_beams)`` array of ranges.
@@ -114,9 +122,22 @@ class LaserScans:
     (2, ['corridor'], (2, 3))
     """
 
-    def __init__(self, ranges, angle_min, angle_increment, range_min=0.0,
-                 range_max=np.inf, timestamps=None, frame_id="", poses=None,
-                 sequence=None, annotations=None, beam_labels=None, labels=None):
+    def __init__(
+        self,
+        ranges: ArrayLike,
+        angle_min: float,
+        angle_increment: float,
+        range_min: float = 0.0,
+        range_max: float = np.inf,
+        timestamps: ArrayLike | None = None,
+        frame_id: str = "",
+        poses: ArrayLike | None = None,
+        sequence: ArrayLike | None = None,
+        annotations: Sequence[ArrayLike] | tuple[ArrayLike, ArrayLike] | None = None,
+        beam_labels: ArrayLike | None = None,
+        labels: ArrayLike | None = None,
+        intensities: ArrayLike | None = None,
+    ) -> None:
         ranges = np.asarray(ranges, dtype=np.float64)
         if ranges.ndim == 1:
             ranges = ranges[None, :]
@@ -163,6 +184,16 @@ class LaserScans:
             beam_labels = beam_labels.astype(np.int64, copy=False)
         self.beam_labels = beam_labels
         self.labels = None if labels is None else self._check_rows(labels, "labels", None)
+        if intensities is not None:
+            intensities = np.asarray(intensities, dtype=np.float64)
+            if intensities.ndim == 1 and n_scans == 1:
+                intensities = intensities[None, :]
+            if intensities.shape != ranges.shape:
+                raise ValueError(
+                    f"intensities must have the shape of ranges {ranges.shape}; got "
+                    f"{intensities.shape}."
+                )
+        self.intensities = intensities
 
     def _check_rows(self, values, name, dtype, trailing=()):
         values = np.asarray(values, dtype=dtype)
@@ -275,6 +306,7 @@ class LaserScans:
             annotations=ann,
             beam_labels=None if self.beam_labels is None else self.beam_labels[idx],
             labels=None if self.labels is None else self.labels[idx],
+            intensities=None if self.intensities is None else self.intensities[idx],
             **self._meta())
 
     @classmethod
@@ -292,6 +324,9 @@ class LaserScans:
         Returns
         -------
         scans : LaserScans
+            Intensities are kept when any batch has them (NaN for the scans of the
+            batches without); the other optional fields only when every batch has
+            them (sequence ids: see ``new_sequences``).
         """
         batches = list(batches)
         if not batches:
@@ -323,10 +358,15 @@ class LaserScans:
                        if all(b.beam_labels is not None for b in batches) else None)
         labels = (np.concatenate([b.labels for b in batches])
                   if all(b.labels is not None for b in batches) else None)
+        intensities = None
+        if any(b.intensities is not None for b in batches):
+            intensities = np.concatenate([
+                np.full(b.ranges.shape, np.nan) if b.intensities is None
+                else b.intensities for b in batches])
         return cls(np.concatenate([b.ranges for b in batches]),
                    timestamps=np.concatenate([b.timestamps for b in batches]),
                    poses=poses, sequence=seq, annotations=ann, beam_labels=beam_labels,
-                   labels=labels,
+                   labels=labels, intensities=intensities,
                    angle_min=first.angle_min, angle_increment=first.angle_increment,
                    range_min=min(b.range_min for b in batches),
                    range_max=max(b.range_max for b in batches), frame_id=first.frame_id)
