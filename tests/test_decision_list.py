@@ -529,8 +529,8 @@ def test_one_joint_fit_per_split_and_one_search_pass_per_round(monkeypatch):
                         or original_fit(self, *a, **k))
     original_columns = StumpSearch.halfline_columns
     monkeypatch.setattr(StumpSearch, "halfline_columns",
-                        lambda self, V: passes.append(V.shape[0])
-                        or original_columns(self, V))
+                        lambda self, V, **kw: passes.append(V.shape[0])
+                        or original_columns(self, V, **kw))
     original_halfline = StumpSearch.halfline
     monkeypatch.setattr(StumpSearch, "halfline",
                         lambda self, v: single.append(1) or original_halfline(self, v))

@@ -30,7 +30,10 @@ class HalflineSplits:
     ``total`` shape ``(K,)``. Where the region lies (``threshold``, and ``right``: True
     for ``{x > thr}``) is found by :meth:`locate` for the features that need it, since
     a boosting round uses one; the ``threshold`` and ``right`` arrays locate all.
+    ``winner``: see :meth:`StumpSearch.halfline_columns` (None unless asked for).
     """
+
+    winner = None
 
     def __init__(self, gain, nan_mass, total, threshold=None, right=None, locate=None):
         self.gain = gain
@@ -41,6 +44,8 @@ class HalflineSplits:
 
     def locate(self, j, k=0):
         """``(threshold, right)`` of feature ``j``'s best region for column ``k``."""
+        if self.winner is not None and k == 0 and j == self.winner[0]:
+            return self.winner[1], self.winner[2]
         if self._threshold is not None:
             return float(self._threshold[j, k]), bool(self._right[j, k])
         return self._locate(j, k)
@@ -298,14 +303,22 @@ class StumpSearch:
                                         self.n_threads, gain, thr, right, nan_mass)
         return HalflineSplits(gain, nan_mass, total, thr, right.astype(bool))
 
-    def halfline_columns(self, V):
-        """Several independent :meth:`halfline` queries answered in shared passes.
+    def halfline_columns(self, V, locate=False):
+        """Several independent :meth:`halfline` queries answered in one fused pass.
 
         ``V`` has shape (m, n_samples), one query per row (the weights of m binary
         boosting problems on the same rows). Returns m HalflineSplits, the i-th equal
         bit for bit to ``halfline(V[i])``: in exact mode every four queries share one
         pass over the sorted order (the (n, 4) kernel), and each column's gains, totals
         and tolerances are formed with the arithmetic of the single-column pass.
+
+        ``locate=True`` (exact mode) also names each query's winner, as a boosting
+        round on ``v = w y`` (``y`` in {-1, +1}) picks it: the split's ``winner`` is
+        ``(feature, threshold, right, heavier, nan_right, sides)``, with the feature
+        that ``best_index`` picks within ``rtol * sum(|v|)`` (-1 when no feature has a
+        threshold), its region (:meth:`HalflineSplits.locate`), whether ``{x > thr}``
+        holds more of ``|v|`` (:meth:`heavier_side`), the side of NaN that
+        ``best_region_stump`` chooses and the side of every row (:meth:`goes_right`).
         """
         V = np.ascontiguousarray(V, dtype=np.float64)
         if self.splitter != "exact":
@@ -313,36 +326,38 @@ class StumpSearch:
         m, d = V.shape[0], self.n_features
         # totals and tolerances per column, as halfline(V[i]) forms them (the row sums
         # of a C-ordered array are the sums of its rows taken one by one)
+        absV = np.abs(V)
         Va = V if self._all_active else np.ascontiguousarray(V[:, self.active])
         totals = Va.sum(axis=1)
-        tols = self.rtol * np.abs(Va).sum(axis=1)
+        abs_sum = absV.sum(axis=1)
+        tols = self.rtol * (abs_sum if self._all_active
+                            else np.ascontiguousarray(absV[:, self.active]).sum(axis=1))
+        pick_tols = self.rtol * abs_sum if locate else np.empty(0)
+        gain, nan_mass = np.empty((m, d)), np.empty((m, d))
+        best = np.full(m, -1, dtype=np.intp)
+        thr = np.full(m, np.nan)
+        right, heavier, nan_right = (np.zeros(m, dtype=np.uint8) for _ in range(3))
+        sides = np.zeros((m, self.n_samples) if locate else (0, 0), dtype=np.uint8)
+        _split_search.halfline_columns_exact(
+            self._xs, self._order, self._boundary, self._n_valid, V, totals, tols,
+            pick_tols, self.n_threads, gain, nan_mass, best, thr, right, heavier,
+            nan_right, sides)
         out = []
-        for k0 in range(0, m, 4):
-            width = min(4, m - k0)
-            cols = slice(k0, k0 + width)
-            v4 = np.zeros((V.shape[1], 4))
-            v4[:, :width] = V[cols].T
-            low, high, nm = np.empty((d, 4)), np.empty((d, 4)), np.empty((d, 4))
-            _split_search.halfline_gains_4(self._order, self._boundary, self._n_valid, v4,
-                                       self.n_threads, low, high, nm)
-            low, high, nm = low[:, :width], high[:, :width], nm[:, :width]
-            # as halfline_gains_1 forms them: the best right region is total - NaN mass
-            # - the lowest partial sum, the best left one the highest; -inf for both
-            # where a feature has no threshold
-            g_right = np.where(high == -np.inf, -np.inf, totals[cols] - nm - low)
-            gain = np.maximum(g_right, high) + np.maximum(nm, 0.0)
-            for c in range(width):
-                i = k0 + c
-                out.append(HalflineSplits(
-                    gain[:, c:c + 1].copy(), nm[:, c:c + 1].copy(), totals[i:i + 1],
-                    locate=self._locator(V[i], totals[i], tols[i])))
+        for i in range(m):
+            split = HalflineSplits(gain[i][:, None], nan_mass[i][:, None],
+                                   totals[i:i + 1],
+                                   locate=self._locator(V[i], totals[i], tols[i]))
+            if locate:
+                split.winner = (int(best[i]), float(thr[i]), bool(right[i]),
+                                bool(heavier[i]), bool(nan_right[i]), sides[i].view(bool))
+            out.append(split)
         return out
 
     def _locator(self, v, total, tol):
         def locate(j, k=0):
             _, t, r = _split_search.locate_1(self._xs, self._order, self._boundary,
-                                         self._n_valid, v, float(total), float(tol),
-                                         int(j))
+                                             self._n_valid, v, float(total), float(tol),
+                                             int(j))
             return t, r
 
         return locate
@@ -462,20 +477,21 @@ class StumpSearch:
     def heavier_side(self, features, thresholds, mass):
         """For each (feature, threshold): does ``x > thr`` carry more mass than ``x <= thr``?
 
-        NaN rows and rows with zero sample weight are ignored.
+        NaN rows and rows with zero sample weight are ignored. In exact mode the masses
+        are summed in sorted order (as :meth:`halfline_columns` sums them for its
+        winners).
         """
         mass = np.asarray(mass, dtype=np.float64)
         features = np.asarray(features, dtype=np.intp)
         thresholds = np.asarray(thresholds, dtype=np.float64)
         if self.splitter == "exact":
             # the sorted order holds the weighted rows, NaN last: x > thr is a suffix
-            out = []
-            for j, t in zip(features, thresholds):
-                nv = self._n_valid[j]
-                m = mass[self._order[j, :nv]]
-                pos = np.searchsorted(self._xs[j, :nv], t, side="right")
-                out.append(m[pos:].sum() > m[:pos].sum())
-            return np.array(out, dtype=bool)
+            out = np.empty(features.shape[0], dtype=np.uint8)
+            _split_search.heavier_exact(self._xs, self._order, self._n_valid,
+                                        np.ascontiguousarray(features),
+                                        np.ascontiguousarray(thresholds),
+                                        np.ascontiguousarray(mass), out)
+            return out.view(bool)
         mass = np.where(self._weighted_mask(), mass, 0.0)
         out = []
         for j, t in zip(features, thresholds):

@@ -10,7 +10,7 @@
 # number of threads.
 
 from cython.parallel cimport parallel, prange
-from libc.math cimport INFINITY, NAN
+from libc.math cimport INFINITY, NAN, fabs, isfinite
 from libc.stdint cimport int32_t, uint8_t
 from libc.stdlib cimport free, malloc
 
@@ -156,40 +156,93 @@ def halfline_gains_1(const int32_t[:, ::1] order, const uint8_t[:, ::1] boundary
                 _gains_out(j, nm0, mn0, mx0, total, gain_right, gain_left, nan_mass)
 
 
-cdef inline void _gains_4_one(const int32_t* o, const uint8_t* bd, intp nv, intp n_act,
-                              const double* pv, double* lo, double* hi,
-                              double* nm) noexcept nogil:
-    # one feature, four weight columns: lowest / highest partial sum at a threshold and
-    # the NaN rows' summed weight per column
-    cdef intp p
-    cdef double l0 = 0.0, l1 = 0.0, l2 = 0.0, l3 = 0.0
-    cdef double a0 = INFINITY, a1 = INFINITY, a2 = INFINITY, a3 = INFINITY
-    cdef double b0 = -INFINITY, b1 = -INFINITY, b2 = -INFINITY, b3 = -INFINITY
-    cdef const double* row
-    for p in range(nv - 1):
-        row = pv + 4 * o[p]
-        l0 = l0 + row[0]
-        l1 = l1 + row[1]
-        l2 = l2 + row[2]
-        l3 = l3 + row[3]
-        if bd[p]:
-            a0 = l0 if l0 < a0 else a0
-            a1 = l1 if l1 < a1 else a1
-            a2 = l2 if l2 < a2 else a2
-            a3 = l3 if l3 < a3 else a3
-            b0 = l0 if l0 > b0 else b0
-            b1 = l1 if l1 > b1 else b1
-            b2 = l2 if l2 > b2 else b2
-            b3 = l3 if l3 > b3 else b3
-    lo[0] = a0
-    lo[1] = a1
-    lo[2] = a2
-    lo[3] = a3
-    hi[0] = b0
-    hi[1] = b1
-    hi[2] = b2
-    hi[3] = b3
-    _nan_mass_4(o, nv, n_act, pv, nm)
+cdef extern from *:
+    """
+    /* The running sums of the four-column halfline pass, in AVX2 where the compiler
+       and the processor have it: the four weight columns of a row are one vector, and
+       four features are scanned together (four independent chains of additions, each
+       column summed in the same order as by a scalar pass, so the partial sums are the
+       same bit for bit; their minima and maxima are exact). The scalar fallback is
+       skb_gains_4_scalar. */
+    #include <string.h>
+    #include <math.h>
+    #include <stdint.h>
+    #include <stddef.h>
+    #if defined(__GNUC__) && defined(__x86_64__)
+    #include <immintrin.h>
+    static int skb_have_avx2(void) {
+        __builtin_cpu_init();
+        return __builtin_cpu_supports("avx2");
+    }
+    #define SKB_STEP(I) {                                                        \\
+        l##I = _mm256_add_pd(l##I, _mm256_loadu_pd(pv + 4 * (ptrdiff_t)o##I[p])); \\
+        if (b##I[p]) {                                                           \\
+            lo##I = _mm256_min_pd(l##I, lo##I);                                  \\
+            hi##I = _mm256_max_pd(l##I, hi##I);                                  \\
+        }                                                                        \\
+    }
+    #define SKB_START(I)                                                         \\
+        const int32_t* o##I = o[I]; const uint8_t* b##I = bd[I];                 \\
+        __m256d l##I = _mm256_setzero_pd(), lo##I = pinf, hi##I = ninf;
+    #define SKB_STORE(I)                                                         \\
+        _mm256_storeu_pd(lo + 4 * I, lo##I); _mm256_storeu_pd(hi + 4 * I, hi##I);
+    /* features o[0..3] with nv valid rows each: lowest / highest partial sum at a
+       boundary per column, into lo[4 q + k] / hi[4 q + k] */
+    __attribute__((target("avx2")))
+    static void skb_gains_4x4_avx2(const int32_t* const* o, const uint8_t* const* bd,
+                                   ptrdiff_t nv, const double* pv, double* lo, double* hi) {
+        const __m256d pinf = _mm256_set1_pd(INFINITY), ninf = _mm256_set1_pd(-INFINITY);
+        SKB_START(0) SKB_START(1) SKB_START(2) SKB_START(3)
+        for (ptrdiff_t p = 0; p < nv - 1; p++) { SKB_STEP(0) SKB_STEP(1) SKB_STEP(2) SKB_STEP(3) }
+        SKB_STORE(0) SKB_STORE(1) SKB_STORE(2) SKB_STORE(3)
+    }
+    __attribute__((target("avx2")))
+    static void skb_gains_4x1_avx2(const int32_t* const* o, const uint8_t* const* bd,
+                                   ptrdiff_t nv, const double* pv, double* lo, double* hi) {
+        const __m256d pinf = _mm256_set1_pd(INFINITY), ninf = _mm256_set1_pd(-INFINITY);
+        SKB_START(0)
+        for (ptrdiff_t p = 0; p < nv - 1; p++) { SKB_STEP(0) }
+        SKB_STORE(0)
+    }
+    #else
+    static int skb_have_avx2(void) { return 0; }
+    static void skb_gains_4x4_avx2(const int32_t* const* o, const uint8_t* const* bd,
+                                   ptrdiff_t nv, const double* pv, double* lo, double* hi) {}
+    static void skb_gains_4x1_avx2(const int32_t* const* o, const uint8_t* const* bd,
+                                   ptrdiff_t nv, const double* pv, double* lo, double* hi) {}
+    #endif
+    /* the same pass without vectors, one feature */
+    static void skb_gains_4_scalar(const int32_t* o, const uint8_t* bd, ptrdiff_t nv,
+                                   const double* pv, double* lo, double* hi) {
+        double l[4] = {0.0, 0.0, 0.0, 0.0};
+        double a[4] = {INFINITY, INFINITY, INFINITY, INFINITY};
+        double b[4] = {-INFINITY, -INFINITY, -INFINITY, -INFINITY};
+        for (ptrdiff_t p = 0; p < nv - 1; p++) {
+            const double* row = pv + 4 * (ptrdiff_t)o[p];
+            for (int k = 0; k < 4; k++) l[k] += row[k];
+            if (bd[p]) {
+                for (int k = 0; k < 4; k++) {
+                    a[k] = l[k] < a[k] ? l[k] : a[k];
+                    b[k] = l[k] > b[k] ? l[k] : b[k];
+                }
+            }
+        }
+        memcpy(lo, a, sizeof a);
+        memcpy(hi, b, sizeof b);
+    }
+    """
+    int skb_have_avx2() noexcept nogil
+    void skb_gains_4x4_avx2(const int32_t** o, const uint8_t** bd, intp nv,
+                            const double* pv, double* lo, double* hi) noexcept nogil
+    void skb_gains_4x1_avx2(const int32_t** o, const uint8_t** bd, intp nv,
+                            const double* pv, double* lo, double* hi) noexcept nogil
+    void skb_gains_4_scalar(const int32_t* o, const uint8_t* bd, intp nv,
+                            const double* pv, double* lo, double* hi) noexcept nogil
+
+
+#: whether the four-column pass runs in AVX2 (decided once, at import)
+HAVE_AVX2 = bool(skb_have_avx2())
+cdef bint _avx2 = HAVE_AVX2
 
 
 cdef inline void _nan_mass_4(const int32_t* o, intp nv, intp n_act, const double* pv,
@@ -209,69 +262,42 @@ cdef inline void _nan_mass_4(const int32_t* o, intp nv, intp n_act, const double
     nm[3] = l3
 
 
-cdef inline void _gains_4_two(const int32_t* o, const uint8_t* bd, const int32_t* u,
-                              const uint8_t* be, intp nv, intp n_act, const double* pv,
-                              double* lo, double* hi, double* nm) noexcept nogil:
-    # two features with the same valid count (rows of lo / hi / nm 4 apart), four
-    # columns each: eight independent running sums in flight. Each feature's sums,
-    # minima and maxima are formed in the same order as by _gains_4_one, so the results
-    # are the same bit for bit
-    cdef intp p
-    cdef double l0 = 0.0, l1 = 0.0, l2 = 0.0, l3 = 0.0
-    cdef double m0 = 0.0, m1 = 0.0, m2 = 0.0, m3 = 0.0
-    cdef double a0 = INFINITY, a1 = INFINITY, a2 = INFINITY, a3 = INFINITY
-    cdef double b0 = -INFINITY, b1 = -INFINITY, b2 = -INFINITY, b3 = -INFINITY
-    cdef double c0 = INFINITY, c1 = INFINITY, c2 = INFINITY, c3 = INFINITY
-    cdef double e0 = -INFINITY, e1 = -INFINITY, e2 = -INFINITY, e3 = -INFINITY
-    cdef const double* row
-    cdef const double* rw
-    for p in range(nv - 1):
-        row = pv + 4 * o[p]
-        rw = pv + 4 * u[p]
-        l0 = l0 + row[0]
-        l1 = l1 + row[1]
-        l2 = l2 + row[2]
-        l3 = l3 + row[3]
-        m0 = m0 + rw[0]
-        m1 = m1 + rw[1]
-        m2 = m2 + rw[2]
-        m3 = m3 + rw[3]
-        if bd[p]:
-            a0 = l0 if l0 < a0 else a0
-            a1 = l1 if l1 < a1 else a1
-            a2 = l2 if l2 < a2 else a2
-            a3 = l3 if l3 < a3 else a3
-            b0 = l0 if l0 > b0 else b0
-            b1 = l1 if l1 > b1 else b1
-            b2 = l2 if l2 > b2 else b2
-            b3 = l3 if l3 > b3 else b3
-        if be[p]:
-            c0 = m0 if m0 < c0 else c0
-            c1 = m1 if m1 < c1 else c1
-            c2 = m2 if m2 < c2 else c2
-            c3 = m3 if m3 < c3 else c3
-            e0 = m0 if m0 > e0 else e0
-            e1 = m1 if m1 > e1 else e1
-            e2 = m2 if m2 > e2 else e2
-            e3 = m3 if m3 > e3 else e3
-    lo[0] = a0
-    lo[1] = a1
-    lo[2] = a2
-    lo[3] = a3
-    hi[0] = b0
-    hi[1] = b1
-    hi[2] = b2
-    hi[3] = b3
-    lo[4] = c0
-    lo[5] = c1
-    lo[6] = c2
-    lo[7] = c3
-    hi[4] = e0
-    hi[5] = e1
-    hi[6] = e2
-    hi[7] = e3
-    _nan_mass_4(o, nv, n_act, pv, nm)
-    _nan_mass_4(u, nv, n_act, pv, nm + 4)
+cdef void _gains_4_group(const int32_t[:, ::1] order, const uint8_t[:, ::1] boundary,
+                         const int32_t[::1] n_valid, const double* pv, intp j0,
+                         double* low, double* high, double* nan_mass) noexcept nogil:
+    # features j0 .. j0 + 3 (fewer at the end): rows j of low / high / nan_mass
+    cdef intp d = order.shape[0], n_act = order.shape[1]
+    cdef intp j, q, m = min(4, d - j0)
+    cdef const int32_t* o[4]
+    cdef const uint8_t* bd[4]
+    for q in range(m):
+        o[q] = &order[j0 + q, 0]
+        bd[q] = &boundary[j0 + q, 0]
+    if (_avx2 and m == 4 and n_valid[j0] == n_valid[j0 + 1]
+            and n_valid[j0] == n_valid[j0 + 2] and n_valid[j0] == n_valid[j0 + 3]):
+        skb_gains_4x4_avx2(o, bd, n_valid[j0], pv, low + 4 * j0, high + 4 * j0)
+    else:
+        for q in range(m):
+            j = j0 + q
+            if _avx2:
+                skb_gains_4x1_avx2(&o[q], &bd[q], n_valid[j], pv, low + 4 * j,
+                                   high + 4 * j)
+            else:
+                skb_gains_4_scalar(o[q], bd[q], n_valid[j], pv, low + 4 * j, high + 4 * j)
+    for q in range(m):
+        _nan_mass_4(o[q], n_valid[j0 + q], n_act, pv, nan_mass + 4 * (j0 + q))
+
+
+cdef void _gains_4_pass(const int32_t[:, ::1] order, const uint8_t[:, ::1] boundary,
+                        const int32_t[::1] n_valid, const double* pv, int n_threads,
+                        double* low, double* high, double* nan_mass) noexcept nogil:
+    cdef intp g, n_groups = (order.shape[0] + 3) // 4
+    if n_threads <= 1:
+        for g in range(n_groups):
+            _gains_4_group(order, boundary, n_valid, pv, 4 * g, low, high, nan_mass)
+    else:
+        for g in prange(n_groups, num_threads=n_threads, schedule="dynamic"):
+            _gains_4_group(order, boundary, n_valid, pv, 4 * g, low, high, nan_mass)
 
 
 def halfline_gains_4(const int32_t[:, ::1] order, const uint8_t[:, ::1] boundary,
@@ -280,26 +306,16 @@ def halfline_gains_4(const int32_t[:, ::1] order, const uint8_t[:, ::1] boundary
     """halfline_gains_1 for four weight columns at once (``v4`` of shape (n, 4)).
 
     The four weights of a row share a cache line and their running sums are
-    independent, so one pass costs far less than four; two features with the same
-    valid count are scanned together (eight running sums in flight, as
-    halfline_gains_1 keeps four), each with the arithmetic of a feature scanned alone.
-    Per feature and column: the lowest and highest partial sum at a threshold (+inf /
-    -inf without threshold) and the NaN rows' summed weight.
+    independent, so one pass costs far less than four; four features with the same
+    valid count are scanned together (in AVX2 where available, see ``HAVE_AVX2``),
+    each column summed in the order of a feature scanned alone, so the results are
+    those of halfline_gains_1 bit for bit. Per feature and column: the lowest and
+    highest partial sum at a threshold (+inf / -inf without threshold) and the NaN
+    rows' summed weight.
     """
-    cdef intp d = order.shape[0], n_act = order.shape[1]
-    cdef intp n_pairs = (d + 1) // 2
-    cdef intp g, j, j0
-    cdef const double* pv = &v4[0, 0]
-    for g in prange(n_pairs, nogil=True, num_threads=n_threads, schedule="dynamic"):
-        j0 = 2 * g
-        if j0 + 1 < d and n_valid[j0] == n_valid[j0 + 1]:
-            _gains_4_two(&order[j0, 0], &boundary[j0, 0], &order[j0 + 1, 0],
-                         &boundary[j0 + 1, 0], n_valid[j0], n_act, pv,
-                         &low[j0, 0], &high[j0, 0], &nan_mass[j0, 0])
-        else:
-            for j in range(j0, min(j0 + 2, d)):
-                _gains_4_one(&order[j, 0], &boundary[j, 0], n_valid[j], n_act, pv,
-                             &low[j, 0], &high[j, 0], &nan_mass[j, 0])
+    with nogil:
+        _gains_4_pass(order, boundary, n_valid, &v4[0, 0], n_threads, &low[0, 0],
+                      &high[0, 0], &nan_mass[0, 0])
 
 
 cdef inline void _gains_out(intp j, double nm, double mn, double mx, double total,
@@ -314,6 +330,19 @@ cdef inline void _gains_out(intp j, double nm, double mn, double mx, double tota
         gain_left[j] = mx
 
 
+cdef inline _Best1 _locate(const int32_t* o, const uint8_t* bd, intp nv, const double* pv,
+                          double tt, double tol) noexcept nogil:
+    # the best region of one feature by the tie rule of locate_1
+    cdef _Best1 b = _no_best()
+    cdef double l = 0.0
+    cdef intp p
+    for p in range(nv - 1):
+        l = l + pv[o[p]]
+        if bd[p]:
+            _update(&b, l, tt, tol, p)
+    return b
+
+
 def locate_1(const double[:, ::1] xs, const int32_t[:, ::1] order,
              const uint8_t[:, ::1] boundary, const int32_t[::1] n_valid,
              const double[::1] v, double total, double tol, intp j):
@@ -326,19 +355,152 @@ def locate_1(const double[:, ::1] xs, const int32_t[:, ::1] order,
     """
     cdef intp nv = n_valid[j], n_act = xs.shape[1]
     cdef const int32_t* o = &order[j, 0]
-    cdef const double* pv = &v[0]
-    cdef _Best1 b = _no_best()
-    cdef double l = 0.0, tt
-    cdef intp p
+    cdef _Best1 b
     with nogil:
-        tt = total - _nan_mass(o, nv, n_act, pv)
-        for p in range(nv - 1):
-            l = l + pv[o[p]]
-            if boundary[j, p]:
-                _update(&b, l, tt, tol, p)
+        b = _locate(o, &boundary[j, 0], nv, &v[0], total - _nan_mass(o, nv, n_act, &v[0]),
+                    tol)
     if b.pos < 0:
         return -INFINITY, NAN, False
     return b.gain, _midpoint(xs[j, b.pos], xs[j, b.pos + 1]), bool(b.right)
+
+
+cdef inline bint _heavier_right(const int32_t* o, intp nv, intp pos, const double* mass,
+                                bint absolute) noexcept nogil:
+    # the sorted valid rows p >= pos against p < pos: does the upper part weigh more?
+    # (``absolute``: the weights are the absolute values of ``mass``)
+    cdef double left = 0.0, right = 0.0
+    cdef intp p
+    for p in range(pos):
+        left = left + (fabs(mass[o[p]]) if absolute else mass[o[p]])
+    for p in range(pos, nv):
+        right = right + (fabs(mass[o[p]]) if absolute else mass[o[p]])
+    return right > left
+
+
+def heavier_exact(const double[:, ::1] xs, const int32_t[:, ::1] order,
+                  const int32_t[::1] n_valid, const intp[::1] features,
+                  const double[::1] thresholds, const double[::1] mass, uint8_t[::1] out):
+    """Per (feature, threshold): does {x > thr} weigh more than {x <= thr} (NaN rows
+    left out)? The masses are summed in sorted order, as the fused round sums them."""
+    cdef intp t, j, nv, lo, hi, mid
+    cdef double thr
+    with nogil:
+        for t in range(features.shape[0]):
+            j = features[t]
+            thr = thresholds[t]
+            nv = n_valid[j]
+            lo = 0  # first sorted position with x > thr (binary search)
+            hi = nv
+            while lo < hi:
+                mid = (lo + hi) // 2
+                if xs[j, mid] <= thr:
+                    lo = mid + 1
+                else:
+                    hi = mid
+            out[t] = _heavier_right(&order[j, 0], nv, lo, &mass[0], False)
+
+
+cdef inline double _np_max(double a, double b) noexcept nogil:
+    # numpy.maximum for numbers that are not NaN
+    return a if a >= b else b
+
+
+cdef void _winner(const double[:, ::1] xs, const int32_t[:, ::1] order,
+                  const uint8_t[:, ::1] boundary, const int32_t[::1] n_valid,
+                  const double* v, const double* gain, double total, double tol,
+                  double pick_tol, intp* best, double* thr, uint8_t* right,
+                  uint8_t* heavier, uint8_t* nan_right, const double* nan_mass,
+                  uint8_t* sides) noexcept nogil:
+    # one column of a fused round: the feature best_index picks, its region, the side
+    # of NaN as best_region_stump chooses it, and the side of every row
+    cdef intp d = xs.shape[0], n_act = xs.shape[1], j, p, nv, pos
+    cdef double top = -INFINITY
+    cdef bint found = False
+    cdef _Best1 b
+    cdef const int32_t* o
+    for j in range(d):
+        if isfinite(gain[j]) and (not found or gain[j] > top):
+            top = gain[j]
+            found = True
+    best[0] = -1
+    if not found:
+        return
+    for j in range(d):
+        if gain[j] >= top - pick_tol:
+            break
+    best[0] = j
+    o = &order[j, 0]
+    nv = n_valid[j]
+    b = _locate(o, &boundary[j, 0], nv, v, total - _nan_mass(o, nv, n_act, v), tol)
+    pos = b.pos
+    thr[0] = _midpoint(xs[j, pos], xs[j, pos + 1])
+    right[0] = b.right
+    heavier[0] = _heavier_right(o, nv, pos + 1, v, True)
+    if nan_mass[j] != 0.0:
+        nan_right[0] = (nan_mass[j] > 0.0) == b.right
+    else:
+        nan_right[0] = heavier[0]
+    for p in range(nv):
+        sides[o[p]] = p > pos
+    for p in range(nv, n_act):
+        sides[o[p]] = nan_right[0]
+
+
+def halfline_columns_exact(const double[:, ::1] xs, const int32_t[:, ::1] order,
+                           const uint8_t[:, ::1] boundary, const int32_t[::1] n_valid,
+                           const double[:, ::1] V, const double[::1] totals,
+                           const double[::1] tols, const double[::1] pick_tols,
+                           int n_threads, double[:, ::1] gain, double[:, ::1] nan_mass,
+                           intp[::1] best, double[::1] thr, uint8_t[::1] right,
+                           uint8_t[::1] heavier, uint8_t[::1] nan_right,
+                           uint8_t[:, ::1] sides):
+    """m halfline queries (the rows of ``V``, shape (m, n)) and their winners, fused.
+
+    Every four columns share one pass (``halfline_gains_4``); the gains per column and
+    feature (``gain``, ``nan_mass``: shape (m, d)) are those of ``StumpSearch.halfline``
+    bit for bit. With ``pick_tols`` (one per column; empty: gains only), each column's
+    winner follows: ``best`` (``best_index`` of the gains within ``pick_tols``, -1 if
+    none), its threshold and side (``locate_1`` with ``tols``), ``heavier`` (does
+    {x > thr} hold more of ``|v|``, as ``heavier_exact``), the NaN side as
+    ``best_region_stump`` chooses it and the side of every row (``sides``, zeros
+    initially: rows without weight stay 0).
+    """
+    cdef intp m = V.shape[0], n = V.shape[1], d = order.shape[0]
+    cdef intp k0, k, c, i, j, width
+    cdef double h, mk, tk
+    cdef double* v4
+    cdef double* lo
+    cdef double* hi
+    cdef double* nm
+    cdef bint locate = pick_tols.shape[0] > 0
+    with nogil:
+        v4 = <double*> malloc((4 * n + 12 * d) * sizeof(double))
+        lo = v4 + 4 * n
+        hi = lo + 4 * d
+        nm = hi + 4 * d
+        for k0 in range(0, m, 4):
+            width = min(4, m - k0)
+            for i in range(n):
+                for c in range(4):
+                    v4[4 * i + c] = V[k0 + c, i] if c < width else 0.0
+            _gains_4_pass(order, boundary, n_valid, v4, n_threads, lo, hi, nm)
+            for c in range(width):
+                k = k0 + c
+                tk = totals[k]
+                for j in range(d):
+                    h = hi[4 * j + c]
+                    mk = nm[4 * j + c]
+                    nan_mass[k, j] = mk
+                    if h == -INFINITY:  # no threshold
+                        gain[k, j] = -INFINITY
+                    else:
+                        gain[k, j] = _np_max(tk - mk - lo[4 * j + c], h) + _np_max(mk, 0.0)
+        free(v4)
+        if locate:
+            for k in range(m):
+                _winner(xs, order, boundary, n_valid, &V[k, 0], &gain[k, 0], totals[k],
+                        tols[k], pick_tols[k], &best[k], &thr[k], &right[k], &heavier[k],
+                        &nan_right[k], &nan_mass[k, 0], &sides[k, 0])
 
 
 def halfline_hist_1(const uint8_t[:, ::1] binned, const int32_t[::1] rows, bint all_rows,

@@ -143,20 +143,43 @@ def _boosts_jointly(base):
 class _Answered:
     """A StumpSearch whose next halfline query has been answered by a joint pass.
 
-    A classifier's own ``_boost_round`` runs on this proxy: its one ``halfline`` query
-    of the round gets the answer of the shared pass (then the answer is spent and a
-    further query goes to the search), everything else (tolerance, NaN side, sides of
-    the rows) comes from the search itself. So a round of the joint boosting is the
+    A classifier's own ``_discrete_round`` runs on this proxy: its one ``halfline``
+    query of the round gets the answer of the shared pass (then the answer is spent and
+    a further query goes to the search). The pass has also located the winner of the
+    round (``HalflineSplits.winner``), so the questions the round asks about it, its
+    NaN side (``heavier_side`` on the round's weights ``w``) and the side of every row
+    (``goes_right``), are answered from there when they are exactly those; anything
+    else goes to the search itself. So a round of the joint boosting is the
     classifier's own round, with no arithmetic of its own.
     """
 
     def __init__(self, search):
         self._search = search
-        self.answer = None
+        self.answer = self.w = self._winner = None
 
     def halfline(self, v):
         answer, self.answer = self.answer, None
-        return self._search.halfline(v) if answer is None else answer
+        if answer is None:
+            return self._search.halfline(v)
+        self._winner = answer.winner
+        return answer
+
+    def _won(self, feature, threshold):
+        win = self._winner
+        return win is not None and feature == win[0] and threshold == win[1]
+
+    def heavier_side(self, features, thresholds, mass):
+        if mass is self.w and len(features) == 1 and self._won(features[0], thresholds[0]):
+            return np.array([self._winner[3]])
+        return self._search.heavier_side(features, thresholds, mass)
+
+    def goes_right(self, feature, threshold, nan_right):
+        if self._won(feature, threshold) and nan_right == self._winner[4]:
+            return self._winner[5]
+        return self._search.goes_right(feature, threshold, nan_right)
+
+    def spend(self):
+        self.answer = self.w = self._winner = None
 
     def __getattr__(self, name):
         return getattr(self._search, name)
@@ -188,11 +211,12 @@ def _boost_jointly(estimators, states, search):
     """Boost binary StumpAdaBoost classifiers on the same rows round by round together.
 
     ``states`` are the classifiers' boosting states from ``_joint_start``. Every round,
-    the weights of the classifiers still boosting (``normalised_weights``, as their own
-    round forms them) go through the stump search in one shared pass
-    (``StumpSearch.halfline_columns``); then each classifier's own ``_boost_round``
-    runs on that answer. Each classifier so comes out exactly as its own fit makes it:
-    one whose stump is perfect or no better than chance stops while the others go on.
+    the weights of the classifiers still boosting (``normalised_weights``, formed once
+    and handed to their rounds) go through the stump search in one fused pass
+    (``StumpSearch.halfline_columns`` with ``locate=True``: the gains and each
+    classifier's winner); then each classifier's own ``_discrete_round`` runs on that
+    answer. Each classifier so comes out exactly as its own fit makes it: one whose
+    stump is perfect or no better than chance stops while the others go on.
     """
     records = [[] for _ in estimators]
     alive = list(range(len(estimators)))
@@ -202,15 +226,18 @@ def _boost_jointly(estimators, states, search):
         if not alive:
             break
         V = np.empty((len(alive), search.n_samples))
+        weights = []
         for r, i in enumerate(alive):
             s = states[i]
-            np.multiply(normalised_weights(s.log_w, s.sw, s.active), s.yy, out=V[r])
-        answers = search.halfline_columns(V)
+            weights.append(normalised_weights(s.log_w, s.sw, s.active))
+            np.multiply(weights[-1], s.yy, out=V[r])
+        answers = search.halfline_columns(V, locate=True)
         going_on = []
         for r, i in enumerate(alive):
-            states[i].search.answer = answers[r]
-            record = estimators[i]._boost_round(t, states[i])
-            states[i].search.answer = None
+            proxy = states[i].search
+            proxy.answer, proxy.w = answers[r], weights[r]
+            record = estimators[i]._discrete_round(t, states[i], weights[r])
+            proxy.spend()
             if record is None:
                 estimators[i]._finished = True
                 continue

@@ -335,9 +335,11 @@ class StumpAdaBoost(BaseStumpBoosting):
             return self._discrete_round(t, state)
         return self._confidence_round(t, state)
 
-    def _discrete_round(self, t, s):
+    def _discrete_round(self, t, s, w=None):
+        # w: the round's normalised weights when the caller has formed them already
         K = self.n_classes_
-        w = normalised_weights(s.log_w, s.sw, s.active)
+        if w is None:
+            w = normalised_weights(s.log_w, s.sw, s.active)
         if K == 2:
             # h = +1 (classes_[1]) on the region, -1 (classes_[0]) elsewhere
             stump = best_region_stump(s.search, w * s.yy, w)
