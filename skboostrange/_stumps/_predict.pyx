@@ -2,7 +2,6 @@
 # of every row at every stump. Rows are independent and run in OpenMP threads.
 
 from cython.parallel cimport prange
-from libc.math cimport isnan
 from libc.stdint cimport uint8_t
 
 import numpy as np
@@ -11,9 +10,21 @@ ctypedef Py_ssize_t intp
 
 
 cdef inline bint _goes_right(double x, double t, uint8_t nan_r) noexcept nogil:
-    if isnan(x):
-        return nan_r != 0
-    return x > t
+    # without a branch on the value: a row's side is as good as random
+    return (x > t) | ((x != x) & (nan_r != 0))
+
+
+cdef inline void _row_decision(const double[:, :] X, intp i, const intp[::1] features,
+                               const double[::1] thresholds, const uint8_t[::1] nan_right,
+                               const double[:, :, ::1] values, double* out) noexcept nogil:
+    # out[k] += the value of row i's leaf at every stump (values[t, side, k])
+    cdef intp t, k, f, K = values.shape[2]
+    cdef const double* val
+    for t in range(features.shape[0]):
+        f = features[t]
+        val = &values[t, f >= 0 and _goes_right(X[i, f], thresholds[t], nan_right[t]), 0]
+        for k in range(K):
+            out[k] += val[k]
 
 
 def stumps_decision(const double[:, :] X, const intp[::1] features,
@@ -21,32 +32,18 @@ def stumps_decision(const double[:, :] X, const intp[::1] features,
                     const double[:, ::1] left_values, const double[:, ::1] right_values,
                     int n_threads=1):
     """Sum of the stumps' leaf values for every row: (n, K)."""
-    cdef intp n = X.shape[0], T = features.shape[0], K = left_values.shape[1]
+    cdef intp n = X.shape[0], K = left_values.shape[1]
     out_arr = np.zeros((n, K), dtype=np.float64)
     cdef double[:, ::1] out = out_arr
-    cdef intp i, t, k, f
-    cdef const double* val
+    cdef const double[:, :, ::1] values = np.stack([left_values, right_values], axis=1)
+    cdef intp i
     if n_threads <= 1 or n < 256:
         with nogil:
             for i in range(n):
-                for t in range(T):
-                    f = features[t]
-                    if f >= 0 and _goes_right(X[i, f], thresholds[t], nan_right[t]):
-                        val = &right_values[t, 0]
-                    else:
-                        val = &left_values[t, 0]
-                    for k in range(K):
-                        out[i, k] += val[k]
+                _row_decision(X, i, features, thresholds, nan_right, values, &out[i, 0])
     else:
         for i in prange(n, nogil=True, num_threads=n_threads, schedule="static"):
-            for t in range(T):
-                f = features[t]
-                if f >= 0 and _goes_right(X[i, f], thresholds[t], nan_right[t]):
-                    val = &right_values[t, 0]
-                else:
-                    val = &left_values[t, 0]
-                for k in range(K):
-                    out[i, k] += val[k]
+            _row_decision(X, i, features, thresholds, nan_right, values, &out[i, 0])
     return out_arr
 
 

@@ -170,10 +170,13 @@ cdef extern from *:
     #include <stddef.h>
     #if defined(__GNUC__) && defined(__x86_64__)
     #include <immintrin.h>
+    #define SKB_AHEAD 32
     static int skb_have_avx2(void) {
         __builtin_cpu_init();
         return __builtin_cpu_supports("avx2");
     }
+    #define SKB_PREFETCH(I)                                                      \\
+        _mm_prefetch((const char*)(pv + 4 * (ptrdiff_t)o##I[p + SKB_AHEAD]), _MM_HINT_T0);
     #define SKB_STEP(I) {                                                        \\
         l##I = _mm256_add_pd(l##I, _mm256_loadu_pd(pv + 4 * (ptrdiff_t)o##I[p])); \\
         if (b##I[p]) {                                                           \\
@@ -193,7 +196,13 @@ cdef extern from *:
                                    ptrdiff_t nv, const double* pv, double* lo, double* hi) {
         const __m256d pinf = _mm256_set1_pd(INFINITY), ninf = _mm256_set1_pd(-INFINITY);
         SKB_START(0) SKB_START(1) SKB_START(2) SKB_START(3)
-        for (ptrdiff_t p = 0; p < nv - 1; p++) { SKB_STEP(0) SKB_STEP(1) SKB_STEP(2) SKB_STEP(3) }
+        ptrdiff_t p = 0;
+        /* the rows are read in random order: ask for them a few steps ahead */
+        for (; p < nv - 1 - SKB_AHEAD; p++) {
+            SKB_PREFETCH(0) SKB_PREFETCH(1) SKB_PREFETCH(2) SKB_PREFETCH(3)
+            SKB_STEP(0) SKB_STEP(1) SKB_STEP(2) SKB_STEP(3)
+        }
+        for (; p < nv - 1; p++) { SKB_STEP(0) SKB_STEP(1) SKB_STEP(2) SKB_STEP(3) }
         SKB_STORE(0) SKB_STORE(1) SKB_STORE(2) SKB_STORE(3)
     }
     __attribute__((target("avx2")))
@@ -201,7 +210,9 @@ cdef extern from *:
                                    ptrdiff_t nv, const double* pv, double* lo, double* hi) {
         const __m256d pinf = _mm256_set1_pd(INFINITY), ninf = _mm256_set1_pd(-INFINITY);
         SKB_START(0)
-        for (ptrdiff_t p = 0; p < nv - 1; p++) { SKB_STEP(0) }
+        ptrdiff_t p = 0;
+        for (; p < nv - 1 - SKB_AHEAD; p++) { SKB_PREFETCH(0) SKB_STEP(0) }
+        for (; p < nv - 1; p++) { SKB_STEP(0) }
         SKB_STORE(0)
     }
     #else
