@@ -569,6 +569,31 @@ def halfline_hist_1(const uint8_t[:, ::1] binned, const int32_t[::1] rows, bint 
         free(H)
 
 
+cdef inline void _histogram(const uint8_t[:, ::1] binned, const int32_t[::1] rows,
+                            intp j, const double[:, ::1] v, double* H) noexcept nogil:
+    # per-bin sums of the K weight columns of feature j's rows: H[b * K + k]
+    cdef intp K = v.shape[1], q, k, b
+    cdef int32_t i
+    for q in range(256 * K):
+        H[q] = 0.0
+    for q in range(rows.shape[0]):
+        i = rows[q]
+        b = binned[j, i]
+        for k in range(K):
+            H[b * K + k] += v[i, k]
+
+
+cdef inline void _hist_totals(const double* H, intp K, intp last, double* T) noexcept nogil:
+    # the summed weight of the value bins 0 .. last per column
+    cdef intp k, b
+    cdef double tk
+    for k in range(K):
+        tk = 0.0
+        for b in range(last + 1):
+            tk = tk + H[b * K + k]
+        T[k] = tk
+
+
 def halfline_hist(const uint8_t[:, ::1] binned, const int32_t[::1] rows,
                   const double[:, ::1] edges, const uint8_t[:, ::1] nonempty,
                   const int32_t[::1] last_bin, const double[:, ::1] v,
@@ -576,76 +601,52 @@ def halfline_hist(const uint8_t[:, ::1] binned, const int32_t[::1] rows,
                   double[:, ::1] gain, double[:, ::1] thr, uint8_t[:, ::1] right,
                   double[:, ::1] nan_mass):
     """Histogram version of halfline_exact: thresholds are bin edges; bin 255 is NaN."""
-    cdef intp d = binned.shape[0], n_act = rows.shape[0], K = v.shape[1]
-    cdef intp j, q, b, k, pos, last
-    cdef int32_t i
-    cdef double l, r, tk
+    cdef intp d = binned.shape[0], K = v.shape[1]
+    cdef intp j, b, k, last
+    cdef double nm
     cdef double* H
     cdef double* L
     cdef double* T
-    cdef double* best
-    cdef intp* bpos
-    cdef uint8_t* bright
+    cdef _Best1* best
     with nogil, parallel(num_threads=n_threads):
-        H = <double*> malloc((256 + 3) * K * sizeof(double))
+        H = <double*> malloc((256 + 2) * K * sizeof(double))
         L = H + 256 * K
         T = L + K
-        best = L + 2 * K
-        bpos = <intp*> malloc(K * sizeof(intp))
-        bright = <uint8_t*> malloc(K * sizeof(uint8_t))
+        best = <_Best1*> malloc(K * sizeof(_Best1))
         for j in prange(d, schedule="dynamic"):
-            for q in range(256 * K):
-                H[q] = 0.0
-            for q in range(n_act):
-                i = rows[q]
-                b = binned[j, i]
-                for k in range(K):
-                    H[b * K + k] += v[i, k]
+            _histogram(binned, rows, j, v, H)
             last = last_bin[j]
+            _hist_totals(H, K, last, T)
             for k in range(K):
                 L[k] = 0.0
-                tk = 0.0
-                for b in range(last + 1):
-                    tk = tk + H[b * K + k]
-                T[k] = tk
-                best[k] = -INFINITY
-                bpos[k] = -1
-                bright[k] = 0
+                best[k] = _no_best()
             for b in range(last):
                 for k in range(K):
                     L[k] += H[b * K + k]
                 if nonempty[j, b]:
                     for k in range(K):
-                        l = L[k]
-                        r = T[k] - l
-                        if r > best[k] + tol[k]:
-                            best[k] = r
-                            bpos[k] = b
-                            bright[k] = 1
-                        if l > best[k] + tol[k]:
-                            best[k] = l
-                            bpos[k] = b
-                            bright[k] = 0
+                        _update(&best[k], L[k], T[k], tol[k], b)
             for k in range(K):
-                nan_mass[j, k] = H[255 * K + k]
-                pos = bpos[k]
-                if pos < 0:
+                nm = H[255 * K + k]
+                nan_mass[j, k] = nm
+                if best[k].pos < 0:
                     gain[j, k] = -INFINITY
                     thr[j, k] = NAN
                     right[j, k] = 0
                 else:
-                    gain[j, k] = best[k] + (H[255 * K + k] if H[255 * K + k] > 0 else 0.0)
-                    thr[j, k] = edges[j, pos]
-                    right[j, k] = bright[k]
+                    gain[j, k] = best[k].gain + (nm if nm > 0 else 0.0)
+                    thr[j, k] = edges[j, best[k].pos]
+                    right[j, k] = best[k].right
         free(H)
-        free(bpos)
-        free(bright)
+        free(best)
 
 
-cdef inline void _samme_candidate(intp K, double* L, double* T, double* N,
-                                  double* g_nan_left, double* g_nan_right) noexcept nogil:
-    # Correctly classified weight of the best two-leaf stump at this threshold, with the
-    # NaN rows sent left or right; each leaf predicts its heaviest class.
+cdef inline void _samme_update(_Best1* best, intp K, const double* L, const double* T,
+                               const double* N, double tol, intp pos) noexcept nogil:
+    # The correctly classified weight of the best two-leaf stump at this threshold, each
+    # leaf predicting its heaviest class, with the NaN rows sent left and then right:
+    # each replaces the best so far when better by more than tol (``right`` holds the
+    # side of NaN).
     cdef intp k
     cdef double l, r, ml = -INFINITY, mr = -INFINITY, mln = -INFINITY, mrn = -INFINITY
     for k in range(K):
@@ -659,8 +660,26 @@ cdef inline void _samme_candidate(intp K, double* L, double* T, double* N,
             mln = l + N[k]
         if r + N[k] > mrn:
             mrn = r + N[k]
-    g_nan_left[0] = mln + mr
-    g_nan_right[0] = ml + mrn
+    if mln + mr > best.gain + tol:
+        best.gain = mln + mr
+        best.pos = pos
+        best.right = 0
+    if ml + mrn > best.gain + tol:
+        best.gain = ml + mrn
+        best.pos = pos
+        best.right = 1
+
+
+cdef inline void _samme_out(_Best1 best, double threshold, double* gain, double* thr,
+                            uint8_t* nan_right) noexcept nogil:
+    if best.pos < 0:
+        gain[0] = -INFINITY
+        thr[0] = NAN
+        nan_right[0] = 0
+    else:
+        gain[0] = best.gain
+        thr[0] = threshold
+        nan_right[0] = best.right
 
 
 def samme_exact(const double[:, ::1] xs, const int32_t[:, ::1] order,
@@ -669,10 +688,9 @@ def samme_exact(const double[:, ::1] xs, const int32_t[:, ::1] order,
                 double[::1] gain, double[::1] thr, uint8_t[::1] nan_right):
     """Best two-leaf stump per feature for class weights v (n, K) >= 0."""
     cdef intp d = xs.shape[0], n_act = xs.shape[1], K = v.shape[1]
-    cdef intp j, p, k, nv, pos
+    cdef intp j, p, k, nv
     cdef int32_t i
-    cdef double g0, g1, best
-    cdef uint8_t bnan
+    cdef _Best1 best
     cdef double* L
     cdef double* T
     cdef double* N
@@ -691,31 +709,15 @@ def samme_exact(const double[:, ::1] xs, const int32_t[:, ::1] order,
                     N[k] += v[i, k]
             for k in range(K):
                 T[k] = total[k] - N[k]
-            best = -INFINITY
-            pos = -1
-            bnan = 0
+            best = _no_best()
             for p in range(nv - 1):
                 i = order[j, p]
                 for k in range(K):
                     L[k] += v[i, k]
                 if xs[j, p] != xs[j, p + 1]:
-                    _samme_candidate(K, L, T, N, &g0, &g1)
-                    if g0 > best + tol:
-                        best = g0
-                        pos = p
-                        bnan = 0
-                    if g1 > best + tol:
-                        best = g1
-                        pos = p
-                        bnan = 1
-            if pos < 0:
-                gain[j] = -INFINITY
-                thr[j] = NAN
-                nan_right[j] = 0
-            else:
-                gain[j] = best
-                thr[j] = _midpoint(xs[j, pos], xs[j, pos + 1])
-                nan_right[j] = bnan
+                    _samme_update(&best, K, L, T, N, tol, p)
+            _samme_out(best, _midpoint(xs[j, best.pos], xs[j, best.pos + 1])
+                       if best.pos >= 0 else NAN, &gain[j], &thr[j], &nan_right[j])
         free(L)
 
 
@@ -725,11 +727,9 @@ def samme_hist(const uint8_t[:, ::1] binned, const int32_t[::1] rows,
                double tol, int n_threads,
                double[::1] gain, double[::1] thr, uint8_t[::1] nan_right):
     """Histogram version of samme_exact."""
-    cdef intp d = binned.shape[0], n_act = rows.shape[0], K = v.shape[1]
-    cdef intp j, q, b, k, pos, last
-    cdef int32_t i
-    cdef double g0, g1, best, tk
-    cdef uint8_t bnan
+    cdef intp d = binned.shape[0], K = v.shape[1]
+    cdef intp j, b, k, last
+    cdef _Best1 best
     cdef double* H
     cdef double* L
     cdef double* T
@@ -740,43 +740,18 @@ def samme_hist(const uint8_t[:, ::1] binned, const int32_t[::1] rows,
         T = L + K
         N = L + 2 * K
         for j in prange(d, schedule="dynamic"):
-            for q in range(256 * K):
-                H[q] = 0.0
-            for q in range(n_act):
-                i = rows[q]
-                b = binned[j, i]
-                for k in range(K):
-                    H[b * K + k] += v[i, k]
+            _histogram(binned, rows, j, v, H)
             last = last_bin[j]
+            _hist_totals(H, K, last, T)
             for k in range(K):
                 L[k] = 0.0
                 N[k] = H[255 * K + k]
-                tk = 0.0
-                for b in range(last + 1):
-                    tk = tk + H[b * K + k]
-                T[k] = tk
-            best = -INFINITY
-            pos = -1
-            bnan = 0
+            best = _no_best()
             for b in range(last):
                 for k in range(K):
                     L[k] += H[b * K + k]
                 if nonempty[j, b]:
-                    _samme_candidate(K, L, T, N, &g0, &g1)
-                    if g0 > best + tol:
-                        best = g0
-                        pos = b
-                        bnan = 0
-                    if g1 > best + tol:
-                        best = g1
-                        pos = b
-                        bnan = 1
-            if pos < 0:
-                gain[j] = -INFINITY
-                thr[j] = NAN
-                nan_right[j] = 0
-            else:
-                gain[j] = best
-                thr[j] = edges[j, pos]
-                nan_right[j] = bnan
+                    _samme_update(&best, K, L, T, N, tol, b)
+            _samme_out(best, edges[j, best.pos] if best.pos >= 0 else NAN, &gain[j],
+                       &thr[j], &nan_right[j])
         free(H)

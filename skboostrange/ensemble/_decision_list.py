@@ -1,6 +1,7 @@
 """A multi-class decision list of one-vs-rest binary boosted classifiers."""
 
 import itertools
+from contextlib import contextmanager
 from numbers import Integral
 
 import numpy as np
@@ -81,6 +82,21 @@ def _shared_searches(base, X, weights, splits, n_threads):
             for train, _ in splits]
 
 
+@contextmanager
+def _one_thread(estimator, on):
+    """Run the block with the classifier at ``n_jobs=1`` when ``on``, then restore its
+    own ``n_jobs``."""
+    if not on:
+        yield
+        return
+    own = estimator.get_params().get("n_jobs")
+    estimator.set_params(n_jobs=1)
+    try:
+        yield
+    finally:
+        estimator.set_params(n_jobs=own)
+
+
 def _fit_binary(estimator, X, y_bin, train, test, sample_weight, single_thread=False,
                 search=None):
     """Fit one one-vs-rest classifier on ``train`` rows; return it and margins on ``test``.
@@ -99,17 +115,13 @@ def _fit_binary(estimator, X, y_bin, train, test, sample_weight, single_thread=F
     params = {}
     if sample_weight is not None:
         params["sample_weight"] = sample_weight[train]
-    own = estimator.get_params().get("n_jobs")
-    if single_thread:
-        estimator.set_params(n_jobs=1)
     Xt = X if train.size == n else X[train]
-    if search is not None:
-        estimator._fit_with_search(Xt, yt, params.get("sample_weight"), search)
-    else:
-        estimator.fit(Xt, yt, **params)
-    margin = _binary_margin(estimator, X if test.size == n else X[test])
-    if single_thread:
-        estimator.set_params(n_jobs=own)
+    with _one_thread(estimator, single_thread):
+        if search is not None:
+            estimator._fit_with_search(Xt, yt, params.get("sample_weight"), search)
+        else:
+            estimator.fit(Xt, yt, **params)
+        margin = _binary_margin(estimator, X if test.size == n else X[test])
     return estimator, margin
 
 
@@ -284,14 +296,8 @@ def _fit_one_vs_rest(base, X, y_bins, train, test, sample_weight, single_thread=
         _boost_jointly([out[k] for k in joint], states, search)
     Xtest = X if test.size == n else X[test]
     for k in joint:
-        est = out[k]
-        own = est.get_params()["n_jobs"]
-        if single_thread:
-            est.set_params(n_jobs=1)
-        margin = _binary_margin(est, Xtest)
-        if single_thread:
-            est.set_params(n_jobs=own)
-        out[k] = (est, margin)
+        with _one_thread(out[k], single_thread):
+            out[k] = (out[k], _binary_margin(out[k], Xtest))
     return out
 
 
@@ -343,6 +349,26 @@ def _walk_scores(decisions, y_idx, weights, orders):
         pred[fire] = np.broadcast_to(cls[:, None], (P, uniq.size))[fire]
         undecided &= ~fire
     return ((pred == labels[None, :]) * w[None, :]).sum(axis=1) / w.sum()
+
+
+def _predict_doc(summary, returns):
+    """The numpydoc docstring of a prediction method taking the samples ``X``."""
+
+    def decorate(method):
+        method.__doc__ = f"""{summary}
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Samples.
+
+        Returns
+        -------
+        {returns}
+        """
+        return method
+
+    return decorate
 
 
 class SequentialDecisionList(ClassifierMixin, BaseEstimator):
@@ -690,75 +716,43 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         out[:, self._order_idx] = chain  # back to the order of classes_
         return out
 
-    def decision_function(self, X):
-        """Chain margins: positive for exactly one class, the one the list assigns.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Samples.
-
-        Returns
-        -------
-        margins : ndarray of shape (n_samples, n_classes) or (n_samples,)
+    @_predict_doc(
+        "Chain margins: positive for exactly one class, the one the list assigns.",
+        """margins : ndarray of shape (n_samples, n_classes) or (n_samples,)
             Columns in the order of ``classes_``. With two classes, the margin of
-            ``classes_[1]`` (positive means ``classes_[1]``), as scikit-learn expects.
-        """
+            ``classes_[1]`` (positive means ``classes_[1]``), as scikit-learn expects.""")
+    def decision_function(self, X):
         m = self._chain(X)
         return m[:, 1] if self.classes_.size == 2 else m
 
-    def predict(self, X):
-        """Walk the decision list: the first class whose classifier says positive.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Samples.
-
-        Returns
-        -------
-        y : ndarray of shape (n_samples,)
+    @_predict_doc(
+        "Walk the decision list: the first class whose classifier says positive.",
+        """y : ndarray of shape (n_samples,)
             Predicted class labels (the last class of ``order_`` when no classifier
-            before it fires).
-        """
+            before it fires).""")
+    def predict(self, X):
         X = self._validate_X(X)
         g = self._list_margins(X) > 0
         K = self.classes_.size
         pos = np.where(g.any(axis=1), np.argmax(g, axis=1), K - 1)
         return self.order_[pos]
 
+    @_predict_doc(
+        "Softmax of the chain margins (argmax-consistent with ``predict``).",
+        """proba : ndarray of shape (n_samples, n_classes)
+            Rows sum to 1; columns in the order of ``classes_``.""")
     def predict_proba(self, X):
-        """Softmax of the chain margins (argmax-consistent with ``predict``).
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Samples.
-
-        Returns
-        -------
-        proba : ndarray of shape (n_samples, n_classes)
-            Rows sum to 1; columns in the order of ``classes_``.
-        """
         m = self._chain(X)
         winner = np.argmax(m, axis=1)
         z = np.exp(m - m[np.arange(m.shape[0]), winner][:, None])
         proba = z / z.sum(axis=1, keepdims=True)
         return _fix_argmax(proba, winner)
 
+    @_predict_doc(
+        "Logarithm of :meth:`predict_proba`.",
+        """log_proba : ndarray of shape (n_samples, n_classes)
+            Log-probabilities, columns in the order of ``classes_``.""")
     def predict_log_proba(self, X):
-        """Logarithm of :meth:`predict_proba`.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Samples.
-
-        Returns
-        -------
-        log_proba : ndarray of shape (n_samples, n_classes)
-            Log-probabilities, columns in the order of ``classes_``.
-        """
         return np.log(self.predict_proba(X))
 
     @property
