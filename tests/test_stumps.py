@@ -308,12 +308,24 @@ def test_heavier_side_against_numpy(splitter):
     np.testing.assert_array_equal(s.heavier_side(feats, thrs, mass), expected)
 
 
+@pytest.mark.parametrize("avx2", [True, False], ids=["avx2", "scalar"])
 @pytest.mark.parametrize("nans", [False, True], ids=["equal_valid_counts", "nan"])
-def test_four_column_pass_equals_single_column_passes_bit_for_bit(nans):
-    # the (n, 4) kernel scans features in pairs where their valid counts agree and one
-    # by one elsewhere; either way every column's gains must be those of its own
-    # single-column pass, exactly, whatever the thread count. d is odd (a lone last
-    # feature), and with NaN only some neighbouring features have equal valid counts
+def test_four_column_pass_equals_single_column_passes_bit_for_bit(nans, avx2):
+    # the (n, 4) kernel scans four features together where their valid counts agree
+    # and one by one elsewhere, in AVX2 or in scalar code; either way every column's
+    # gains must be those of its own single-column pass, exactly, whatever the thread
+    # count. d = 101 leaves a lone last feature, and with NaN only some neighbouring
+    # features have equal valid counts
+    from skboostrange._stumps import _split_search
+
+    previous = _split_search._use_avx2(avx2)
+    try:
+        _four_column_pass_check(nans)
+    finally:
+        _split_search._use_avx2(previous)
+
+
+def _four_column_pass_check(nans):
     from skboostrange._stumps import _split_search
 
     rng = np.random.default_rng(3)
@@ -350,3 +362,41 @@ def test_four_column_pass_equals_single_column_passes_bit_for_bit(nans):
             has = np.isfinite(g_l)
             np.testing.assert_array_equal(total - nm[has, k] - low[has, k], g_r[has])
             assert np.all(low[~has, k] == np.inf)
+
+
+def test_halfline_columns_winners_equal_the_queries_of_a_boosting_round():
+    # locate=True names, per column, what a discrete boosting round on v = w y would
+    # ask the search one query at a time: best_index within rtol * sum|v|, the
+    # region, the heavier side on |v| = w, the NaN side best_region_stump chooses and
+    # the side of every row
+    from skboostrange._stumps import best_index
+
+    rng = np.random.default_rng(5)
+    for trial in range(16):
+        n, d = int(rng.integers(2, 300)), int(rng.integers(1, 11))
+        X = rng.normal(size=(n, d)).round(int(rng.integers(0, 3)))
+        X[rng.random((n, d)) < 0.15 * (trial % 2)] = np.nan
+        if trial == 3:
+            X[:] = 1.0  # no threshold anywhere
+        sw = rng.random(n) * (rng.random(n) > 0.2)
+        search = StumpSearch(X, sw)
+        if trial % 4 == 2:
+            rows = np.sort(rng.choice(n, n // 2 + 1, replace=False))
+            search, sw = search.subset(rows, sw[rows]), sw[rows]
+        m = int(rng.integers(1, 10))
+        W = rng.random((m, sw.size)) * sw
+        W /= np.maximum(W.sum(axis=1, keepdims=True), 1e-300)
+        V = W * np.where(rng.random((m, sw.size)) < 0.5, -1.0, 1.0)
+        for v, w, got in zip(V, W, search.halfline_columns(V, locate=True)):
+            want = search.halfline(v)
+            np.testing.assert_array_equal(got.gain, want.gain)
+            j, thr, right, heavier, nan_r, sides = got.winner
+            assert j == best_index(want.gain[:, 0], search.rtol * np.abs(v).sum())
+            if j < 0:
+                continue
+            assert (thr, right) == want.locate(j, 0)
+            assert heavier == search.heavier_side([j], [thr], w)[0]
+            expect_nan = (bool(want.nan_in_region[j, 0]) == right
+                          if want.nan_mass[j, 0] != 0 else heavier)
+            assert nan_r == expect_nan
+            np.testing.assert_array_equal(sides, search.goes_right(j, thr, nan_r))

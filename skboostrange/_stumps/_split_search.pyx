@@ -251,9 +251,18 @@ cdef extern from *:
                             const double* pv, double* lo, double* hi) noexcept nogil
 
 
-#: whether the four-column pass runs in AVX2 (decided once, at import)
+#: whether the four-column pass can run in AVX2 (decided once, at import)
 HAVE_AVX2 = bool(skb_have_avx2())
 cdef bint _avx2 = HAVE_AVX2
+
+
+def _use_avx2(bint on):
+    """Run the four-column pass in AVX2 (when available) or in scalar code; returns the
+    previous choice. The results are the same either way."""
+    global _avx2
+    previous = _avx2
+    _avx2 = on and HAVE_AVX2
+    return previous
 
 
 cdef inline void _nan_mass_4(const int32_t* o, intp nv, intp n_act, const double* pv,
