@@ -35,7 +35,7 @@ from sklearn.tree import DecisionTreeClassifier
 from threadpoolctl import threadpool_limits
 
 from skboostrange import AdaBoostM2, SequentialDecisionList, StumpAdaBoost, ViolaJonesBoost
-from skboostrange._stumps import StumpSearch
+from skboostrange._stumps import StumpSearch, _split_search
 
 
 def timed(fn):
@@ -219,7 +219,8 @@ def decision_list_table(sizes, K, rounds, seed, short):
             + "\n\nOne core: threadpoolctl limits every library to one thread and the "
             "binary classifiers run with n_jobs=1; two cores: the defaults (the stump "
             "kernel on both cores; scikit-learn's stump boosting uses one). Held-out "
-            f"accuracy on {sizes[0][0] // 4:,} / {sizes[-1][0] // 4:,} rows.")
+            f"accuracy on {sizes[0][0] // 4:,} / {sizes[-1][0] // 4:,} rows. Split "
+            f"search pass: {'AVX2' if _split_search.HAVE_AVX2 else 'scalar'}.")
 
 
 def small_datasets_table(rounds):
