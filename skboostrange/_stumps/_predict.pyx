@@ -14,10 +14,13 @@ cdef inline bint _goes_right(double x, double t, uint8_t nan_r) noexcept nogil:
     return (x > t) | ((x != x) & (nan_r != 0))
 
 
-cdef inline void _row_decision(const double[:, :] X, intp i, const intp[::1] features,
-                               const double[::1] thresholds, const uint8_t[::1] nan_right,
-                               const double[:, :, ::1] values, double* out) noexcept nogil:
-    # out[k] += the value of row i's leaf at every stump (values[t, side, k])
+cdef inline void _add_leaf_values(const double[:, :] X, intp i, const intp[::1] features,
+                                  const double[::1] thresholds,
+                                  const uint8_t[::1] nan_right,
+                                  const double[:, :, ::1] values,
+                                  double* out) noexcept nogil:
+    """Add the leaf value of row ``i`` at every stump (``values[t, side]``, K values)
+    to ``out``."""
     cdef intp t, k, f, K = values.shape[2]
     cdef const double* val
     for t in range(features.shape[0]):
@@ -40,10 +43,10 @@ def stumps_decision(const double[:, :] X, const intp[::1] features,
     if n_threads <= 1 or n < 256:
         with nogil:
             for i in range(n):
-                _row_decision(X, i, features, thresholds, nan_right, values, &out[i, 0])
+                _add_leaf_values(X, i, features, thresholds, nan_right, values, &out[i, 0])
     else:
         for i in prange(n, nogil=True, num_threads=n_threads, schedule="static"):
-            _row_decision(X, i, features, thresholds, nan_right, values, &out[i, 0])
+            _add_leaf_values(X, i, features, thresholds, nan_right, values, &out[i, 0])
     return out_arr
 
 

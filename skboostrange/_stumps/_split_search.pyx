@@ -592,15 +592,22 @@ cdef inline void _histogram(const uint8_t[:, ::1] binned, const int32_t[::1] row
             H[b * K + k] += v[i, k]
 
 
-cdef inline void _hist_totals(const double* H, intp K, intp last, double* T) noexcept nogil:
-    # the summed weight of the value bins 0 .. last per column
-    cdef intp k, b
+cdef inline intp _hist_start(const uint8_t[:, ::1] binned, const int32_t[::1] rows,
+                             const int32_t[::1] last_bin, intp j,
+                             const double[:, ::1] v, double* H) noexcept nogil:
+    # Feature j's workspace: the per-bin sums H[b * K + k] (256 K values), then the
+    # running sums L = H + 256 K (set to 0) and the totals of the value bins
+    # T = L + K. Returns the last value bin.
+    cdef intp K = v.shape[1], last = last_bin[j], k, b
     cdef double tk
+    _histogram(binned, rows, j, v, H)
     for k in range(K):
         tk = 0.0
         for b in range(last + 1):
             tk = tk + H[b * K + k]
-        T[k] = tk
+        H[256 * K + k] = 0.0
+        H[257 * K + k] = tk
+    return last
 
 
 def halfline_hist(const uint8_t[:, ::1] binned, const int32_t[::1] rows,
@@ -623,11 +630,8 @@ def halfline_hist(const uint8_t[:, ::1] binned, const int32_t[::1] rows,
         T = L + K
         best = <_Best1*> malloc(K * sizeof(_Best1))
         for j in prange(d, schedule="dynamic"):
-            _histogram(binned, rows, j, v, H)
-            last = last_bin[j]
-            _hist_totals(H, K, last, T)
+            last = _hist_start(binned, rows, last_bin, j, v, H)
             for k in range(K):
-                L[k] = 0.0
                 best[k] = _no_best()
             for b in range(last):
                 for k in range(K):
@@ -749,11 +753,8 @@ def samme_hist(const uint8_t[:, ::1] binned, const int32_t[::1] rows,
         T = L + K
         N = L + 2 * K
         for j in prange(d, schedule="dynamic"):
-            _histogram(binned, rows, j, v, H)
-            last = last_bin[j]
-            _hist_totals(H, K, last, T)
+            last = _hist_start(binned, rows, last_bin, j, v, H)
             for k in range(K):
-                L[k] = 0.0
                 N[k] = H[255 * K + k]
             best = _no_best()
             for b in range(last):

@@ -21,6 +21,7 @@ from sklearn.utils.validation import (
 from skboostrange._stumps import StumpSearch
 from skboostrange.ensemble._base import (
     _TINY,
+    _doc_of_X,
     _fix_argmax,
     effective_n_threads,
     normalised_weights,
@@ -349,26 +350,6 @@ def _walk_scores(decisions, y_idx, weights, orders):
         pred[fire] = np.broadcast_to(cls[:, None], (P, uniq.size))[fire]
         undecided &= ~fire
     return ((pred == labels[None, :]) * w[None, :]).sum(axis=1) / w.sum()
-
-
-def _predict_doc(summary, returns):
-    """The numpydoc docstring of a prediction method taking the samples ``X``."""
-
-    def decorate(method):
-        method.__doc__ = f"""{summary}
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Samples.
-
-        Returns
-        -------
-        {returns}
-        """
-        return method
-
-    return decorate
 
 
 class SequentialDecisionList(ClassifierMixin, BaseEstimator):
@@ -716,20 +697,22 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         out[:, self._order_idx] = chain  # back to the order of classes_
         return out
 
-    @_predict_doc(
+    @_doc_of_X(
         "Chain margins: positive for exactly one class, the one the list assigns.",
-        """margins : ndarray of shape (n_samples, n_classes) or (n_samples,)
-            Columns in the order of ``classes_``. With two classes, the margin of
-            ``classes_[1]`` (positive means ``classes_[1]``), as scikit-learn expects.""")
+        "Returns", """\
+margins : ndarray of shape (n_samples, n_classes) or (n_samples,)
+    Columns in the order of ``classes_``. With two classes, the margin of
+    ``classes_[1]`` (positive means ``classes_[1]``), as scikit-learn expects.""")
     def decision_function(self, X):
         m = self._chain(X)
         return m[:, 1] if self.classes_.size == 2 else m
 
-    @_predict_doc(
+    @_doc_of_X(
         "Walk the decision list: the first class whose classifier says positive.",
-        """y : ndarray of shape (n_samples,)
-            Predicted class labels (the last class of ``order_`` when no classifier
-            before it fires).""")
+        "Returns", """\
+y : ndarray of shape (n_samples,)
+    Predicted class labels (the last class of ``order_`` when no classifier
+    before it fires).""")
     def predict(self, X):
         X = self._validate_X(X)
         g = self._list_margins(X) > 0
@@ -737,10 +720,11 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         pos = np.where(g.any(axis=1), np.argmax(g, axis=1), K - 1)
         return self.order_[pos]
 
-    @_predict_doc(
+    @_doc_of_X(
         "Softmax of the chain margins (argmax-consistent with ``predict``).",
-        """proba : ndarray of shape (n_samples, n_classes)
-            Rows sum to 1; columns in the order of ``classes_``.""")
+        "Returns", """\
+proba : ndarray of shape (n_samples, n_classes)
+    Rows sum to 1; columns in the order of ``classes_``.""")
     def predict_proba(self, X):
         m = self._chain(X)
         winner = np.argmax(m, axis=1)
@@ -748,10 +732,9 @@ class SequentialDecisionList(ClassifierMixin, BaseEstimator):
         proba = z / z.sum(axis=1, keepdims=True)
         return _fix_argmax(proba, winner)
 
-    @_predict_doc(
-        "Logarithm of :meth:`predict_proba`.",
-        """log_proba : ndarray of shape (n_samples, n_classes)
-            Log-probabilities, columns in the order of ``classes_``.""")
+    @_doc_of_X("Logarithm of :meth:`predict_proba`.", "Returns", """\
+log_proba : ndarray of shape (n_samples, n_classes)
+    Log-probabilities, columns in the order of ``classes_``.""")
     def predict_log_proba(self, X):
         return np.log(self.predict_proba(X))
 
