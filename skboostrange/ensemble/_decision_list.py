@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import time
+from contextlib import contextmanager
 from numbers import Integral
 from typing import Literal
 
@@ -27,6 +28,7 @@ from skboostrange._stumps import StumpSearch
 from skboostrange.ensemble._base import (
     N_JOBS_CONSTRAINT,
     _TINY,
+    _doc_of_X,
     _fix_argmax,
     effective_n_threads,
     normalised_weights,
@@ -88,6 +90,21 @@ def _shared_searches(base, X, weights, splits, n_threads):
             for train, _ in splits]
 
 
+@contextmanager
+def _one_thread(estimator, on):
+    """Run the block with the classifier at ``n_jobs=1`` when ``on``, then restore its
+    own ``n_jobs``."""
+    if not on:
+        yield
+        return
+    own = estimator.get_params().get("n_jobs")
+    estimator.set_params(n_jobs=1)
+    try:
+        yield
+    finally:
+        estimator.set_params(n_jobs=own)
+
+
 def _fit_binary(estimator, X, y_bin, train, test, sample_weight, single_thread=False,
                 search=None):
     """Fit one one-vs-rest classifier on ``train`` rows; return it and margins on ``test``.
@@ -106,17 +123,13 @@ def _fit_binary(estimator, X, y_bin, train, test, sample_weight, single_thread=F
     params = {}
     if sample_weight is not None:
         params["sample_weight"] = sample_weight[train]
-    own = estimator.get_params().get("n_jobs")
-    if single_thread:
-        estimator.set_params(n_jobs=1)
     Xt = X if train.size == n else X[train]
-    if search is not None:
-        estimator._fit_with_search(Xt, yt, params.get("sample_weight"), search)
-    else:
-        estimator.fit(Xt, yt, **params)
-    margin = _binary_margin(estimator, X if test.size == n else X[test])
-    if single_thread:
-        estimator.set_params(n_jobs=own)
+    with _one_thread(estimator, single_thread):
+        if search is not None:
+            estimator._fit_with_search(Xt, yt, params.get("sample_weight"), search)
+        else:
+            estimator.fit(Xt, yt, **params)
+        margin = _binary_margin(estimator, X if test.size == n else X[test])
     return estimator, margin
 
 
@@ -150,20 +163,43 @@ def _boosts_jointly(base):
 class _Answered:
     """A StumpSearch whose next halfline query has been answered by a joint pass.
 
-    A classifier's own ``_boost_round`` runs on this proxy: its one ``halfline`` query
-    of the round gets the answer of the shared pass (then the answer is spent and a
-    further query goes to the search), everything else (tolerance, NaN side, sides of
-    the rows) comes from the search itself. So a round of the joint boosting is the
+    A classifier's own ``_discrete_round`` runs on this proxy: its one ``halfline``
+    query of the round gets the answer of the shared pass (then the answer is spent and
+    a further query goes to the search). The pass has also located the winner of the
+    round (``HalflineSplits.winner``), so the questions the round asks about it, its
+    NaN side (``heavier_side`` on the round's weights ``w``) and the side of every row
+    (``goes_right``), are answered from there when they are exactly those; anything
+    else goes to the search itself. So a round of the joint boosting is the
     classifier's own round, with no arithmetic of its own.
     """
 
     def __init__(self, search):
         self._search = search
-        self.answer = None
+        self.answer = self.w = self._winner = None
 
     def halfline(self, v):
         answer, self.answer = self.answer, None
-        return self._search.halfline(v) if answer is None else answer
+        if answer is None:
+            return self._search.halfline(v)
+        self._winner = answer.winner
+        return answer
+
+    def _won(self, feature, threshold):
+        win = self._winner
+        return win is not None and feature == win[0] and threshold == win[1]
+
+    def heavier_side(self, features, thresholds, mass):
+        if mass is self.w and len(features) == 1 and self._won(features[0], thresholds[0]):
+            return np.array([self._winner[3]])
+        return self._search.heavier_side(features, thresholds, mass)
+
+    def goes_right(self, feature, threshold, nan_right):
+        if self._won(feature, threshold) and nan_right == self._winner[4]:
+            return self._winner[5]
+        return self._search.goes_right(feature, threshold, nan_right)
+
+    def spend(self):
+        self.answer = self.w = self._winner = None
 
     def __getattr__(self, name):
         return getattr(self._search, name)
@@ -195,11 +231,12 @@ def _boost_jointly(estimators, states, search):
     """Boost binary StumpAdaBoost classifiers on the same rows round by round together.
 
     ``states`` are the classifiers' boosting states from ``_joint_start``. Every round,
-    the weights of the classifiers still boosting (``normalised_weights``, as their own
-    round forms them) go through the stump search in one shared pass
-    (``StumpSearch.halfline_columns``); then each classifier's own ``_boost_round``
-    runs on that answer. Each classifier so comes out exactly as its own fit makes it:
-    one whose stump is perfect or no better than chance stops while the others go on.
+    the weights of the classifiers still boosting (``normalised_weights``, formed once
+    and handed to their rounds) go through the stump search in one fused pass
+    (``StumpSearch.halfline_columns`` with ``locate=True``: the gains and each
+    classifier's winner); then each classifier's own ``_discrete_round`` runs on that
+    answer. Each classifier so comes out exactly as its own fit makes it: one whose
+    stump is perfect or no better than chance stops while the others go on.
     """
     records = [[] for _ in estimators]
     alive = list(range(len(estimators)))
@@ -209,15 +246,18 @@ def _boost_jointly(estimators, states, search):
         if not alive:
             break
         V = np.empty((len(alive), search.n_samples))
+        weights = []
         for r, i in enumerate(alive):
             s = states[i]
-            np.multiply(normalised_weights(s.log_w, s.sw, s.active), s.yy, out=V[r])
-        answers = search.halfline_columns(V)
+            weights.append(normalised_weights(s.log_w, s.sw, s.active))
+            np.multiply(weights[-1], s.yy, out=V[r])
+        answers = search.halfline_columns(V, locate=True)
         going_on = []
         for r, i in enumerate(alive):
-            states[i].search.answer = answers[r]
-            record = estimators[i]._boost_round(t, states[i])
-            states[i].search.answer = None
+            proxy = states[i].search
+            proxy.answer, proxy.w = answers[r], weights[r]
+            record = estimators[i]._discrete_round(t, states[i], weights[r])
+            proxy.spend()
             if record is None:
                 estimators[i]._finished = True
                 continue
@@ -264,14 +304,8 @@ def _fit_one_vs_rest(base, X, y_bins, train, test, sample_weight, single_thread=
         _boost_jointly([out[k] for k in joint], states, search)
     Xtest = X if test.size == n else X[test]
     for k in joint:
-        est = out[k]
-        own = est.get_params()["n_jobs"]
-        if single_thread:
-            est.set_params(n_jobs=1)
-        margin = _binary_margin(est, Xtest)
-        if single_thread:
-            est.set_params(n_jobs=own)
-        out[k] = (est, margin)
+        with _one_thread(out[k], single_thread):
+            out[k] = (out[k], _binary_margin(out[k], Xtest))
     return out
 
 
@@ -692,75 +726,45 @@ class SequentialDecisionList(DocLinkMixin, ClassifierMixin, BaseEstimator):
         out[:, self._order_idx] = chain  # back to the order of classes_
         return out
 
+    @_doc_of_X(
+        "Chain margins: positive for exactly one class, the one the list assigns.",
+        "Returns", """\
+margins : ndarray of shape (n_samples, n_classes) or (n_samples,)
+    Columns in the order of ``classes_``. With two classes, the margin of
+    ``classes_[1]`` (positive means ``classes_[1]``), as scikit-learn expects.""")
     def decision_function(self, X: ArrayLike) -> np.ndarray:
-        """Chain margins: positive for exactly one class, the one the list assigns.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Samples.
-
-        Returns
-        -------
-        margins : ndarray of shape (n_samples, n_classes) or (n_samples,)
-            Columns in the order of ``classes_``. With two classes, the margin of
-            ``classes_[1]`` (positive means ``classes_[1]``), as scikit-learn expects.
-        """
         m = self._chain(X)
         return m[:, 1] if self.classes_.size == 2 else m
 
+    @_doc_of_X(
+        "Walk the decision list: the first class whose classifier says positive.",
+        "Returns", """\
+y : ndarray of shape (n_samples,)
+    Predicted class labels (the last class of ``order_`` when no classifier
+    before it fires).""")
     def predict(self, X: ArrayLike) -> np.ndarray:
-        """Walk the decision list: the first class whose classifier says positive.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Samples.
-
-        Returns
-        -------
-        y : ndarray of shape (n_samples,)
-            Predicted class labels (the last class of ``order_`` when no classifier
-            before it fires).
-        """
         X = self._validate_X(X)
         g = self._list_margins(X) > 0
         K = self.classes_.size
         pos = np.where(g.any(axis=1), np.argmax(g, axis=1), K - 1)
         return self.order_[pos]
 
+    @_doc_of_X(
+        "Softmax of the chain margins (argmax-consistent with ``predict``).",
+        "Returns", """\
+proba : ndarray of shape (n_samples, n_classes)
+    Rows sum to 1; columns in the order of ``classes_``.""")
     def predict_proba(self, X: ArrayLike) -> np.ndarray:
-        """Softmax of the chain margins (argmax-consistent with ``predict``).
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Samples.
-
-        Returns
-        -------
-        proba : ndarray of shape (n_samples, n_classes)
-            Rows sum to 1; columns in the order of ``classes_``.
-        """
         m = self._chain(X)
         winner = np.argmax(m, axis=1)
         z = np.exp(m - m[np.arange(m.shape[0]), winner][:, None])
         proba = z / z.sum(axis=1, keepdims=True)
         return _fix_argmax(proba, winner)
 
+    @_doc_of_X("Logarithm of :meth:`predict_proba`.", "Returns", """\
+log_proba : ndarray of shape (n_samples, n_classes)
+    Log-probabilities, columns in the order of ``classes_``.""")
     def predict_log_proba(self, X: ArrayLike) -> np.ndarray:
-        """Logarithm of :meth:`predict_proba`.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Samples.
-
-        Returns
-        -------
-        log_proba : ndarray of shape (n_samples, n_classes)
-            Log-probabilities, columns in the order of ``classes_``.
-        """
         return np.log(self.predict_proba(X))
 
     @property
