@@ -1,7 +1,8 @@
 """Optional matplotlib helpers (``pip install skboostrange[plots]``).
 
 Every plot of the library lives here: :func:`plot_contributions` (which features
-matter) and :func:`plot_place_map` (a labelled map with the classes of scan poses).
+matter), :func:`plot_place_map` (a labelled map with the classes of scan poses) and
+:func:`plot_trajectory_classes` (a trajectory coloured by the class of each scan).
 ``import skboostrange`` does not import this module, and matplotlib is imported only
 when a plotting function is called, so the rest of the library works without it.
 """
@@ -13,7 +14,7 @@ from skboostrange._optional import import_optional
 from skboostrange.ensemble import contribution_ratio
 from skboostrange.scans import LaserScans
 
-__all__ = ["plot_contributions", "plot_place_map"]
+__all__ = ["plot_contributions", "plot_place_map", "plot_trajectory_classes"]
 
 _PLACE_COLOURS = {"room": "#4c72b0", "corridor": "#dd8452", "doorway": "#c44e52",
                   "hallway": "#55a868"}
@@ -214,4 +215,91 @@ def plot_place_map(grid, poses=None, classes=None, *, ax=None, show_labels=True,
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_aspect("equal")
+    return ax
+
+
+def plot_trajectory_classes(poses, classes, *, ax=None, marker_size=4.0, colours=None,
+                            show_path=True, title=None):
+    """Draw a robot's trajectory with the class of each scan (Fig. 7 of the paper).
+
+    Parameters
+    ----------
+    poses : array-like of shape (n, 2) or (n, 3) or LaserScans
+        The robot's positions (x, y in metres; a heading column is ignored), or scans
+        whose ``poses`` are drawn (e.g. from :func:`~skboostrange.scans.read_carmen_log`).
+    classes : array-like of shape (n,)
+        The class of each pose (e.g. the predicted place), which picks its colour.
+    ax : matplotlib Axes, default=None
+        Where to draw; a new figure when None.
+    marker_size : float, default=4.0
+        Marker size of the poses.
+    colours : dict of str -> colour, default=None
+        Colour per class name (defaults as :func:`plot_place_map`).
+    show_path : bool, default=True
+        Join the poses in their order by a thin grey line.
+    title : str, default=None
+        Title of the axes.
+
+    Returns
+    -------
+    ax : matplotlib Axes
+        The axes drawn on; one line of markers per class present (in order of first
+        appearance), labelled with the class name and its share of the poses.
+
+    See Also
+    --------
+    plot_place_map : Classes of poses drawn over a map.
+
+    References
+    ----------
+    .. [1] O. Martinez Mozos, C. Stachniss and W. Burgard, "Supervised learning of
+       places from range data using AdaBoost", ICRA 2005, Sec. V-B and Fig. 7.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import numpy as np
+    >>> from skboostrange.plotting import plot_trajectory_classes
+    >>> t = np.linspace(0, 2 * np.pi, 50)
+    >>> poses = np.c_[np.cos(t), np.sin(t)]
+    >>> ax = plot_trajectory_classes(poses, np.where(t < 3, "corridor", "room"))
+    >>> [line.get_label() for line in ax.get_lines()[1:]]
+    ['corridor (48 %)', 'room (52 %)']
+    """
+    if isinstance(poses, LaserScans):
+        if poses.poses is None:
+            raise ValueError("poses is a LaserScans without poses.")
+        poses = poses.poses
+    poses = np.asarray(poses, dtype=np.float64)
+    if poses.ndim != 2 or poses.shape[1] < 2:
+        raise ValueError(f"poses must have shape (n, 2) or (n, 3); got {poses.shape}.")
+    classes = np.asarray(classes, dtype=object).ravel()
+    if classes.shape[0] != poses.shape[0]:
+        raise ValueError(
+            f"classes has {classes.shape[0]} entries, poses has {poses.shape[0]}.")
+    plt = _pyplot()
+    palette = dict(_PLACE_COLOURS)
+    if colours:
+        palette.update(colours)
+    names = list(dict.fromkeys(classes.tolist()))
+    for i, name in enumerate(n for n in names if n not in palette):
+        palette[name] = _FALLBACK_COLOURS[i % len(_FALLBACK_COLOURS)]
+    if ax is None:
+        _, ax = plt.subplots(figsize=(8, 6))
+    if show_path:
+        ax.plot(poses[:, 0], poses[:, 1], "-", color="0.75", linewidth=0.5, zorder=1)
+    n = max(len(classes), 1)
+    for name in names:
+        sel = classes == name
+        ax.plot(poses[sel, 0], poses[sel, 1], "o", color=palette[name],
+                markersize=marker_size, markeredgewidth=0, linestyle="none", zorder=2,
+                label=f"{name} ({100 * sel.sum() / n:.0f} %)")
+    if names:
+        ax.legend(loc="best", fontsize="small")
+    if title is not None:
+        ax.set_title(title)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal", adjustable="datalim")
     return ax
