@@ -34,6 +34,15 @@ def check_report(report):
     assert cross["test_map"] not in cross["train_maps"]
     assert list(r["table_vii"].columns)[-1] == "total"
     assert "Table IV" in str(report) and "Why the numbers differ" in str(report)
+    # leave one building out: one row per map, then the mean and the minimum
+    lobo = r["lobo"]
+    per = lobo.drop(index=["mean", "worst"])
+    assert set(per.index) <= set(r["data"]["counts"].index)
+    assert lobo.loc["mean", "accuracy"] == pytest.approx(per["accuracy"].mean())
+    assert lobo.loc["worst", "accuracy"] == pytest.approx(per["accuracy"].min())
+    assert (per["test scans"] == r["data"]["counts"].loc[per.index, ["room", "corridor",
+                                                                       "doorway"]]
+            .sum(axis=1).to_numpy()).all()
 
 
 def test_places_experiment_simulated_quick():
@@ -57,6 +66,23 @@ def test_places_experiment_real_quick(shared_data):
     assert not report.results["data"]["simulated"]
     assert "ipa_room_segmentation" in str(report)
     check_report(report)
+    r = report.results
+    # the shipped models' recorded leave-one-building-out tables, as in their json
+    import json
+    from importlib import resources
+
+    recorded = json.loads((resources.files("skboostrange.pretrained")
+                           / "places.json").read_text())["validation"]
+    assert r["lobo_recorded"].loc["worst", "places: accuracy"] == pytest.approx(
+        recorded["worst"]["accuracy"])
+    # the front-laser model along the CARMEN logs: one class per classified scan
+    carmen, shares = r["carmen"], r["carmen_shares"]
+    assert set(carmen["label"]) <= {"room", "corridor", "doorway"}
+    np.testing.assert_allclose(shares[["room", "corridor", "doorway"]].sum(axis=1), 1.0)
+    assert shares["scans classified"].sum() == len(carmen)
+    for name, frame in carmen.groupby("log"):
+        share = (frame["label"] == "corridor").mean()
+        assert shares.loc[name, "corridor"] == pytest.approx(share)
 
 
 def test_places_experiment_needs_data_when_forced(tmp_path):

@@ -4,7 +4,8 @@
 Sec. V of the paper on labelled floor plans: the order search of the sequential
 decision list (Table IV), the binary training errors (Table V), the decision list
 against AdaBoost.M2 (Table VI), the transfer to a building never seen (Sec. V-C,
-Fig. 8) and the most useful features (Table VII).
+Fig. 8), the most useful features (Table VII), leave one building out, and the
+front-laser model along the logged CARMEN trajectories (Sec. V-B, Fig. 7).
 """
 
 import itertools
@@ -55,9 +56,9 @@ _REAL_CROSS_TEST = "Fr52"
 def _config(quick, simulated):
     if quick:
         return dict(stride=16, cross_stride=20, maps_vi=2, cross_train=2, n_sim=3,
-                    sim_rooms=5)
+                    sim_rooms=5, lobo_step=2, carmen_step=50)
     return dict(stride=6, cross_stride=10, maps_vi=None, cross_train=None, n_sim=4,
-                sim_rooms=8)
+                sim_rooms=8, lobo_step=4, carmen_step=10)
 
 
 def _load_maps(home, simulated, cfg, random_state, wanted):
@@ -108,6 +109,97 @@ def _name(order):
     return "-".join(order[:-1]) + f" (default {order[-1]})"
 
 
+def _recorded(name):
+    """The leave-one-building-out table recorded with a shipped place model."""
+    import json
+    from importlib import resources
+
+    record = json.loads((resources.files("skboostrange.pretrained")
+                         / f"{name}.json").read_text())
+    table = pd.DataFrame(record["validation"]).T
+    return table[["accuracy", "balanced_accuracy"]].astype(float), record
+
+
+def _lobo_section(report, data, simulated, n_estimators, cfg, log):
+    """Leave one building out: the shipped models' recorded tables and a quick rerun."""
+    from sklearn.metrics import balanced_accuracy_score
+
+    if not simulated:
+        recorded = {}
+        for name in ("places", "places180"):
+            try:
+                recorded[name] = _recorded(name)[0]
+            except (FileNotFoundError, KeyError):  # a copy without the model files
+                continue
+        if recorded:
+            table = pd.concat(recorded, axis=1)
+            table.columns = [f"{model}: {score.replace('_', ' ')}"
+                             for model, score in table.columns]
+            table.index.name = "held-out building"
+            report.add("Leave one building out: the shipped models (recorded when "
+                       "trained; python -m skboostrange.pretrained)", table.round(4))
+            report.results["lobo_recorded"] = table
+    names = list(data)
+    if len(names) < 2:
+        return
+    rows = {}
+    for held in names:
+        train = [n for n in names if n != held]
+        F = np.vstack([np.asarray(data[n]["F"])[:: cfg["lobo_step"]] for n in train])
+        y = np.concatenate([np.asarray(data[n]["y"])[:: cfg["lobo_step"]] for n in train])
+        if len(np.unique(y)) < 2:
+            continue
+        model = AdaBoostM2(n_estimators=n_estimators, splitter="hist").fit(F, y)
+        Ft, yt = np.asarray(data[held]["F"]), np.asarray(data[held]["y"])
+        pred = model.predict(Ft)
+        rows[held] = {"train scans": len(y), "test scans": len(yt),
+                      "accuracy": float(np.mean(pred == yt)),
+                      "balanced accuracy": float(balanced_accuracy_score(yt, pred))}
+        log(f"leave one building out, {held}: {rows[held]['accuracy']:.4f}")
+    table = pd.DataFrame(rows).T
+    scores = table[["accuracy", "balanced accuracy"]]
+    table.loc["mean"] = [np.nan, np.nan, *scores.mean()]
+    table.loc["worst"] = [np.nan, np.nan, *scores.min()]
+    table.index.name = "held-out building"
+    report.add(f"Leave one building out here: AdaBoost.M2 ({n_estimators} rounds) "
+               f"trained on one scan in {cfg['lobo_step']} of the other "
+               + ("plans" if simulated else "ipa maps")
+               + " (no generated plans), tested on every scan of the held-out one",
+               table.round(4))
+    report.results["lobo"] = table
+
+
+def _carmen_section(report, home, cfg, log):
+    """Sec. V-B, Fig. 7: the front-laser model along the logged CARMEN trajectories."""
+    from skboostrange.pretrained import load_pretrained
+    from skboostrange.pretrained._train_places180 import CARMEN_LOGS, classify_carmen
+
+    logs = [n for n in CARMEN_LOGS
+            if (home / "places" / "carmen" / f"{n}.log.gz").is_file()]
+    if not logs:
+        return
+    model = load_pretrained("places180")
+    frame = classify_carmen(model, home, step=cfg["carmen_step"], logs=logs)
+    shares = frame.groupby("log")["label"].value_counts(normalize=True).unstack(
+        fill_value=0.0).reindex(columns=["room", "corridor", "doorway"], fill_value=0.0)
+    shares.insert(0, "scans classified", frame.groupby("log").size())
+    try:
+        recorded = pd.DataFrame(_recorded("places180")[1]["carmen_shares"]).T
+        recorded = recorded.reindex(columns=["room", "corridor", "doorway"])
+        shares = shares.join(recorded.add_prefix("all scans (recorded): "))
+    except (FileNotFoundError, KeyError):
+        pass
+    shares.index.name = "log"
+    log(f"CARMEN logs: {len(frame)} scans classified")
+    report.add(f"Sec. V-B: the shipped front-laser model (places180) along the logged "
+               f"CARMEN trajectories, one scan in {cfg['carmen_step']}: share of each "
+               "predicted class (the logs have no place labels; "
+               "skboostrange.plotting.plot_trajectory_classes draws Fig. 7)",
+               shares.round(3))
+    report.results["carmen"] = frame
+    report.results["carmen_shares"] = shares
+
+
 def run_places_experiment(data_home=None, *, simulated=None, quick=False, random_state=0,
                           verbose=0, n_estimators=100, n_beams=360, max_range=30.0,
                           within_map=None, test_map=None, n_jobs=None):
@@ -132,6 +224,15 @@ def run_places_experiment(data_home=None, *, simulated=None, quick=False, random
        :func:`skboostrange.plotting.plot_place_map`);
     4. the five features with the largest contribution ratio per binary classifier
        (Table VII);
+    5. leave one building out: the tables recorded with the shipped ``places`` and
+       ``places180`` models, and an :class:`~skboostrange.AdaBoostM2` trained on one
+       scan in 4 (2 with ``quick``) of the other maps and tested on every scan of
+       the held-out one, per map, mean and worst (``results["lobo"]``);
+    6. with the recorded data, the shipped front-laser model ``places180`` on one
+       scan in 10 (50 with ``quick``) of each CARMEN log (Sec. V-B): the share of
+       each predicted class per log, and the classes with the logged poses
+       (``results["carmen"]``, drawn by
+       :func:`skboostrange.plotting.plot_trajectory_classes` as in Fig. 7);
 
     and compares the numbers with the paper's.
 
@@ -171,7 +272,8 @@ def run_places_experiment(data_home=None, *, simulated=None, quick=False, random
     report : ExperimentReport
         Printed tables; ``report.results`` holds the raw numbers (``"table_iv"``,
         ``"table_v"``, ``"table_vi"``, ``"cross_building"``, ``"table_vii"``,
-        ``"data"``).
+        ``"data"``, ``"lobo"``; with the recorded data also ``"lobo_recorded"``,
+        ``"carmen"`` and ``"carmen_shares"``).
 
     See Also
     --------
@@ -376,6 +478,11 @@ def run_places_experiment(data_home=None, *, simulated=None, quick=False, random
                                                      table_iv, table_vi, acc_x, acc_m2x,
                                                      n_estimators))
     report.results["comparison"] = comp
+
+    # ---- leave one building out; the front laser along the CARMEN trajectories
+    _lobo_section(report, data, simulated, n_estimators, cfg, log)
+    if not simulated:
+        _carmen_section(report, home, cfg, log)
     report.results["seconds"] = time.perf_counter() - t_start
     return report
 

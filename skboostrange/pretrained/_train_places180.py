@@ -11,6 +11,7 @@ CARMEN logs (no place labels exist for them).
 
 import logging
 import math
+import numbers
 
 import numpy as np
 
@@ -33,11 +34,22 @@ def make_model(cfg=CONFIG):
     return AdaBoostM2(n_estimators=cfg["n_estimators"])
 
 
-def classify_carmen(model, data_home=None):
+def classify_carmen(model, data_home=None, *, step=1, logs=CARMEN_LOGS):
     """Predicted class of every scan of the CARMEN logs, with the logged poses.
 
     Logs of 180 beams (intel) are brought to 360 by repeating every beam (their
     0.5-degree neighbours); ranges beyond the 30 m of the model read 30 m.
+
+    Parameters
+    ----------
+    model : estimator
+        A fitted ``places180`` pipeline.
+    data_home : path-like, default=None
+        Folder of the recorded data (``places/carmen``).
+    step : int, default=1
+        Classify every ``step``-th scan of each log (1: all).
+    logs : sequence of str, default=CARMEN_LOGS
+        The logs to read (names without ``.log.gz``).
 
     Returns
     -------
@@ -49,15 +61,17 @@ def classify_carmen(model, data_home=None):
     from skboostrange.datasets import get_data_home
     from skboostrange.scans import read_carmen_log
 
+    if not isinstance(step, numbers.Integral) or isinstance(step, bool) or step < 1:
+        raise ValueError(f"step must be a positive integer, got {step!r}.")
     home = get_data_home(data_home, required=True)
     out = []
-    for name in CARMEN_LOGS:
+    for name in logs:
         path = home / "places" / "carmen" / f"{name}.log.gz"
         scans = read_carmen_log(path)
-        R = np.asarray(scans.ranges, dtype=np.float64)
+        R = np.asarray(scans.ranges, dtype=np.float64)[::step]
         if R.shape[1] * 2 == FOV["n_beams"]:
             R = np.repeat(R, 2, axis=1)
-        poses = np.asarray(scans.poses, dtype=np.float64)
+        poses = np.asarray(scans.poses, dtype=np.float64)[::step]
         pred = np.asarray(model.predict(R)).astype(str)
         out.append(pd.DataFrame({"log": name, "x": poses[:, 0], "y": poses[:, 1],
                                  "theta": poses[:, 2], "label": pred}))
