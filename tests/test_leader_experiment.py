@@ -1,4 +1,5 @@
 import numpy as np
+import pandas as pd
 import pytest
 
 from skboostrange.experiments import ExperimentReport, run_leader_experiment
@@ -62,6 +63,21 @@ def test_leader_experiment_real(shared_data):
     assert real.loc["others: opposite direction", "all scenes"] < 0.2
     assert real.loc["others: standing", "all scenes"] < 0.2
     assert "Pellegrini" in str(report) and "Lerner" in str(report)
+    # with and without crowds: the shipped model run here gives the figures recorded
+    # when it was trained; the per-scene AUCs agree with sklearn's
+    crowds = res["crowds"]
+    live = crowds.loc["with crowds (shipped model)"].set_index("scene")
+    recorded = crowds.loc["with crowds (recorded)"].set_index("scene")
+    pd.testing.assert_frame_equal(live.sort_index(), recorded.sort_index(),
+                                  check_exact=False, atol=1e-9)
+    here = crowds.loc["without crowds (here, scripted runs at 0.4 s)"].set_index("scene")
+    per = here.drop(index=["mean", "worst"])
+    assert here.loc["mean", "roc auc"] == pytest.approx(per["roc auc"].mean())
+    assert here.loc["worst", "others called good"] == pytest.approx(
+        per["others called good"].max())
+    assert set(per.index) == set(res["real"].columns) - {"all scenes", "rows"}
+    # the crowd runs are what keeps other pedestrians from being called good
+    assert live.loc["mean", "others called good"] < here.loc["mean", "others called good"]
 
 
 def test_leader_experiment_requires_data_when_not_simulated(tmp_path):

@@ -91,6 +91,55 @@ def _describe(values):
     return f"{q[1]:.2f} [{q[0]:.2f}, {q[2]:.2f}]"
 
 
+def _scene_figures(real, proba_good, called_good):
+    """ROC AUC of the followed pedestrian against the others, and the shares called
+    good, per scene; then the mean and the worst (lowest AUC and share of the
+    followed called good, highest share of the others)."""
+    from sklearn.metrics import roc_auc_score
+
+    lead = real["is_leader"].to_numpy()
+    scenes = real["scene"].to_numpy()
+    rows = {}
+    for scene in pd.unique(scenes):
+        sel = scenes == scene
+        rows[scene] = {"roc auc": roc_auc_score(lead[sel], proba_good[sel]),
+                       "followed called good": called_good[sel & lead].mean(),
+                       "others called good": called_good[sel & ~lead].mean()}
+    table = pd.DataFrame(rows).T
+    per = table.copy()
+    table.loc["mean"] = per.mean()
+    table.loc["worst"] = [per["roc auc"].min(), per["followed called good"].min(),
+                          per["others called good"].max()]
+    return table
+
+
+def _with_and_without_crowds(real, Xr, model04):
+    """Real-scene figures of the experiment's crowd-free model, of the shipped model
+    (trained with crowds) and, as recorded, of both shipped variants."""
+    import json
+    from importlib import resources
+
+    from skboostrange.pretrained import available_pretrained, load_pretrained
+
+    def figures(model, X):
+        good = list(model.classes_).index("good")
+        return _scene_figures(real, model.predict_proba(X)[:, good],
+                              np.asarray(model.predict(X)) == "good")
+
+    parts = {"without crowds (here, scripted runs at 0.4 s)": figures(model04, Xr)}
+    if "leader" in available_pretrained():
+        parts["with crowds (shipped model)"] = figures(load_pretrained("leader"), real)
+        record = json.loads((resources.files("skboostrange.pretrained")
+                             / "leader.json").read_text())["validation"]
+        recorded = pd.DataFrame(record).T
+        for key in ("with crowds", "without crowds"):
+            cols = [c for c in recorded.columns if c.startswith(f"{key}: ")]
+            parts[f"{key} (recorded)"] = recorded[cols].rename(
+                columns=lambda c: c.split(": ", 1)[1].replace("_", " "))
+    table = pd.concat(parts, names=["model", "scene"])
+    return table.reset_index(level="scene")
+
+
 def run_leader_experiment(data_home=None, *, simulated=None, quick=False, random_state=0,
                           verbose=0):
     """Good/bad leader classification of Stein et al. (IROS 2014), Sec. IV.
@@ -118,7 +167,10 @@ def run_leader_experiment(data_home=None, *, simulated=None, quick=False, random
     0.4 s), is applied to the ETH/UCY pedestrians seen by a virtual follower
     (:func:`~skboostrange.datasets.load_pedestrian_tracks`), with the share of rows
     predicted good per kind of candidate and the feature distributions next to the
-    simulated ones.
+    simulated ones, and (7) the real-scene ROC AUC and shares called good of the
+    experiment's crowd-free model next to the shipped ``leader`` model (trained with
+    the crowd runs), with the figures recorded for both variants when the shipped
+    model was trained.
 
     Parameters
     ----------
@@ -147,6 +199,7 @@ def run_leader_experiment(data_home=None, *, simulated=None, quick=False, random
         ``"elimination"`` (DataFrame per size), ``"selected"`` (dict size -> names),
         ``"top8"`` (DataFrame vs the paper), ``"comparison"`` (dict of shares),
         ``"real"`` (DataFrame or None), ``"real_features"`` (DataFrame or None),
+        ``"crowds"`` (DataFrame or None),
         ``"data"`` (the simulated table with its features and out-of-fold
         predictions) and ``"model"`` (the 8-feature model fitted on all runs).
 
@@ -305,7 +358,7 @@ def run_leader_experiment(data_home=None, *, simulated=None, quick=False, random
     report.add("Comparison with the paper", "\n".join(lines))
 
     # ---- (6) real trajectories with a virtual follower
-    real_table = real_features = None
+    real_table = real_features = crowds = None
     if home is not None:
         log("real trajectories")
         sim04 = make_leader_tracks(n_runs=n_runs, dt=0.4, position_noise=0.02,
@@ -353,6 +406,15 @@ def run_leader_experiment(data_home=None, *, simulated=None, quick=False, random
         }, index=pd.Index(top, name="feature"))
         report.add("Feature distributions, median [quartiles] (simulated at 0.4 s vs "
                    "real)", real_features)
+        crowds = _with_and_without_crowds(real, Xr, model04)
+        report.add(
+            "Real trajectories with and without crowds in training: ROC AUC of the "
+            "followed pedestrian against the others per scene, and the shares of rows "
+            "called good (threshold 0.5). The experiment's own 0.4 s model (scripted "
+            "runs only) and the shipped model (trained with the social-force crowd "
+            "runs) are run here; the recorded columns were written when the shipped "
+            "model and its crowd-free twin were trained (python -m "
+            "skboostrange.pretrained leader)", crowds.round(4))
     else:
         report.add("Real trajectories", "Not used (simulated=True or tracks/ not found).")
 
@@ -367,6 +429,7 @@ def run_leader_experiment(data_home=None, *, simulated=None, quick=False, random
         "comparison": comparison,
         "real": real_table,
         "real_features": real_features,
+        "crowds": crowds,
         "data": data,
         "model": model8,
         "data_source": "real+simulated" if home is not None else "simulated",
