@@ -134,3 +134,21 @@ def test_front_model_carmen_shares_recorded(record180):
     for row in shares.values():
         assert sum(row.values()) == pytest.approx(1.0)
         assert set(row) <= {"room", "corridor", "doorway"}
+
+
+def test_front_model_reproduces_the_carmen_shares(model180, record180, shared_data):
+    from skboostrange.pretrained._train_places180 import classify_carmen
+
+    logs = ("freiburg-101-corrected", "intel-corrected")  # the two short logs
+    frame = classify_carmen(model180, shared_data, logs=logs)
+    for name in logs:
+        labels = frame.loc[frame["log"] == name, "label"]
+        for cls, share in record180["carmen_shares"][name].items():
+            assert np.mean(labels == cls) == pytest.approx(share, abs=0.01)
+    # every k-th scan: the same predictions for the scans kept
+    sub = classify_carmen(model180, shared_data, step=7, logs=logs[:1])
+    full = frame[frame["log"] == logs[0]].iloc[::7]
+    np.testing.assert_array_equal(sub["label"], full["label"])
+    np.testing.assert_allclose(sub[["x", "y", "theta"]], full[["x", "y", "theta"]])
+    with pytest.raises(ValueError, match="step"):
+        classify_carmen(model180, shared_data, step=0)
