@@ -163,8 +163,8 @@ def _lobo_section(report, data, simulated, n_estimators, cfg, log):
     table.index.name = "held-out building"
     report.add(f"Leave one building out here: AdaBoost.M2 ({n_estimators} rounds) "
                f"trained on one scan in {cfg['lobo_step']} of the other "
-               + ("plans" if simulated else "ipa maps")
-               + " (no generated plans), tested on every scan of the held-out one",
+               + ("plans" if simulated else "ipa maps (no generated plans)")
+               + ", tested on every scan of the held-out one",
                table.round(4))
     report.results["lobo"] = table
 
