@@ -58,7 +58,7 @@ def _config(quick, simulated):
         return dict(stride=16, cross_stride=20, maps_vi=2, cross_train=2, n_sim=3,
                     sim_rooms=5, lobo_step=2, carmen_step=50)
     return dict(stride=6, cross_stride=10, maps_vi=None, cross_train=None, n_sim=4,
-                sim_rooms=8, lobo_step=4, carmen_step=10)
+                sim_rooms=8, lobo_step=8, carmen_step=10)
 
 
 def _load_maps(home, simulated, cfg, random_state, wanted):
@@ -226,7 +226,7 @@ def run_places_experiment(data_home=None, *, simulated=None, quick=False, random
        (Table VII);
     5. leave one building out: the tables recorded with the shipped ``places`` and
        ``places180`` models, and an :class:`~skboostrange.AdaBoostM2` trained on one
-       scan in 4 (2 with ``quick``) of the other maps and tested on every scan of
+       scan in 8 (2 with ``quick``) of the other maps and tested on every scan of
        the held-out one, per map, mean and worst (``results["lobo"]``);
     6. with the recorded data, the shipped front-laser model ``places180`` on one
        scan in 10 (50 with ``quick``) of each CARMEN log (Sec. V-B): the share of
