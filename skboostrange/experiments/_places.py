@@ -171,12 +171,12 @@ def _lobo_section(report, data, simulated, n_estimators, cfg, log):
 
 def _carmen_section(report, home, cfg, log):
     """Sec. V-B, Fig. 7: the front-laser model along the logged CARMEN trajectories."""
-    from skboostrange.pretrained import load_pretrained
+    from skboostrange.pretrained import available_pretrained, load_pretrained
     from skboostrange.pretrained._train_places180 import CARMEN_LOGS, classify_carmen
 
     logs = [n for n in CARMEN_LOGS
             if (home / "places" / "carmen" / f"{n}.log.gz").is_file()]
-    if not logs:
+    if not logs or "places180" not in available_pretrained():
         return
     model = load_pretrained("places180")
     frame = classify_carmen(model, home, step=cfg["carmen_step"], logs=logs)
