@@ -12,7 +12,7 @@ import pytest
 import skboostrange
 
 PACKAGE = Path(skboostrange.__file__).parent
-SUBPACKAGES = ["datasets", "ensemble", "features", "maps", "scans", "experiments"]
+SUBPACKAGES = ["datasets", "ensemble", "features", "maps", "scans", "experiments", "pretrained"]
 
 
 def test_import_loads_neither_experiments_nor_plotting_nor_matplotlib():

@@ -1,6 +1,8 @@
 """Sec. IV of Stein et al. (IROS 2014): good/bad leader classification with AdaBoost."""
 
+import json
 import time
+from importlib import resources
 
 import numpy as np
 import pandas as pd
@@ -18,6 +20,7 @@ from skboostrange.datasets import (
 from skboostrange.ensemble import StumpAdaBoost, contribution_ratio
 from skboostrange.experiments._report import ExperimentReport, progress_logger
 from skboostrange.features import LeaderTrackFeatures
+from skboostrange.pretrained import available_pretrained, load_pretrained
 
 __all__ = ["run_leader_experiment", "PAPER_TOP8"]
 
@@ -116,11 +119,6 @@ def _scene_figures(real, proba_good, called_good):
 def _with_and_without_crowds(real, Xr, model04):
     """Real-scene figures of the experiment's crowd-free model, of the shipped model
     (trained with crowds) and, as recorded, of both shipped variants."""
-    import json
-    from importlib import resources
-
-    from skboostrange.pretrained import available_pretrained, load_pretrained
-
     def figures(model, X):
         good = list(model.classes_).index("good")
         return _scene_figures(real, model.predict_proba(X)[:, good],

@@ -12,6 +12,7 @@ from skboostrange.datasets import get_data_home, load_leg_tracker, make_people_s
 from skboostrange.ensemble import StumpAdaBoost
 from skboostrange.experiments._report import ExperimentReport, progress_logger
 from skboostrange.features import SEGMENT_FEATURE_NAMES, SegmentFeatures
+from skboostrange.pretrained import people_domains, validate_people_model
 from skboostrange.scans import Segments, label_segments, segment_scans
 
 __all__ = ["run_people_experiment", "heuristic_people_detector"]
@@ -190,8 +191,6 @@ _LODO_ROUNDS = {True: 50, False: 60}
 
 def _domain_transfer(home, use_real, quick, random_state):
     """Leave-one-domain-out table of the shipped configuration on a subsample."""
-    from skboostrange.pretrained._train_people import people_domains, validate_people_model
-
     samples = people_domains(home, real=use_real, n_sim_scans=_LODO_SIM_SCANS[quick],
                              scan_step=_LODO_SCAN_STEP[quick], random_state=random_state)
     table, _ = validate_people_model(samples, n_estimators=_LODO_ROUNDS[quick])

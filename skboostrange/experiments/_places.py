@@ -9,7 +9,9 @@ front-laser model along the logged CARMEN trajectories (Sec. V-B, Fig. 7).
 """
 
 import itertools
+import json
 import time
+from importlib import resources
 
 import numpy as np
 import pandas as pd
@@ -23,6 +25,8 @@ from skboostrange.ensemble import (
 )
 from skboostrange.experiments._report import ExperimentReport, progress_logger
 from skboostrange.features import PlaceScanFeatures
+from skboostrange.pretrained import (CARMEN_LOGS, available_pretrained, classify_carmen,
+                                     load_pretrained)
 
 __all__ = ["run_places_experiment"]
 
@@ -111,9 +115,6 @@ def _name(order):
 
 def _recorded(name):
     """The leave-one-building-out table recorded with a shipped place model."""
-    import json
-    from importlib import resources
-
     record = json.loads((resources.files("skboostrange.pretrained")
                          / f"{name}.json").read_text())
     table = pd.DataFrame(record["validation"]).T
@@ -171,9 +172,6 @@ def _lobo_section(report, data, simulated, n_estimators, cfg, log):
 
 def _carmen_section(report, home, cfg, log):
     """Sec. V-B, Fig. 7: the front-laser model along the logged CARMEN trajectories."""
-    from skboostrange.pretrained import available_pretrained, load_pretrained
-    from skboostrange.pretrained._train_places180 import CARMEN_LOGS, classify_carmen
-
     logs = [n for n in CARMEN_LOGS
             if (home / "places" / "carmen" / f"{n}.log.gz").is_file()]
     if not logs or "places180" not in available_pretrained():
