@@ -82,11 +82,9 @@ class AdaBoostM2(BaseStumpBoosting):
     max_bins : int, default=255
         Quantile bins per feature when ``splitter="hist"`` (2 to 255).
     n_jobs : int, default=None
-        OpenMP threads of the compiled stump kernels (the stump search of each round,
-        threaded over features, and predictions on 4096 rows or more), not processes.
-        ``None`` means 1 unless a ``joblib.parallel_config`` context sets ``n_jobs``
-        (scikit-learn's convention); ``-1`` means every available core, ``-2`` all but
-        one; ``0`` is rejected. The fitted model does not depend on it.
+        OpenMP threads of the stump kernels, as for :class:`StumpAdaBoost`: ``None``
+        is 1 unless a ``joblib.parallel_config`` context says otherwise, ``-1`` every
+        core, ``0`` an error; the fitted model is the same for any value.
     verbose : int, default=0
         ``1``: a progress line every tenth of the rounds; ``2``: every round. Each line
         gives the round, the pseudo-loss, the hypothesis weight, the training error of
