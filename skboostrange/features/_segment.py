@@ -7,10 +7,12 @@ from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
 from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import check_is_fitted
 
-from skboostrange.features._segment_kernels import segment_features_kernel
+from skboostrange.features._segment_kernels import (segment_context_kernel,
+                                                    segment_features_kernel)
 from skboostrange.scans._segments import Segments
 
-__all__ = ["SegmentFeatures", "segment_features", "SEGMENT_FEATURE_NAMES"]
+__all__ = ["SegmentFeatures", "segment_features", "segment_context_features",
+           "SEGMENT_FEATURE_NAMES", "CONTEXT_FEATURE_NAMES"]
 
 _RCOND = 1e-10
 
@@ -30,6 +32,28 @@ SEGMENT_FEATURE_NAMES = (
     "mean_angular_difference",
     "mean_speed",
 )
+
+#: The optional context features of ``SegmentFeatures(context=True)``: what the other
+#: segments of the same scan say about a segment (see :func:`segment_context_features`).
+CONTEXT_FEATURE_NAMES = (
+    "pair_distance",
+    "pair_width_ratio",
+    "n_near",
+    "line_support",
+    "neighbour_line_offset",
+    "pair_jump",
+    "n_legs_near",
+)
+
+# constants of the context features (metres)
+_LEG_WIDTH = 0.25      # a leg-like segment is narrower
+_NEAR = 0.6            # radius of n_near
+_LEGS_RADIUS = 1.0     # radius of n_legs_near
+_FRONT_JUMP = -0.1     # a leg stands this far in front of a neighbour
+_LINE_TOL = 0.05       # line_support: distance to the chord line
+_LINE_REACH = 1.0      # line_support: along the chord line, from the centroid
+_CAP_DISTANCE = 3.0    # pair_distance without a leg-like segment nearer
+_CAP_OFFSET = 2.0      # neighbour_line_offset and pair_jump are clipped to +-this
 
 
 def _resolve_features(features):
@@ -118,6 +142,76 @@ def segment_features(segments, features=None, *, max_radius=100.0):
     return X
 
 
+def segment_context_features(segments):
+    """Context features of every segment, from the other segments of its scan.
+
+    Single-segment shape hardly tells a leg seen with 3-6 points from a short wall
+    piece, a pole or a table leg; the segments around it do: a leg usually has the
+    other leg nearby, stands in front of what surrounds it, and does not lie on a
+    line running through other segments. Every value is computed from the segments
+    of ``segments`` with the same ``scan_index`` (so a scan's segments must be passed
+    together: a subset gives other values) and is invariant to rotations about the
+    sensor. With ``c`` the centroid, ``w`` the width ``||x_n - x_1||`` and ``u`` the
+    chord direction ``(x_n - x_1) / w`` of a segment, a segment being *leg-like* when
+    ``w < 0.25`` m:
+
+    1. ``pair_distance``: distance from ``c`` to the nearest centroid of another
+       leg-like segment (the *partner*), capped at 3 m (3 without a partner).
+    2. ``pair_width_ratio``: smaller over larger width of the segment and its
+       partner (0 without a partner).
+    3. ``n_near``: other segments with their centroid within 0.6 m of ``c``.
+    4. ``line_support``: points of other segments lying within 5 cm of the line
+       through ``c`` along ``u`` and within 1 m of ``c`` along it (a wall piece has
+       the rest of its wall there); only segments whose centroid is within 1.5 m of
+       ``c`` are looked at.
+    5. ``neighbour_line_offset``: signed distance from ``c`` to the line through the
+       last point of the previous segment and the first point of the next one (beam
+       order within the scan), positive on the sensor's side, clipped to +-2 m; 2
+       for the first and last segment of a scan (no wrap-around on a full circle).
+    6. ``pair_jump``: the partner's smaller range jump ``min(jump_prev, jump_next)``
+       (clipped to +-2 m; 2 without a partner).
+    7. ``n_legs_near``: other leg-like segments within 1 m whose smaller jump is
+       below -0.1 m (they stand in front of a neighbour).
+
+    Parameters
+    ----------
+    segments : Segments
+        The segments (all segments of each scan).
+
+    Returns
+    -------
+    features : ndarray of shape (n_segments, 7)
+        Columns in the order of ``CONTEXT_FEATURE_NAMES``.
+    """
+    if not isinstance(segments, Segments):
+        raise TypeError(
+            f"segment_context_features takes a Segments (see segment_scans); got "
+            f"{type(segments).__name__}.")
+    n = len(segments)
+    out = np.empty((n, len(CONTEXT_FEATURE_NAMES)))
+    if n == 0:
+        return out
+    pts = np.ascontiguousarray(segments.points, dtype=np.float64)
+    off = np.ascontiguousarray(segments.offsets, dtype=np.int64)
+    first, last = pts[off[:-1]], pts[off[1:] - 1]
+    cent = segments.centroids
+    chord = last - first
+    width = np.hypot(chord[:, 0], chord[:, 1])
+    u = chord / np.maximum(width, 1e-12)[:, None]
+    r = segments.ranges
+    jump = np.minimum(r[off[:-1]] - segments.prev_range, r[off[1:] - 1] - segments.next_range)
+    jump = np.clip(np.nan_to_num(jump, nan=_CAP_OFFSET), -_CAP_OFFSET, _CAP_OFFSET)
+    geom = np.ascontiguousarray(np.column_stack([cent, width, u, first, last, jump]))
+    scan = np.asarray(segments.scan_index, dtype=np.int64)
+    order = np.lexsort((segments.first_beam, scan)).astype(np.int64)
+    s_sorted = scan[order]
+    starts = np.r_[0, np.flatnonzero(s_sorted[1:] != s_sorted[:-1]) + 1, n].astype(np.int64)
+    segment_context_kernel(pts, off, order, starts, geom, _LEG_WIDTH, _NEAR,
+                           _LINE_REACH + 0.5, _LEGS_RADIUS, _FRONT_JUMP, _LINE_TOL,
+                           _LINE_REACH, _CAP_DISTANCE, _CAP_OFFSET, out)
+    return out
+
+
 def _features_compiled(segments, max_radius):
     """All 14 features with the compiled one-pass-per-segment kernel."""
     out = np.empty((len(segments), len(SEGMENT_FEATURE_NAMES)))
@@ -173,11 +267,18 @@ class SegmentFeatures(TransformerMixin, BaseEstimator):
     max_radius : float, default=100.0
         Cap on the circle radius in metres (feature 9) for near-collinear or
         coincident points.
+    context : bool, default=False
+        Append the seven context features of :func:`segment_context_features`
+        (``CONTEXT_FEATURE_NAMES``), computed from the other segments of each
+        segment's scan, after the selected ones. Not part of the paper: they are
+        for the few-point legs of coarse or distant scans, where the shape features
+        alone hardly separate legs from short wall pieces and poles. A scan's
+        segments must then be transformed together.
 
     Attributes
     ----------
     feature_names_ : list of str
-        The selected features.
+        The output columns: the selected features, then the context features.
     n_features_out_ : int
         Number of output columns.
 
@@ -226,11 +327,13 @@ class SegmentFeatures(TransformerMixin, BaseEstimator):
         "features": [list, tuple, str, Interval(numbers.Integral, 1, 14, closed="both"),
                      None],
         "max_radius": [Interval(numbers.Real, 0, None, closed="neither")],
+        "context": ["boolean"],
     }
 
-    def __init__(self, features=None, max_radius=100.0):
+    def __init__(self, features=None, max_radius=100.0, context=False):
         self.features = features
         self.max_radius = max_radius
+        self.context = context
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()
@@ -258,6 +361,8 @@ class SegmentFeatures(TransformerMixin, BaseEstimator):
                 f"SegmentFeatures takes a Segments (see segment_scans); got "
                 f"{type(X).__name__}.")
         self.feature_names_ = _resolve_features(self.features)
+        if self.context:
+            self.feature_names_ += list(CONTEXT_FEATURE_NAMES)
         self.n_features_out_ = len(self.feature_names_)
         return self
 
@@ -271,10 +376,14 @@ class SegmentFeatures(TransformerMixin, BaseEstimator):
 
         Returns
         -------
-        features : ndarray of shape (n_segments, n_selected)
+        features : ndarray of shape (n_segments, n_features_out_)
         """
         check_is_fitted(self, "feature_names_")
-        return segment_features(X, self.feature_names_, max_radius=self.max_radius)
+        if not self.context:
+            return segment_features(X, self.feature_names_, max_radius=self.max_radius)
+        n_own = len(self.feature_names_) - len(CONTEXT_FEATURE_NAMES)
+        own = segment_features(X, self.feature_names_[:n_own], max_radius=self.max_radius)
+        return np.hstack([own, segment_context_features(X)])
 
     def get_feature_names_out(self, input_features=None):
         """Names of the output columns.

@@ -1,0 +1,169 @@
+"""Context features of SegmentFeatures(context=True): a loop reference, closed forms,
+rotation invariance, per-scan independence, and the unchanged default output."""
+
+import numpy as np
+import pytest
+
+from skboostrange.datasets import make_people_scans
+from skboostrange.features import (CONTEXT_FEATURE_NAMES, SEGMENT_FEATURE_NAMES,
+                                   SegmentFeatures, segment_context_features,
+                                   segment_features)
+from skboostrange.scans import LaserScans, Segments, segment_scans
+
+
+def _reference(segs):
+    """Plain per-segment loops over the segments of the same scan."""
+    out = np.zeros((len(segs), 7))
+    pts = [segs.points_of(i) for i in range(len(segs))]
+    c = [p.mean(axis=0) for p in pts]
+    w = [float(np.linalg.norm(p[-1] - p[0])) for p in pts]
+    jm = []
+    for i, p in enumerate(pts):
+        r = segs.ranges[segs.offsets[i]:segs.offsets[i + 1]]
+        jm.append(float(np.clip(min(r[0] - segs.prev_range[i], r[-1] - segs.next_range[i]),
+                                -2, 2)))
+    for i, p in enumerate(pts):
+        u = (p[-1] - p[0]) / max(w[i], 1e-12)
+        same = [j for j in range(len(segs)) if segs.scan_index[j] == segs.scan_index[i]]
+        same.sort(key=lambda j: segs.first_beam[j])
+        best, partner, n_near, n_legs, line = np.inf, None, 0, 0, 0
+        for j in same:
+            if j == i:
+                continue
+            d = float(np.linalg.norm(c[j] - c[i]))
+            n_near += d < 0.6
+            if w[j] < 0.25:
+                if d < best:
+                    best, partner = d, j
+                n_legs += (d < 1.0) and jm[j] < -0.1
+            if d < 1.5:
+                for q in pts[j]:
+                    v = q - c[i]
+                    line += abs(v[0] * u[1] - v[1] * u[0]) < 0.05 and abs(v @ u) < 1.0
+        if partner is None:
+            out[i, [0, 1, 5]] = 3.0, 0.0, 2.0
+        else:
+            out[i, 0] = min(best, 3.0)
+            out[i, 1] = min(w[i], w[partner]) / max(w[i], w[partner], 1e-12)
+            out[i, 5] = jm[partner]
+        out[i, 2], out[i, 3], out[i, 6] = n_near, line, n_legs
+        k = same.index(i)
+        if 0 < k < len(same) - 1:
+            a, b = pts[same[k - 1]][-1], pts[same[k + 1]][0]
+            n = np.array([-(b - a)[1], (b - a)[0]]) / np.linalg.norm(b - a)
+            side = np.sign(n @ (0 - a))  # the sensor's side of the line is positive
+            out[i, 4] = np.clip(side * (n @ (c[i] - a)), -2, 2)
+        else:
+            out[i, 4] = 2.0
+    return out
+
+
+def _segments(point_lists, scan_index):
+    """Hand-made Segments: one list of (x, y) points per segment, in beam order."""
+    pts = np.concatenate([np.asarray(p, float) for p in point_lists])
+    n = np.array([len(p) for p in point_lists])
+    offsets = np.r_[0, np.cumsum(n)]
+    r = np.hypot(pts[:, 0], pts[:, 1])
+    beams = np.arange(len(pts))  # beam order follows the list order
+    # neighbours: the first / last point of the adjacent segments of the scan
+    prev_r = np.array([r[offsets[i] - 1] if i > 0 and scan_index[i - 1] == scan_index[i]
+                       else 10.0 for i in range(len(n))])
+    next_r = np.array([r[offsets[i + 1]] if i + 1 < len(n)
+                       and scan_index[i + 1] == scan_index[i] else 10.0
+                       for i in range(len(n))])
+    return Segments(pts, offsets, np.asarray(scan_index), beams[offsets[:-1]],
+                    beams[offsets[1:] - 1], r, beams, np.full(len(pts), np.nan), prev_r,
+                    next_r, np.full(len(n), np.nan))
+
+
+def _sim(n_scans=30, seed=0, sensor="sick_270_05deg"):
+    return make_people_scans(n_scans=n_scans, n_sequences=2, sensor=sensor, randomize=True,
+                             max_people=5, random_state=seed)
+
+
+def test_closed_form_on_a_hand_made_scan():
+    # scan 0: a wall piece on y = 2 between two legs at x = -0.5 and 0.5, a leg far off
+    # scan 1: one lone leg (no partner, no neighbours)
+    leg1 = [(-0.55, 1.5), (-0.5, 1.45), (-0.45, 1.5)]
+    wall = [(-0.1, 2.0), (0.0, 2.0), (0.1, 2.0)]
+    leg2 = [(0.45, 1.5), (0.5, 1.45), (0.55, 1.5)]
+    wall2 = [(0.8, 2.0), (0.9, 2.0)]  # the wall's continuation, 0.8-0.9 m from its centre
+    lone = [(3.0, 0.0), (3.0, 0.1), (3.05, 0.2)]
+    segs = _segments([leg1, wall, leg2, wall2, lone], [0, 0, 0, 0, 1])
+    F = segment_context_features(segs)
+    c = np.array([np.mean(p, axis=0) for p in (leg1, wall, leg2, wall2)])
+    # wall: nearest leg-like segment is a leg (all widths < 0.25 here: legs 0.1, wall
+    # 0.2, wall2 0.1), pair width ratio 0.1 / 0.2
+    d = np.linalg.norm(c - c[1], axis=1)
+    assert F[1, 0] == pytest.approx(np.min(d[[0, 2, 3]]))
+    assert F[1, 1] == pytest.approx(0.5)
+    # line support of the wall: wall2's two points lie on y = 2, 0.8 and 0.9 m along
+    assert F[1, 3] == 2
+    # leg1's chord line (y = 1.5 through its centroid (-0.5, 1.4833)) passes within
+    # 5 cm of leg2's points; only (0.45, 1.5) is nearer than 1 m along it (0.95 m);
+    # the same for leg2
+    assert F[0, 3] == 1 and F[2, 3] == 1
+    # neighbour line of the wall: through (-0.45, 1.5) and (0.45, 1.5), the wall 0.5 m
+    # behind it (away from the sensor): -0.5
+    assert F[1, 4] == pytest.approx(-0.5)
+    # leg2: line through the wall's last point (0.1, 2) and wall2's first (0.8, 2);
+    # leg2's centroid y = 1.4833 lies 0.5167 m in front of it
+    assert F[2, 4] == pytest.approx(2.0 - c[2, 1])
+    # first and last segment of a scan, and the lone leg: no neighbour line, no partner
+    assert F[0, 4] == 2.0 and F[3, 4] == 2.0 and F[4, 4] == 2.0
+    assert F[4].tolist() == [3.0, 0.0, 0.0, 0.0, 2.0, 2.0, 0.0]
+    # n_near (0.6 m): leg1 - wall distance
+    assert F[0, 2] == np.sum(np.linalg.norm(c[1:] - c[0], axis=1) < 0.6)
+    np.testing.assert_allclose(F, _reference(segs), atol=1e-12)
+
+
+def test_matches_the_loop_reference_on_simulated_scans():
+    for sensor in ("sick_270_05deg", "lidar360_1deg"):
+        segs = segment_scans(_sim(8, sensor=sensor))
+        np.testing.assert_allclose(segment_context_features(segs), _reference(segs),
+                                   atol=1e-9)
+
+
+def test_invariant_to_rotating_the_scan():
+    sim = _sim()
+    segs = segment_scans(sim)
+    F = segment_context_features(segs)
+    for turn in (0.7, -2.0, np.pi):
+        rot = LaserScans(sim.ranges, sim.angle_min + turn, sim.angle_increment,
+                         range_max=sim.range_max, timestamps=sim.timestamps)
+        rsegs = segment_scans(rot)
+        assert len(rsegs) == len(segs)
+        np.testing.assert_allclose(segment_context_features(rsegs), F, atol=1e-9)
+
+
+def test_scans_are_independent_and_order_does_not_matter():
+    segs = segment_scans(_sim())
+    F = segment_context_features(segs)
+    for s in np.unique(segs.scan_index)[:5]:
+        sel = np.flatnonzero(segs.scan_index == s)
+        np.testing.assert_allclose(segment_context_features(segs[sel]), F[sel])
+    perm = np.random.RandomState(0).permutation(len(segs))
+    np.testing.assert_allclose(segment_context_features(segs[perm]), F[perm])
+
+
+def test_transformer_default_unchanged_and_context_appended():
+    segs = segment_scans(_sim(10))
+    plain = SegmentFeatures().fit(segs)
+    np.testing.assert_array_equal(plain.transform(segs), segment_features(segs))
+    assert list(plain.get_feature_names_out()) == list(SEGMENT_FEATURE_NAMES)
+    ctx = SegmentFeatures(features=["width", "n_points"], context=True).fit(segs)
+    X = ctx.transform(segs)
+    assert list(ctx.get_feature_names_out()) == ["width", "n_points",
+                                                 *CONTEXT_FEATURE_NAMES]
+    assert X.shape == (len(segs), 2 + 7) == (len(segs), ctx.n_features_out_)
+    np.testing.assert_array_equal(X[:, :2], segment_features(segs, ["width", "n_points"]))
+    np.testing.assert_array_equal(X[:, 2:], segment_context_features(segs))
+    assert np.isfinite(X).all()
+
+
+def test_bad_input():
+    with pytest.raises(TypeError, match="Segments"):
+        segment_context_features(np.zeros((3, 2)))
+    with pytest.raises(ValueError, match="context"):
+        SegmentFeatures(context="yes").fit(segment_scans(_sim(2)))
+    assert segment_context_features(segment_scans(_sim(2))[:0]).shape == (0, 7)
