@@ -11,7 +11,7 @@ from sklearn.pipeline import Pipeline
 pytest.importorskip("skops")
 
 from skboostrange.datasets import make_people_scans  # noqa: E402
-from skboostrange.features import SegmentFeatures  # noqa: E402
+from skboostrange.features import CONTEXT_FEATURE_NAMES, SegmentFeatures  # noqa: E402
 from skboostrange.pretrained import available_pretrained, load_pretrained  # noqa: E402
 from skboostrange.pretrained import _train_people as tp  # noqa: E402
 from skboostrange.scans import LaserScans, segment_scans  # noqa: E402
@@ -47,7 +47,11 @@ def test_shipped_file_is_small_and_listed():
 def test_model_is_the_documented_pipeline(model):
     assert isinstance(model, Pipeline)
     assert isinstance(model[0], SegmentFeatures)
-    assert list(model[0].feature_names_) == RECORD["features"] == tp.PEOPLE_FEATURES
+    assert list(model[0].feature_names_) == RECORD["features"]
+    assert list(model[0].features) == tp.PEOPLE_FEATURES
+    assert model[0].context == tp.PEOPLE_CONTEXT
+    own = list(tp.PEOPLE_FEATURES) + (list(CONTEXT_FEATURE_NAMES) if tp.PEOPLE_CONTEXT else [])
+    assert RECORD["features"] == own
     assert model[-1].n_estimators == RECORD["n_estimators"]
     assert list(model.classes_) == [0, 1]
 

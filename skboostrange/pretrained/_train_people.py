@@ -19,20 +19,27 @@ from skboostrange.datasets._base import get_data_home
 from skboostrange.datasets._people import (PEOPLE_SENSORS, load_leg_tracker,
                                            make_people_scans)
 from skboostrange.ensemble import StumpAdaBoost
-from skboostrange.features._segment import SEGMENT_FEATURE_NAMES, SegmentFeatures
+from skboostrange.features._segment import (CONTEXT_FEATURE_NAMES, SEGMENT_FEATURE_NAMES,
+                                            SegmentFeatures)
 from skboostrange.scans._segments import Segments, label_segments, segment_scans
 
-__all__ = ["PEOPLE_FEATURES", "make_people_model", "people_domains",
+__all__ = ["PEOPLE_FEATURES", "PEOPLE_CONTEXT", "make_people_model", "people_domains",
            "people_domain_study", "validate_people_model", "shipped_threshold", "train",
            "train_from_bags"]
 
 log = logging.getLogger(__name__)
 
 #: Features of the shipped model, chosen by leave-one-domain-out validation (see the
-#: model card): all 14. With the jump features (4, 5) both the mean and the worst
-#: held-out average precision are higher than without them, at the shipped simulated
-#: share; see ``people_domain_study`` for the other candidates.
+#: model card): all 14 of the paper (with the jump features 4, 5 both the mean and the
+#: worst held-out average precision are higher than without them) ...
 PEOPLE_FEATURES = list(SEGMENT_FEATURE_NAMES)
+#: ... followed by the seven context features (``SegmentFeatures(context=True)``): the
+#: leg pairing and wall-line cues lift the held-out average precision, mean and worst
+#: domain, by more than a simulator redraw moves them (see the model card).
+PEOPLE_CONTEXT = True
+#: Domain suffix of the segments of a positive bag that are neither legs nor used
+#: negatives: kept only so that the context features see whole scans.
+CONTEXT_ONLY = ":context"
 
 #: Leg annotations: a segment whose centroid lies within this radius of an annotated
 #: leg position is a leg.
@@ -56,7 +63,7 @@ def shipped_threshold():
     return float(rec["threshold"])
 
 
-def make_people_model(features=None, n_estimators=150):
+def make_people_model(features=None, n_estimators=150, context=None):
     """The detector pipeline: segment features then boosted stumps.
 
     Parameters
@@ -65,6 +72,8 @@ def make_people_model(features=None, n_estimators=150):
         Segment features; None: ``PEOPLE_FEATURES``.
     n_estimators : int, default=150
         Boosting rounds.
+    context : bool, default=None
+        Append the context features; None: ``PEOPLE_CONTEXT``.
 
     Returns
     -------
@@ -72,31 +81,40 @@ def make_people_model(features=None, n_estimators=150):
         ``SegmentFeatures`` followed by ``StumpAdaBoost(class_weight="balanced")``.
     """
     feats = list(PEOPLE_FEATURES if features is None else features)
+    context = PEOPLE_CONTEXT if context is None else bool(context)
     return Pipeline([
-        ("features", SegmentFeatures(features=feats)),
+        ("features", SegmentFeatures(features=feats, context=context)),
         ("boost", StumpAdaBoost(n_estimators=n_estimators, class_weight="balanced",
                                 random_state=SEED)),
     ])
 
 
-def _positive_bag_samples(segs):
-    """Legs and the negatives of a positive bag: (Segments, y)."""
+def _positive_bag_samples(segs, mask=False):
+    """Legs and the negatives of a positive bag: (Segments, y); with ``mask`` (the
+    boolean mask of those in ``segs``, the labels of all)."""
     y = label_segments(segs, radius=LABEL_RADIUS)
     c = segs.centroids
     negative = ((np.abs(np.arctan2(c[:, 1], c[:, 0])) > FAR_BEARING)
                 & (np.hypot(c[:, 0], c[:, 1]) < NEGATIVE_MAX_RANGE) & (y == 0))
     keep = (y == 1) | negative
+    if mask:
+        return keep, y
     return segs[keep], y[keep]
 
 
-def _real_parts(data_home, scan_step=1):
+def _real_parts(data_home, scan_step=1, context_segments=False):
     """(domain, Segments, y) of the leg_tracker bags."""
     data = load_leg_tracker(data_home)
     parts = []
     for name, scans, positive in zip(data.names, data.scans, data.positive):
         scans = scans[::scan_step]
         segs = segment_scans(scans)
-        if positive:
+        if positive and context_segments:
+            # one part, so that the segments keep sharing their scans
+            keep, y = _positive_bag_samples(segs, mask=True)
+            dom = np.where(keep, name, name + CONTEXT_ONLY).astype(object)
+            parts.append((name, segs, np.where(keep, y, 0), dom))
+        elif positive:
             parts.append((name, *_positive_bag_samples(segs)))
         else:
             parts.append((name, segs, np.zeros(len(segs), dtype=np.int64)))
@@ -126,7 +144,7 @@ def _sim_parts(n_scans, random_state):
 
 
 def people_domains(data_home=None, *, real=True, n_sim_scans=300, scan_step=1,
-                   random_state=SEED):
+                   random_state=SEED, context_segments=False):
     """Samples of the people detector with their domain.
 
     Real domains, one per recording (``load_leg_tracker``): a positive bag holds its
@@ -149,6 +167,10 @@ def people_domains(data_home=None, *, real=True, n_sim_scans=300, scan_step=1,
         Use every ``scan_step``-th real scan.
     random_state : int, default=0
         Seed of the simulator.
+    context_segments : bool, default=False
+        Also return the other segments of the positive bags' scans (domain
+        ``NAME:context``, label 0), which are never trained on nor scored but let the
+        context features see whole scans (see :func:`validate_people_model`).
 
     Returns
     -------
@@ -161,14 +183,20 @@ def people_domains(data_home=None, *, real=True, n_sim_scans=300, scan_step=1,
     parts = []
     home = get_data_home(data_home) if real else None
     if home is not None and (Path(home) / "people" / "leg_tracker").is_dir():
-        parts += _real_parts(home, scan_step)
+        parts += _real_parts(home, scan_step, context_segments)
     parts += _sim_parts(n_sim_scans, random_state)
     segs = Segments.concatenate([p[1] for p in parts])
     y = np.concatenate([p[2] for p in parts]).astype(np.int64)
-    domains = np.concatenate([np.full(len(p[1]), p[0], dtype=object) for p in parts])
+    domains = np.concatenate([p[3] if len(p) > 3 else np.full(len(p[1]), p[0], dtype=object)
+                              for p in parts])
     testable = [p[0] for p in parts if 0 < p[2].sum() < len(p[2])
                 and not p[0].startswith("sim:random")]
     return segs, y, domains, testable
+
+
+def _context_only(domains):
+    """Mask of the segments kept only for the context features (see people_domains)."""
+    return np.array([str(d).endswith(CONTEXT_ONLY) for d in domains], dtype=bool)
 
 
 def domain_weights(y, domains, sim_share=0.5):
@@ -305,7 +333,9 @@ def validate_people_model(samples, *, features=None, n_estimators=None,
     """Leave-one-domain-out table of one configuration and its detection threshold.
 
     Every testable domain is held out in turn (see :func:`people_domains`); the
-    held-out scores (``predict_proba``) give the average precision per domain, and
+    features are computed once on all segments, so the context features see whole
+    scans (the ``NAME:context`` segments of ``people_domains(context_segments=True)``
+    are in them but never trained on nor scored); the held-out scores (``predict_proba``) give the average precision per domain, and
     the threshold is the one maximising the mean over the held-out domains of the F1
     score (each domain counted once, whatever its size); precision and recall at that
     threshold are reported per domain.
@@ -332,15 +362,20 @@ def validate_people_model(samples, *, features=None, n_estimators=None,
     features = PEOPLE_FEATURES if features is None else features
     n_estimators = N_ESTIMATORS if n_estimators is None else n_estimators
     sim_share = SIM_SHARE if sim_share is None else sim_share
+    from sklearn.base import clone
+
     segs, y, domains, testable = samples
-    w = domain_weights(y, domains, sim_share)
+    used = ~_context_only(domains)
+    w = np.zeros(len(y))
+    w[used] = domain_weights(y[used], domains[used], sim_share)
+    model = make_people_model(features, n_estimators)
+    X = model[0].fit(segs).transform(segs)
     scores = {}
     for d in testable:
-        tr = domains != d
-        te = ~tr
-        m = make_people_model(features, n_estimators)
-        m.fit(segs[tr], y[tr], boost__sample_weight=w[tr])
-        scores[d] = (y[te], m.predict_proba(segs[te])[:, 1])
+        tr = used & (domains != d)
+        te = domains == d
+        boost = clone(model[-1]).fit(X[tr], y[tr], sample_weight=w[tr])
+        scores[d] = (y[te], boost.predict_proba(X[te])[:, 1])
         if verbose:
             log.info("held out %s: AP %.3f", d, average_precision_score(*scores[d]))
     pooled = np.concatenate([p for _, p in scores.values()])
@@ -395,29 +430,33 @@ def train(out_dir, *, data_home=None, verbose=0):
     t0 = time.perf_counter()
     home = get_data_home(data_home, required=True)
     out_dir = Path(out_dir)
-    samples = people_domains(home, n_sim_scans=N_SIM_SCANS)
+    samples = people_domains(home, n_sim_scans=N_SIM_SCANS, context_segments=PEOPLE_CONTEXT)
     segs, y, domains, testable = samples
+    used = ~_context_only(domains)
     if not any(not d.startswith("sim:") for d in testable):
         raise FileNotFoundError("the people model is trained on the leg_tracker bags; "
                                 f"none found under {str(home)!r}.")
     if verbose:
-        log.info("%d segments (%d legs) in %d domains, %.0f s", len(y), int(y.sum()),
-                 len(set(domains)), time.perf_counter() - t0)
+        log.info("%d segments (%d legs) in %d domains, %.0f s", int(used.sum()),
+                 int(y.sum()), len(set(domains[used])), time.perf_counter() - t0)
     table, threshold = validate_people_model(samples, verbose=verbose)
     if verbose:
         log.info("validation done, %.0f s", time.perf_counter() - t0)
     model = make_people_model(PEOPLE_FEATURES, N_ESTIMATORS)
-    model.fit(segs, y, boost__sample_weight=domain_weights(y, domains, SIM_SHARE))
+    # features of whole scans (context), boosting on the used segments only
+    X = model[0].fit(segs).transform(segs)
+    model[-1].fit(X[used], y[used],
+                  sample_weight=domain_weights(y[used], domains[used], SIM_SHARE))
     # the detection threshold travels with the model (detect_people's default)
     model.detection_threshold_ = threshold
     out_dir.mkdir(parents=True, exist_ok=True)
     sio.dump(model, out_dir / "people.skops")
     record = {
-        "features": list(PEOPLE_FEATURES),
+        "features": [str(f) for f in model[0].get_feature_names_out()],
         "n_estimators": N_ESTIMATORS,
         "sim_share": SIM_SHARE,
         "n_sim_scans": N_SIM_SCANS,
-        "n_segments": int(len(y)),
+        "n_segments": int(used.sum()),
         "n_positive": int(y.sum()),
         "threshold": threshold,
         "leave_one_domain_out": {col: {str(k): float(v) for k, v in table[col].items()}
