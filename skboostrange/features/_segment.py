@@ -191,24 +191,23 @@ def segment_context_features(segments):
     out = np.empty((n, len(CONTEXT_FEATURE_NAMES)))
     if n == 0:
         return out
-    pts = np.ascontiguousarray(segments.points, dtype=np.float64)
-    off = np.ascontiguousarray(segments.offsets, dtype=np.int64)
-    first, last = pts[off[:-1]], pts[off[1:] - 1]
-    cent = segments.centroids
-    chord = last - first
-    width = np.hypot(chord[:, 0], chord[:, 1])
-    u = chord / np.maximum(width, 1e-12)[:, None]
-    r = segments.ranges
-    jump = np.minimum(r[off[:-1]] - segments.prev_range, r[off[1:] - 1] - segments.next_range)
-    jump = np.clip(np.nan_to_num(jump, nan=_CAP_OFFSET), -_CAP_OFFSET, _CAP_OFFSET)
-    geom = np.ascontiguousarray(np.column_stack([cent, width, u, first, last, jump]))
+    f64 = np.float64
     scan = np.asarray(segments.scan_index, dtype=np.int64)
-    order = np.lexsort((segments.first_beam, scan)).astype(np.int64)
+    first_beam = np.asarray(segments.first_beam, dtype=np.int64)
+    # beam order within each scan: segment_scans' output already is (a cheap check)
+    key = scan * (int(first_beam.max()) + 1) + first_beam
+    order = (np.arange(n, dtype=np.int64) if np.all(key[1:] > key[:-1])
+             else np.argsort(key, kind="stable").astype(np.int64))
     s_sorted = scan[order]
     starts = np.r_[0, np.flatnonzero(s_sorted[1:] != s_sorted[:-1]) + 1, n].astype(np.int64)
-    segment_context_kernel(pts, off, order, starts, geom, _LEG_WIDTH, _NEAR,
-                           _LINE_REACH + 0.5, _LEGS_RADIUS, _FRONT_JUMP, _LINE_TOL,
-                           _LINE_REACH, _CAP_DISTANCE, _CAP_OFFSET, out)
+    segment_context_kernel(
+        np.ascontiguousarray(segments.points, dtype=f64),
+        np.ascontiguousarray(segments.ranges, dtype=f64),
+        np.ascontiguousarray(segments.offsets, dtype=np.int64),
+        np.ascontiguousarray(segments.prev_range, dtype=f64),
+        np.ascontiguousarray(segments.next_range, dtype=f64),
+        order, starts, _LEG_WIDTH, _NEAR, _LINE_REACH + 0.5, _LEGS_RADIUS, _FRONT_JUMP,
+        _LINE_TOL, _LINE_REACH, _CAP_DISTANCE, _CAP_OFFSET, out)
     return out
 
 

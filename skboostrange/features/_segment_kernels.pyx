@@ -213,94 +213,151 @@ def segment_features_kernel(const double[:, ::1] pts, const double[::1] ranges,
         free(buf)
 
 
-def segment_context_kernel(const double[:, ::1] points, const cnp.int64_t[::1] offsets,
+def segment_context_kernel(const double[:, ::1] points, const double[::1] ranges,
+                           const cnp.int64_t[::1] offsets, const double[::1] prev_range,
+                           const double[::1] next_range,
                            const cnp.int64_t[::1] order, const cnp.int64_t[::1] starts,
-                           const double[:, ::1] geom, double leg_width, double near,
+                           double leg_width, double near,
                            double pair_radius, double legs_radius, double front_jump,
                            double line_tol, double line_reach, double cap_distance,
                            double cap_offset, double[:, ::1] out):
     """The context features of SegmentFeatures(context=True), one scan at a time.
 
-    ``order[starts[g]:starts[g + 1]]`` are the segments of scan ``g`` in beam order;
-    ``geom`` holds per segment: centroid x, y, width, chord direction x, y, first
-    point x, y, last point x, y, smaller jump. Columns of ``out``: pair_distance,
+    ``order[starts[g]:starts[g + 1]]`` are the segments of scan ``g`` in beam order.
+    Per segment, ``geom`` holds: centroid x, y, width, chord direction x, y, first
+    point x, y, last point x, y, smaller jump (clipped). Columns of ``out``: pair_distance,
     pair_width_ratio, n_near, line_support, neighbour_line_offset, pair_jump,
-    n_legs_near.
+    n_legs_near. Distances are compared squared; a segment none of whose points can
+    lie within ``hypot(line_reach, line_tol)`` of the centroid (known from its
+    largest point distance to its own centroid) is not scanned point by point.
     """
+    cdef Py_ssize_t n = offsets.shape[0] - 1
     cdef Py_ssize_t g, a, b, i, j, k, p, partner, prv, nxt
-    cdef double d, best, cx, cy, ux, uy, vx, vy, wi, wj, ex, ey, L, sc, so, cnt_line
-    cdef double n_near, n_legs
-    with nogil:
-        for g in range(starts.shape[0] - 1):
-            for a in range(starts[g], starts[g + 1]):
-                i = order[a]
-                cx = geom[i, 0]
-                cy = geom[i, 1]
-                wi = geom[i, 2]
-                ux = geom[i, 3]
-                uy = geom[i, 4]
-                best = INFINITY
-                partner = -1
-                n_near = 0.0
-                n_legs = 0.0
-                cnt_line = 0.0
-                for b in range(starts[g], starts[g + 1]):
-                    if b == a:
-                        continue
-                    j = order[b]
-                    d = hypot(geom[j, 0] - cx, geom[j, 1] - cy)
-                    wj = geom[j, 2]
-                    if d < near:
-                        n_near += 1.0
-                    if wj < leg_width:
-                        if d < best:
-                            best = d
-                            partner = j
-                        if d < legs_radius and geom[j, 9] < front_jump:
-                            n_legs += 1.0
-                    if d < pair_radius:
-                        for p in range(offsets[j], offsets[j + 1]):
-                            vx = points[p, 0] - cx
-                            vy = points[p, 1] - cy
-                            if (fabs(vx * uy - vy * ux) < line_tol
-                                    and fabs(vx * ux + vy * uy) < line_reach):
-                                cnt_line += 1.0
-                if partner >= 0:
-                    out[i, 0] = best if best < cap_distance else cap_distance
-                    wj = geom[partner, 2]
-                    if wj < wi:
-                        out[i, 1] = wj / (wi if wi > 1e-12 else 1e-12)
+    cdef double d, d2, best2, cx, cy, ux, uy, vx, vy, wi, wj, ex, ey, L, sc, so, cnt_line
+    cdef double n_near, n_legs, m2
+    cdef double near2 = near * near, pair2 = pair_radius * pair_radius
+    cdef double legs2 = legs_radius * legs_radius
+    cdef double reach_r = sqrt(line_reach * line_reach + line_tol * line_tol)
+    cdef double* rad = <double*> malloc(max(n, 1) * sizeof(double))
+    cdef double[:, ::1] geom = np.empty((n, 10))
+    cdef double sx, sy, jp, jn
+    if rad == NULL:
+        raise MemoryError()
+    try:
+        with nogil:
+            for i in range(n):
+                sx = 0.0
+                sy = 0.0
+                for p in range(offsets[i], offsets[i + 1]):
+                    sx = sx + points[p, 0]
+                    sy = sy + points[p, 1]
+                geom[i, 0] = sx / (offsets[i + 1] - offsets[i])
+                geom[i, 1] = sy / (offsets[i + 1] - offsets[i])
+                p = offsets[i + 1] - 1
+                geom[i, 5] = points[offsets[i], 0]
+                geom[i, 6] = points[offsets[i], 1]
+                geom[i, 7] = points[p, 0]
+                geom[i, 8] = points[p, 1]
+                ex = geom[i, 7] - geom[i, 5]
+                ey = geom[i, 8] - geom[i, 6]
+                L = hypot(ex, ey)
+                geom[i, 2] = L
+                if L < 1e-12:
+                    L = 1e-12
+                geom[i, 3] = ex / L
+                geom[i, 4] = ey / L
+                jp = ranges[offsets[i]] - prev_range[i]
+                jn = ranges[p] - next_range[i]
+                d = jp if jp < jn else jn
+                if d != d:  # NaN neighbour range
+                    d = cap_offset
+                geom[i, 9] = d if d < cap_offset else cap_offset
+                if geom[i, 9] < -cap_offset:
+                    geom[i, 9] = -cap_offset
+            for i in range(n):
+                m2 = 0.0
+                for p in range(offsets[i], offsets[i + 1]):
+                    vx = points[p, 0] - geom[i, 0]
+                    vy = points[p, 1] - geom[i, 1]
+                    if vx * vx + vy * vy > m2:
+                        m2 = vx * vx + vy * vy
+                rad[i] = sqrt(m2)
+            for g in range(starts.shape[0] - 1):
+                for a in range(starts[g], starts[g + 1]):
+                    i = order[a]
+                    cx = geom[i, 0]
+                    cy = geom[i, 1]
+                    wi = geom[i, 2]
+                    ux = geom[i, 3]
+                    uy = geom[i, 4]
+                    best2 = INFINITY
+                    partner = -1
+                    n_near = 0.0
+                    n_legs = 0.0
+                    cnt_line = 0.0
+                    for b in range(starts[g], starts[g + 1]):
+                        if b == a:
+                            continue
+                        j = order[b]
+                        vx = geom[j, 0] - cx
+                        vy = geom[j, 1] - cy
+                        d2 = vx * vx + vy * vy
+                        wj = geom[j, 2]
+                        if d2 < near2:
+                            n_near += 1.0
+                        if wj < leg_width:
+                            if d2 < best2:
+                                best2 = d2
+                                partner = j
+                            if d2 < legs2 and geom[j, 9] < front_jump:
+                                n_legs += 1.0
+                        if d2 < pair2 and sqrt(d2) - rad[j] < reach_r:
+                            for p in range(offsets[j], offsets[j + 1]):
+                                vx = points[p, 0] - cx
+                                vy = points[p, 1] - cy
+                                if (fabs(vx * uy - vy * ux) < line_tol
+                                        and fabs(vx * ux + vy * uy) < line_reach):
+                                    cnt_line += 1.0
+                    if partner >= 0:
+                        d = hypot(geom[partner, 0] - cx, geom[partner, 1] - cy)
+                        out[i, 0] = d if d < cap_distance else cap_distance
+                        wj = geom[partner, 2]
+                        if wj < wi:
+                            out[i, 1] = wj / (wi if wi > 1e-12 else 1e-12)
+                        else:
+                            out[i, 1] = wi / (wj if wj > 1e-12 else 1e-12)
+                        out[i, 5] = geom[partner, 9]
                     else:
-                        out[i, 1] = wi / (wj if wj > 1e-12 else 1e-12)
-                    out[i, 5] = geom[partner, 9]
-                else:
-                    out[i, 0] = cap_distance
-                    out[i, 1] = 0.0
-                    out[i, 5] = cap_offset
-                out[i, 2] = n_near
-                out[i, 3] = cnt_line
-                out[i, 6] = n_legs
-                # line through the previous segment's last and the next one's first point
-                if a > starts[g] and a + 1 < starts[g + 1]:
-                    prv = order[a - 1]
-                    nxt = order[a + 1]
-                    ex = geom[nxt, 5] - geom[prv, 7]
-                    ey = geom[nxt, 6] - geom[prv, 8]
-                    L = hypot(ex, ey)
-                    if L < 1e-12:
-                        L = 1e-12
-                    sc = (ex * (cy - geom[prv, 8]) - ey * (cx - geom[prv, 7])) / L
-                    so = (ex * (-geom[prv, 8]) - ey * (-geom[prv, 7])) / L
-                    if so > 0:
-                        d = sc
-                    elif so < 0:
-                        d = -sc
+                        out[i, 0] = cap_distance
+                        out[i, 1] = 0.0
+                        out[i, 5] = cap_offset
+                    out[i, 2] = n_near
+                    out[i, 3] = cnt_line
+                    out[i, 6] = n_legs
+                    # line through the previous segment's last and the next one's first
+                    # point
+                    if a > starts[g] and a + 1 < starts[g + 1]:
+                        prv = order[a - 1]
+                        nxt = order[a + 1]
+                        ex = geom[nxt, 5] - geom[prv, 7]
+                        ey = geom[nxt, 6] - geom[prv, 8]
+                        L = hypot(ex, ey)
+                        if L < 1e-12:
+                            L = 1e-12
+                        sc = (ex * (cy - geom[prv, 8]) - ey * (cx - geom[prv, 7])) / L
+                        so = (ex * (-geom[prv, 8]) - ey * (-geom[prv, 7])) / L
+                        if so > 0:
+                            d = sc
+                        elif so < 0:
+                            d = -sc
+                        else:
+                            d = fabs(sc)
+                        if d > cap_offset:
+                            d = cap_offset
+                        elif d < -cap_offset:
+                            d = -cap_offset
+                        out[i, 4] = d
                     else:
-                        d = fabs(sc)
-                    if d > cap_offset:
-                        d = cap_offset
-                    elif d < -cap_offset:
-                        d = -cap_offset
-                    out[i, 4] = d
-                else:
-                    out[i, 4] = cap_offset
+                        out[i, 4] = cap_offset
+    finally:
+        free(rad)
