@@ -192,7 +192,8 @@ _LODO_ROUNDS = {True: 50, False: 60}
 def _domain_transfer(home, use_real, quick, random_state):
     """Leave-one-domain-out table of the shipped configuration on a subsample."""
     samples = people_domains(home, real=use_real, n_sim_scans=_LODO_SIM_SCANS[quick],
-                             scan_step=_LODO_SCAN_STEP[quick], random_state=random_state)
+                             scan_step=_LODO_SCAN_STEP[quick], random_state=random_state,
+                             context_segments=True)
     table, _ = validate_people_model(samples, n_estimators=_LODO_ROUNDS[quick])
     return table
 
