@@ -16,7 +16,8 @@ from skboostrange._optional import import_optional
 from skboostrange.ensemble import contribution_ratio
 from skboostrange.scans import LaserScans
 
-__all__ = ["plot_contributions", "plot_place_map", "plot_trajectory_classes"]
+__all__ = ["plot_confusion_matrix", "plot_contributions", "plot_leader_run", "plot_place_map",
+           "plot_precision_recall", "plot_scan_segments", "plot_trajectory_classes"]
 
 _PLACE_COLOURS = {"room": "#4c72b0", "corridor": "#dd8452", "doorway": "#c44e52",
                   "hallway": "#55a868"}
@@ -308,9 +309,6 @@ def plot_trajectory_classes(poses, classes, *, ax=None, marker_size=4.0, colours
 
 
 # ---------------------------------------------------------------- experiment figures
-
-__all__ += ["plot_confusion_matrix", "plot_precision_recall", "plot_scan_segments",
-            "plot_leader_run"]
 
 
 def plot_confusion_matrix(y_true, y_pred, *, labels=None, ax=None, title=None,
