@@ -381,7 +381,9 @@ class SegmentFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
 
         Returns
         -------
-        features : ndarray of shape (n_segments, n_features_out_)
+        features : ndarray of shape (n_segments, n_columns)
+            One column per name of ``get_feature_names_out()`` (``n_features_out_``
+            columns: the selected paper features, then the context features).
         """
         check_is_fitted(self, "feature_names_")
         if not self.context:
