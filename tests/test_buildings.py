@@ -21,7 +21,14 @@ def turned():
                             return_info=True)
 
 
-@pytest.mark.parametrize("which", ["plans", "turned"])
+@pytest.fixture(scope="module")
+def junctions():
+    return make_floor_plans(6, building_length=(18, 35), random_state=11, rotation_prob=0.0,
+                            crossing_prob=1.0, lobby_prob=0.5, lobby_size=(4.0, 8.0),
+                            return_info=True)
+
+
+@pytest.mark.parametrize("which", ["plans", "turned", "junctions"])
 def test_classes_and_every_free_cell_labelled(which, request):
     for plan, _ in zip(*request.getfixturevalue(which)):
         assert list(plan.classes) == ["room", "corridor", "doorway"]
@@ -31,7 +38,7 @@ def test_classes_and_every_free_cell_labelled(which, request):
         assert present == {ROOM, CORRIDOR, DOORWAY}
 
 
-@pytest.mark.parametrize("which", ["plans", "turned"])
+@pytest.mark.parametrize("which", ["plans", "turned", "junctions"])
 def test_free_space_is_one_connected_region(which, request):
     for plan, _ in zip(*request.getfixturevalue(which)):
         _, n = ndi.label(plan.free)
@@ -123,6 +130,43 @@ def test_turned_plans_have_diagonal_walls(turned):
         assert plan.free.sum() / box < 0.8
 
 
+def test_crossings_meet_every_horizontal_corridor(plans, junctions):
+    def crossed(info):
+        horizontal = [c for c, a in zip(info["corridors"], info["corridor_axes"])
+                      if a == "horizontal"]
+        vertical = [c for c, a in zip(info["corridors"], info["corridor_axes"])
+                    if a == "vertical"]
+        # a four-way junction: vertical corridors at the same columns end on the two
+        # long sides of a horizontal corridor
+        return [any(a[2:] == b[2:] and a[1] == y0 and b[0] == y1
+                    for a in vertical for b in vertical) for y0, y1, _, _ in horizontal]
+
+    for plan, info in zip(*junctions):
+        assert all(crossed(info))
+        # on the map: corridor cells on both sides of every horizontal corridor
+        for (y0, y1, x0, x1), axis in zip(info["corridors"], info["corridor_axes"]):
+            if axis == "horizontal":
+                above = plan.labels[y0 - 1, x0:x1] == CORRIDOR
+                below = plan.labels[y1, x0:x1] == CORRIDOR
+                assert (above & below).any()
+    # by default four-way junctions are rare
+    assert np.mean([c for info in plans[1] for c in crossed(info)]) < 0.5
+
+
+def test_lobbies_widen_corridors(plans, junctions):
+    assert all(info["lobbies"] == [] for info in plans[1])
+    lobbies = [(plan, lob, info) for plan, info in zip(*junctions) for lob in info["lobbies"]]
+    assert len(lobbies) >= 2
+    for plan, (y0, y1, x0, x1), info in lobbies:
+        assert 4.0 - 0.05 <= (x1 - x0) * plan.resolution <= 8.0 + 0.05
+        cells = plan.labels[y0:y1, x0:x1]
+        # a corridor bay, apart from doorway labels and furniture of the rooms around
+        assert np.mean(cells[cells >= 0] == CORRIDOR) > 0.85
+        # it opens onto a horizontal corridor across its whole width
+        assert any(a == "horizontal" and (c[1] == y0 or c[0] == y1) and c[2] <= x0
+                   and x1 <= c[3] for c, a in zip(info["corridors"], info["corridor_axes"]))
+
+
 def test_scans_can_be_cast(plans):
     plan = plans[0][0]
     poses = plan.sample_poses("stride", stride=40)
@@ -140,6 +184,9 @@ def test_scans_can_be_cast(plans):
     (dict(irregular=-0.1), "irregular"),
     (dict(door_width=(0.7, 3.0)), "door_width"),
     (dict(random_state="a"), "random_state"),
+    (dict(crossing_prob=2.0), "crossing_prob"),
+    (dict(lobby_prob=-0.5), "lobby_prob"),
+    (dict(lobby_size=(8.0, 4.0)), "lobby_size"),
 ])
 def test_bad_parameters(kwargs, match):
     kwargs = {"n_plans": 1, **kwargs}

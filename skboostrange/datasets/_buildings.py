@@ -148,7 +148,8 @@ def _open_door(plan, wall, width, depth, margin):
 
 def _one_plan(rng, *, res, corridor_width, room_size, hall_size, hall_prob, l_room_prob,
               open_plan_prob, chamfer_prob, rotation_prob, clutter, door_widths, wide_door_prob, irregular,
-              doorway_depth, wall_thickness, building_length):
+              doorway_depth, wall_thickness, building_length, crossing_prob=0.0, lobby_prob=0.0,
+              lobby_size=(4.0, 10.0)):
     cells = lambda m: max(1, int(round(m / res)))  # noqa: E731
     t = cells(rng.uniform(*wall_thickness))
     depth = cells(doorway_depth)
@@ -182,8 +183,15 @@ def _one_plan(rng, *, res, corridor_width, room_size, hall_size, hall_prob, l_ro
         y0 = rows[2 * i + 1]
         corridors.append((y0, y0 + h_widths[i], t, width - t))
     corridor_axes = ["horizontal"] * n_h
+    # ---- a corridor across the whole building: crossings with every horizontal one
+    cross = None
+    if crossing_prob > 0 and rng.rand() < crossing_prob:
+        vw = corr_w()
+        x0 = t + int(rng.uniform(0.2, 0.8) * (length - vw))
+        cross = (x0, x0 + vw)
     # ---- vertical corridors: connectors between two corridors, branches to the edge
     blocks = []
+    lobbies = []
     for si, (sy0, sy1) in enumerate(strips):
         between = 0 < si < n_h
         n_v = 0
@@ -191,28 +199,58 @@ def _one_plan(rng, *, res, corridor_width, room_size, hall_size, hall_prob, l_ro
             n_v = rng.choice([0, 1, 2], p=[0.3, 0.45, 0.25])
         elif rng.rand() < 0.35:
             n_v = 1
-        xs = []
+        xs = [cross] if cross is not None else []
         if n_v:
             spots = np.sort(rng.uniform(0, 1, size=n_v))
             for s in spots:
                 vw = corr_w()
                 x0 = t + int(s * (length - vw))
                 x0 = int(np.clip(x0, t, width - t - vw))
-                if xs and x0 < xs[-1][1] + t + min_room:
+                if cross is None and xs and x0 < xs[-1][1] + t + min_room:
+                    continue
+                if cross is not None and any(x0 < b + t + min_room and a < x0 + vw + t + min_room
+                                             for a, b in xs):
                     continue
                 xs.append((x0, x0 + vw))
+        if cross is not None:
+            xs.sort()
         # the corridor reaches through the walls into the corridors it joins
         for x0, x1 in xs:
             ya = sy0 - t if si > 0 else sy0
             yb = sy1 + t if si < n_h else sy1
             corridors.append((ya, yb, x0, x1))
             corridor_axes.append("vertical")
-        # blocks of rooms between the vertical corridors
-        edges = [t] + [v for x0, x1 in xs for v in (x0 - t, x1 + t)] + [width - t]
+        # a lobby: a wide bay of a corridor reaching into the strip from one side
+        lobby = None
+        if lobby_prob > 0 and rng.rand() < lobby_prob:
+            sides = ([0] if si > 0 else []) + ([1] if si < n_h else [])
+            side = sides[rng.randint(len(sides))]
+            lw = cells(rng.uniform(*lobby_size))
+            ld = min(cells(rng.uniform(0.5, 1.0) * lobby_size[1]), sy1 - sy0)
+            if sy1 - sy0 - ld < t + min_room:
+                ld = sy1 - sy0  # the whole depth of the strip
+            free_x = [(a, b) for a, b in zip(
+                [t] + [x1 + t for _, x1 in xs], [x0 - t for x0, _ in xs] + [width - t])
+                if b - a >= lw]
+            if free_x:
+                a, b = free_x[rng.randint(len(free_x))]
+                lx0 = a + rng.randint(0, b - a - lw + 1)
+                if side == 0:
+                    lobby = (sy0 - t, sy0 + ld, lx0, lx0 + lw)
+                    rest = (sy0 + ld + t, sy1)
+                else:
+                    lobby = (sy1 - ld, sy1 + t, lx0, lx0 + lw)
+                    rest = (sy0, sy1 - ld - t)
+                lobbies.append(lobby)
+                if rest[1] - rest[0] >= min_room:
+                    blocks.append((rest[0], rest[1], lx0, lx0 + lw))
+        # blocks of rooms between the vertical corridors (and the lobby)
+        cuts = sorted(xs + ([lobby[2:]] if lobby else []))
+        edges = [t] + [v for x0, x1 in cuts for v in (x0 - t, x1 + t)] + [width - t]
         for a, b in zip(edges[0::2], edges[1::2]):
             if b - a >= min_room:
                 blocks.append((sy0, sy1, a, b))
-    for c in corridors:
+    for c in corridors + lobbies:
         plan.carve(c, CORRIDOR)
     # ---- rooms: halls, subdivided blocks, L-shapes, open-plan offices
     rooms = []
@@ -261,7 +299,7 @@ def _one_plan(rng, *, res, corridor_width, room_size, hall_size, hall_prob, l_ro
     # ---- doors: every room opens onto a corridor or onto a room that is reachable
     connected = [False] * len(rooms)
     for i, r in enumerate(rooms):
-        walls = [w for c in corridors if (w := _shared_wall(r, c, t)) is not None]
+        walls = [w for c in corridors + lobbies if (w := _shared_wall(r, c, t)) is not None]
         rng.shuffle(walls)
         n_doors = 1 + (rng.rand() < 0.2)
         for w in walls:
@@ -436,6 +474,7 @@ def _one_plan(rng, *, res, corridor_width, room_size, hall_size, hall_prob, l_ro
         corridor_axes=list(corridor_axes),
         corridor_widths=[(c[1] - c[0] if a == "horizontal" else c[3] - c[2]) * res
                          for c, a in zip(corridors, corridor_axes)],
+        lobbies=[tuple(int(v) for v in r) for r in lobbies],
         rooms=[tuple(int(v) for v in r) for r in rooms],
         doors=[tuple(int(v) for v in d) for d in plan.doors],
         door_widths=list(plan.door_widths),
@@ -457,6 +496,9 @@ def make_floor_plans(
     open_plan_prob: float = 0.3,
     chamfer_prob: float = 0.2,
     rotation_prob: float = 0.5,
+    crossing_prob: float = 0.0,
+    lobby_prob: float = 0.0,
+    lobby_size: tuple[float, float] = (4.0, 10.0),
     clutter: float | tuple[float, float] = (0.0, 1.5),
     door_width: tuple[float, float] = (0.7, 1.1),
     wide_door_width: tuple[float, float] = (1.3, 2.2),
@@ -521,6 +563,18 @@ def make_floor_plans(
         (walls at any angle, rasterised as in a scanned map). The rectangles of
         ``return_info`` are those before the rotation (``info["rotation"]`` is the
         angle in degrees, counter-clockwise).
+    crossing_prob : float, default=0.0
+        Probability that a building has a corridor running across all its strips at
+        one place, so that it crosses every horizontal corridor (four-way junctions;
+        without it, junctions are T-shaped, or four-way only where a connector and a
+        branch happen to meet).
+    lobby_prob : float, default=0.0
+        Probability, per strip of rooms, of a lobby: a bay labelled ``"corridor"``
+        that widens a corridor into the strip (``lobby_size[0]`` to ``lobby_size[1]``
+        along the corridor, half to all of ``lobby_size[1]`` deep, or the whole strip
+        when the rest would be too small for a room); rooms behind it open onto it.
+    lobby_size : (float, float), default=(4.0, 10.0)
+        Range of lobby sizes in metres (see ``lobby_prob``).
     clutter : float or (float, float), default=(0.0, 1.5)
         Furniture per 10 m^2 of room (and per 15 m of corridor); a pair draws one value
         per building.
@@ -545,7 +599,8 @@ def make_floor_plans(
         Also return, per plan, a dict with the corridor rectangles
         (``(row0, row1, col0, col1)`` in cells), their widths in metres and axes
         (``"horizontal"`` or ``"vertical"``), the room rectangles, the doorway
-        rectangles, the door widths, the wall thickness and the clutter.
+        rectangles, the door widths, the wall thickness and the clutter; ``"lobbies"``
+        lists the lobby rectangles (not among the corridors).
 
     Returns
     -------
@@ -588,6 +643,7 @@ def make_floor_plans(
     wdw = _pair("wide_door_width", wide_door_width)
     bl = _pair("building_length", building_length)
     wt = _pair("wall_thickness", wall_thickness)
+    ls = _pair("lobby_size", lobby_size)
     if dw[1] + 0.3 > rs[0]:
         raise ValueError(f"door_width={door_width!r} must be at least 0.3 m smaller than "
                          f"the smallest room side {rs[0]!r}.")
@@ -601,7 +657,8 @@ def make_floor_plans(
     probs = {k: _prob(k, v) for k, v in dict(
         hall_prob=hall_prob, l_room_prob=l_room_prob, open_plan_prob=open_plan_prob,
         chamfer_prob=chamfer_prob, rotation_prob=rotation_prob,
-        wide_door_prob=wide_door_prob).items()}
+        wide_door_prob=wide_door_prob, crossing_prob=crossing_prob,
+        lobby_prob=lobby_prob).items()}
     if isinstance(random_state, np.random.RandomState):
         entropy = int(random_state.randint(2**31 - 1))
     elif random_state is None:
@@ -621,7 +678,7 @@ def make_floor_plans(
             rng, res=float(resolution), corridor_width=cw, room_size=rs, hall_size=hs,
             clutter=plan_clutter, door_widths=(dw, wdw), irregular=float(irregular),
             doorway_depth=float(doorway_depth), wall_thickness=wt, building_length=bl,
-            **probs)
+            lobby_size=ls, **probs)
         info["clutter"] = plan_clutter
         plans.append(LabelledMap(occ, resolution=float(resolution), origin=(0.0, 0.0, 0.0),
                                  labels=lab, classes=classes))
