@@ -1,3 +1,4 @@
+import importlib.util
 import os
 
 import pytest
@@ -18,6 +19,17 @@ settings.register_profile(
     "long", max_examples=500, deadline=None, print_blob=True,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+
+
+def pytest_configure(config):
+    config.addinivalue_line(
+        "markers", "needs_rosbags: reads or writes ROS bags; skipped without the optional "
+        "'rosbags' package (the 'ros' extra)")
+
+
+def pytest_runtest_setup(item):
+    if item.get_closest_marker("needs_rosbags") and importlib.util.find_spec("rosbags") is None:
+        pytest.skip("the optional 'rosbags' package (the 'ros' extra) is not installed")
 
 
 @pytest.fixture(scope="session")

@@ -6,7 +6,6 @@ the file, errors="skip" returns exactly the scans that can be read and reports t
 """
 
 import gzip
-import importlib.util
 import shutil
 import warnings
 
@@ -24,9 +23,7 @@ from skboostrange.scans import (
     write_scan_csv,
 )
 
-needs_rosbags = pytest.mark.skipif(
-    importlib.util.find_spec("rosbags") is None,
-    reason="the optional 'rosbags' package (the 'ros' extra) is not installed")
+needs_rosbags = pytest.mark.needs_rosbags  # skipped without rosbags (conftest.py)
 
 
 def _flaser(ranges, ts=1.0):

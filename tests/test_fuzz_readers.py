@@ -10,7 +10,6 @@ The number of examples per test comes from the hypothesis profile (tests/conftes
 """
 
 import gzip
-import importlib.util
 import shutil
 import tempfile
 import warnings
@@ -30,9 +29,7 @@ from skboostrange.scans import (
     write_scan_csv,
 )
 
-needs_rosbags = pytest.mark.skipif(
-    importlib.util.find_spec("rosbags") is None,
-    reason="the optional 'rosbags' package (the 'ros' extra) is not installed")
+needs_rosbags = pytest.mark.needs_rosbags  # skipped without rosbags (conftest.py)
 
 
 @pytest.fixture(scope="module")

@@ -1,8 +1,6 @@
 """Beam intensities: the data model, the ROS bag reader (ROS 1, ROS 2 sqlite3 and
 mcap) and the CSV round trip."""
 
-import importlib.util
-
 import numpy as np
 import pytest
 
@@ -14,9 +12,7 @@ from skboostrange.scans import (
     write_scan_csv,
 )
 
-needs_rosbags = pytest.mark.skipif(
-    importlib.util.find_spec("rosbags") is None,
-    reason="the optional 'rosbags' package (the 'ros' extra) is not installed")
+needs_rosbags = pytest.mark.needs_rosbags  # skipped without rosbags (conftest.py)
 
 N_BEAMS = 5
 

@@ -1,8 +1,6 @@
 """The people simulator, the leg_tracker loader, the heuristic detector and the
 people-detection experiment (quick mode)."""
 
-import importlib.util
-
 import numpy as np
 import pandas as pd
 import pytest
@@ -12,9 +10,7 @@ from skboostrange.experiments import heuristic_people_detector, run_people_exper
 from skboostrange.features import SEGMENT_FEATURE_NAMES, segment_features
 from skboostrange.scans import Segments, label_segments, segment_scans
 
-needs_rosbags = pytest.mark.skipif(
-    importlib.util.find_spec("rosbags") is None,
-    reason="the optional 'rosbags' package (the 'ros' extra) is not installed")
+needs_rosbags = pytest.mark.needs_rosbags  # skipped without rosbags (conftest.py)
 
 
 def test_simulator_shapes_and_determinism():

@@ -1,7 +1,6 @@
 """LaserScans data model and the readers (CSV, CARMEN, ROS bags)."""
 
 import gzip
-import importlib.util
 
 import numpy as np
 import pytest
@@ -238,9 +237,7 @@ def test_real_carmen_logs(shared_data, name, n_scans, n_beams):
 
 
 # ---------------------------------------------------------------------------- ROS bags
-needs_rosbags = pytest.mark.skipif(
-    importlib.util.find_spec("rosbags") is None,
-    reason="the optional 'rosbags' package (the 'ros' extra) is not installed")
+needs_rosbags = pytest.mark.needs_rosbags  # skipped without rosbags (conftest.py)
 
 
 def _write_bag(path, n, ros2, annotate=True, bad_at=None, skip_annotations=()):
