@@ -283,6 +283,20 @@ def test_warm_start_continues_the_same_rounds():
         warm.set_params(n_estimators=5).fit(X, y)
 
 
+@pytest.mark.parametrize("algorithm", ["discrete", "real", "gentle"])
+def test_warm_start_after_a_perfect_stump_adds_nothing(algorithm):
+    # the first stump separates the classes, so boosting ends there; a warm start with
+    # more rounds must give the same model as a cold fit with them
+    X = np.arange(20.0)[:, None]
+    y = (X[:, 0] > 9).astype(int)
+    cold = StumpAdaBoost(n_estimators=5, algorithm=algorithm).fit(X, y)
+    warm = StumpAdaBoost(n_estimators=1, warm_start=True, algorithm=algorithm).fit(X, y)
+    warm.set_params(n_estimators=5).fit(X, y)
+    assert cold.n_estimators_ == warm.n_estimators_ == 1
+    np.testing.assert_array_equal(warm.stump_features_, cold.stump_features_)
+    np.testing.assert_array_equal(warm.predict(X), y)
+
+
 def test_early_stopping_stops_and_records_scores():
     X, y = make_classification(n_samples=600, n_features=10, flip_y=0.3, random_state=11)
     clf = StumpAdaBoost(n_estimators=500, early_stopping=True, n_iter_no_change=5,

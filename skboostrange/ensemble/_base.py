@@ -443,9 +443,11 @@ class BaseStumpBoosting(DocLinkMixin, ClassifierMixin, BaseEstimator,
             if record is None:
                 self._finished = True
                 return
+            # set before the yield: a caller that stops at the last record never
+            # resumes the generator
+            self._finished = bool(record["last"])
             yield record
             if record["last"]:
-                self._finished = True
                 return
 
     def _boost(self, X, y_enc, sample_weight, train, val, search=None):

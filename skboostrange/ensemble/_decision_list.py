@@ -263,8 +263,8 @@ def _boost_jointly(estimators, states, search):
                 continue
             records[i].append(record)
             if record["last"]:
-                # the fit's own loop (BaseStumpBoosting._boost) stops here without
-                # marking the classifier finished; so does this one
+                # finished, as the fit's own loop (BaseStumpBoosting._rounds) marks it
+                estimators[i]._finished = True
                 continue
             going_on.append(i)
         alive = going_on
