@@ -50,6 +50,7 @@ def test_model_is_the_documented_pipeline(model):
     assert list(model[0].feature_names_) == RECORD["features"]
     assert list(model[0].features) == tp.PEOPLE_FEATURES
     assert model[0].context == tp.PEOPLE_CONTEXT
+    assert model[0].beam_order == "counter-clockwise"
     own = list(tp.PEOPLE_FEATURES) + (list(CONTEXT_FEATURE_NAMES) if tp.PEOPLE_CONTEXT else [])
     assert RECORD["features"] == own
     assert model[-1].n_estimators == RECORD["n_estimators"]
@@ -96,3 +97,29 @@ def test_takes_segments_of_any_lidar(model, n_beams, fov, range_max):
     np.testing.assert_array_equal(model.predict(segs), (p[:, 1] > 0.5).astype(int))
     d = model.decision_function(segs)
     assert d.shape == (len(segs),)
+
+
+@pytest.mark.parametrize("sensor", ["hokuyo_utm30", "sick_180_1deg"])
+def test_a_lidar_counting_clockwise_gets_the_same_scores(model, sensor):
+    sim = make_people_scans(n_scans=10, n_sequences=1, sensor=sensor, random_state=5)
+    n_beams = sim.ranges.shape[1]
+    last = sim.angle_min + sim.angle_increment * (n_beams - 1)
+    back = LaserScans(sim.ranges[:, ::-1].copy(), last, -sim.angle_increment,
+                      range_max=sim.range_max, timestamps=sim.timestamps)
+    a, b = segment_scans(sim), segment_scans(back)
+    key = {k: i for i, k in enumerate(zip(b.scan_index, b.first_beam, b.last_beam))}
+    match = [key[(s, n_beams - 1 - e, n_beams - 1 - f)]
+             for s, f, e in zip(a.scan_index, a.first_beam, a.last_beam)]
+    F, F_back = model[0].transform(a), model[0].transform(b)[match]
+    np.testing.assert_allclose(F_back, F, rtol=1e-9, atol=1e-9)
+    # the points of the two copies differ by rounding, which may move a feature that
+    # sits on a stump's threshold to its other side: every other segment has the
+    # very same score
+    boost = model[-1]
+    used = boost.stump_features_ >= 0
+    f, t = boost.stump_features_[used], boost.stump_thresholds_[used]
+    flipped = np.any((F[:, f] > t) != (F_back[:, f] > t), axis=1)
+    assert flipped.mean() < 0.05
+    p, p_back = model.predict_proba(a)[:, 1], model.predict_proba(b)[match, 1]
+    assert np.mean(p > RECORD["threshold"]) > 0.05
+    np.testing.assert_allclose(p_back[~flipped], p[~flipped], rtol=0, atol=1e-12)

@@ -406,3 +406,70 @@ def test_tiny_ranges_between_ordinary_ones_match_the_reference():
                          max_gap_beams=0, min_points=1)
     np.testing.assert_allclose(segment_features(segs), features_numpy(segs, NAMES, 100.0),
                                rtol=1e-7, atol=1e-9)
+
+
+def _stored_clockwise(scans):
+    """The same scans with their beams stored in the opposite order (a lidar or
+    driver that counts clockwise)."""
+    last = scans.angle_min + scans.angle_increment * (scans.ranges.shape[1] - 1)
+    return LaserScans(scans.ranges[:, ::-1].copy(), last, -scans.angle_increment,
+                      range_min=scans.range_min, range_max=scans.range_max,
+                      timestamps=scans.timestamps, sequence=scans.sequence)
+
+
+def _matching_segments(segs, back, n_beams):
+    """For each segment of ``segs``, the index of the same beams in ``back``."""
+    key = {(s, f, last): i for i, (s, f, last) in
+           enumerate(zip(back.scan_index, back.first_beam, back.last_beam))}
+    return np.array([key[(s, n_beams - 1 - last, n_beams - 1 - f)] for s, f, last in
+                     zip(segs.scan_index, segs.first_beam, segs.last_beam)])
+
+
+def test_counter_clockwise_order_makes_a_clockwise_scan_give_the_same_features():
+    scans = make_people_scans(n_scans=8, n_sequences=2, random_state=3)
+    back = _stored_clockwise(scans)
+    segs, segs_back = segment_scans(scans), segment_scans(back)
+    assert len(segs) == len(segs_back) > 20
+    match = _matching_segments(segs, segs_back, scans.ranges.shape[1])
+    jp, jn, mad = (NAMES.index(k) for k in ("jump_prev", "jump_next",
+                                             "mean_angular_difference"))
+    ccw = SegmentFeatures(beam_order="counter-clockwise", context=True)
+    same = ccw.fit_transform(segs)
+    np.testing.assert_allclose(ccw.transform(segs_back)[match], same, rtol=1e-9,
+                               atol=1e-12)
+    # on counter-clockwise scans both orders agree
+    np.testing.assert_array_equal(SegmentFeatures(context=True).fit_transform(segs), same)
+    # index order (the paper's definitions) walks the other way: the jumps trade places
+    # and the turning angles change sign, the rest is unchanged
+    idx = segment_features(segs_back)[match]
+    base = segment_features(segs)
+    assert np.any(idx[:, jp] != idx[:, jn]) and np.any(base[:, mad] != 0)
+    np.testing.assert_allclose(idx[:, [jp, jn]], base[:, [jn, jp]], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(idx[:, mad], -base[:, mad], rtol=1e-9, atol=1e-12)
+    rest = [j for j in range(14) if j not in (jp, jn, mad)]
+    np.testing.assert_allclose(idx[:, rest], base[:, rest], rtol=1e-9, atol=1e-12)
+
+
+def test_counter_clockwise_order_without_the_scans_reads_the_points():
+    # two lidars of different geometry, one counting clockwise: the joined Segments
+    # have no scans, so each segment's direction comes from its points
+    a = segment_scans(make_people_scans(n_scans=4, sensor="lidar360_05deg",
+                                        random_state=4))
+    b = segment_scans(_stored_clockwise(make_people_scans(n_scans=4, sensor="hokuyo_utm30",
+                                                          random_state=5)))
+    joined = Segments.concatenate([a, b])
+    assert joined.scans is None
+    np.testing.assert_array_equal(
+        segment_features(joined, beam_order="counter-clockwise"),
+        np.vstack([segment_features(a, beam_order="counter-clockwise"),
+                   segment_features(b, beam_order="counter-clockwise")]))
+    assert not np.array_equal(segment_features(b, beam_order="counter-clockwise"),
+                              segment_features(b))
+
+
+def test_bad_beam_order():
+    segs = segment_scans(make_people_scans(n_scans=4, random_state=0))
+    with pytest.raises(ValueError, match="beam_order"):
+        segment_features(segs, beam_order="clockwise")
+    with pytest.raises(ValueError, match="beam_order"):
+        SegmentFeatures(beam_order="ccw").fit(segs)

@@ -8,7 +8,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
-from sklearn.utils._param_validation import Interval
+from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted
 
 from skboostrange._doc_link import DocLinkMixin
@@ -90,7 +90,7 @@ def _resolve_features(features):
     return out
 
 
-def segment_features(segments, features=None, *, max_radius=100.0):
+def segment_features(segments, features=None, *, max_radius=100.0, beam_order="index"):
     """Compute the segment features of Arras et al. (2007) for every segment at once.
 
     A compiled kernel makes one pass per segment over the flat point arrays (the
@@ -106,6 +106,12 @@ def segment_features(segments, features=None, *, max_radius=100.0):
         compute, in the order wanted; None means all 14.
     max_radius : float, default=100.0
         Cap on the fitted circle radius (metres) for near-collinear segments.
+    beam_order : {"index", "counter-clockwise"}, default="index"
+        The order in which ``jump_prev``, ``jump_next`` and
+        ``mean_angular_difference`` walk a segment's points: "index", the beam
+        index order (the definitions of the paper); "counter-clockwise", the order of
+        increasing bearing, whichever way the scan counts (see
+        :class:`SegmentFeatures`).
 
     Returns
     -------
@@ -129,8 +135,12 @@ def segment_features(segments, features=None, *, max_radius=100.0):
     names = _resolve_features(features)
     if not (isinstance(max_radius, numbers.Real) and max_radius > 0):
         raise ValueError(f"max_radius must be a positive number; got {max_radius!r}.")
+    if beam_order not in _BEAM_ORDERS:
+        raise ValueError(f"beam_order must be one of {_BEAM_ORDERS}; got {beam_order!r}.")
     if len(segments):
         X = _features_compiled(segments, max_radius)
+        if beam_order == "counter-clockwise":
+            _to_counter_clockwise(X, _clockwise(segments))
         X = X[:, [SEGMENT_FEATURE_NAMES.index(k) for k in names]]
     else:
         X = np.zeros((0, len(names)))
@@ -145,6 +155,36 @@ def segment_features(segments, features=None, *, max_radius=100.0):
                      "is infinite, from the largest valid range of the scan)")
         raise ValueError(f"non-finite segment features {bad}: {hint}.")
     return X
+
+
+_BEAM_ORDERS = ("index", "counter-clockwise")
+_JP, _JN, _MAD = (SEGMENT_FEATURE_NAMES.index(k) for k in
+                  ("jump_prev", "jump_next", "mean_angular_difference"))
+
+
+def _clockwise(segments):
+    """Per segment, whether its scan counts its beams clockwise.
+
+    From the scans' ``angle_increment`` when the segments know their scans (one
+    geometry); else from the points: the sign of the bearing step from the first
+    point to the second, two valid beams at most ``max_gap_beams + 1`` apart (a
+    one-point segment counts as counter-clockwise)."""
+    inc = getattr(segments.scans, "angle_increment", None)
+    if isinstance(inc, numbers.Real):
+        return np.full(len(segments), inc < 0)
+    p, start = segments.points, segments.offsets[:-1]
+    two = segments.n_points > 1
+    a, b = p[start], p[np.where(two, start + 1, start)]
+    return two & (a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0] < 0)
+
+
+def _to_counter_clockwise(X, cw):
+    """Rows of all 14 features as if the clockwise segments were walked backwards:
+    the two jumps trade places and the turning angles change sign (every other
+    feature does not depend on the direction of the walk)."""
+    if cw.any():
+        X[cw, _JP], X[cw, _JN] = X[cw, _JN], X[cw, _JP].copy()
+        X[cw, _MAD] = -X[cw, _MAD]
 
 
 def segment_context_features(segments: Segments) -> np.ndarray:
@@ -278,6 +318,18 @@ class SegmentFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
         for the few-point legs of coarse or distant scans, where the shape features
         alone hardly separate legs from short wall pieces and poles. A scan's
         segments must then be transformed together.
+    beam_order : {"index", "counter-clockwise"}, default="index"
+        How features 4, 5 and 13 walk a segment. "index": in beam index order, as
+        the paper defines them. "counter-clockwise": in the order of increasing
+        bearing, so that a scan stored clockwise (a negative ``angle_increment``, as
+        some lidars and drivers give) has the features of the same scan stored
+        counter-clockwise: for its segments ``jump_prev`` and ``jump_next`` trade
+        places and ``mean_angular_difference`` changes sign, so a segment bulging
+        toward the sensor stays positive. The direction is taken from the
+        segments' scans (``Segments.scans``), or, without them, from the bearings
+        of each segment's first and last point. Models meant for any lidar (the
+        shipped people model) use "counter-clockwise"; on counter-clockwise scans
+        both give the same values.
 
     Attributes
     ----------
@@ -301,7 +353,8 @@ class SegmentFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
     ``mad_from_median`` is taken per Cartesian axis, which makes that one feature
     invariant to quarter turns only (all other geometric features are invariant to
     any rotation about the sensor); the sign of ``mean_angular_difference`` assumes
-    counter-clockwise beam order (a negative ``angle_increment`` flips it).
+    counter-clockwise beam order (a negative ``angle_increment`` flips it, and swaps
+    the two jumps, unless ``beam_order="counter-clockwise"``).
 
     References
     ----------
@@ -332,13 +385,16 @@ class SegmentFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
                      None],
         "max_radius": [Interval(numbers.Real, 0, None, closed="neither")],
         "context": ["boolean"],
+        "beam_order": [StrOptions(set(_BEAM_ORDERS))],
     }
 
     def __init__(self, features: Sequence[str | int] | None = None,
-                 max_radius: float = 100.0, context: bool = False) -> None:
+                 max_radius: float = 100.0, context: bool = False,
+                 beam_order: str = "index") -> None:
         self.features = features
         self.max_radius = max_radius
         self.context = context
+        self.beam_order = beam_order
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()
@@ -386,10 +442,14 @@ class SegmentFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
             columns: the selected paper features, then the context features).
         """
         check_is_fitted(self, "feature_names_")
+        # a model unpickled from before beam_order existed walks in index order
+        order = getattr(self, "beam_order", "index")
         if not self.context:
-            return segment_features(X, self.feature_names_, max_radius=self.max_radius)
+            return segment_features(X, self.feature_names_, max_radius=self.max_radius,
+                                    beam_order=order)
         n_own = len(self.feature_names_) - len(CONTEXT_FEATURE_NAMES)
-        own = segment_features(X, self.feature_names_[:n_own], max_radius=self.max_radius)
+        own = segment_features(X, self.feature_names_[:n_own], max_radius=self.max_radius,
+                               beam_order=order)
         return np.hstack([own, segment_context_features(X)])
 
     def get_feature_names_out(self, input_features=None):

@@ -83,7 +83,10 @@ def make_people_model(features=None, n_estimators=150, context=None):
     feats = list(PEOPLE_FEATURES if features is None else features)
     context = PEOPLE_CONTEXT if context is None else bool(context)
     return Pipeline([
-        ("features", SegmentFeatures(features=feats, context=context)),
+        # any lidar: a scan stored clockwise gets the features of the same scan
+        # stored counter-clockwise (all training scans count counter-clockwise)
+        ("features", SegmentFeatures(features=feats, context=context,
+                                     beam_order="counter-clockwise")),
         ("boost", StumpAdaBoost(n_estimators=n_estimators, class_weight="balanced",
                                 random_state=SEED)),
     ])
