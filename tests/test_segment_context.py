@@ -13,7 +13,7 @@ from skboostrange.scans import LaserScans, Segments, segment_scans
 
 def _reference(segs):
     """Plain per-segment loops over the segments of the same scan."""
-    out = np.zeros((len(segs), 7))
+    out = np.zeros((len(segs), 9))
     pts = [segs.points_of(i) for i in range(len(segs))]
     c = [p.mean(axis=0) for p in pts]
     w = [float(np.linalg.norm(p[-1] - p[0])) for p in pts]
@@ -47,6 +47,9 @@ def _reference(segs):
             out[i, 1] = min(w[i], w[partner]) / max(w[i], w[partner], 1e-12)
             out[i, 5] = jm[partner]
         out[i, 2], out[i, 3], out[i, 6] = n_near, line, n_legs
+        r = segs.ranges[segs.offsets[i]:segs.offsets[i + 1]]
+        jumps = (r[0] - segs.prev_range[i], r[-1] - segs.next_range[i])
+        out[i, 7], out[i, 8] = max(jumps), min(jumps)
         k = same.index(i)
         if 0 < k < len(same) - 1:
             a, b = pts[same[k - 1]][-1], pts[same[k + 1]][0]
@@ -111,7 +114,11 @@ def test_closed_form_on_a_hand_made_scan():
     assert F[2, 4] == pytest.approx(2.0 - c[2, 1])
     # first and last segment of a scan, and the lone leg: no neighbour line, no partner
     assert F[0, 4] == 2.0 and F[3, 4] == 2.0 and F[4, 4] == 2.0
-    assert F[4].tolist() == [3.0, 0.0, 0.0, 0.0, 2.0, 2.0, 0.0]
+    assert F[4, :7].tolist() == [3.0, 0.0, 0.0, 0.0, 2.0, 2.0, 0.0]
+    # its jumps: both ends 10 m in front of the (made-up) neighbours' ranges
+    assert F[4, 7:] == pytest.approx([np.hypot(3.05, 0.2) - 10.0, 3.0 - 10.0])
+    # the wall piece stands behind both legs: both jumps positive
+    assert F[1, 7] == F[1, 8] == pytest.approx(np.hypot(0.1, 2.0) - np.hypot(0.45, 1.5))
     # n_near (0.6 m): leg1 - wall distance
     assert F[0, 2] == np.sum(np.linalg.norm(c[1:] - c[0], axis=1) < 0.6)
     np.testing.assert_allclose(F, _reference(segs), atol=1e-12)
@@ -155,7 +162,7 @@ def test_transformer_default_unchanged_and_context_appended():
     X = ctx.transform(segs)
     assert list(ctx.get_feature_names_out()) == ["width", "n_points",
                                                  *CONTEXT_FEATURE_NAMES]
-    assert X.shape == (len(segs), 2 + 7) == (len(segs), ctx.n_features_out_)
+    assert X.shape == (len(segs), 2 + 9) == (len(segs), ctx.n_features_out_)
     np.testing.assert_array_equal(X[:, :2], segment_features(segs, ["width", "n_points"]))
     np.testing.assert_array_equal(X[:, 2:], segment_context_features(segs))
     assert np.isfinite(X).all()
@@ -166,4 +173,13 @@ def test_bad_input():
         segment_context_features(np.zeros((3, 2)))
     with pytest.raises(ValueError, match="context"):
         SegmentFeatures(context="yes").fit(segment_scans(_sim(2)))
-    assert segment_context_features(segment_scans(_sim(2))[:0]).shape == (0, 7)
+    assert segment_context_features(segment_scans(_sim(2))[:0]).shape == (0, 9)
+
+
+def test_max_and_min_jump_are_the_paper_jumps_sorted():
+    segs = segment_scans(_sim(3))
+    own = segment_features(segs, ["jump_prev", "jump_next"])
+    ctx = segment_context_features(segs)
+    k = [CONTEXT_FEATURE_NAMES.index(n) for n in ("max_jump", "min_jump")]
+    np.testing.assert_array_equal(ctx[:, k], np.sort(own, axis=1)[:, ::-1])
+    assert np.any(own[:, 0] > own[:, 1]) and np.any(own[:, 0] < own[:, 1])

@@ -473,3 +473,18 @@ def test_bad_beam_order():
         segment_features(segs, beam_order="clockwise")
     with pytest.raises(ValueError, match="beam_order"):
         SegmentFeatures(beam_order="ccw").fit(segs)
+
+
+def test_exact_fits_read_zero_not_rounding_noise():
+    segs = segment_scans(make_people_scans(n_scans=6, n_sequences=2, random_state=6))
+    X = segment_features(segs, ["n_points", "linearity", "circularity"])
+    three = X[:, 0] == 3
+    assert three.sum() > 5
+    # three points always lie on a circle: the residual is 0, not 1e-32 of rounding
+    assert np.all(X[three, 2] == 0.0)
+    # fits that are not exact keep their value: the reference gives the same
+    ref = features_numpy(segs, ["linearity", "circularity"], 100.0)
+    real = ref >= 1e-20
+    assert real[~three].mean() > 0.5
+    np.testing.assert_allclose(X[:, 1:][real], ref[real], rtol=1e-6)
+    assert np.all(X[:, 1:][~real] == 0.0)

@@ -48,6 +48,8 @@ CONTEXT_FEATURE_NAMES = (
     "neighbour_line_offset",
     "pair_jump",
     "n_legs_near",
+    "max_jump",
+    "min_jump",
 )
 
 # constants of the context features (metres)
@@ -139,6 +141,12 @@ def segment_features(segments, features=None, *, max_radius=100.0, beam_order="i
         raise ValueError(f"beam_order must be one of {_BEAM_ORDERS}; got {beam_order!r}.")
     if len(segments):
         X = _features_compiled(segments, max_radius)
+        # an exact fit (three points always lie on a circle, two on a line) leaves a
+        # rounding residue of 1e-32 or so that differs between a scan and its mirror
+        # or between machines; a boosted stump could split on it, so it is 0
+        fits = X[:, _FITS]
+        fits[fits < _ZERO_RESIDUAL] = 0.0
+        X[:, _FITS] = fits
         if beam_order == "counter-clockwise":
             _to_counter_clockwise(X, _clockwise(segments))
         X = X[:, [SEGMENT_FEATURE_NAMES.index(k) for k in names]]
@@ -158,6 +166,10 @@ def segment_features(segments, features=None, *, max_radius=100.0, beam_order="i
 
 
 _BEAM_ORDERS = ("index", "counter-clockwise")
+#: linearity and circularity below this (m^2: residuals of 1e-10 m) are rounding of
+#: an exact fit and read 0
+_ZERO_RESIDUAL = 1e-20
+_FITS = [SEGMENT_FEATURE_NAMES.index(k) for k in ("linearity", "circularity")]
 _JP, _JN, _MAD = (SEGMENT_FEATURE_NAMES.index(k) for k in
                   ("jump_prev", "jump_next", "mean_angular_difference"))
 
@@ -217,6 +229,15 @@ def segment_context_features(segments: Segments) -> np.ndarray:
        (clipped to +-2 m; 2 without a partner).
     7. ``n_legs_near``: other leg-like segments within 1 m whose smaller jump is
        below -0.1 m (they stand in front of a neighbour).
+    8. ``max_jump``: the larger of the segment's own ``jump_prev`` and ``jump_next``
+       (negative: nearer than both neighbours, as a leg in front of a wall).
+    9. ``min_jump``: the smaller of them.
+
+    The last two depend on no other segment, only on the segment's two neighbouring
+    beams; they are here because the stumps of a boosted classifier cannot combine
+    the two jumps, and "in front on both sides" or "behind on one side" is what tells
+    a leg from a wall piece beside it. Unlike the jumps themselves they do not depend
+    on the direction in which the beams are counted.
 
     Parameters
     ----------
@@ -225,7 +246,7 @@ def segment_context_features(segments: Segments) -> np.ndarray:
 
     Returns
     -------
-    features : ndarray of shape (n_segments, 7)
+    features : ndarray of shape (n_segments, 9)
         Columns in the order of ``CONTEXT_FEATURE_NAMES``.
     """
     if not isinstance(segments, Segments):
@@ -253,6 +274,13 @@ def segment_context_features(segments: Segments) -> np.ndarray:
         np.ascontiguousarray(segments.next_range, dtype=f64),
         order, starts, _LEG_WIDTH, _NEAR, _LINE_REACH + 0.5, _LEGS_RADIUS, _FRONT_JUMP,
         _LINE_TOL, _LINE_REACH, _CAP_DISTANCE, _CAP_OFFSET, out)
+    # the kernel fills the first seven columns; the two jumps as the paper's kernel
+    # computes them (range of the end beam minus that of its neighbour)
+    off = segments.offsets
+    jump_prev = segments.ranges[off[:-1]] - segments.prev_range
+    jump_next = segments.ranges[off[1:] - 1] - segments.next_range
+    np.maximum(jump_prev, jump_next, out=out[:, 7])
+    np.minimum(jump_prev, jump_next, out=out[:, 8])
     return out
 
 
@@ -312,7 +340,7 @@ class SegmentFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
         Cap on the circle radius in metres (feature 9) for near-collinear or
         coincident points.
     context : bool, default=False
-        Append the seven context features of :func:`segment_context_features`
+        Append the nine context features of :func:`segment_context_features`
         (``CONTEXT_FEATURE_NAMES``), computed from the other segments of each
         segment's scan, after the selected ones. Not part of the paper: they are
         for the few-point legs of coarse or distant scans, where the shape features
@@ -355,6 +383,9 @@ class SegmentFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
     any rotation about the sensor); the sign of ``mean_angular_difference`` assumes
     counter-clockwise beam order (a negative ``angle_increment`` flips it, and swaps
     the two jumps, unless ``beam_order="counter-clockwise"``).
+    ``linearity`` and ``circularity`` below 1e-20 m^2 (residuals of 1e-10 m: the
+    rounding of an exact fit, as for three points on their circle) are reported as
+    0, so that no classifier can split on rounding noise.
 
     References
     ----------
