@@ -73,12 +73,17 @@ def segment_features_kernel(const double[:, ::1] pts, const double[::1] ranges,
     cdef double ax, ay, bx, by, l1, l2, l3, cr, dotp, t, curv, turn, cnt, spd
     cdef bint ok
     cdef double* buf
+    cdef double* stp
     for i in range(m):
         if offsets[i + 1] - offsets[i] > maxn:
             maxn = offsets[i + 1] - offsets[i]
-    buf = <double*>malloc(maxn * sizeof(double))
+    # buf: scratch for the medians; stp: the n - 1 step lengths of the segment, each
+    # computed once (hypot is the costliest call here) and read by the boundary,
+    # regularity and curvature features, which all use the same steps
+    buf = <double*>malloc(2 * maxn * sizeof(double))
     if buf == NULL:
         raise MemoryError()
+    stp = buf + maxn
     try:
         with nogil:
             for i in range(m):
@@ -162,17 +167,18 @@ def segment_features_kernel(const double[:, ::1] pts, const double[::1] ranges,
                     acc += d * d
                 out[i, 7] = acc
                 out[i, 8] = rad
-                # 10 boundary length, 11 regularity
+                # 10 boundary length, 11 regularity; stp[k] = |x_{k+1} - x_k| (local k)
                 acc = 0.0
                 for j in range(s + 1, e):
-                    acc += _norm(pts[j, 0] - pts[j - 1, 0], pts[j, 1] - pts[j - 1, 1])
+                    step = _norm(pts[j, 0] - pts[j - 1, 0], pts[j, 1] - pts[j - 1, 1])
+                    stp[j - s - 1] = step
+                    acc += step
                 out[i, 9] = acc
                 acc2 = 0.0
                 if n > 1:
                     mean_step = acc / (n - 1)
-                    for j in range(s + 1, e):
-                        step = _norm(pts[j, 0] - pts[j - 1, 0], pts[j, 1] - pts[j - 1, 1])
-                        acc2 += (step - mean_step) * (step - mean_step)
+                    for k in range(n - 1):
+                        acc2 += (stp[k] - mean_step) * (stp[k] - mean_step)
                 out[i, 10] = sqrt(acc2 / (n - 2 if n > 2 else 1))
                 # 12 mean curvature, 13 mean angular difference
                 curv = 0.0
@@ -184,8 +190,8 @@ def segment_features_kernel(const double[:, ::1] pts, const double[::1] ranges,
                     by = pts[j + 1, 1] - pts[j, 1]
                     cr = ax * by - ay * bx
                     dotp = ax * bx + ay * by
-                    l1 = _norm(ax, ay)
-                    l2 = _norm(bx, by)
+                    l1 = stp[j - s - 1]  # = _norm(ax, ay)
+                    l2 = stp[j - s]      # = _norm(bx, by)
                     l3 = _norm(pts[j + 1, 0] - pts[j - 1, 0], pts[j + 1, 1] - pts[j - 1, 1])
                     if l1 * l2 * l3 > 0:
                         curv += 2.0 * fabs(cr) / (l1 * l2 * l3)
