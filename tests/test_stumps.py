@@ -233,6 +233,38 @@ def test_stumps_decision_and_sides_against_numpy():
     )
 
 
+@pytest.mark.parametrize("n", [0, 1, 3, 4, 7, 257, 1030])
+def test_stumps_decision_one_score_is_the_stump_order_sum_to_the_bit(n):
+    # one score per row (binary models) is summed four rows at a time; every row must
+    # still get exactly the sum 0 + v_1 + v_2 + ... in stump order, whatever n % 4,
+    # with NaN (both sides), constant stumps and threads
+    rng = np.random.default_rng(11)
+    X = rng.normal(size=(n, 5))
+    X[rng.random(X.shape) < 0.15] = np.nan
+    T = 40
+    feats = rng.integers(-1, 5, size=T)
+    thr = rng.normal(size=T)
+    nan_right = rng.random(T) < 0.5
+    # values of very different magnitudes: a different order of the adds would show
+    left = rng.normal(size=(T, 1)) * 10.0 ** rng.integers(-8, 8, size=(T, 1))
+    right = rng.normal(size=(T, 1)) * 10.0 ** rng.integers(-8, 8, size=(T, 1))
+    expected = np.zeros(n)
+    for t in range(T):
+        if feats[t] < 0:
+            expected += left[t, 0]
+        else:
+            x = X[:, feats[t]]
+            go_right = np.where(np.isnan(x), nan_right[t], x > thr[t])
+            expected += np.where(go_right, right[t, 0], left[t, 0])
+    for n_threads in (1, 2):
+        F = stumps_decision(X, feats, thr, nan_right, left, right, n_threads=n_threads)
+        assert F.shape == (n, 1)
+        np.testing.assert_array_equal(F[:, 0], expected)
+    np.testing.assert_array_equal(
+        stumps_decision(np.asfortranarray(X), feats, thr, nan_right, left, right)[:, 0],
+        expected)
+
+
 @pytest.mark.parametrize("seed", range(10))
 def test_two_class_samme_search_equals_the_signed_halfline_search(seed):
     # SAMME with K = 2 is discrete AdaBoost: the correctly classified weight of the best

@@ -30,6 +30,39 @@ cdef inline void _add_leaf_values(const double[:, :] X, intp i, const intp[::1] 
             out[k] += val[k]
 
 
+cdef inline void _leaf_sums_4(const double[:, :] X, intp i, const intp[::1] features,
+                              const double[::1] thresholds, const uint8_t[::1] nan_right,
+                              const double[:, :, ::1] values,
+                              double[:, ::1] out) noexcept nogil:
+    """One score per row (K = 1): the sums of rows ``i .. i + 3`` into ``out[i:i + 4, 0]``.
+
+    Each row's sum is built as in ``_add_leaf_values``, from 0 and in stump order (so
+    the result is the same to the bit); the four sums are independent, so the adds
+    of one row do not wait for those of the previous one.
+    """
+    cdef intp t, f
+    cdef double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0, th
+    cdef uint8_t nr
+    for t in range(features.shape[0]):
+        f = features[t]
+        if f < 0:  # a constant stump: its left value for every row
+            s0 += values[t, 0, 0]
+            s1 += values[t, 0, 0]
+            s2 += values[t, 0, 0]
+            s3 += values[t, 0, 0]
+            continue
+        th = thresholds[t]
+        nr = nan_right[t]
+        s0 += values[t, _goes_right(X[i, f], th, nr), 0]
+        s1 += values[t, _goes_right(X[i + 1, f], th, nr), 0]
+        s2 += values[t, _goes_right(X[i + 2, f], th, nr), 0]
+        s3 += values[t, _goes_right(X[i + 3, f], th, nr), 0]
+    out[i, 0] = s0
+    out[i + 1, 0] = s1
+    out[i + 2, 0] = s2
+    out[i + 3, 0] = s3
+
+
 def stumps_decision(const double[:, :] X, const intp[::1] features,
                     const double[::1] thresholds, const uint8_t[::1] nan_right,
                     const double[:, ::1] left_values, const double[:, ::1] right_values,
@@ -39,8 +72,20 @@ def stumps_decision(const double[:, :] X, const intp[::1] features,
     out_arr = np.zeros((n, K), dtype=np.float64)
     cdef double[:, ::1] out = out_arr
     cdef const double[:, :, ::1] values = np.stack([left_values, right_values], axis=1)
-    cdef intp i
-    if n_threads <= 1 or n < 256:
+    cdef intp i, b, n4 = n // 4
+    if K == 1:
+        # binary models: blocks of four rows, the rest one row at a time
+        if n_threads <= 1 or n < 256:
+            with nogil:
+                for b in range(n4):
+                    _leaf_sums_4(X, 4 * b, features, thresholds, nan_right, values, out)
+        else:
+            for b in prange(n4, nogil=True, num_threads=n_threads, schedule="static"):
+                _leaf_sums_4(X, 4 * b, features, thresholds, nan_right, values, out)
+        with nogil:
+            for i in range(4 * n4, n):
+                _add_leaf_values(X, i, features, thresholds, nan_right, values, &out[i, 0])
+    elif n_threads <= 1 or n < 256:
         with nogil:
             for i in range(n):
                 _add_leaf_values(X, i, features, thresholds, nan_right, values, &out[i, 0])
