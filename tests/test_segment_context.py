@@ -183,3 +183,68 @@ def test_max_and_min_jump_are_the_paper_jumps_sorted():
     k = [CONTEXT_FEATURE_NAMES.index(n) for n in ("max_jump", "min_jump")]
     np.testing.assert_array_equal(ctx[:, k], np.sort(own, axis=1)[:, ::-1])
     assert np.any(own[:, 0] > own[:, 1]) and np.any(own[:, 0] < own[:, 1])
+
+
+def _rough_scans(seed, range_max):
+    """Simulated scans with every kind of bad beam: NaN, +-inf, 0, negative, beyond
+    range_max, runs of no-returns, and a scan without any return."""
+    sim = make_people_scans(n_scans=12, n_sequences=2, sensor="sick_270_05deg",
+                            randomize=True, max_people=4, random_state=seed)
+    rng = np.random.default_rng(seed)
+    r = sim.ranges.copy()
+    bad = rng.random(r.shape) < 0.08
+    r[bad] = rng.choice([np.nan, np.inf, -np.inf, 0.0, -1.0, 1e3], size=bad.sum())
+    r[:, 100:130] = np.nan  # a run of no-returns
+    r[3] = np.nan           # a scan without returns: no segments
+    return LaserScans(r, sim.angle_min, sim.angle_increment, range_max=range_max,
+                      timestamps=sim.timestamps, sequence=sim.sequence)
+
+
+@pytest.mark.parametrize("range_max", [30.0, np.inf])
+@pytest.mark.parametrize("min_points", [1, 3])
+def test_transformer_fills_one_array_to_the_bit(range_max, min_points):
+    # transform(context=True) writes the paper features and the context features
+    # into one array, the context kernel taking the centroids, widths and jumps from
+    # the feature kernel: exactly the columns of the two public functions
+    segs = segment_scans(_rough_scans(7, range_max), min_points=min_points)
+    assert len(np.unique(segs.scan_index)) < segs.scans.n_scans  # the empty scan
+    selections = [None, list(SEGMENT_FEATURE_NAMES),
+                  ["width", "n_points", "mean_speed"], list(SEGMENT_FEATURE_NAMES)[::-1]]
+    for features in selections:
+        X = SegmentFeatures(features=features, context=True).fit(segs).transform(segs)
+        n_own = X.shape[1] - len(CONTEXT_FEATURE_NAMES)
+        own = segment_features(segs, features)
+        assert X.flags.c_contiguous and n_own == own.shape[1]
+        np.testing.assert_array_equal(X[:, :n_own], own)
+        np.testing.assert_array_equal(X[:, n_own:], segment_context_features(segs))
+
+
+def test_geometry_of_the_feature_kernel_equals_the_standalone_one():
+    from skboostrange.features._segment import _features_compiled, _segment_geometry
+
+    for seed, range_max in ((1, 30.0), (2, np.inf)):
+        segs = segment_scans(_rough_scans(seed, range_max), min_points=1)
+        alone = _segment_geometry(segs)
+        geometry = np.full_like(alone, np.nan)
+        _features_compiled(segs, 100.0, geometry=geometry)
+        np.testing.assert_array_equal(geometry, alone)
+        # and what it holds: centroid, largest point distance to it, width, jumps
+        first, last = segs.offsets[:-1], segs.offsets[1:] - 1
+        np.testing.assert_allclose(alone[:, :2], segs.centroids, rtol=1e-12)
+        dist = np.hypot(*(segs.points - segs.centroids[segs.segment_id]).T)
+        np.testing.assert_allclose(alone[:, 2], np.maximum.reduceat(dist, first),
+                                   rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(
+            alone[:, 3], np.hypot(*(segs.points[last] - segs.points[first]).T),
+            rtol=1e-12)
+        np.testing.assert_array_equal(alone[:, 4], segs.ranges[first] - segs.prev_range)
+        np.testing.assert_array_equal(alone[:, 5], segs.ranges[last] - segs.next_range)
+
+
+def test_transformer_on_no_segments():
+    segs = segment_scans(_sim(2))
+    model = SegmentFeatures(features=["width"], context=True).fit(segs)
+    X = model.transform(segs[:0])
+    assert X.shape == (0, 1 + len(CONTEXT_FEATURE_NAMES)) and X.dtype == np.float64
+    with pytest.raises(TypeError, match="Segments"):
+        model.transform(np.zeros((3, 2)))

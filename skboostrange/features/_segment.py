@@ -12,8 +12,10 @@ from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted
 
 from skboostrange._doc_link import DocLinkMixin
-from skboostrange.features._segment_kernels import (segment_context_kernel,
-                                                    segment_features_kernel)
+from skboostrange.features._segment_kernels import (GEOMETRY_COLUMNS,
+                                                    segment_context_kernel,
+                                                    segment_features_kernel,
+                                                    segment_geometry_kernel)
 from skboostrange.scans._segments import Segments
 
 __all__ = ["SegmentFeatures", "segment_features", "segment_context_features",
@@ -130,28 +132,60 @@ def segment_features(segments, features=None, *, max_radius=100.0, beam_order="i
     >>> segment_features(segs, ["n_points", "width"]).shape[1]
     2
     """
+    _check_segments(segments)
+    names = _resolve_features(features)
+    _check_max_radius(max_radius)
+    _check_beam_order(beam_order)
+    return _selected_features(segments, names, max_radius, beam_order)
+
+
+def _check_segments(segments):
     if not isinstance(segments, Segments):
         raise TypeError(
             f"segments must be a Segments (see segment_scans); got "
             f"{type(segments).__name__}.")
-    names = _resolve_features(features)
+
+
+def _check_max_radius(max_radius):
     if not (isinstance(max_radius, numbers.Real) and max_radius > 0):
         raise ValueError(f"max_radius must be a positive number; got {max_radius!r}.")
+
+
+def _check_beam_order(beam_order):
     if beam_order not in _BEAM_ORDERS:
         raise ValueError(f"beam_order must be one of {_BEAM_ORDERS}; got {beam_order!r}.")
-    if len(segments):
-        X = _features_compiled(segments, max_radius)
+
+
+def _selected_features(segments, names, max_radius, beam_order="index", out=None,
+                       geometry=None):
+    """The features ``names`` (already resolved) of every segment, checked finite.
+
+    Written into ``out`` (n_segments, len(names)) when given, which may be columns of
+    a wider array; with ``geometry`` (n_segments, 6), that is filled as
+    :func:`_segment_geometry` fills it, on the way (in index order: the context
+    features do not depend on the direction of the walk).
+    """
+    if out is None:
+        out = np.empty((len(segments), len(names)))
+    if len(segments) == 0:
+        X = out
+    else:
+        # all 14 in the kernel's order (the shipped model): written in place
+        in_place = list(names) == list(SEGMENT_FEATURE_NAMES)
+        full = _features_compiled(segments, max_radius, out=out if in_place else None,
+                                  geometry=geometry)
         # an exact fit (three points always lie on a circle, two on a line) leaves a
         # rounding residue of 1e-32 or so that differs between a scan and its mirror
         # or between machines; a boosted stump could split on it, so it is 0
-        fits = X[:, _FITS]
+        fits = full[:, _FITS]
         fits[fits < _ZERO_RESIDUAL] = 0.0
-        X[:, _FITS] = fits
+        full[:, _FITS] = fits
         if beam_order == "counter-clockwise":
-            _to_counter_clockwise(X, _clockwise(segments))
-        X = X[:, [SEGMENT_FEATURE_NAMES.index(k) for k in names]]
-    else:
-        X = np.zeros((0, len(names)))
+            _to_counter_clockwise(full, _clockwise(segments))
+        if not in_place:
+            np.take(full, [SEGMENT_FEATURE_NAMES.index(k) for k in names], axis=1,
+                    out=out)
+        X = out
     # the spec wants finite outputs; anything non-finite here would be a bug upstream
     # (e.g. infinite coordinates), so it is reported rather than hidden
     if not np.all(np.isfinite(X)):
@@ -253,8 +287,33 @@ def segment_context_features(segments: Segments) -> np.ndarray:
         raise TypeError(
             f"segment_context_features takes a Segments (see segment_scans); got "
             f"{type(segments).__name__}.")
+    return _context_features(segments, _segment_geometry(segments))
+
+
+def _segment_geometry(segments):
+    """What the context features need of every segment: (n_segments, 6) with the
+    columns ``GEOMETRY_COLUMNS`` (centroid, reach, width, jumps)."""
+    geometry = np.empty((len(segments), len(GEOMETRY_COLUMNS)))
+    if len(segments):
+        f64 = np.float64
+        segment_geometry_kernel(
+            np.ascontiguousarray(segments.points, dtype=f64),
+            np.ascontiguousarray(segments.ranges, dtype=f64),
+            np.ascontiguousarray(segments.offsets, dtype=np.int64),
+            np.ascontiguousarray(segments.prev_range, dtype=f64),
+            np.ascontiguousarray(segments.next_range, dtype=f64), geometry)
+    return geometry
+
+
+def _context_features(segments, geometry, out=None):
+    """The context features from the segments and their geometry, into ``out``
+    (n_segments, 9; possibly columns of a wider array) when given."""
     n = len(segments)
-    out = np.empty((n, len(CONTEXT_FEATURE_NAMES)))
+    if out is None:
+        out = np.empty((n, len(CONTEXT_FEATURE_NAMES)))
+    if out.shape != (n, len(CONTEXT_FEATURE_NAMES)):
+        raise ValueError(f"out must have shape {(n, len(CONTEXT_FEATURE_NAMES))}; got "
+                         f"{out.shape}.")
     if n == 0:
         return out
     f64 = np.float64
@@ -268,25 +327,26 @@ def segment_context_features(segments: Segments) -> np.ndarray:
     starts = np.r_[0, np.flatnonzero(s_sorted[1:] != s_sorted[:-1]) + 1, n].astype(np.int64)
     segment_context_kernel(
         np.ascontiguousarray(segments.points, dtype=f64),
-        np.ascontiguousarray(segments.ranges, dtype=f64),
         np.ascontiguousarray(segments.offsets, dtype=np.int64),
-        np.ascontiguousarray(segments.prev_range, dtype=f64),
-        np.ascontiguousarray(segments.next_range, dtype=f64),
+        np.ascontiguousarray(geometry, dtype=f64),
         order, starts, _LEG_WIDTH, _NEAR, _LINE_REACH + 0.5, _LEGS_RADIUS, _FRONT_JUMP,
-        _LINE_TOL, _LINE_REACH, _CAP_DISTANCE, _CAP_OFFSET, out)
-    # the kernel fills the first seven columns; the two jumps as the paper's kernel
-    # computes them (range of the end beam minus that of its neighbour)
-    off = segments.offsets
-    jump_prev = segments.ranges[off[:-1]] - segments.prev_range
-    jump_next = segments.ranges[off[1:] - 1] - segments.next_range
+        _LINE_TOL, _LINE_REACH, _CAP_DISTANCE, _CAP_OFFSET, out[:, :7])
+    # the kernel fills the first seven columns; the last two are the jumps of the
+    # geometry, as the paper's kernel computes them (range of the end beam minus that
+    # of its neighbour, in index order: their larger and smaller do not depend on it)
+    jump_prev = geometry[:, GEOMETRY_COLUMNS.index("jump_prev")]
+    jump_next = geometry[:, GEOMETRY_COLUMNS.index("jump_next")]
     np.maximum(jump_prev, jump_next, out=out[:, 7])
     np.minimum(jump_prev, jump_next, out=out[:, 8])
     return out
 
 
-def _features_compiled(segments, max_radius):
-    """All 14 features with the compiled one-pass-per-segment kernel."""
-    out = np.empty((len(segments), len(SEGMENT_FEATURE_NAMES)))
+def _features_compiled(segments, max_radius, out=None, geometry=None):
+    """All 14 features with the compiled one-pass-per-segment kernel, into ``out``
+    (n_segments, 14; possibly columns of a wider array) when given; ``geometry``:
+    an (n_segments, 6) array the kernel fills as :func:`_segment_geometry` does."""
+    if out is None:
+        out = np.empty((len(segments), len(SEGMENT_FEATURE_NAMES)))
     f64 = np.float64
     segment_features_kernel(
         np.ascontiguousarray(segments.points, dtype=f64),
@@ -296,7 +356,7 @@ def _features_compiled(segments, max_radius):
         np.ascontiguousarray(segments.prev_range, dtype=f64),
         np.ascontiguousarray(segments.next_range, dtype=f64),
         np.ascontiguousarray(segments.dt, dtype=f64),
-        float(max_radius), _RCOND, out)
+        float(max_radius), _RCOND, out, geometry)
     return out
 
 
@@ -478,10 +538,19 @@ class SegmentFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
         if not self.context:
             return segment_features(X, self.feature_names_, max_radius=self.max_radius,
                                     beam_order=order)
+        _check_segments(X)
+        _check_max_radius(self.max_radius)
+        _check_beam_order(order)
+        # the same columns as np.hstack([segment_features(X, own names),
+        # segment_context_features(X)]), written in place into one array, the context
+        # features reusing the centroids, widths and jumps of the segment features
         n_own = len(self.feature_names_) - len(CONTEXT_FEATURE_NAMES)
-        own = segment_features(X, self.feature_names_[:n_own], max_radius=self.max_radius,
-                               beam_order=order)
-        return np.hstack([own, segment_context_features(X)])
+        out = np.empty((len(X), len(self.feature_names_)))
+        geometry = np.empty((len(X), len(GEOMETRY_COLUMNS)))
+        _selected_features(X, self.feature_names_[:n_own], self.max_radius, order,
+                           out=out[:, :n_own], geometry=geometry)
+        _context_features(X, geometry, out=out[:, n_own:])
+        return out
 
     def get_feature_names_out(self, input_features=None):
         """Names of the output columns.

@@ -3,6 +3,12 @@
 
 The tests compare it with a whole-batch numpy implementation (tests/reference), which
 runs at about 2,000 768-beam scans per second against the 10,000 this kernel is for.
+
+The context features need, per segment, its centroid, its reach (largest distance of
+a point to the centroid), width and two jumps: the *geometry*, an (n_segments, 6)
+array with the columns below. ``segment_features_kernel`` fills it on the way (it has
+all of it at hand) when given one, and ``segment_geometry_kernel`` computes it alone,
+with the same expressions, so both give the same values to the bit.
 """
 
 import numpy as np
@@ -12,6 +18,17 @@ from libc.math cimport atan2, fabs, hypot, isfinite, sqrt, sin, cos, M_PI, INFIN
 from libc.stdlib cimport malloc, free
 
 cnp.import_array()
+
+# columns of the geometry array
+cdef enum:
+    G_CX = 0
+    G_CY = 1
+    G_REACH = 2
+    G_WIDTH = 3
+    G_JUMP_PREV = 4
+    G_JUMP_NEXT = 5
+GEOMETRY_COLUMNS = ("centroid_x", "centroid_y", "reach", "width", "jump_prev",
+                    "jump_next")
 
 
 cdef inline double _norm(double x, double y) noexcept nogil:
@@ -64,11 +81,15 @@ def segment_features_kernel(const double[:, ::1] pts, const double[::1] ranges,
                             const double[::1] prev_scan, const long long[::1] offsets,
                             const double[::1] prev_range, const double[::1] next_range,
                             const double[::1] dt, double max_radius, double rcond,
-                            double[:, ::1] out):
-    """Fill ``out`` (n_segments, 14) with the features in SEGMENT_FEATURE_NAMES order."""
+                            double[:, :] out, double[:, ::1] geometry=None):
+    """Fill ``out`` (n_segments, 14; it may be columns of a wider array) with the
+    features in SEGMENT_FEATURE_NAMES order, and ``geometry`` (n_segments, 6) when
+    given."""
     cdef Py_ssize_t m = offsets.shape[0] - 1
     cdef Py_ssize_t i, j, s, e, n, k, maxn = 1
     cdef double mx, my, u, v, w, sxx, syy, sxy, suw, svw, sw, det, scale, uc, vc, rad
+    cdef double w_max
+    cdef bint with_geometry = geometry is not None
     cdef double half, root, phi, nx, ny, offn, cx, cy, d, acc, acc2, step, mean_step
     cdef double ax, ay, bx, by, l1, l2, l3, cr, dotp, t, curv, turn, cnt, spd
     cdef bint ok
@@ -104,6 +125,7 @@ def segment_features_kernel(const double[:, ::1] pts, const double[::1] ranges,
                 suw = 0.0
                 svw = 0.0
                 sw = 0.0
+                w_max = 0.0
                 for j in range(s, e):
                     u = pts[j, 0] - mx
                     v = pts[j, 1] - my
@@ -114,6 +136,8 @@ def segment_features_kernel(const double[:, ::1] pts, const double[::1] ranges,
                     suw += u * w
                     svw += v * w
                     sw += w
+                    if w > w_max:
+                        w_max = w
                 # 2 std, 7 linearity
                 out[i, 1] = sqrt(sw / (n - 1 if n > 1 else 1))
                 half = 0.5 * (sxx - syy)
@@ -215,50 +239,88 @@ def segment_features_kernel(const double[:, ::1] pts, const double[::1] ranges,
                             spd += ranges[j] - prev_scan[j]
                             cnt += 1.0
                 out[i, 13] = spd / cnt / dt[i] if cnt > 0 else 0.0
+                if with_geometry:  # as segment_geometry_kernel computes it
+                    geometry[i, G_CX] = mx
+                    geometry[i, G_CY] = my
+                    geometry[i, G_REACH] = sqrt(w_max)
+                    geometry[i, G_WIDTH] = out[i, 5]
+                    geometry[i, G_JUMP_PREV] = out[i, 3]
+                    geometry[i, G_JUMP_NEXT] = out[i, 4]
     finally:
         free(buf)
 
 
-def segment_context_kernel(const double[:, ::1] points, const double[::1] ranges,
-                           const cnp.int64_t[::1] offsets, const double[::1] prev_range,
-                           const double[::1] next_range,
+def segment_geometry_kernel(const double[:, ::1] pts, const double[::1] ranges,
+                            const long long[::1] offsets, const double[::1] prev_range,
+                            const double[::1] next_range, double[:, ::1] geometry):
+    """Fill ``geometry`` (n_segments, 6) as ``segment_features_kernel`` does, alone."""
+    cdef Py_ssize_t m = offsets.shape[0] - 1
+    cdef Py_ssize_t i, j, s, e, n
+    cdef double mx, my, u, v, w, w_max
+    with nogil:
+        for i in range(m):
+            s = offsets[i]
+            e = offsets[i + 1]
+            n = e - s
+            mx = 0.0
+            my = 0.0
+            for j in range(s, e):
+                mx += pts[j, 0]
+                my += pts[j, 1]
+            mx /= n
+            my /= n
+            w_max = 0.0
+            for j in range(s, e):
+                u = pts[j, 0] - mx
+                v = pts[j, 1] - my
+                w = u * u + v * v
+                if w > w_max:
+                    w_max = w
+            geometry[i, G_CX] = mx
+            geometry[i, G_CY] = my
+            geometry[i, G_REACH] = sqrt(w_max)
+            geometry[i, G_WIDTH] = _norm(pts[e - 1, 0] - pts[s, 0], pts[e - 1, 1] - pts[s, 1])
+            geometry[i, G_JUMP_PREV] = ranges[s] - prev_range[i]
+            geometry[i, G_JUMP_NEXT] = ranges[e - 1] - next_range[i]
+
+
+def segment_context_kernel(const double[:, ::1] points, const cnp.int64_t[::1] offsets,
+                           const double[:, ::1] geometry,
                            const cnp.int64_t[::1] order, const cnp.int64_t[::1] starts,
                            double leg_width, double near,
                            double pair_radius, double legs_radius, double front_jump,
                            double line_tol, double line_reach, double cap_distance,
-                           double cap_offset, double[:, ::1] out):
+                           double cap_offset, double[:, :] out):
     """The context features of SegmentFeatures(context=True), one scan at a time.
 
-    ``order[starts[g]:starts[g + 1]]`` are the segments of scan ``g`` in beam order.
-    Per segment, ``geom`` holds: centroid x, y, width, chord direction x, y, first
-    point x, y, last point x, y, smaller jump (clipped). Columns of ``out``: pair_distance,
-    pair_width_ratio, n_near, line_support, neighbour_line_offset, pair_jump,
-    n_legs_near. Distances are compared squared; a segment none of whose points can
-    lie within ``hypot(line_reach, line_tol)`` of the centroid (known from its
-    largest point distance to its own centroid) is not scanned point by point.
+    ``geometry`` is the (n_segments, 6) array of ``segment_geometry_kernel`` (or the
+    by-product of ``segment_features_kernel``). ``order[starts[g]:starts[g + 1]]``
+    are the segments of scan ``g`` in beam order. Per segment, ``geom`` holds:
+    centroid x, y, width, chord direction x, y, first point x, y, last point x, y,
+    smaller jump (clipped). Columns of ``out`` (it may be columns of a wider array):
+    pair_distance, pair_width_ratio, n_near, line_support, neighbour_line_offset,
+    pair_jump, n_legs_near. Distances are compared squared; a segment none of whose
+    points can lie within ``hypot(line_reach, line_tol)`` of the centroid (known from
+    its reach, its largest point distance to its own centroid) is not scanned point
+    by point.
     """
     cdef Py_ssize_t n = offsets.shape[0] - 1
     cdef Py_ssize_t g, a, b, i, j, k, p, partner, prv, nxt
     cdef double d, d2, best2, cx, cy, ux, uy, vx, vy, wi, wj, ex, ey, L, sc, so, cnt_line
-    cdef double n_near, n_legs, m2
+    cdef double n_near, n_legs
     cdef double near2 = near * near, pair2 = pair_radius * pair_radius
     cdef double legs2 = legs_radius * legs_radius
     cdef double reach_r = sqrt(line_reach * line_reach + line_tol * line_tol)
     cdef double* rad = <double*> malloc(max(n, 1) * sizeof(double))
     cdef double[:, ::1] geom = np.empty((n, 10))
-    cdef double sx, sy, jp, jn
+    cdef double jp, jn
     if rad == NULL:
         raise MemoryError()
     try:
         with nogil:
             for i in range(n):
-                sx = 0.0
-                sy = 0.0
-                for p in range(offsets[i], offsets[i + 1]):
-                    sx = sx + points[p, 0]
-                    sy = sy + points[p, 1]
-                geom[i, 0] = sx / (offsets[i + 1] - offsets[i])
-                geom[i, 1] = sy / (offsets[i + 1] - offsets[i])
+                geom[i, 0] = geometry[i, G_CX]
+                geom[i, 1] = geometry[i, G_CY]
                 p = offsets[i + 1] - 1
                 geom[i, 5] = points[offsets[i], 0]
                 geom[i, 6] = points[offsets[i], 1]
@@ -266,28 +328,21 @@ def segment_context_kernel(const double[:, ::1] points, const double[::1] ranges
                 geom[i, 8] = points[p, 1]
                 ex = geom[i, 7] - geom[i, 5]
                 ey = geom[i, 8] - geom[i, 6]
-                L = hypot(ex, ey)
+                L = geometry[i, G_WIDTH]  # hypot(ex, ey)
                 geom[i, 2] = L
                 if L < 1e-12:
                     L = 1e-12
                 geom[i, 3] = ex / L
                 geom[i, 4] = ey / L
-                jp = ranges[offsets[i]] - prev_range[i]
-                jn = ranges[p] - next_range[i]
+                jp = geometry[i, G_JUMP_PREV]
+                jn = geometry[i, G_JUMP_NEXT]
                 d = jp if jp < jn else jn
                 if d != d:  # NaN neighbour range
                     d = cap_offset
                 geom[i, 9] = d if d < cap_offset else cap_offset
                 if geom[i, 9] < -cap_offset:
                     geom[i, 9] = -cap_offset
-            for i in range(n):
-                m2 = 0.0
-                for p in range(offsets[i], offsets[i + 1]):
-                    vx = points[p, 0] - geom[i, 0]
-                    vy = points[p, 1] - geom[i, 1]
-                    if vx * vx + vy * vy > m2:
-                        m2 = vx * vx + vy * vy
-                rad[i] = sqrt(m2)
+                rad[i] = geometry[i, G_REACH]
             for g in range(starts.shape[0] - 1):
                 for a in range(starts[g], starts[g + 1]):
                     i = order[a]
