@@ -15,7 +15,15 @@ cnp.import_array()
 
 
 cdef inline bint _valid(double r, double range_min, double range_max) noexcept nogil:
-    return isfinite(r) and r > 0 and r >= range_min and r <= range_max
+    # the four tests combined with & rather than `and`: one branch instead of four,
+    # on beams whose validity follows no pattern a branch predictor could learn
+    return isfinite(r) & (r > 0) & (r >= range_min) & (r <= range_max)
+
+
+cdef inline Py_ssize_t _wrap(Py_ssize_t k, Py_ssize_t nv) noexcept nogil:
+    """``k % nv`` for ``0 <= k < 2 nv`` (a position past the end of the valid beams
+    wraps round to the start), without the integer division."""
+    return k - nv if k >= nv else k
 
 
 cdef inline double _neighbour_range(const long long[::1] idx, const double[::1] rr,
@@ -119,14 +127,14 @@ def segment_kernel(const double[:, ::1] R, const double[::1] cosa, const double[
                 start = k
                 cnt = 1
                 k += 1
-                while k < nv and not brk[(pstart + k) % nv]:
+                while k < nv and not brk[_wrap(pstart + k, nv)]:
                     cnt += 1
                     k += 1
                 if cnt < min_points or (max_points > 0 and cnt > max_points):
                     continue
                 off[m] = npt
                 for i in range(cnt):
-                    pos = (pstart + start + i) % nv
+                    pos = _wrap(pstart + start + i, nv)
                     pts[npt, 0] = px[pos]
                     pts[npt, 1] = py[pos]
                     ran[npt] = rr[pos]
@@ -141,12 +149,12 @@ def segment_kernel(const double[:, ::1] R, const double[::1] cosa, const double[
                     pscan[npt] = pr
                     npt += 1
                 scan[m] = s
-                pos = (pstart + start) % nv
+                pos = _wrap(pstart + start, nv)
                 first[m] = idx[pos]
                 # the valid beams before the first point and after the last (-1: none)
                 q = pos - 1 if pos > 0 else (nv - 1 if full else -1)
                 prv[m] = _neighbour_range(idx, rr, pos, q, B, full, max_gap, range_max)
-                pos = (pstart + start + cnt - 1) % nv
+                pos = _wrap(pstart + start + cnt - 1, nv)
                 last[m] = idx[pos]
                 q = pos + 1 if pos < nv - 1 else (0 if full else -1)
                 nxt[m] = _neighbour_range(idx, rr, pos, q, B, full, max_gap, range_max)
