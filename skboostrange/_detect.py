@@ -12,7 +12,7 @@ import pandas as pd
 from sklearn.base import BaseEstimator
 
 from skboostrange.scans._scan import LaserScans
-from skboostrange.scans._segments import segment_scans
+from skboostrange.scans._segments import _centroids_of, segment_scans
 
 __all__ = ["detect_people", "iter_detect_people", "PeopleDetector"]
 
@@ -156,9 +156,8 @@ class PeopleDetector:
         hit = np.flatnonzero(score >= self.threshold_)
         if len(hit) == 0:
             return _empty()
-        sub = segs.take(hit)
-        c = sub.centroids
-        si = sub.scan_index
+        c = _centroids_of(segs, hit)
+        si = segs.scan_index[hit]
         return pd.DataFrame({
             "scan": (si + start).astype(np.int64),
             "time": scans.timestamps[si],

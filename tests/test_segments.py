@@ -403,3 +403,18 @@ def test_label_segments_names_hostile_arguments():
     # the limits of min_fraction are kept
     assert label_segments(segs, beam_labels=0 * labels, min_fraction=0.0).tolist() == [1]
     assert label_segments(segs, beam_labels=labels, min_fraction=1.0).tolist() == [1]
+
+
+def test_centroids_of_a_subset_without_taking_it():
+    from skboostrange.scans._segments import _centroids_of
+
+    segs = segment_scans(make_people_scans(n_scans=6, random_state=4), min_points=1)
+    rng = np.random.default_rng(0)
+    for idx in (np.arange(len(segs)), rng.permutation(len(segs))[:17],
+                np.array([3, 3, 0]), np.zeros(0, dtype=np.int64)):
+        got = _centroids_of(segs, idx)
+        np.testing.assert_array_equal(got, segs.take(idx).centroids)
+        assert got.shape == (len(idx), 2)
+        # and they are the mean points
+        want = np.array([segs.points_of(i).mean(axis=0) for i in idx]).reshape(-1, 2)
+        np.testing.assert_allclose(got, want, rtol=1e-12)

@@ -26,6 +26,20 @@ def _gather_index(offsets, idx):
     return flat, new_offsets
 
 
+def _run_means(points, offsets):
+    """Mean of each run ``points[offsets[i]:offsets[i + 1]]``, shape (n_runs, 2)."""
+    if len(offsets) < 2:
+        return np.empty((0, 2))
+    return np.add.reduceat(points, offsets[:-1], axis=0) / np.diff(offsets)[:, None]
+
+
+def _centroids_of(segments, idx):
+    """``segments.take(idx).centroids`` (the same values) without building the subset:
+    only the points of the segments ``idx`` (non-negative indices) are gathered."""
+    flat, offsets = _gather_index(segments.offsets, np.asarray(idx, dtype=np.int64))
+    return _run_means(segments.points[flat], offsets)
+
+
 class Segments:
     """Segments of laser scans, stored column-wise, usable as sklearn's ``X``.
 
@@ -191,9 +205,7 @@ class Segments:
     @property
     def centroids(self):
         """Mean point of every segment, shape (n_segments, 2)."""
-        sums = np.add.reduceat(self.points, self.offsets[:-1], axis=0) if len(self) else \
-            np.empty((0, 2))
-        return sums / self.n_points[:, None]
+        return _run_means(self.points, self.offsets)
 
     @classmethod
     def concatenate(cls, parts):
