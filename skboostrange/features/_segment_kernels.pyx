@@ -86,7 +86,7 @@ def segment_features_kernel(const double[:, ::1] pts, const double[::1] ranges,
     features in SEGMENT_FEATURE_NAMES order, and ``geometry`` (n_segments, 6) when
     given."""
     cdef Py_ssize_t m = offsets.shape[0] - 1
-    cdef Py_ssize_t i, j, s, e, n, k, maxn = 1
+    cdef Py_ssize_t i, j, s, e, n, k, q, maxn = 1
     cdef double mx, my, u, v, w, sxx, syy, sxy, suw, svw, sw, det, scale, uc, vc, rad
     cdef double w_max
     cdef bint with_geometry = geometry is not None
@@ -191,32 +191,29 @@ def segment_features_kernel(const double[:, ::1] pts, const double[::1] ranges,
                     acc += d * d
                 out[i, 7] = acc
                 out[i, 8] = rad
-                # 10 boundary length, 11 regularity; stp[k] = |x_{k+1} - x_k| (local k)
+                # 10 boundary length; 12 mean curvature, 13 mean angular difference in
+                # the same walk: stp[k] = |x_{k+1} - x_k| (local k), each computed once
+                # and read again for the interior point before it and by 11
                 acc = 0.0
+                curv = 0.0
+                turn = 0.0
                 for j in range(s + 1, e):
                     step = _norm(pts[j, 0] - pts[j - 1, 0], pts[j, 1] - pts[j - 1, 1])
                     stp[j - s - 1] = step
                     acc += step
-                out[i, 9] = acc
-                acc2 = 0.0
-                if n > 1:
-                    mean_step = acc / (n - 1)
-                    for k in range(n - 1):
-                        acc2 += (stp[k] - mean_step) * (stp[k] - mean_step)
-                out[i, 10] = sqrt(acc2 / (n - 2 if n > 2 else 1))
-                # 12 mean curvature, 13 mean angular difference
-                curv = 0.0
-                turn = 0.0
-                for j in range(s + 1, e - 1):
-                    ax = pts[j, 0] - pts[j - 1, 0]
-                    ay = pts[j, 1] - pts[j - 1, 1]
-                    bx = pts[j + 1, 0] - pts[j, 0]
-                    by = pts[j + 1, 1] - pts[j, 1]
+                    if j == s + 1:
+                        continue
+                    # the interior point q = j - 1, between steps l1 (into q), l2 (out)
+                    q = j - 1
+                    ax = pts[q, 0] - pts[q - 1, 0]
+                    ay = pts[q, 1] - pts[q - 1, 1]
+                    bx = pts[j, 0] - pts[q, 0]
+                    by = pts[j, 1] - pts[q, 1]
                     cr = ax * by - ay * bx
                     dotp = ax * bx + ay * by
-                    l1 = stp[j - s - 1]  # = _norm(ax, ay)
-                    l2 = stp[j - s]      # = _norm(bx, by)
-                    l3 = _norm(pts[j + 1, 0] - pts[j - 1, 0], pts[j + 1, 1] - pts[j - 1, 1])
+                    l1 = stp[q - s - 1]  # = _norm(ax, ay)
+                    l2 = step            # = _norm(bx, by)
+                    l3 = _norm(pts[j, 0] - pts[q - 1, 0], pts[j, 1] - pts[q - 1, 1])
                     if l1 * l2 * l3 > 0:
                         curv += 2.0 * fabs(cr) / (l1 * l2 * l3)
                     if l1 > 0 and l2 > 0:
@@ -224,6 +221,14 @@ def segment_features_kernel(const double[:, ::1] pts, const double[::1] ranges,
                         if t == -M_PI:
                             t = M_PI
                         turn += t
+                out[i, 9] = acc
+                # 11 regularity
+                acc2 = 0.0
+                if n > 1:
+                    mean_step = acc / (n - 1)
+                    for k in range(n - 1):
+                        acc2 += (stp[k] - mean_step) * (stp[k] - mean_step)
+                out[i, 10] = sqrt(acc2 / (n - 2 if n > 2 else 1))
                 if n > 2:
                     out[i, 11] = curv / (n - 2)
                     out[i, 12] = -turn / (n - 2)
