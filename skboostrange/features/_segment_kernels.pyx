@@ -318,6 +318,9 @@ def segment_context_kernel(const double[:, ::1] points, const cnp.int64_t[::1] o
     cdef double reach_r = sqrt(line_reach * line_reach + line_tol * line_tol)
     cdef double* rad = <double*> malloc(max(n, 1) * sizeof(double))
     cdef double[:, ::1] geom = np.empty((n, 10))
+    # the leg-like segments of the scan at hand, in beam order
+    cdef Py_ssize_t[::1] legs = np.empty(max(n, 1), dtype=np.intp)
+    cdef Py_ssize_t n_leglike
     cdef double jp, jn
     if rad == NULL:
         raise MemoryError()
@@ -349,6 +352,13 @@ def segment_context_kernel(const double[:, ::1] points, const cnp.int64_t[::1] o
                     geom[i, 9] = -cap_offset
                 rad[i] = geometry[i, G_REACH]
             for g in range(starts.shape[0] - 1):
+                # partners and n_legs_near look at the leg-like segments only: a list
+                # of them spares the loop over all segments a branch on the width
+                n_leglike = 0
+                for b in range(starts[g], starts[g + 1]):
+                    if geom[order[b], 2] < leg_width:
+                        legs[n_leglike] = b
+                        n_leglike += 1
                 for a in range(starts[g], starts[g + 1]):
                     i = order[a]
                     cx = geom[i, 0]
@@ -368,15 +378,8 @@ def segment_context_kernel(const double[:, ::1] points, const cnp.int64_t[::1] o
                         vx = geom[j, 0] - cx
                         vy = geom[j, 1] - cy
                         d2 = vx * vx + vy * vy
-                        wj = geom[j, 2]
                         if d2 < near2:
                             n_near += 1.0
-                        if wj < leg_width:
-                            if d2 < best2:
-                                best2 = d2
-                                partner = j
-                            if d2 < legs2 and geom[j, 9] < front_jump:
-                                n_legs += 1.0
                         if d2 < pair2 and sqrt(d2) - rad[j] < reach_r:
                             for p in range(offsets[j], offsets[j + 1]):
                                 vx = points[p, 0] - cx
@@ -384,6 +387,19 @@ def segment_context_kernel(const double[:, ::1] points, const cnp.int64_t[::1] o
                                 if (fabs(vx * uy - vy * ux) < line_tol
                                         and fabs(vx * ux + vy * uy) < line_reach):
                                     cnt_line += 1.0
+                    for k in range(n_leglike):  # in beam order: the first nearest wins
+                        b = legs[k]
+                        if b == a:
+                            continue
+                        j = order[b]
+                        vx = geom[j, 0] - cx
+                        vy = geom[j, 1] - cy
+                        d2 = vx * vx + vy * vy
+                        if d2 < best2:
+                            best2 = d2
+                            partner = j
+                        if d2 < legs2 and geom[j, 9] < front_jump:
+                            n_legs += 1.0
                     if partner >= 0:
                         d = hypot(geom[partner, 0] - cx, geom[partner, 1] - cy)
                         out[i, 0] = d if d < cap_distance else cap_distance
