@@ -185,9 +185,10 @@ def test_max_and_min_jump_are_the_paper_jumps_sorted():
     assert np.any(own[:, 0] > own[:, 1]) and np.any(own[:, 0] < own[:, 1])
 
 
-def _rough_scans(seed, range_max):
+def _rough_scans(seed, range_max, clockwise=False):
     """Simulated scans with every kind of bad beam: NaN, +-inf, 0, negative, beyond
-    range_max, runs of no-returns, and a scan without any return."""
+    range_max, runs of no-returns, and a scan without any return; ``clockwise``: the
+    same scans stored with a negative angle increment."""
     sim = make_people_scans(n_scans=12, n_sequences=2, sensor="sick_270_05deg",
                             randomize=True, max_people=4, random_state=seed)
     rng = np.random.default_rng(seed)
@@ -196,24 +197,31 @@ def _rough_scans(seed, range_max):
     r[bad] = rng.choice([np.nan, np.inf, -np.inf, 0.0, -1.0, 1e3], size=bad.sum())
     r[:, 100:130] = np.nan  # a run of no-returns
     r[3] = np.nan           # a scan without returns: no segments
-    return LaserScans(r, sim.angle_min, sim.angle_increment, range_max=range_max,
+    angle_min, inc = sim.angle_min, sim.angle_increment
+    if clockwise:
+        r, angle_min, inc = r[:, ::-1], angle_min + (r.shape[1] - 1) * inc, -inc
+    return LaserScans(r, angle_min, inc, range_max=range_max,
                       timestamps=sim.timestamps, sequence=sim.sequence)
 
 
 @pytest.mark.parametrize("range_max", [30.0, np.inf])
 @pytest.mark.parametrize("min_points", [1, 3])
-def test_transformer_fills_one_array_to_the_bit(range_max, min_points):
+@pytest.mark.parametrize("clockwise", [False, True])
+@pytest.mark.parametrize("beam_order", ["index", "counter-clockwise"])
+def test_transformer_fills_one_array_to_the_bit(range_max, min_points, clockwise,
+                                                beam_order):
     # transform(context=True) writes the paper features and the context features
     # into one array, the context kernel taking the centroids, widths and jumps from
     # the feature kernel: exactly the columns of the two public functions
-    segs = segment_scans(_rough_scans(7, range_max), min_points=min_points)
+    segs = segment_scans(_rough_scans(7, range_max, clockwise), min_points=min_points)
     assert len(np.unique(segs.scan_index)) < segs.scans.n_scans  # the empty scan
     selections = [None, list(SEGMENT_FEATURE_NAMES),
                   ["width", "n_points", "mean_speed"], list(SEGMENT_FEATURE_NAMES)[::-1]]
     for features in selections:
-        X = SegmentFeatures(features=features, context=True).fit(segs).transform(segs)
+        model = SegmentFeatures(features=features, context=True, beam_order=beam_order)
+        X = model.fit(segs).transform(segs)
         n_own = X.shape[1] - len(CONTEXT_FEATURE_NAMES)
-        own = segment_features(segs, features)
+        own = segment_features(segs, features, beam_order=beam_order)
         assert X.flags.c_contiguous and n_own == own.shape[1]
         np.testing.assert_array_equal(X[:, :n_own], own)
         np.testing.assert_array_equal(X[:, n_own:], segment_context_features(segs))
