@@ -256,3 +256,20 @@ def test_transformer_on_no_segments():
     assert X.shape == (0, 1 + len(CONTEXT_FEATURE_NAMES)) and X.dtype == np.float64
     with pytest.raises(TypeError, match="Segments"):
         model.transform(np.zeros((3, 2)))
+
+
+def test_kernels_refuse_outputs_of_the_wrong_shape():
+    # they write without bounds checks, so a wrong shape is refused before
+    from skboostrange.features._segment import (_context_features, _features_compiled,
+                                                _segment_geometry)
+
+    segs = segment_scans(_sim(2))
+    n = len(segs)
+    with pytest.raises(ValueError, match=r"out must have shape \(%d, 14\)" % n):
+        _features_compiled(segs, 100.0, out=np.empty((n, 13)))
+    with pytest.raises(ValueError, match=r"geometry must have shape \(%d, 6\)" % n):
+        _features_compiled(segs, 100.0, geometry=np.empty((n - 1, 6)))
+    with pytest.raises(ValueError, match=r"out must have shape \(%d, 7\)" % n):
+        _context_features(segs, _segment_geometry(segs), out=np.empty((n, 6)))
+    with pytest.raises(ValueError, match=r"geometry must have shape \(%d, 6\)" % n):
+        _context_features(segs, np.empty((n, 5)))

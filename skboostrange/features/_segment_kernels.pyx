@@ -65,6 +65,14 @@ cdef double _select(double* a, Py_ssize_t n, Py_ssize_t k) noexcept nogil:
     return a[k]
 
 
+def _check_shape(name, array, Py_ssize_t rows, Py_ssize_t cols):
+    """The kernels write without bounds checks: a wrong output shape must not reach
+    them."""
+    if array.shape[0] != rows or array.shape[1] != cols:
+        raise ValueError(f"{name} must have shape ({rows}, {cols}); got "
+                         f"({array.shape[0]}, {array.shape[1]}).")
+
+
 cdef double _median(double* buf, Py_ssize_t n) noexcept nogil:
     cdef Py_ssize_t k = n // 2, j
     cdef double upper = _select(buf, n, k), lower
@@ -95,6 +103,9 @@ def segment_features_kernel(const double[:, ::1] pts, const double[::1] ranges,
     cdef bint ok
     cdef double* buf
     cdef double* stp
+    _check_shape("out", out, m, 14)
+    if with_geometry:
+        _check_shape("geometry", geometry, m, 6)
     for i in range(m):
         if offsets[i + 1] - offsets[i] > maxn:
             maxn = offsets[i + 1] - offsets[i]
@@ -262,6 +273,7 @@ def segment_geometry_kernel(const double[:, ::1] pts, const double[::1] ranges,
     cdef Py_ssize_t m = offsets.shape[0] - 1
     cdef Py_ssize_t i, j, s, e, n
     cdef double mx, my, u, v, w, w_max
+    _check_shape("geometry", geometry, m, 6)
     with nogil:
         for i in range(m):
             s = offsets[i]
@@ -311,6 +323,8 @@ def segment_context_kernel(const double[:, ::1] points, const cnp.int64_t[::1] o
     """
     cdef Py_ssize_t n = offsets.shape[0] - 1
     cdef Py_ssize_t g, a, b, i, j, k, p, partner, prv, nxt
+    _check_shape("geometry", geometry, n, 6)
+    _check_shape("out", out, n, 7)
     cdef double d, d2, best2, cx, cy, ux, uy, vx, vy, wi, wj, ex, ey, L, sc, so, cnt_line
     cdef double n_near, n_legs
     cdef double near2 = near * near, pair2 = pair_radius * pair_radius
