@@ -55,14 +55,13 @@ def segment_kernel(const double[:, ::1] R, const double[::1] cosa, const double[
     """
     cdef Py_ssize_t S = R.shape[0], B = R.shape[1]
     cdef Py_ssize_t s, i, nv, k, q, start, cnt, m = 0, npt = 0, nbrk, pstart, pos, nb
-    cdef Py_ssize_t n_valid = 0
+    # room for every beam of the batch: no more points than beams and no more segments
+    # than points. The results are views of the first npt (m) entries; the pages past
+    # them are never written, so they cost address space, not memory, and counting
+    # the valid beams first would cost a whole extra pass over the ranges.
+    cdef Py_ssize_t n_valid = S * B
     cdef double jd2 = jump_distance * jump_distance, r, dx, dy, pr
     cdef bint use_first = first_prev.shape[0] == B
-    with nogil:
-        for s in range(S):
-            for i in range(B):
-                if _valid(R[s, i], range_min, range_max):
-                    n_valid += 1
     cdef long long[::1] idx = np.empty(max(B, 1), dtype=np.int64)
     cdef double[::1] px = np.empty(max(B, 1)), py = np.empty(max(B, 1))
     cdef double[::1] rr = np.empty(max(B, 1))
