@@ -269,7 +269,7 @@ def test_kernels_refuse_outputs_of_the_wrong_shape():
         _features_compiled(segs, 100.0, out=np.empty((n, 13)))
     with pytest.raises(ValueError, match=r"geometry must have shape \(%d, 6\)" % n):
         _features_compiled(segs, 100.0, geometry=np.empty((n - 1, 6)))
-    with pytest.raises(ValueError, match=r"out must have shape \(%d, 7\)" % n):
-        _context_features(segs, _segment_geometry(segs), out=np.empty((n, 6)))
+    with pytest.raises(ValueError, match=r"out must have shape \(%d, 9\)" % n):
+        _context_features(segs, _segment_geometry(segs), out=np.empty((n, 7)))
     with pytest.raises(ValueError, match=r"geometry must have shape \(%d, 6\)" % n):
         _context_features(segs, np.empty((n, 5)))
