@@ -418,3 +418,16 @@ def test_centroids_of_a_subset_without_taking_it():
         # and they are the mean points
         want = np.array([segs.points_of(i).mean(axis=0) for i in idx]).reshape(-1, 2)
         np.testing.assert_allclose(got, want, rtol=1e-12)
+
+
+def test_per_segment_arrays_hold_no_room_for_every_beam():
+    # the kernel reserves room for every beam; what a Segments keeps per segment must
+    # be its own, not a view of that room
+    scans = make_people_scans(n_scans=20, n_sequences=1, random_state=0)
+    segs = segment_scans(scans)
+    n = len(segs)
+    assert n < scans.ranges.size // 10
+    for name in ("offsets", *Segments._per_segment):
+        a = getattr(segs, name)
+        held = a if a.base is None else a.base
+        assert held.nbytes <= (n + 1) * a.itemsize, name

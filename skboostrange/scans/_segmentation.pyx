@@ -159,5 +159,9 @@ def segment_kernel(const double[:, ::1] R, const double[::1] cosa, const double[
                 nxt[m] = _neighbour_range(idx, rr, pos, q, B, full, max_gap, range_max)
                 m += 1
         off[m] = npt
-    return (pts_a[:npt], ran_a[:npt], beam_a[:npt], pscan_a[:npt], off_a[:m + 1], scan_a[:m],
-            first_a[:m], last_a[:m], prev_a[:m], next_a[:m])
+    # the per-segment arrays are copied out: a few segments per scan against room for
+    # every beam, so views would keep far more than they use for as long as the
+    # Segments live; the per-point views keep at most the batch's beams
+    return (pts_a[:npt], ran_a[:npt], beam_a[:npt], pscan_a[:npt], off_a[:m + 1].copy(),
+            scan_a[:m].copy(), first_a[:m].copy(), last_a[:m].copy(), prev_a[:m].copy(),
+            next_a[:m].copy())
