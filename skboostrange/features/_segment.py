@@ -229,7 +229,7 @@ def _to_counter_clockwise(X, cw):
     the two jumps trade places and the turning angles change sign (every other
     feature does not depend on the direction of the walk)."""
     if cw.any():
-        X[cw, _JP], X[cw, _JN] = X[cw, _JN], X[cw, _JP].copy()
+        X[cw, _JP], X[cw, _JN] = X[cw, _JN], X[cw, _JP]  # both sides are copies
         X[cw, _MAD] = -X[cw, _MAD]
 
 
