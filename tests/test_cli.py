@@ -9,6 +9,7 @@ import pytest
 
 from skboostrange import (
     LabelledMap,
+    LaserScans,
     PeopleDetector,
     detect_people,
     make_floor_plan,
@@ -71,7 +72,8 @@ def test_detect_parquet_and_csv_agree(demo_bag, tmp_path, capsys):
 def test_detect_on_csv_and_empty_input(tmp_path, capsys):
     scans = make_people_scans(n_scans=12, n_sequences=1, random_state=3)
     path = tmp_path / "scans.csv"
-    write_scan_csv(scans, path)
+    with pytest.warns(UserWarning, match="annotations are not written"):
+        write_scan_csv(scans, path)
     out = tmp_path / "det.csv"
     assert _run(["detect", str(path), "--out", str(out), "--threshold", "0.5"],
                 capsys)[0] == 0
@@ -99,7 +101,9 @@ def test_bad_input_is_one_line_with_exit_code_2(args, match, tmp_path, capsys):
     (tmp_path / "garbage.bag").write_bytes(b"#ROSBAG V2.0\n" + bytes(range(256)) * 4)
     (tmp_path / "notes.txt").write_text("hello")
     (tmp_path / "bad.skops").write_bytes(b"not a model")
-    write_scan_csv(make_people_scans(n_scans=2, n_sequences=1, random_state=0),
+    sim = make_people_scans(n_scans=2, n_sequences=1, random_state=0)
+    write_scan_csv(LaserScans(sim.ranges, sim.angle_min, sim.angle_increment,
+                              range_max=sim.range_max),
                    tmp_path / "scans.csv")
     argv = [a.format(tmp=tmp_path) for a in args]
     code, out, err = _run(argv, capsys)

@@ -94,6 +94,20 @@ def test_csv_round_trip(tmp_path):
     assert [b.n_scans for b in batches] == [2, 1]
 
 
+def test_csv_writer_names_the_per_scan_data_it_leaves_out(tmp_path, recwarn):
+    r = np.ones((2, 4))
+    plain = LaserScans(r, 0.0, 0.1, timestamps=[0.0, 0.1], beam_labels=np.zeros((2, 4)))
+    write_scan_csv(plain, tmp_path / "plain.csv")  # everything it has is written
+    assert not [w for w in recwarn if issubclass(w.category, UserWarning)]
+    rich = LaserScans(r, 0.0, 0.1, poses=[[0, 0, 0], [1, 0, 0]], labels=["room", "corridor"],
+                      annotations=[np.zeros((1, 2)), np.zeros((0, 2))])
+    with pytest.warns(UserWarning, match=r"poses, labels, annotations are not written"):
+        write_scan_csv(rich, tmp_path / "rich.csv")
+    back = read_scan_csv(tmp_path / "rich.csv")
+    np.testing.assert_array_equal(back.ranges, r)
+    assert back.poses is None and back.labels is None
+
+
 def test_csv_single_scan_without_scan_column(tmp_path):
     path = tmp_path / "one.csv"
     path.write_text("# a comment\ntheta,range\n0.0,1.0\n0.01,1.1\n0.02,1.2\n")

@@ -518,7 +518,8 @@ def read_scan_csv(path: str | PathLike[str] | Sequence[str | PathLike[str]], *,
 def write_scan_csv(scans: LaserScans, path: str | PathLike[str]) -> None:
     """Write scans as CSV (``scan,timestamp,theta,range[,label][,intensity]``, one row
     per beam; ``label`` when the scans have beam labels, ``intensity`` when they have
-    intensities).
+    intensities). Per-scan data (``poses``, ``sequence``, ``labels``,
+    ``annotations``) has no column: a ``UserWarning`` names what is left out.
 
     Floats are written with 17 significant digits and labels as integers, so that
     :func:`read_scan_csv` gives the same ranges, timestamps, labels and intensities
@@ -551,6 +552,19 @@ def write_scan_csv(scans: LaserScans, path: str | PathLike[str]) -> None:
     """
     if not isinstance(scans, LaserScans):
         raise TypeError(f"scans must be a LaserScans; got {type(scans).__name__}.")
+    # the format has one row per beam: what the scans carry per scan is not written,
+    # and a reader of the file would not know it was there
+    # (one sequence reads back as one sequence; no annotated point is nothing lost)
+    dropped = [name for name, lost in (
+        ("poses", scans.poses is not None),
+        ("sequence", scans.sequence is not None and len(np.unique(scans.sequence)) > 1),
+        ("labels", scans.labels is not None),
+        ("annotations", scans._ann_points is not None and len(scans._ann_points) > 0))
+        if lost]
+    if dropped:
+        warnings.warn(f"write_scan_csv: {path}: the scans' {', '.join(dropped)} are not "
+                      f"written (the CSV holds per-beam columns only: scan, timestamp, "
+                      f"theta, range, label, intensity).", UserWarning, stacklevel=2)
     S, B = scans.ranges.shape
     meta = dict(angle_min=scans.angle_min, angle_increment=scans.angle_increment,
                 range_min=scans.range_min, range_max=scans.range_max,
