@@ -37,6 +37,19 @@ cdef inline double _norm(double x, double y) noexcept nogil:
     return hypot(x, y)
 
 
+cdef inline void _centroid(const double[:, ::1] pts, Py_ssize_t s, Py_ssize_t e,
+                           double* mx, double* my) noexcept nogil:
+    """Mean of points ``s:e`` (the same sums, in the same order, for the feature and
+    the geometry kernels, so both give the context features the same centroids)."""
+    cdef Py_ssize_t j
+    cdef double sx = 0.0, sy = 0.0
+    for j in range(s, e):
+        sx += pts[j, 0]
+        sy += pts[j, 1]
+    mx[0] = sx / (e - s)
+    my[0] = sy / (e - s)
+
+
 cdef double _select(double* a, Py_ssize_t n, Py_ssize_t k) noexcept nogil:
     """k-th smallest of a[0..n) (quickselect; reorders a so a[:k] <= a[k])."""
     cdef Py_ssize_t lo = 0, hi = n - 1, i, j
@@ -123,13 +136,7 @@ def segment_features_kernel(const double[:, ::1] pts, const double[::1] ranges,
                 e = offsets[i + 1]
                 n = e - s
                 out[i, 0] = n
-                mx = 0.0
-                my = 0.0
-                for j in range(s, e):
-                    mx += pts[j, 0]
-                    my += pts[j, 1]
-                mx /= n
-                my /= n
+                _centroid(pts, s, e, &mx, &my)
                 sxx = 0.0
                 syy = 0.0
                 sxy = 0.0
@@ -271,21 +278,14 @@ def segment_geometry_kernel(const double[:, ::1] pts, const double[::1] ranges,
                             const double[::1] next_range, double[:, ::1] geometry):
     """Fill ``geometry`` (n_segments, 6) as ``segment_features_kernel`` does, alone."""
     cdef Py_ssize_t m = offsets.shape[0] - 1
-    cdef Py_ssize_t i, j, s, e, n
+    cdef Py_ssize_t i, j, s, e
     cdef double mx, my, u, v, w, w_max
     _check_shape("geometry", geometry, m, 6)
     with nogil:
         for i in range(m):
             s = offsets[i]
             e = offsets[i + 1]
-            n = e - s
-            mx = 0.0
-            my = 0.0
-            for j in range(s, e):
-                mx += pts[j, 0]
-                my += pts[j, 1]
-            mx /= n
-            my /= n
+            _centroid(pts, s, e, &mx, &my)
             w_max = 0.0
             for j in range(s, e):
                 u = pts[j, 0] - mx
