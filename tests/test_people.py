@@ -8,6 +8,7 @@ import pytest
 from skboostrange.datasets import LEG_TRACKER_BAGS, load_leg_tracker, make_people_scans
 from skboostrange.experiments import heuristic_people_detector, run_people_experiment
 from skboostrange.features import SEGMENT_FEATURE_NAMES, segment_features
+from skboostrange.ensemble import StumpAdaBoost
 from skboostrange.scans import Segments, label_segments, segment_scans
 
 needs_rosbags = pytest.mark.needs_rosbags  # skipped without rosbags (conftest.py)
@@ -183,3 +184,43 @@ def test_positive_bag_labels_match_annotations(shared_data):
     n_ann = sum(len(a) for a in scans.annotations)
     # nearly every annotated leg cluster is matched by one segment of our segmentation
     assert 0.85 * n_ann <= y.sum() <= n_ann
+
+
+def test_people_simulator_ceiling():
+    from sklearn.dummy import DummyClassifier
+    from sklearn.metrics import average_precision_score
+    from sklearn.model_selection import GroupKFold
+
+    from skboostrange.pretrained import people_simulator_ceiling
+    from skboostrange.pretrained import _train_people as tp
+
+    learners = {"constant": DummyClassifier(strategy="constant", constant=1),
+                "stumps": StumpAdaBoost(n_estimators=10, class_weight="balanced",
+                                        random_state=0)}
+    table = people_simulator_ceiling(["hokuyo_86deg", "sick_180_1deg"], n_scans=40,
+                                     n_sequences=4, n_splits=2, learners=learners,
+                                     random_state=3)
+    assert list(table.index) == ["hokuyo_86deg", "sick_180_1deg", "mean", "worst"]
+    sensors = table.iloc[:2]
+    # a constant score ranks nothing: its average precision is the share of legs
+    assert np.allclose(sensors["constant"], sensors["n_legs"] / sensors["n_segments"])
+    assert table.loc["mean", "stumps"] == pytest.approx(sensors["stumps"].mean())
+    assert table.loc["worst", "stumps"] == pytest.approx(sensors["stumps"].min())
+    # the second sensor recomputed by hand from the same draw
+    rng = np.random.RandomState(3)
+    rng.randint(2**31 - 1)
+    scans = make_people_scans(n_scans=40, n_sequences=4, sensor="sick_180_1deg",
+                              randomize=True, max_people=5,
+                              random_state=rng.randint(2**31 - 1))
+    segs = segment_scans(scans)
+    y = label_segments(segs, beam_labels=scans.beam_labels)
+    X = tp.make_people_model()[0].fit(segs).transform(segs)
+    scores = np.zeros(len(y))
+    for tr, te in GroupKFold(2).split(X, y, scans.sequence[segs.scan_index]):
+        m = StumpAdaBoost(n_estimators=10, class_weight="balanced", random_state=0)
+        scores[te] = m.fit(X[tr], y[tr]).predict_proba(X[te])[:, 1]
+    assert table.loc["sick_180_1deg", "n_segments"] == len(y)
+    assert table.loc["sick_180_1deg", "stumps"] == pytest.approx(
+        average_precision_score(y, scores))
+    with pytest.raises(ValueError, match="sensors: unknown sensor"):
+        people_simulator_ceiling(["velodyne"])

@@ -7,7 +7,8 @@ run arbitrary code.
 
 The validation behind the model cards is public too, so that the experiments and a
 user's own study can rerun it: :func:`people_domains` and
-:func:`validate_people_model` (leave one recording or simulated sensor out), and
+:func:`validate_people_model` (leave one recording or simulated sensor out),
+:func:`people_simulator_ceiling` (what a learner reaches inside one simulated sensor), and
 :func:`classify_carmen` (the front-laser place model along the CARMEN logs).
 """
 
@@ -21,6 +22,7 @@ from skboostrange.pretrained._load import available_pretrained, load_model, load
 _LAZY = {
     "people_domains": "_train_people",
     "validate_people_model": "_train_people",
+    "people_simulator_ceiling": "_train_people",
     "CARMEN_LOGS": "_train_places180",
     "classify_carmen": "_train_places180",
 }

@@ -24,8 +24,8 @@ from skboostrange.features._segment import (CONTEXT_FEATURE_NAMES, SEGMENT_FEATU
 from skboostrange.scans._segments import Segments, label_segments, segment_scans
 
 __all__ = ["PEOPLE_FEATURES", "PEOPLE_CONTEXT", "make_people_model", "people_domains",
-           "people_domain_study", "validate_people_model", "shipped_threshold", "train",
-           "train_from_bags"]
+           "people_domain_study", "people_simulator_ceiling", "validate_people_model",
+           "shipped_threshold", "train", "train_from_bags"]
 
 log = logging.getLogger(__name__)
 
@@ -283,6 +283,89 @@ def people_domain_study(data_home=None, *, candidates=None, n_sim_scans=300, sca
                      rep.loc["worst", "score"], time.perf_counter() - t0)
     table = pd.DataFrame(cols)
     table.insert(0, "n_test", rep["n_test"])
+    return table
+
+
+def people_simulator_ceiling(sensors=None, *, n_scans=3000, n_sequences=120, n_splits=5,
+                             learners=None, random_state=7, verbose=0):
+    """In-domain average precision of each simulated sensor: what a learner can reach.
+
+    Every sensor of ``sensors`` gets one large draw of
+    ``make_people_scans(randomize=True, max_people=5)``; its segments, with the shipped
+    model's features, are scored by grouped cross-validation inside that draw
+    (``GroupKFold`` over the scenes, so a scene is never on both sides). Train and test
+    then share the sensor, its nuisances and the simulator's objects: no transfer is
+    asked of the learner, and the average precision is an upper reference for what a
+    leave-one-domain-out study can show on that sensor with these features.
+
+    Parameters
+    ----------
+    sensors : list of str, default=None
+        Names of ``PEOPLE_SENSORS``; None: all of them.
+    n_scans, n_sequences : int, default=3000, 120
+        Size of every sensor's draw (scans, and scenes they are split over).
+    n_splits : int, default=5
+        Folds of the grouped cross-validation.
+    learners : dict, default=None
+        Name -> unfitted classifier with ``predict_proba``, fitted to the features
+        (not to Segments). None: the shipped boosted stumps and, as a yardstick, a
+        ``HistGradientBoostingClassifier`` with 300 iterations of 31-leaf trees, both
+        with balanced class weights.
+    random_state : int, default=7
+        Seed of the draws (another seed than the shipped model's training scenes).
+    verbose : int, default=0
+        Log every sensor.
+
+    Returns
+    -------
+    table : DataFrame
+        One row per sensor plus ``mean`` and ``worst``: ``n_segments``, ``n_legs`` and
+        one column of average precision per learner.
+    """
+    from sklearn.base import clone
+    from sklearn.ensemble import HistGradientBoostingClassifier
+    from sklearn.metrics import average_precision_score
+    from sklearn.model_selection import GroupKFold
+
+    sensors = list(PEOPLE_SENSORS) if sensors is None else list(sensors)
+    unknown = [s for s in sensors if s not in PEOPLE_SENSORS]
+    if unknown:
+        raise ValueError(f"sensors: unknown sensor(s) {unknown}; expected names of "
+                         f"PEOPLE_SENSORS: {sorted(PEOPLE_SENSORS)}.")
+    if learners is None:
+        learners = {
+            "boosted stumps (shipped)": make_people_model()[-1],
+            "gradient boosting, 31 leaves": HistGradientBoostingClassifier(
+                max_iter=300, class_weight="balanced", random_state=0),
+        }
+    features = make_people_model()[0]
+    rng = np.random.RandomState(random_state)
+    rows = {}
+    for sensor in sensors:
+        t0 = time.perf_counter()
+        scans = make_people_scans(n_scans=n_scans, n_sequences=n_sequences, sensor=sensor,
+                                  randomize=True, max_people=5,
+                                  random_state=rng.randint(2**31 - 1))
+        segs = segment_scans(scans)
+        y = label_segments(segs, beam_labels=scans.beam_labels)
+        X = clone(features).fit(segs).transform(segs)
+        groups = scans.sequence[segs.scan_index]
+        row = {"n_segments": len(y), "n_legs": int(y.sum())}
+        for name, learner in learners.items():
+            scores = np.zeros(len(y))
+            for tr, te in GroupKFold(n_splits).split(X, y, groups):
+                scores[te] = clone(learner).fit(X[tr], y[tr]).predict_proba(X[te])[:, 1]
+            row[name] = average_precision_score(y, scores)
+        rows[sensor] = row
+        if verbose:
+            log.info("%s: %s (%.0f s)", sensor, ", ".join(
+                f"{k} {row[k]:.3f}" for k in learners), time.perf_counter() - t0)
+    table = pd.DataFrame(rows).T
+    table.index.name = "sensor"
+    ap = table[list(learners)]
+    table = table.astype({"n_segments": "float64", "n_legs": "float64"})
+    table.loc["mean"] = [np.nan, np.nan, *ap.mean().to_numpy()]
+    table.loc["worst"] = [np.nan, np.nan, *ap.min().to_numpy()]
     return table
 
 
