@@ -99,7 +99,7 @@ def test_takes_segments_of_any_lidar(model, n_beams, fov, range_max):
     assert d.shape == (len(segs),)
 
 
-@pytest.mark.parametrize("sensor", ["hokuyo_utm30", "sick_180_1deg"])
+@pytest.mark.parametrize("sensor", ["hokuyo_utm30", "sick_180_1deg", "lidar360_05deg"])
 def test_a_lidar_counting_clockwise_gets_the_same_scores(model, sensor):
     sim = make_people_scans(n_scans=10, n_sequences=1, sensor=sensor, random_state=5)
     n_beams = sim.ranges.shape[1]

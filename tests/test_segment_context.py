@@ -51,8 +51,10 @@ def _reference(segs):
         jumps = (r[0] - segs.prev_range[i], r[-1] - segs.next_range[i])
         out[i, 7], out[i, 8] = max(jumps), min(jumps)
         k = same.index(i)
-        if 0 < k < len(same) - 1:
-            a, b = pts[same[k - 1]][-1], pts[same[k + 1]][0]
+        # on a full circle the first and the last segment are neighbours
+        ring = bool(segs.full_circle[i]) and len(same) > 1
+        if ring or 0 < k < len(same) - 1:
+            a, b = pts[same[k - 1]][-1], pts[same[(k + 1) % len(same)]][0]
             n = np.array([-(b - a)[1], (b - a)[0]]) / np.linalg.norm(b - a)
             side = np.sign(n @ (0 - a))  # the sensor's side of the line is positive
             out[i, 4] = np.clip(side * (n @ (c[i] - a)), -2, 2)
@@ -273,3 +275,61 @@ def test_kernels_refuse_outputs_of_the_wrong_shape():
         _context_features(segs, _segment_geometry(segs), out=np.empty((n, 7)))
     with pytest.raises(ValueError, match=r"geometry must have shape \(%d, 6\)" % n):
         _context_features(segs, np.empty((n, 5)))
+
+
+@pytest.mark.parametrize("sensor", ["lidar360_05deg", "lidar360_1deg"])
+def test_full_circle_features_do_not_depend_on_where_the_lidar_starts_counting(sensor):
+    # the same scans with beam 0 moved round the circle: the same points in the
+    # sensor frame, but other segments beside the cut at beam 0 (and another one
+    # across it); every feature of every segment must be the same
+    sim = _sim(12, sensor=sensor, seed=4)
+    n_beams = sim.ranges.shape[1]
+    segs = segment_scans(sim)
+    fe = SegmentFeatures(context=True, beam_order="counter-clockwise")
+    F = fe.fit_transform(segs)
+    for k in (1, n_beams // 3, n_beams // 2 + 7):
+        moved = LaserScans(np.roll(sim.ranges, k, axis=1),
+                           sim.angle_min - k * sim.angle_increment, sim.angle_increment,
+                           range_max=sim.range_max, timestamps=sim.timestamps,
+                           sequence=sim.sequence)
+        msegs = segment_scans(moved)
+        assert msegs.full_circle.all() and len(msegs) == len(segs)
+        key = {(s, f, e): i for i, (s, f, e) in
+               enumerate(zip(msegs.scan_index, msegs.first_beam, msegs.last_beam))}
+        match = [key[(s, (f + k) % n_beams, (e + k) % n_beams)]
+                 for s, f, e in zip(segs.scan_index, segs.first_beam, segs.last_beam)]
+        np.testing.assert_allclose(fe.transform(msegs)[match], F, rtol=1e-9, atol=1e-9)
+
+
+def test_a_partial_scan_has_ends():
+    # the same simulated scans cut to 270 degrees: not a full circle, so the first
+    # and the last segment of every scan keep the "no neighbour" value
+    sim = _sim(6, sensor="lidar360_1deg", seed=5)
+    cut = LaserScans(sim.ranges[:, :270], sim.angle_min, sim.angle_increment,
+                     range_max=sim.range_max, timestamps=sim.timestamps)
+    segs = segment_scans(cut)
+    assert not segs.full_circle.any()
+    F = segment_context_features(segs)
+    col = CONTEXT_FEATURE_NAMES.index("neighbour_line_offset")
+    ends = np.r_[True, segs.scan_index[1:] != segs.scan_index[:-1]]
+    ends |= np.r_[segs.scan_index[1:] != segs.scan_index[:-1], True]
+    assert np.all(F[ends, col] == 2.0)
+    # uncut, the scans' first and last segments have neighbours round the circle
+    whole = segment_scans(sim)
+    ends = np.r_[True, whole.scan_index[1:] != whole.scan_index[:-1]]
+    ends |= np.r_[whole.scan_index[1:] != whole.scan_index[:-1], True]
+    assert np.all(segment_context_features(whole)[ends, col] != 2.0)
+
+
+def test_the_full_circle_flag_survives_joining_other_geometries():
+    a = segment_scans(_sim(4, sensor="lidar360_1deg", seed=6))
+    b = segment_scans(_sim(4, sensor="sick_270_05deg", seed=7))
+    joined = Segments.concatenate([a, b])
+    assert joined.scans is None  # two geometries: nothing but the flag tells them apart
+    np.testing.assert_array_equal(joined.full_circle, np.r_[a.full_circle, b.full_circle])
+    assert a.full_circle.all() and not b.full_circle.any()
+    np.testing.assert_array_equal(segment_context_features(joined),
+                                  np.vstack([segment_context_features(a),
+                                             segment_context_features(b)]))
+    np.testing.assert_array_equal(joined[len(a) - 3:len(a) + 3].full_circle,
+                                  [True] * 3 + [False] * 3)

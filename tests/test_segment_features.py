@@ -425,8 +425,9 @@ def _matching_segments(segs, back, n_beams):
                      zip(segs.scan_index, segs.first_beam, segs.last_beam)])
 
 
-def test_counter_clockwise_order_makes_a_clockwise_scan_give_the_same_features():
-    scans = make_people_scans(n_scans=8, n_sequences=2, random_state=3)
+@pytest.mark.parametrize("sensor", [None, "lidar360_05deg"])
+def test_counter_clockwise_order_makes_a_clockwise_scan_give_the_same_features(sensor):
+    scans = make_people_scans(n_scans=8, n_sequences=2, sensor=sensor, random_state=3)
     back = _stored_clockwise(scans)
     segs, segs_back = segment_scans(scans), segment_scans(back)
     assert len(segs) == len(segs_back) > 20

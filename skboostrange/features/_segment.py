@@ -258,7 +258,10 @@ def segment_context_features(segments: Segments) -> np.ndarray:
     5. ``neighbour_line_offset``: signed distance from ``c`` to the line through the
        last point of the previous segment and the first point of the next one (beam
        order within the scan), positive on the sensor's side, clipped to +-2 m; 2
-       for the first and last segment of a scan (no wrap-around on a full circle).
+       for the first and last segment of a scan. On a scan covering the full circle
+       (``Segments.full_circle``) there is no first or last segment: the segments
+       on either side of beam 0 are each other's neighbours, so the value does not
+       depend on where the lidar starts counting nor on the direction it counts in.
     6. ``pair_jump``: the partner's smaller range jump ``min(jump_prev, jump_next)``
        (clipped to +-2 m; 2 without a partner).
     7. ``n_legs_near``: other leg-like segments within 1 m whose smaller jump is
@@ -325,11 +328,12 @@ def _context_features(segments, geometry, out=None):
              else np.argsort(key, kind="stable").astype(np.int64))
     s_sorted = scan[order]
     starts = np.r_[0, np.flatnonzero(s_sorted[1:] != s_sorted[:-1]) + 1, n].astype(np.int64)
+    wrap = np.ascontiguousarray(segments.full_circle[order[starts[:-1]]], dtype=np.uint8)
     segment_context_kernel(
         np.ascontiguousarray(segments.points, dtype=f64),
         np.ascontiguousarray(segments.offsets, dtype=np.int64),
         np.ascontiguousarray(geometry, dtype=f64),
-        order, starts, _LEG_WIDTH, _NEAR, _LINE_REACH + 0.5, _LEGS_RADIUS, _FRONT_JUMP,
+        order, starts, wrap, _LEG_WIDTH, _NEAR, _LINE_REACH + 0.5, _LEGS_RADIUS, _FRONT_JUMP,
         _LINE_TOL, _LINE_REACH, _CAP_DISTANCE, _CAP_OFFSET, out[:, :7])
     # the kernel fills the first seven columns; the last two are the jumps of the
     # geometry, as the paper's kernel computes them (range of the end beam minus that

@@ -304,6 +304,7 @@ def segment_geometry_kernel(const double[:, ::1] pts, const double[::1] ranges,
 def segment_context_kernel(const double[:, ::1] points, const cnp.int64_t[::1] offsets,
                            const double[:, ::1] geometry,
                            const cnp.int64_t[::1] order, const cnp.int64_t[::1] starts,
+                           const unsigned char[::1] wrap,
                            double leg_width, double near,
                            double pair_radius, double legs_radius, double front_jump,
                            double line_tol, double line_reach, double cap_distance,
@@ -312,7 +313,9 @@ def segment_context_kernel(const double[:, ::1] points, const cnp.int64_t[::1] o
 
     ``geometry`` is the (n_segments, 6) array of ``segment_geometry_kernel`` (or the
     by-product of ``segment_features_kernel``). ``order[starts[g]:starts[g + 1]]``
-    are the segments of scan ``g`` in beam order. Per segment, ``geom`` holds:
+    are the segments of scan ``g`` in beam order; ``wrap[g]`` is 1 when that scan
+    covers the full circle, so that its first and last segment neighbour each other.
+    Per segment, ``geom`` holds:
     centroid x, y, width, chord direction x, y, first point x, y, last point x, y,
     smaller jump (clipped). Columns of ``out`` (it may be columns of a wider array):
     pair_distance, pair_width_ratio, n_near, line_support, neighbour_line_offset,
@@ -325,6 +328,9 @@ def segment_context_kernel(const double[:, ::1] points, const cnp.int64_t[::1] o
     cdef Py_ssize_t g, a, b, i, j, k, p, partner, prv, nxt
     _check_shape("geometry", geometry, n, 6)
     _check_shape("out", out, n, 7)
+    if wrap.shape[0] != starts.shape[0] - 1:
+        raise ValueError(f"wrap must have {starts.shape[0] - 1} entries (one per scan); "
+                         f"got {wrap.shape[0]}.")
     cdef double d, d2, best2, cx, cy, ux, uy, vx, vy, wi, wj, ex, ey, L, sc, so, cnt_line
     cdef double n_near, n_legs
     cdef double near2 = near * near, pair2 = pair_radius * pair_radius
@@ -432,9 +438,19 @@ def segment_context_kernel(const double[:, ::1] points, const cnp.int64_t[::1] o
                     out[i, 6] = n_legs
                     # line through the previous segment's last and the next one's first
                     # point
-                    if a > starts[g] and a + 1 < starts[g + 1]:
+                    # (on a full circle the scan's first and last segment are
+                    # neighbours, so no segment is an end)
+                    prv = -1
+                    nxt = -1
+                    if a > starts[g]:
                         prv = order[a - 1]
+                    elif wrap[g] and starts[g + 1] - starts[g] > 1:
+                        prv = order[starts[g + 1] - 1]
+                    if a + 1 < starts[g + 1]:
                         nxt = order[a + 1]
+                    elif wrap[g] and starts[g + 1] - starts[g] > 1:
+                        nxt = order[starts[g]]
+                    if prv >= 0 and nxt >= 0:
                         ex = geom[nxt, 5] - geom[prv, 7]
                         ey = geom[nxt, 6] - geom[prv, 8]
                         L = hypot(ex, ey)

@@ -80,6 +80,10 @@ class Segments:
         Time since the previous scan (NaN when unknown).
     scans : LaserScans, default=None
         The scans the segments came from (kept as a reference, not copied).
+    full_circle : ndarray of bool of shape (n_segments,), default=None
+        Whether each segment's scan covers the full circle (its last beam neighbours
+        its first); None: False for all. Kept per segment so that it survives
+        indexing and joining scans of different geometries.
 
     Attributes
     ----------
@@ -106,14 +110,15 @@ class Segments:
     """
 
     _per_segment = ("scan_index", "first_beam", "last_beam", "prev_range", "next_range",
-                    "dt")
+                    "dt", "full_circle")
     _per_point = ("points", "ranges", "beams", "prev_scan_ranges")
 
     def __init__(self, points: np.ndarray, offsets: np.ndarray, scan_index: np.ndarray,
                  first_beam: np.ndarray, last_beam: np.ndarray, ranges: np.ndarray,
                  beams: np.ndarray, prev_scan_ranges: np.ndarray,
                  prev_range: np.ndarray, next_range: np.ndarray, dt: np.ndarray,
-                 scans: LaserScans | None = None) -> None:
+                 scans: LaserScans | None = None,
+                 full_circle: np.ndarray | None = None) -> None:
         self.points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
         self.offsets = np.asarray(offsets, dtype=np.int64)
         if (self.offsets.ndim != 1 or len(self.offsets) < 1 or self.offsets[0] != 0
@@ -124,6 +129,8 @@ class Segments:
                 f"at n_points={len(self.points)}."
             )
         n_seg = len(self.offsets) - 1
+        full_circle = (np.zeros(n_seg, dtype=bool) if full_circle is None
+                       else np.asarray(full_circle, dtype=bool))
         for name in self._per_segment:
             value = np.asarray(locals()[name])
             if value.shape != (n_seg,):
@@ -410,6 +417,7 @@ def segment_scans(scans: LaserScans, *, jump_distance: float = 0.15,
         next_range=next_range,
         dt=dt_scan[seg_scan],
         scans=scans,
+        full_circle=np.full(len(seg_scan), full, dtype=bool),
     )
 
 

@@ -151,4 +151,5 @@ def segment_scans_numpy(scans, *, jump_distance=0.15, max_gap_beams=3, min_point
     return Segments(points=points, offsets=offsets, scan_index=seg_scan,
                     first_beam=first_beam, last_beam=last_beam, ranges=ranges, beams=beams,
                     prev_scan_ranges=prev_scan_ranges, prev_range=prev_range,
-                    next_range=next_range, dt=dt_scan[seg_scan], scans=scans)
+                    next_range=next_range, dt=dt_scan[seg_scan], scans=scans,
+                    full_circle=np.full(len(seg_scan), full, dtype=bool))
