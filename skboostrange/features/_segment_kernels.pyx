@@ -342,6 +342,7 @@ def segment_context_kernel(const double[:, ::1] points, const cnp.int64_t[::1] o
     cdef Py_ssize_t[::1] legs = np.empty(max(n, 1), dtype=np.intp)
     cdef Py_ssize_t n_leglike
     cdef double jp, jn
+    cdef bint ring
     if rad == NULL:
         raise MemoryError()
     try:
@@ -372,6 +373,9 @@ def segment_context_kernel(const double[:, ::1] points, const cnp.int64_t[::1] o
                     geom[i, 9] = -cap_offset
                 rad[i] = geometry[i, G_REACH]
             for g in range(starts.shape[0] - 1):
+                # on a full circle the scan's first and last segment are neighbours,
+                # so no segment is an end
+                ring = wrap[g] and starts[g + 1] - starts[g] > 1
                 # partners and n_legs_near look at the leg-like segments only: a list
                 # of them spares the loop over all segments a branch on the width
                 n_leglike = 0
@@ -438,17 +442,15 @@ def segment_context_kernel(const double[:, ::1] points, const cnp.int64_t[::1] o
                     out[i, 6] = n_legs
                     # line through the previous segment's last and the next one's first
                     # point
-                    # (on a full circle the scan's first and last segment are
-                    # neighbours, so no segment is an end)
                     prv = -1
                     nxt = -1
                     if a > starts[g]:
                         prv = order[a - 1]
-                    elif wrap[g] and starts[g + 1] - starts[g] > 1:
+                    elif ring:
                         prv = order[starts[g + 1] - 1]
                     if a + 1 < starts[g + 1]:
                         nxt = order[a + 1]
-                    elif wrap[g] and starts[g + 1] - starts[g] > 1:
+                    elif ring:
                         nxt = order[starts[g]]
                     if prv >= 0 and nxt >= 0:
                         ex = geom[nxt, 5] - geom[prv, 7]
