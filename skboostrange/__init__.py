@@ -26,6 +26,7 @@ from skboostrange.datasets import (
 )
 from skboostrange.ensemble import (
     AdaBoostM2,
+    GentleTreeBoost,
     SequentialDecisionList,
     StumpAdaBoost,
     ViolaJonesBoost,
@@ -52,6 +53,7 @@ __version__ = "0.1.0"
 __all__ = [
     # estimators
     "StumpAdaBoost",
+    "GentleTreeBoost",
     "ViolaJonesBoost",
     "SequentialDecisionList",
     "AdaBoostM2",

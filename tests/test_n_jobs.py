@@ -7,11 +7,17 @@ from joblib import cpu_count, parallel_config
 from sklearn.datasets import make_classification
 from sklearn.utils._param_validation import InvalidParameterError
 
-from skboostrange import AdaBoostM2, SequentialDecisionList, StumpAdaBoost, ViolaJonesBoost
+from skboostrange import (
+    AdaBoostM2,
+    GentleTreeBoost,
+    SequentialDecisionList,
+    StumpAdaBoost,
+    ViolaJonesBoost,
+)
 from skboostrange._stumps import StumpSearch
 from skboostrange.ensemble._base import effective_n_threads
 
-BOOSTING = [StumpAdaBoost, ViolaJonesBoost, AdaBoostM2]
+BOOSTING = [StumpAdaBoost, ViolaJonesBoost, AdaBoostM2, GentleTreeBoost]
 ALL = BOOSTING + [SequentialDecisionList]
 
 
@@ -72,7 +78,8 @@ def test_n_jobs_sets_the_kernel_threads_and_not_the_model(cls, kernel_threads):
     assert kernel_threads == [min(2, cpu_count())]
     reference = fits[1].decision_function(X)
     for clf in [*fits.values(), in_context]:
-        np.testing.assert_array_equal(clf.stump_features_, fits[1].stump_features_)
+        fitted = "tree_features_" if cls is GentleTreeBoost else "stump_features_"
+        np.testing.assert_array_equal(getattr(clf, fitted), getattr(fits[1], fitted))
         np.testing.assert_array_equal(clf.decision_function(X), reference)
 
 

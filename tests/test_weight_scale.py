@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from sklearn.datasets import load_breast_cancer, load_wine
 
-from skboostrange import AdaBoostM2, StumpAdaBoost, ViolaJonesBoost
+from skboostrange import AdaBoostM2, GentleTreeBoost, StumpAdaBoost, ViolaJonesBoost
 
 BINARY = [
     StumpAdaBoost(50),
@@ -15,6 +15,7 @@ BINARY = [
     StumpAdaBoost(50, splitter="hist", class_weight="balanced"),
     ViolaJonesBoost(50),
     AdaBoostM2(30),
+    GentleTreeBoost(30, learning_rate=0.5, class_weight="balanced"),
 ]
 MULTI = [StumpAdaBoost(30), AdaBoostM2(30)]
 

@@ -3,6 +3,7 @@
 from skboostrange.ensemble._stump_adaboost import StumpAdaBoost
 from skboostrange.ensemble._adaboost_m2 import AdaBoostM2
 from skboostrange.ensemble._decision_list import SequentialDecisionList
+from skboostrange.ensemble._gentle_trees import GentleTreeBoost
 from skboostrange.ensemble._importance import contribution_ratio
 from skboostrange.ensemble._viola_jones import ViolaJonesBoost
 
@@ -10,6 +11,7 @@ __all__ = [
     "StumpAdaBoost",
     "AdaBoostM2",
     "SequentialDecisionList",
+    "GentleTreeBoost",
     "ViolaJonesBoost",
     "contribution_ratio",
 ]

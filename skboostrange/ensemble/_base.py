@@ -349,7 +349,7 @@ class BaseStumpBoosting(DocLinkMixin, ClassifierMixin, BaseEstimator,
         """The fit skeleton; ``search``: a StumpSearch prepared on these rows, reused
         when it fits this fit exactly (exact splitter, same weighted rows, no
         validation split, no warm start)."""
-        warm = bool(getattr(self, "warm_start", False)) and hasattr(self, "stump_features_")
+        warm = bool(getattr(self, "warm_start", False)) and hasattr(self, "n_estimators_")
         X, y = validate_data(
             self, X, y, reset=not warm, dtype=np.float64, ensure_all_finite="allow-nan",
             order="C",
@@ -484,8 +484,7 @@ class BaseStumpBoosting(DocLinkMixin, ClassifierMixin, BaseEstimator,
             if verbose and (t % every == 0 or record["last"]):
                 train_err = np.average(self._index_from(F_tr) != ytr, weights=swtr)
                 print(
-                    f"[{name}] round {t}/{self.n_estimators}: "
-                    f"stump error {record['eps']:.4f}, alpha {record['alpha']:.4f}, "
+                    f"[{name}] round {t}/{self.n_estimators}: {self._round_summary(record)}, "
                     f"training error {train_err:.4f}, {time.perf_counter() - start:.2f} s"
                 )
             if record["last"]:
@@ -500,6 +499,10 @@ class BaseStumpBoosting(DocLinkMixin, ClassifierMixin, BaseEstimator,
             self.train_score_ = np.asarray(train_scores)
             self.validation_score_ = np.asarray(val_scores)
 
+    def _round_summary(self, record):
+        """The part of a progress line that describes one round's weak learner."""
+        return f"stump error {record['eps']:.4f}, alpha {record['alpha']:.4f}"
+
     def _stack(self, records):
         """The records as per-round arrays, attribute name -> array."""
         return {
@@ -511,7 +514,7 @@ class BaseStumpBoosting(DocLinkMixin, ClassifierMixin, BaseEstimator,
     def _append(self, records):
         for attr, new in self._stack(records).items():
             setattr(self, attr, np.concatenate([getattr(self, attr), new]))
-        self.n_estimators_ = self.stump_features_.shape[0]
+        self.n_estimators_ = getattr(self, self._fields()[0][0]).shape[0]
         self._kernel_cache = None
         self._kernel_cache = self._kernel  # built in fit: predict leaves __dict__ alone
 

@@ -1,0 +1,160 @@
+"""Weighted least-squares regression trees of a fixed depth, grown on a StumpSearch.
+
+The weak learner of Gentle AdaBoost with trees: a tree of depth ``D`` fitted to
+y in {-1, +1} by weighted least squares, stored complete in heap order (split nodes
+``0 .. 2**D - 2``, the children of node ``h`` are ``2h + 1`` and ``2h + 2``; leaves
+``0 .. 2**D - 1`` below them). A node that does not split has feature -1 and sends
+every row left, so its right subtree is never reached and its left subtree repeats
+it. Each level is searched in one compiled pass per feature
+(:func:`skboostrange._stumps._trees.tree_level_exact`).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from skboostrange._stumps import _trees
+from skboostrange._stumps._search import best_index
+
+__all__ = ["RegressionTree", "grow_gentle_tree", "trees_decision", "trees_leaves"]
+
+
+@dataclass
+class RegressionTree:
+    """One fitted tree.
+
+    Attributes
+    ----------
+    features, thresholds, nan_right : ndarray of shape (2**depth - 1,)
+        The split nodes in heap order (feature -1: no split, every row goes left).
+    values : ndarray of shape (2**depth,)
+        The weighted mean of y in {-1, +1} of every leaf's training rows (0 for a leaf
+        no row reaches).
+    gains : ndarray of shape (2**depth - 1,)
+        The decrease of the weighted squared error at every split node (0 for none).
+    leaf_of_row : ndarray of shape (n_samples,)
+        The leaf of every training row (0 for rows without sample weight).
+    """
+
+    features: np.ndarray
+    thresholds: np.ndarray
+    nan_right: np.ndarray
+    values: np.ndarray
+    gains: np.ndarray
+    leaf_of_row: np.ndarray
+
+
+def _node_loss(pos, neg):
+    tot = pos + neg
+    return np.divide(4.0 * np.maximum(pos * neg, 0.0), tot, out=np.zeros_like(tot),
+                     where=tot > 0)
+
+
+def grow_gentle_tree(search, w, y01, max_depth, min_samples_leaf):
+    """The weighted least-squares tree of depth ``max_depth`` for weights ``w``.
+
+    Parameters
+    ----------
+    search : StumpSearch
+        Exact splitter; rows without sample weight in it are outside the tree.
+    w : ndarray of shape (n_samples,)
+        Nonnegative boosting weights (their scale does not matter).
+    y01 : ndarray of shape (n_samples,)
+        Classes in {0, 1} (y = -1 and y = +1).
+    max_depth : int
+        At least 1 (a depth-1 tree is a stump).
+    min_samples_leaf : int
+        The fewest training rows on either side of a split.
+
+    Returns
+    -------
+    RegressionTree
+
+    Notes
+    -----
+    A node splits where the best split lowers its weighted squared error by more than
+    the search's tolerance ``rtol * sum(w)``; among splits within that tolerance of
+    each other, the lowest feature wins, and within a feature the lowest threshold.
+    Thresholds are midpoints between consecutive distinct values of the node's rows.
+    """
+    if search.splitter != "exact":
+        raise ValueError("regression trees need the exact splitter.")
+    n = search.n_samples
+    X = search.X
+    active = search.active
+    w = np.asarray(w, dtype=np.float64)
+    wpos = np.where(y01 == 1, w, 0.0)
+    w2 = np.column_stack([wpos, w - wpos])
+    tol = search.rtol * float(w[active].sum())
+    n_inner = 2**max_depth - 1
+    features = np.full(n_inner, -1, dtype=np.intp)
+    thresholds = np.full(n_inner, np.nan)
+    nan_right = np.zeros(n_inner, dtype=bool)
+    gains = np.zeros(n_inner)
+    node = np.full(n, -1, dtype=np.int32)
+    node[active] = 0
+    na = node[active]
+    d = search.n_features
+    for level in range(max_depth):
+        m = 2**level
+        tot = np.column_stack([
+            np.bincount(na, weights=w2[active, 0], minlength=m),
+            np.bincount(na, weights=w2[active, 1], minlength=m),
+            np.bincount(na, minlength=m).astype(np.float64),
+        ])
+        loss = np.empty((d, m))
+        thr = np.empty((d, m))
+        nr = np.empty((d, m), dtype=np.uint8)
+        if search._order.shape[1] >= 2:
+            _trees.tree_level_exact(search._xs, search._order, search._n_valid, node, w2,
+                                    tot, float(min_samples_leaf), tol, search.n_threads,
+                                    loss, thr, nr)
+        else:
+            loss.fill(np.inf)
+        own = _node_loss(tot[:, 0], tot[:, 1])
+        lf = np.full(m, -1, dtype=np.intp)
+        lt = np.full(m, np.nan)
+        lr = np.zeros(m, dtype=bool)
+        for k in range(m):
+            j = best_index(-loss[:, k], tol)
+            if j < 0 or not loss[j, k] < own[k] - tol:
+                continue
+            h = m - 1 + k
+            lf[k], lt[k], lr[k] = j, thr[j, k], bool(nr[j, k])
+            features[h], thresholds[h], nan_right[h] = lf[k], lt[k], lr[k]
+            gains[h] = own[k] - loss[j, k]
+        # every row moves to its child: 2k, or 2k + 1 when it goes right
+        fj = lf[na]
+        split = fj >= 0
+        right = np.zeros(na.shape[0], dtype=bool)
+        x = X[active[split], fj[split]]
+        ks = na[split]
+        right[split] = (x > lt[ks]) | (np.isnan(x) & lr[ks])
+        na = (2 * na + right).astype(np.int32)
+        node[active] = na
+    L = 2**max_depth
+    pos = np.bincount(na, weights=w2[active, 0], minlength=L)
+    neg = np.bincount(na, weights=w2[active, 1], minlength=L)
+    tot = pos + neg
+    values = np.divide(pos - neg, tot, out=np.zeros(L), where=tot > 0)
+    leaf = np.zeros(n, dtype=np.intp)
+    leaf[active] = na
+    return RegressionTree(features, thresholds, nan_right, values, gains, leaf)
+
+
+def trees_decision(X, features, thresholds, nan_right, values, n_threads=1):
+    """Summed leaf values of trees stored as (T, 2**depth - 1) and (T, 2**depth)."""
+    return _trees.trees_decision(
+        X, np.ascontiguousarray(features, dtype=np.intp),
+        np.ascontiguousarray(thresholds, dtype=np.float64),
+        np.ascontiguousarray(nan_right, dtype=np.uint8),
+        np.ascontiguousarray(values, dtype=np.float64), n_threads)
+
+
+def trees_leaves(X, features, thresholds, nan_right, n_threads=1):
+    """(n, T) leaf index of every row in every tree."""
+    features = np.ascontiguousarray(features, dtype=np.intp)
+    depth = int(np.log2(features.shape[1] + 1))
+    return _trees.trees_leaves(
+        X, features, np.ascontiguousarray(thresholds, dtype=np.float64),
+        np.ascontiguousarray(nan_right, dtype=np.uint8), depth, n_threads)

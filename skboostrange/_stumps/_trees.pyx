@@ -1,0 +1,218 @@
+# Small regression trees for Gentle AdaBoost: a level-wise split search on the
+# presorted layout of the exact stump search, and prediction with complete trees.
+#
+# Growing a tree one level at a time, every node of the level is searched in the same
+# pass over a feature's presorted rows: a row adds its class weights to the running
+# sums of its own node only, and a threshold of a node lies between two consecutive
+# values of that node's rows. So a level costs one pass per feature whatever the
+# number of nodes, and the thresholds are the midpoints of the node's own values (not
+# of the whole training set's, as masking the weights of a stump search would give).
+#
+# The criterion of a side is Gentle AdaBoost's weighted squared error of y in
+# {-1, +1} about the side's weighted mean, 4 W+ W- / (W+ + W-), as in the stump
+# search. Each feature is handled by one thread from start to end, so the result does
+# not depend on the number of threads.
+
+from cython.parallel cimport prange
+from libc.math cimport INFINITY, NAN
+from libc.stdint cimport int32_t, uint8_t
+
+import numpy as np
+
+ctypedef Py_ssize_t intp
+
+#: The smallest normal double: the floor of a side's total weight (an empty side
+#: scores 0 / tiny = 0).
+cdef double TINY = 2.2250738585072014e-308
+
+cdef enum:
+    # doubles of per-node work space per feature: NaN (W+, W-, count), left running
+    # (W+, W-, count), the last value seen
+    WORK = 7
+
+
+cdef inline double _midpoint(double a, double b) noexcept nogil:
+    # A threshold strictly between a < b such that a <= thr < b holds in floating point.
+    cdef double m = a + (b - a) * 0.5
+    if m >= b:
+        m = a
+    return m
+
+
+cdef inline double _sq(double p, double n) noexcept nogil:
+    # One side's weighted squared error; sums that round to about -1e-17 count as 0.
+    cdef double x = p * n, t = p + n
+    if not x > 0.0:
+        x = 0.0
+    if not t > TINY:
+        t = TINY
+    return (x * 4.0) / t
+
+
+cdef inline void _candidate(const double* b, const double* tot, double x,
+                            double min_leaf, double tol, double* loss, double* thr,
+                            uint8_t* nan_right) noexcept nogil:
+    # The split of a node between its last value seen b[6] and x: left running sums
+    # b[3:6], NaN sums b[0:3], node totals tot[0:3] (W+, W-, count). Kept when it beats
+    # the node's best so far by more than tol (so among near-ties the lowest threshold
+    # stays). The NaN rows go to the side with the strictly lower criterion (left on a
+    # tie); a side with fewer than min_leaf rows rules its option out.
+    cdef double nap = b[0], nan_ = b[1], nac = b[2]
+    cdef double lp = b[3], ln = b[4], lc = b[5]
+    cdef double rp = tot[0] - nap - lp, rn = tot[1] - nan_ - ln
+    cdef double rc = tot[2] - nac - lc
+    cdef double best = INFINITY, c
+    cdef uint8_t side = 0
+    if lc + nac >= min_leaf and rc >= min_leaf:
+        best = _sq(lp + nap, ln + nan_) + _sq(rp, rn)
+    if nac > 0.0 and lc >= min_leaf and rc + nac >= min_leaf:
+        c = _sq(lp, ln) + _sq(rp + nap, rn + nan_)
+        if c < best:
+            best = c
+            side = 1
+    if best < loss[0] - tol:
+        loss[0] = best
+        thr[0] = _midpoint(b[6], x)
+        if nac > 0.0:
+            nan_right[0] = side
+        else:
+            # no NaN row here: unseen NaN goes to the heavier side, as in the stumps
+            nan_right[0] = (rp + rn) > (lp + ln)
+
+
+cdef void _level_feature(intp j, const double[:, ::1] xs, const int32_t[:, ::1] order,
+                         const int32_t[::1] n_valid, const int32_t[::1] node,
+                         const double[:, ::1] w2, const double[:, ::1] node_tot,
+                         double min_leaf, double tol, double[:, ::1] loss,
+                         double[:, ::1] thr, uint8_t[:, ::1] nan_right,
+                         double[:, ::1] work) noexcept nogil:
+    cdef intp m = node_tot.shape[0], na = xs.shape[1], p, r, k, q
+    cdef double* b
+    cdef double x
+    for k in range(m):
+        b = &work[j, WORK * k]
+        for q in range(WORK - 1):
+            b[q] = 0.0
+        b[WORK - 1] = NAN
+        loss[j, k] = INFINITY
+        thr[j, k] = NAN
+        nan_right[j, k] = 0
+    # NaN sorts last: the node's NaN sums first, since every split needs them
+    for p in range(n_valid[j], na):
+        r = order[j, p]
+        k = node[r]
+        if k < 0:
+            continue
+        b = &work[j, WORK * k]
+        b[0] += w2[r, 0]
+        b[1] += w2[r, 1]
+        b[2] += 1.0
+    for p in range(n_valid[j]):
+        r = order[j, p]
+        k = node[r]
+        if k < 0:
+            continue
+        b = &work[j, WORK * k]
+        x = xs[j, p]
+        if b[5] > 0.0 and x > b[6]:
+            _candidate(b, &node_tot[k, 0], x, min_leaf, tol, &loss[j, k], &thr[j, k],
+                       &nan_right[j, k])
+        b[3] += w2[r, 0]
+        b[4] += w2[r, 1]
+        b[5] += 1.0
+        b[6] = x
+
+
+def tree_level_exact(const double[:, ::1] xs, const int32_t[:, ::1] order,
+                     const int32_t[::1] n_valid, const int32_t[::1] node,
+                     const double[:, ::1] w2, const double[:, ::1] node_tot,
+                     double min_leaf, double tol, int n_threads, double[:, ::1] loss,
+                     double[:, ::1] thr, uint8_t[:, ::1] nan_right):
+    """Best split per (feature, node) of one tree level.
+
+    ``xs``, ``order``, ``n_valid``: the presorted layout of a ``StumpSearch``; ``node``:
+    the node (0 .. m-1) of every row of X, -1 for rows outside the tree; ``w2``: the
+    rows' (W+, W-); ``node_tot``: per node (W+, W-, rows). Writes ``loss``, ``thr`` and
+    ``nan_right`` of shape (n_features, m): +inf, NaN and 0 where no split leaves
+    ``min_leaf`` rows on each side.
+    """
+    cdef intp d = xs.shape[0], m = node_tot.shape[0], j
+    cdef double[:, ::1] work = np.empty((d, WORK * max(m, 1)))
+    if n_threads <= 1 or d == 1:
+        with nogil:
+            for j in range(d):
+                _level_feature(j, xs, order, n_valid, node, w2, node_tot, min_leaf, tol,
+                               loss, thr, nan_right, work)
+    else:
+        for j in prange(d, nogil=True, num_threads=n_threads, schedule="dynamic"):
+            _level_feature(j, xs, order, n_valid, node, w2, node_tot, min_leaf, tol,
+                           loss, thr, nan_right, work)
+
+
+cdef inline bint _goes_right(double x, double t, uint8_t nan_r) noexcept nogil:
+    return (x > t) | ((x != x) & (nan_r != 0))
+
+
+cdef inline intp _leaf(const double[:, :] X, intp i, const intp* f, const double* th,
+                       const uint8_t* nr, intp depth) noexcept nogil:
+    # The leaf (0 .. 2**depth - 1) of row i in a complete tree stored in heap order
+    # (children of node h: 2h + 1 and 2h + 2); a node with feature -1 sends every row
+    # left.
+    cdef intp h = 0, level, j
+    for level in range(depth):
+        j = f[h]
+        if j < 0:
+            h = 2 * h + 1
+        else:
+            h = 2 * h + 1 + _goes_right(X[i, j], th[h], nr[h])
+    return h - ((1 << depth) - 1)
+
+
+cdef inline double _row_score(const double[:, :] X, intp i, const intp[:, ::1] f,
+                              const double[:, ::1] th, const uint8_t[:, ::1] nr,
+                              const double[:, ::1] values, intp depth) noexcept nogil:
+    cdef intp t
+    cdef double s = 0.0
+    for t in range(f.shape[0]):
+        s += values[t, _leaf(X, i, &f[t, 0], &th[t, 0], &nr[t, 0], depth)]
+    return s
+
+
+def trees_decision(const double[:, :] X, const intp[:, ::1] features,
+                   const double[:, ::1] thresholds, const uint8_t[:, ::1] nan_right,
+                   const double[:, ::1] values, int n_threads=1):
+    """Sum over the trees of the leaf value of every row: (n,).
+
+    ``features``, ``thresholds``, ``nan_right``: (T, 2**depth - 1) split nodes in heap
+    order; ``values``: (T, 2**depth) leaf values.
+    """
+    cdef intp n = X.shape[0], i, depth = 0
+    while (1 << depth) < values.shape[1]:
+        depth += 1
+    out_arr = np.zeros(n, dtype=np.float64)
+    cdef double[::1] out = out_arr
+    if features.shape[0] == 0:
+        return out_arr
+    if n_threads <= 1 or n < 256:
+        with nogil:
+            for i in range(n):
+                out[i] = _row_score(X, i, features, thresholds, nan_right, values, depth)
+    else:
+        for i in prange(n, nogil=True, num_threads=n_threads, schedule="static"):
+            out[i] = _row_score(X, i, features, thresholds, nan_right, values, depth)
+    return out_arr
+
+
+def trees_leaves(const double[:, :] X, const intp[:, ::1] features,
+                 const double[:, ::1] thresholds, const uint8_t[:, ::1] nan_right,
+                 intp depth, int n_threads=1):
+    """(n, T) int32: the leaf of every row in every tree."""
+    cdef intp n = X.shape[0], T = features.shape[0], i, t
+    out_arr = np.zeros((n, T), dtype=np.int32)
+    cdef int32_t[:, ::1] out = out_arr
+    for i in prange(n, nogil=True, num_threads=n_threads if n >= 256 else 1,
+                    schedule="static"):
+        for t in range(T):
+            out[i, t] = _leaf(X, i, &features[t, 0], &thresholds[t, 0], &nan_right[t, 0],
+                              depth)
+    return out_arr

@@ -1,0 +1,334 @@
+"""Gentle AdaBoost with small regression trees as weak learners."""
+
+from __future__ import annotations
+
+from numbers import Integral, Real
+from types import SimpleNamespace
+
+import numpy as np
+from scipy.special import expit
+from sklearn.utils._param_validation import Interval, StrOptions
+from sklearn.utils.validation import check_is_fitted
+
+from skboostrange._stumps._tree import grow_gentle_tree, trees_decision, trees_leaves
+from skboostrange.ensemble._base import (
+    _THREADED_ROWS,
+    N_JOBS_CONSTRAINT,
+    BaseStumpBoosting,
+    effective_n_threads,
+    normalised_weights,
+    validate_predict_input,
+)
+
+__all__ = ["GentleTreeBoost"]
+
+#: The largest learning rate (as for StumpAdaBoost): margins stay finite.
+MAX_LEARNING_RATE = 1e6
+
+#: The deepest tree: 2**12 leaves per round is already far beyond a weak learner, and
+#: a complete tree's arrays grow as 2**max_depth.
+MAX_DEPTH = 12
+
+#: A tree whose leaf values are all below this leaves the weights unchanged.
+_NO_PROGRESS = 1e-12
+
+
+class GentleTreeBoost(BaseStumpBoosting):
+    """Gentle AdaBoost with regression trees of a fixed depth (two classes).
+
+    Each round fits a regression tree of depth ``max_depth`` to ``y`` in {-1, +1} by
+    weighted least squares on the current boosting weights: every split minimises the
+    summed weighted squared error ``sum_sides 4 W+ W- / (W+ + W-)`` of its two sides,
+    every leaf outputs its weighted mean ``c = (W+ - W-) / (W+ + W-)``, and the samples
+    are re-weighted by ``exp(-y learning_rate c(x))`` (Friedman, Hastie & Tibshirani
+    2000, Algorithm 4, with trees as in their Sec. 7; the ``GENTLE`` boosting of
+    OpenCV's ``ml::Boost`` with ``max_depth > 1``). With ``max_depth=1`` it is
+    ``StumpAdaBoost(algorithm="gentle")`` up to ties and the minimum leaf size.
+
+    A tree looks at up to ``max_depth`` features together, so it learns interactions
+    (a leg is narrow *and* round *and* near) that a sum of stumps cannot express. The
+    trees are grown level by level in a compiled kernel over features sorted once per
+    fit: a level of any number of nodes costs one pass per feature, as a stump does.
+    The fitted trees are stored complete, as a few flat arrays.
+
+    Read more in the :ref:`User Guide <estimators>`.
+
+    Parameters
+    ----------
+    n_estimators : int, default=100
+        The maximum number of boosting rounds. Boosting stops earlier when a tree
+        classifies the weighted training set perfectly (kept), when every leaf value is
+        below ``1e-12`` (the weights would not change; discarded unless it is the
+        first), or by early stopping.
+    max_depth : int, default=3
+        The depth of every tree, 1 (stumps) to 12; a tree has up to
+        ``2**max_depth`` leaves.
+    min_samples_leaf : int, default=20
+        The fewest training samples on either side of a split (counted, not weighted:
+        a sample of any weight counts once), which keeps the leaf values from chasing a
+        few heavy samples; the default is that of
+        :class:`~sklearn.ensemble.HistGradientBoostingClassifier`. A node with no such
+        split stays a leaf.
+    learning_rate : float in (0, 1e6], default=1.0
+        Shrinks every tree's outputs (Friedman et al.'s plain Gentle AdaBoost is 1;
+        smaller values with more rounds usually generalise better).
+    class_weight : dict, "balanced" or None, default=None
+        Weights multiplying ``sample_weight`` per class, as in scikit-learn.
+    warm_start : bool, default=False
+        Reuse the fitted trees and add rounds up to ``n_estimators``; the boosting
+        weights are recomputed from the fitted trees. ``max_depth`` must not change.
+    early_stopping : bool, default=False
+        Hold out ``validation_fraction`` of the training data (stratified) and stop when
+        the validation score (negative log-loss of :meth:`predict_proba`) has not
+        improved by more than ``tol`` in ``n_iter_no_change`` rounds. All fitted rounds
+        are kept.
+    validation_fraction : int or float, default=0.1
+        Size of the validation split (a fraction, or a number of samples).
+    n_iter_no_change : int, default=10
+        Rounds without improvement before early stopping.
+    tol : float, default=1e-7
+        The improvement early stopping asks for.
+    n_jobs : int, default=None
+        OpenMP threads of the compiled kernels (the split search, threaded over
+        features, and predictions on 4096 rows or more). ``None`` means 1 unless a
+        ``joblib.parallel_config`` context sets ``n_jobs``; ``-1`` means every available
+        core. The fitted model does not depend on it.
+    random_state : int, RandomState instance or None, default=None
+        Used only for the validation split of early stopping.
+    verbose : int, default=0
+        ``1``: a progress line every tenth of the rounds; ``2``: every round.
+
+    Attributes
+    ----------
+    classes_ : ndarray of shape (2,)
+        The class labels; ``y = +1`` means ``classes_[1]``.
+    n_classes_ : int
+        2.
+    n_features_in_ : int
+        Number of features seen during fit.
+    feature_names_in_ : ndarray of shape (`n_features_in_`,)
+        Feature names, when ``X`` had string column names.
+    n_estimators_ : int
+        Number of rounds actually fitted.
+    tree_features_ : ndarray of shape (`n_estimators_`, 2**max_depth - 1), dtype intp
+        The feature of every split node, in heap order (the children of node ``h`` are
+        ``2h + 1`` and ``2h + 2``); ``-1`` where a node does not split and sends every
+        sample left.
+    tree_thresholds_ : ndarray of shape (`n_estimators_`, 2**max_depth - 1)
+        A sample goes right when ``x[feature] > threshold``.
+    tree_missing_right_ : ndarray of shape (`n_estimators_`, 2**max_depth - 1), dtype bool
+        Whether NaN goes right: learned where the node's training samples had missing
+        values of that feature, otherwise the side that carried more weight.
+    tree_values_ : ndarray of shape (`n_estimators_`, 2**max_depth)
+        Every leaf's output ``learning_rate * c``, left to right; its contribution to
+        :meth:`decision_function`.
+    tree_gains_ : ndarray of shape (`n_estimators_`, 2**max_depth - 1)
+        The decrease of the weighted squared error (on the round's weights, which sum
+        to 1) at every split node, times the learning rate; 0 where a node does not
+        split.
+    estimator_errors_ : ndarray of shape (`n_estimators_`,)
+        The weighted training error of the sign of each tree's outputs.
+    feature_importances_ : ndarray of shape (`n_features_in_`,)
+        Each feature's share of the summed ``tree_gains_``: the contribution ratio of
+        Stein et al. carried over from stumps to trees, with a split's error decrease
+        in place of a stump's vote weight (sums to 1 unless no tree splits).
+    train_score_, validation_score_ : ndarray of shape (`n_estimators_` + 1,)
+        With early stopping: negative log-loss on the training and validation parts,
+        before the first round and after each round.
+
+    See Also
+    --------
+    StumpAdaBoost : Discrete, Real and Gentle AdaBoost with stumps.
+    sklearn.ensemble.GradientBoostingClassifier : Gradient boosting of trees.
+
+    Notes
+    -----
+    ``decision_function`` is ``f(x) = sum_t learning_rate c_t(x)``, an estimate of half
+    the log-odds (Friedman et al., Sec. 4), so ``predict_proba`` is
+    ``1 / (1 + exp(-2 f))``, as for the Gentle stumps of :class:`StumpAdaBoost`.
+
+    Ties are broken deterministically, independently of the order of the samples and
+    of the thread count: a split must lower its node's error by more than ``1e-10``
+    times the total weight; among splits within that tolerance the lowest feature
+    wins, then the lowest threshold. Thresholds are midpoints between consecutive
+    distinct values of the node's own training samples. Rows with zero
+    ``sample_weight`` take no part in the fit.
+
+    References
+    ----------
+    .. [1] J. Friedman, T. Hastie and R. Tibshirani, "Additive logistic regression: a
+       statistical view of boosting", Annals of Statistics 28, 2000.
+
+    Examples
+    --------
+    >>> from sklearn.datasets import make_classification
+    >>> from skboostrange import GentleTreeBoost
+    >>> X, y = make_classification(n_samples=300, random_state=0)
+    >>> clf = GentleTreeBoost(n_estimators=30, max_depth=2, learning_rate=0.5).fit(X, y)
+    >>> clf.tree_values_.shape
+    (30, 4)
+    >>> bool(clf.score(X, y) > 0.9)
+    True
+    """
+
+    _parameter_constraints = {
+        "n_estimators": [Interval(Integral, 1, None, closed="left")],
+        "max_depth": [Interval(Integral, 1, MAX_DEPTH, closed="both")],
+        "min_samples_leaf": [Interval(Integral, 1, None, closed="left")],
+        "learning_rate": [Interval(Real, 0, MAX_LEARNING_RATE, closed="right")],
+        "class_weight": [dict, StrOptions({"balanced"}), None],
+        "warm_start": ["boolean"],
+        "early_stopping": ["boolean"],
+        "validation_fraction": [
+            Interval(Real, 0, 1, closed="neither"),
+            Interval(Integral, 1, None, closed="left"),
+        ],
+        "n_iter_no_change": [Interval(Integral, 1, None, closed="left")],
+        "tol": [Interval(Real, 0, None, closed="left")],
+        "n_jobs": N_JOBS_CONSTRAINT,
+        "random_state": ["random_state"],
+        "verbose": ["verbose"],
+    }
+
+    #: The trees grow on the exact (sorted) search only.
+    splitter = "exact"
+    max_bins = 255
+
+    def __init__(self, n_estimators: int = 100, *, max_depth: int = 3,
+                 min_samples_leaf: int = 20, learning_rate: float = 1.0,
+                 class_weight=None, warm_start: bool = False,
+                 early_stopping: bool = False, validation_fraction: float = 0.1,
+                 n_iter_no_change: int = 10, tol: float = 1e-7,
+                 n_jobs: int | None = None, random_state=None, verbose: int = 0) -> None:
+        self.n_estimators = n_estimators
+        self.max_depth = max_depth
+        self.min_samples_leaf = min_samples_leaf
+        self.learning_rate = learning_rate
+        self.class_weight = class_weight
+        self.warm_start = warm_start
+        self.early_stopping = early_stopping
+        self.validation_fraction = validation_fraction
+        self.n_iter_no_change = n_iter_no_change
+        self.tol = tol
+        self.n_jobs = n_jobs
+        self.random_state = random_state
+        self.verbose = verbose
+
+    def _binary_only_hint(self):
+        return ("GentleTreeBoost boosts two classes: use a SequentialDecisionList of "
+                "GentleTreeBoost classifiers, AdaBoostM2 or StumpAdaBoost for more.")
+
+    def _depth(self):
+        # the depth of the fitted trees (a warm start keeps it)
+        return getattr(self, "_fitted_depth", self.max_depth)
+
+    def _init_state(self):
+        self._fitted_depth = self.max_depth
+        super()._init_state()
+
+    def _fields(self):
+        inner = 2 ** self._depth() - 1
+        return [
+            ("tree_features_", "features", np.intp, (inner,)),
+            ("tree_thresholds_", "thresholds", np.float64, (inner,)),
+            ("tree_missing_right_", "missing_right", bool, (inner,)),
+            ("tree_values_", "values", np.float64, (inner + 1,)),
+            ("tree_gains_", "gains", np.float64, (inner,)),
+            ("estimator_errors_", "eps", np.float64, ()),
+        ]
+
+    def _begin_boosting(self, X, y_enc, sample_weight, search, start=0):
+        if start and self._depth() != self.max_depth:
+            raise ValueError(
+                f"warm_start=True cannot change max_depth from {self._depth()} to "
+                f"{self.max_depth}; fit a new estimator instead.")
+        yy = 2.0 * y_enc - 1.0
+        log_w = -yy * self._raw_scores(X)[:, 0] if start else np.zeros(X.shape[0])
+        return SimpleNamespace(search=search, y=y_enc, yy=yy, sw=sample_weight,
+                               active=sample_weight > 0, log_w=log_w)
+
+    def _boost_round(self, t, s):
+        w = normalised_weights(s.log_w, s.sw, s.active)
+        tree = grow_gentle_tree(s.search, w, s.y, self.max_depth, self.min_samples_leaf)
+        stalled = np.abs(tree.values).max() <= _NO_PROGRESS
+        if stalled and t > 0:
+            return None
+        out = self.learning_rate * tree.values
+        h = out[tree.leaf_of_row]
+        eps = float(w[(h > 0) != (s.y == 1)].sum())
+        s.log_w = s.log_w - s.yy * h
+        return {"features": tree.features, "thresholds": tree.thresholds,
+                "missing_right": tree.nan_right, "values": out,
+                "gains": self.learning_rate * tree.gains, "eps": eps,
+                "last": eps <= 0.0 or stalled}
+
+    def _round_summary(self, record):
+        splits = int((np.asarray(record["features"]) >= 0).sum())
+        return f"tree error {record['eps']:.4f}, {splits} splits"
+
+    # ---------------------------------------------------------------- scores
+    def _kernel_stumps(self, f):
+        return (f["tree_features_"], f["tree_thresholds_"], f["tree_missing_right_"],
+                f["tree_values_"])
+
+    def _kernel_scores(self, X, trees):
+        features, thresholds, nan_right, values = trees
+        n_threads = effective_n_threads(self.n_jobs) if X.shape[0] >= _THREADED_ROWS else 1
+        return trees_decision(X, features, thresholds, nan_right, values,
+                              n_threads=n_threads)[:, None]
+
+    def _staged_raw_scores(self, X):
+        X = validate_predict_input(self, X)
+        features, thresholds, nan_right, values = self._kernel
+        leaves = trees_leaves(X, features, thresholds, nan_right)
+        F = np.zeros((X.shape[0], 1))
+        for t in range(self.n_estimators_):
+            F[:, 0] += values[t, leaves[:, t]]
+            yield F
+
+    def __sklearn_is_fitted__(self):
+        return hasattr(self, "tree_features_") and hasattr(self, "tree_values_")
+
+    def _decision_from(self, F):
+        return F[:, 0]
+
+    def _index_from(self, F):
+        return (F[:, 0] > 0).astype(np.intp)
+
+    def _proba_from(self, F):
+        p1 = expit(2.0 * F[:, 0])
+        return np.column_stack([1.0 - p1, p1])
+
+    def _log_proba_from(self, F):
+        f = 2.0 * F[:, 0]
+        return np.column_stack([-np.logaddexp(0.0, f), -np.logaddexp(0.0, -f)])
+
+    @property
+    def feature_importances_(self):
+        """Each feature's share of the summed error decrease of the trees' splits.
+
+        Sums to 1 unless no tree splits (then all zeros).
+        """
+        check_is_fitted(self)
+        used = self.tree_features_ >= 0
+        out = np.bincount(self.tree_features_[used], weights=self.tree_gains_[used],
+                          minlength=self.n_features_in_)
+        total = out.sum()
+        return out / total if total > 0 else out
+
+    def apply(self, X):
+        """The leaf of every sample in every tree.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Input samples; NaN marks a missing value.
+
+        Returns
+        -------
+        leaves : ndarray of shape (n_samples, n_estimators_)
+            Leaf indices, 0 to ``2**max_depth - 1`` from left to right.
+        """
+        X = validate_predict_input(self, X)
+        features, thresholds, nan_right, _ = self._kernel
+        return trees_leaves(X, features, thresholds, nan_right).astype(np.intp)

@@ -1,0 +1,167 @@
+"""GentleTreeBoost against scikit-learn's regression trees, stumps and invariances."""
+
+import numpy as np
+import pytest
+from sklearn.datasets import load_breast_cancer, make_classification
+from sklearn.tree import DecisionTreeRegressor
+
+from skboostrange import GentleTreeBoost, StumpAdaBoost, SequentialDecisionList
+from skboostrange._stumps import StumpSearch
+from skboostrange._stumps._tree import grow_gentle_tree, trees_decision
+
+
+def _data(n=1500, d=6, seed=0, nan=0.0):
+    rng = np.random.default_rng(seed)
+    X = rng.normal(size=(n, d))
+    y = (X[:, 0] + X[:, 1] * X[:, 2] + 0.5 * rng.normal(size=n) > 0).astype(int)
+    if nan:
+        X[rng.random(X.shape) < nan] = np.nan
+    return X, y, rng
+
+
+@pytest.mark.parametrize("depth", [1, 2, 3, 4])
+@pytest.mark.parametrize("leaf", [1, 25])
+def test_one_tree_is_sklearns_weighted_least_squares_tree(depth, leaf):
+    # continuous features: no tie between splits, so both greedy searches agree
+    X, y, rng = _data(seed=depth)
+    w = rng.uniform(0.1, 2.0, size=len(y))
+    tree = grow_gentle_tree(StumpSearch(X, np.ones(len(y))), w, y, depth, leaf)
+    ref = DecisionTreeRegressor(max_depth=depth, min_samples_leaf=leaf,
+                                random_state=0).fit(X, 2.0 * y - 1, sample_weight=w)
+    np.testing.assert_allclose(tree.values[tree.leaf_of_row], ref.predict(X), atol=1e-12)
+    X_new = rng.normal(size=(800, X.shape[1])) * 1.5
+    mine = trees_decision(X_new, tree.features[None], tree.thresholds[None],
+                          tree.nan_right[None], tree.values[None])
+    np.testing.assert_allclose(mine, ref.predict(X_new), atol=1e-12)
+    # the error decrease of the splits adds up to the tree's total decrease
+    yy = 2.0 * y - 1
+    sse = lambda pred: float(np.sum(w * (yy - pred) ** 2))  # noqa: E731
+    total = sse(np.average(yy, weights=w))
+    assert tree.gains.sum() == pytest.approx(total - sse(ref.predict(X)), rel=1e-9)
+    counts = np.bincount(tree.leaf_of_row, minlength=2**depth)
+    assert counts[counts > 0].min() >= leaf
+
+
+def test_missing_values_follow_sklearn():
+    # sklearn's trees send NaN to the side of the lower error, as ours do
+    X, y, rng = _data(n=2000, seed=5, nan=0.15)
+    w = rng.uniform(0.5, 1.5, size=len(y))
+    tree = grow_gentle_tree(StumpSearch(X, np.ones(len(y))), w, y, 3, 10)
+    ref = DecisionTreeRegressor(max_depth=3, min_samples_leaf=10,
+                                random_state=0).fit(X, 2.0 * y - 1, sample_weight=w)
+    np.testing.assert_allclose(tree.values[tree.leaf_of_row], ref.predict(X), atol=1e-12)
+    assert np.isnan(X[:, tree.features[0]]).any()
+
+
+def _reference_boost(X, y, w, n, depth, lr, leaf):
+    # Friedman et al.'s Algorithm 4 with sklearn's trees
+    yy = 2.0 * y - 1
+    w = w / w.sum()
+    trees = []
+    for _ in range(n):
+        h = DecisionTreeRegressor(max_depth=depth, min_samples_leaf=leaf, random_state=0)
+        h.fit(X, yy, sample_weight=w / w.sum())
+        w = w * np.exp(-yy * lr * h.predict(X))
+        trees.append(h)
+    return lambda Z: sum(lr * h.predict(Z) for h in trees)
+
+
+def test_boosting_is_gentle_adaboost_with_sklearn_trees():
+    X, y, rng = _data(n=1200, seed=3)
+    w = rng.uniform(0.2, 1.0, size=len(y))
+    clf = GentleTreeBoost(12, max_depth=3, learning_rate=0.4, min_samples_leaf=15)
+    clf.fit(X, y, sample_weight=w)
+    ref = _reference_boost(X, y, w, 12, 3, 0.4, 15)
+    X_new = rng.normal(size=(500, X.shape[1]))
+    np.testing.assert_allclose(clf.decision_function(X_new), ref(X_new), atol=1e-9)
+    p = clf.predict_proba(X_new)[:, 1]
+    np.testing.assert_allclose(p, 1 / (1 + np.exp(-2 * ref(X_new))), atol=1e-9)
+
+
+def test_depth_one_is_gentle_stump_adaboost():
+    X, y = load_breast_cancer(return_X_y=True)
+    trees = GentleTreeBoost(25, max_depth=1, min_samples_leaf=1, learning_rate=0.7)
+    stumps = StumpAdaBoost(25, algorithm="gentle", learning_rate=0.7)
+    trees.fit(X, y)
+    stumps.fit(X, y)
+    np.testing.assert_array_equal(trees.tree_features_[:, 0], stumps.stump_features_)
+    np.testing.assert_allclose(trees.decision_function(X), stumps.decision_function(X),
+                               atol=1e-10)
+
+
+def test_staged_apply_and_importances_agree_with_the_model():
+    X, y, _ = _data(n=800, d=5, seed=1, nan=0.05)
+    clf = GentleTreeBoost(15, max_depth=2, learning_rate=0.5).fit(X, y)
+    staged = list(clf.staged_decision_function(X))
+    assert len(staged) == clf.n_estimators_
+    np.testing.assert_allclose(staged[-1], clf.decision_function(X), atol=1e-12)
+    leaves = clf.apply(X)
+    by_hand = clf.tree_values_[np.arange(clf.n_estimators_), leaves].sum(axis=1)
+    np.testing.assert_allclose(by_hand, clf.decision_function(X), atol=1e-12)
+    imp = clf.feature_importances_
+    assert imp.sum() == pytest.approx(1.0)
+    gains = np.bincount(clf.tree_features_[clf.tree_features_ >= 0],
+                        weights=clf.tree_gains_[clf.tree_features_ >= 0], minlength=5)
+    np.testing.assert_allclose(imp, gains / gains.sum())
+    # x3, x4 are noise, x0 .. x2 make y
+    assert imp[:3].sum() > 0.8
+
+
+def test_invariances_rows_order_zero_weights_and_threads():
+    X, y, rng = _data(n=12000, d=25, seed=2)  # over the threading threshold
+    clf = GentleTreeBoost(8, max_depth=3, learning_rate=0.5, n_jobs=1).fit(X, y)
+    ref = clf.decision_function(X)
+    two = GentleTreeBoost(8, max_depth=3, learning_rate=0.5, n_jobs=2).fit(X, y)
+    np.testing.assert_array_equal(two.decision_function(X), ref)
+    perm = rng.permutation(len(y))
+    shuffled = GentleTreeBoost(8, max_depth=3, learning_rate=0.5).fit(X[perm], y[perm])
+    np.testing.assert_allclose(shuffled.decision_function(X), ref, atol=1e-10)
+    # a zero weight is the same as leaving the row out
+    w = np.ones(len(y))
+    w[::3] = 0
+    zero = GentleTreeBoost(8, max_depth=3, learning_rate=0.5).fit(X, y, sample_weight=w)
+    kept = GentleTreeBoost(8, max_depth=3, learning_rate=0.5).fit(X[w > 0], y[w > 0])
+    np.testing.assert_allclose(zero.decision_function(X), kept.decision_function(X),
+                               atol=1e-10)
+
+
+def test_warm_start_continues_the_same_fit():
+    X, y, _ = _data(n=600, seed=4)
+    full = GentleTreeBoost(20, learning_rate=0.5).fit(X, y)
+    warm = GentleTreeBoost(8, learning_rate=0.5, warm_start=True).fit(X, y)
+    warm.set_params(n_estimators=20).fit(X, y)
+    assert warm.n_estimators_ == 20
+    np.testing.assert_allclose(warm.decision_function(X), full.decision_function(X),
+                               atol=1e-10)
+    with pytest.raises(ValueError, match="max_depth"):
+        warm.set_params(n_estimators=25, max_depth=2).fit(X, y)
+    # a fresh fit with another depth starts over
+    refit = GentleTreeBoost(5, max_depth=2).fit(X, y)
+    refit.set_params(max_depth=4).fit(X, y)
+    assert refit.tree_values_.shape == (5, 16)
+
+
+def test_a_separable_problem_stops_on_the_perfect_tree():
+    X = np.arange(40.0)[:, None]
+    y = (X[:, 0] >= 20).astype(int)
+    clf = GentleTreeBoost(50, min_samples_leaf=1).fit(X, y)
+    assert clf.n_estimators_ == 1
+    assert clf.score(X, y) == 1.0
+
+
+def test_errors_name_the_parameter():
+    X, y, _ = _data(n=100)
+    with pytest.raises(ValueError, match="max_depth"):
+        GentleTreeBoost(max_depth=13).fit(X, y)
+    with pytest.raises(ValueError, match="min_samples_leaf"):
+        GentleTreeBoost(min_samples_leaf=0).fit(X, y)
+    with pytest.raises(ValueError, match="two classes"):
+        GentleTreeBoost().fit(X, np.arange(100) % 3)
+
+
+def test_in_a_decision_list():
+    X, y = make_classification(n_samples=600, n_classes=3, n_informative=4,
+                               random_state=0)
+    lst = SequentialDecisionList(GentleTreeBoost(10, max_depth=2, learning_rate=0.5),
+                                 cv=2).fit(X, y)
+    assert lst.score(X, y) > 0.8
