@@ -16,7 +16,8 @@ import numpy as np
 from skboostrange._stumps import _trees
 from skboostrange._stumps._search import best_index
 
-__all__ = ["RegressionTree", "grow_gentle_tree", "trees_decision", "trees_leaves"]
+__all__ = ["RegressionTree", "grow_gentle_tree", "kernel_trees", "trees_decision",
+           "trees_leaves"]
 
 
 @dataclass
@@ -142,19 +143,29 @@ def grow_gentle_tree(search, w, y01, max_depth, min_samples_leaf):
     return RegressionTree(features, thresholds, nan_right, values, gains, leaf)
 
 
+def kernel_trees(features, thresholds, nan_right, values):
+    """The fitted arrays as the compiled predictor takes them.
+
+    A node that does not split (feature -1) becomes "feature 0 > +inf, NaN left":
+    every row still goes left, and the predictor needs no branch for it.
+    """
+    features = np.asarray(features)
+    none = features < 0
+    return (np.ascontiguousarray(np.where(none, 0, features), dtype=np.intp),
+            np.ascontiguousarray(np.where(none, np.inf, thresholds), dtype=np.float64),
+            np.ascontiguousarray(np.where(none, False, nan_right), dtype=np.uint8),
+            np.ascontiguousarray(values, dtype=np.float64))
+
+
 def trees_decision(X, features, thresholds, nan_right, values, n_threads=1):
     """Summed leaf values of trees stored as (T, 2**depth - 1) and (T, 2**depth)."""
-    return _trees.trees_decision(
-        X, np.ascontiguousarray(features, dtype=np.intp),
-        np.ascontiguousarray(thresholds, dtype=np.float64),
-        np.ascontiguousarray(nan_right, dtype=np.uint8),
-        np.ascontiguousarray(values, dtype=np.float64), n_threads)
+    return _trees.trees_decision(np.ascontiguousarray(X, dtype=np.float64),
+                                 *kernel_trees(features, thresholds, nan_right, values),
+                                 n_threads)
 
 
 def trees_leaves(X, features, thresholds, nan_right, n_threads=1):
     """(n, T) leaf index of every row in every tree."""
-    features = np.ascontiguousarray(features, dtype=np.intp)
-    depth = int(np.log2(features.shape[1] + 1))
-    return _trees.trees_leaves(
-        X, features, np.ascontiguousarray(thresholds, dtype=np.float64),
-        np.ascontiguousarray(nan_right, dtype=np.uint8), depth, n_threads)
+    f, th, nr, _ = kernel_trees(features, thresholds, nan_right, np.zeros((0, 0)))
+    depth = int(np.log2(f.shape[1] + 1))
+    return _trees.trees_leaves(X, f, th, nr, depth, n_threads)

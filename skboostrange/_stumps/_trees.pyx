@@ -168,38 +168,77 @@ cdef inline intp _leaf(const double[:, :] X, intp i, const intp* f, const double
     return h - ((1 << depth) - 1)
 
 
-cdef inline double _row_score(const double[:, :] X, intp i, const intp[:, ::1] f,
-                              const double[:, ::1] th, const uint8_t[:, ::1] nr,
-                              const double[:, ::1] values, intp depth) noexcept nogil:
-    cdef intp t
-    cdef double s = 0.0
+cdef enum:
+    # rows whose walks through a tree are interleaved
+    LANES = 8
+
+
+cdef inline void _scores_lanes(const double[:, ::1] X, intp i, const intp[:, ::1] f,
+                               const double[:, ::1] th, const uint8_t[:, ::1] nr,
+                               const double[:, ::1] values, intp depth, intp n_rows,
+                               double* out) noexcept nogil:
+    # The scores of rows i .. i + n_rows - 1 (n_rows <= LANES) into out[0 .. n_rows - 1].
+    # Every split node has a feature here (see trees_decision), so a level is one
+    # branch-free step per row; the walks of the rows are independent, so the loads of
+    # one do not wait for those of another (a short block repeats its first row).
+    cdef intp t, level, q, inner = (1 << depth) - 1
+    cdef intp h[LANES]
+    cdef const double* x[LANES]
+    cdef double s[LANES]
+    cdef const intp* ft
+    cdef const double* tt
+    cdef const uint8_t* nt
+    cdef const double* vt
+    for q in range(LANES):
+        x[q] = &X[i + (q if q < n_rows else 0), 0]
+        s[q] = 0.0
     for t in range(f.shape[0]):
-        s += values[t, _leaf(X, i, &f[t, 0], &th[t, 0], &nr[t, 0], depth)]
-    return s
+        ft = &f[t, 0]
+        tt = &th[t, 0]
+        nt = &nr[t, 0]
+        vt = &values[t, 0]
+        for q in range(LANES):
+            h[q] = 0
+        for level in range(depth):
+            for q in range(LANES):
+                h[q] = 2 * h[q] + 1 + _goes_right(x[q][ft[h[q]]], tt[h[q]], nt[h[q]])
+        for q in range(LANES):
+            s[q] += vt[h[q] - inner]
+    for q in range(n_rows):
+        out[q] = s[q]
 
 
-def trees_decision(const double[:, :] X, const intp[:, ::1] features,
+def trees_decision(const double[:, ::1] X, const intp[:, ::1] features,
                    const double[:, ::1] thresholds, const uint8_t[:, ::1] nan_right,
                    const double[:, ::1] values, int n_threads=1):
     """Sum over the trees of the leaf value of every row: (n,).
 
     ``features``, ``thresholds``, ``nan_right``: (T, 2**depth - 1) split nodes in heap
-    order; ``values``: (T, 2**depth) leaf values.
+    order, prepared by ``_tree.kernel_trees`` (every node has a feature ``>= 0``: a
+    node that does not split is "feature 0 > +inf, NaN left", so every row goes left
+    without a branch); ``values``: (T, 2**depth) leaf values. Each row's sum is built
+    from 0 in tree order, whatever the threads.
     """
-    cdef intp n = X.shape[0], i, depth = 0
+    cdef intp n = X.shape[0], b, depth = 0
     while (1 << depth) < values.shape[1]:
         depth += 1
     out_arr = np.zeros(n, dtype=np.float64)
     cdef double[::1] out = out_arr
-    if features.shape[0] == 0:
+    if features.shape[0] == 0 or n == 0:
         return out_arr
+    cdef const intp[:, ::1] f = features
+    cdef const double[:, ::1] th = thresholds
+    cdef const uint8_t[:, ::1] nr = nan_right
+    cdef intp nb = (n + LANES - 1) // LANES
     if n_threads <= 1 or n < 256:
         with nogil:
-            for i in range(n):
-                out[i] = _row_score(X, i, features, thresholds, nan_right, values, depth)
+            for b in range(nb):
+                _scores_lanes(X, LANES * b, f, th, nr, values, depth,
+                              min(LANES, n - LANES * b), &out[LANES * b])
     else:
-        for i in prange(n, nogil=True, num_threads=n_threads, schedule="static"):
-            out[i] = _row_score(X, i, features, thresholds, nan_right, values, depth)
+        for b in prange(nb, nogil=True, num_threads=n_threads, schedule="static"):
+            _scores_lanes(X, LANES * b, f, th, nr, values, depth,
+                          min(LANES, n - LANES * b), &out[LANES * b])
     return out_arr
 
 

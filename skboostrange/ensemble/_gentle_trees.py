@@ -10,7 +10,8 @@ from scipy.special import expit
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted
 
-from skboostrange._stumps._tree import grow_gentle_tree, trees_decision, trees_leaves
+from skboostrange._stumps import _trees
+from skboostrange._stumps._tree import grow_gentle_tree, kernel_trees, trees_leaves
 from skboostrange.ensemble._base import (
     _THREADED_ROWS,
     N_JOBS_CONSTRAINT,
@@ -268,19 +269,17 @@ class GentleTreeBoost(BaseStumpBoosting):
 
     # ---------------------------------------------------------------- scores
     def _kernel_stumps(self, f):
-        return (f["tree_features_"], f["tree_thresholds_"], f["tree_missing_right_"],
-                f["tree_values_"])
+        # the trees as the compiled predictor takes them (see kernel_trees)
+        return kernel_trees(f["tree_features_"], f["tree_thresholds_"],
+                            f["tree_missing_right_"], f["tree_values_"])
 
     def _kernel_scores(self, X, trees):
-        features, thresholds, nan_right, values = trees
         n_threads = effective_n_threads(self.n_jobs) if X.shape[0] >= _THREADED_ROWS else 1
-        return trees_decision(X, features, thresholds, nan_right, values,
-                              n_threads=n_threads)[:, None]
+        return _trees.trees_decision(np.ascontiguousarray(X), *trees, n_threads)[:, None]
 
     def _staged_raw_scores(self, X):
-        X = validate_predict_input(self, X)
-        features, thresholds, nan_right, values = self._kernel
-        leaves = trees_leaves(X, features, thresholds, nan_right)
+        values = self.tree_values_
+        leaves = self.apply(X)  # validates X
         F = np.zeros((X.shape[0], 1))
         for t in range(self.n_estimators_):
             F[:, 0] += values[t, leaves[:, t]]
@@ -330,5 +329,5 @@ class GentleTreeBoost(BaseStumpBoosting):
             Leaf indices, 0 to ``2**max_depth - 1`` from left to right.
         """
         X = validate_predict_input(self, X)
-        features, thresholds, nan_right, _ = self._kernel
-        return trees_leaves(X, features, thresholds, nan_right).astype(np.intp)
+        return trees_leaves(X, self.tree_features_, self.tree_thresholds_,
+                            self.tree_missing_right_).astype(np.intp)
