@@ -54,6 +54,10 @@ def test_model_is_the_documented_pipeline(model):
     own = list(tp.PEOPLE_FEATURES) + (list(CONTEXT_FEATURE_NAMES) if tp.PEOPLE_CONTEXT else [])
     assert RECORD["features"] == own
     assert model[-1].n_estimators == RECORD["n_estimators"]
+    assert type(model[-1]).__name__ == RECORD["learner"]
+    assert {k: model[-1].get_params()[k] for k in RECORD["learner_params"]} == \
+        RECORD["learner_params"]
+    assert isinstance(model[-1], type(tp.make_people_model()[-1]))
     assert list(model.classes_) == [0, 1]
 
 
@@ -113,11 +117,11 @@ def test_a_lidar_counting_clockwise_gets_the_same_scores(model, sensor):
     F, F_back = model[0].transform(a), model[0].transform(b)[match]
     np.testing.assert_allclose(F_back, F, rtol=1e-9, atol=1e-9)
     # the points of the two copies differ by rounding, which may move a feature that
-    # sits on a stump's threshold to its other side: every other segment has the
+    # sits on a split's threshold to its other side: every other segment has the
     # very same score
     boost = model[-1]
-    used = boost.stump_features_ >= 0
-    f, t = boost.stump_features_[used], boost.stump_thresholds_[used]
+    used = boost.tree_features_ >= 0
+    f, t = boost.tree_features_[used], boost.tree_thresholds_[used]
     flipped = np.any((F[:, f] > t) != (F_back[:, f] > t), axis=1)
     assert flipped.mean() < 0.05
     p, p_back = model.predict_proba(a)[:, 1], model.predict_proba(b)[match, 1]

@@ -18,7 +18,7 @@ from sklearn.pipeline import Pipeline
 from skboostrange.datasets._base import get_data_home
 from skboostrange.datasets._people import (PEOPLE_SENSORS, load_leg_tracker,
                                            make_people_scans)
-from skboostrange.ensemble import StumpAdaBoost
+from skboostrange.ensemble import GentleTreeBoost, StumpAdaBoost
 from skboostrange.features._segment import (CONTEXT_FEATURE_NAMES, SEGMENT_FEATURE_NAMES,
                                             SegmentFeatures)
 from skboostrange.scans._segments import Segments, label_segments, segment_scans
@@ -52,6 +52,15 @@ LABEL_RADIUS = 0.1
 #: range alone; that band lifts the held-out average precision (see the model card).
 FAR_BEARING, NEGATIVE_MAX_RANGE = np.radians(30.0), 5.0
 
+#: The shipped learner, chosen by leave-one-domain-out validation (see the model card):
+#: Gentle AdaBoost with depth-3 regression trees beats boosted stumps by more than a
+#: simulator redraw moves either, on the mean and on the worst domain. A tree combines
+#: up to three features (narrow *and* round *and* near), which a sum of stumps cannot.
+PEOPLE_LEARNER = "trees"
+#: Its settings: shrinkage 0.3 over 150 rounds, and at least 20 segments per leaf so
+#: that no leaf follows a handful of heavily weighted segments.
+TREE_PARAMS = {"max_depth": 3, "learning_rate": 0.3, "min_samples_leaf": 20}
+
 SEED = 0
 
 
@@ -64,8 +73,8 @@ def shipped_threshold():
     return float(rec["threshold"])
 
 
-def make_people_model(features=None, n_estimators=150, context=None):
-    """The detector pipeline: segment features then boosted stumps.
+def make_people_model(features=None, n_estimators=150, context=None, learner=None):
+    """The detector pipeline: segment features then boosting.
 
     Parameters
     ----------
@@ -75,21 +84,33 @@ def make_people_model(features=None, n_estimators=150, context=None):
         Boosting rounds.
     context : bool, default=None
         Append the context features; None: ``PEOPLE_CONTEXT``.
+    learner : {"trees", "stumps"}, default=None
+        ``"trees"``: ``GentleTreeBoost(**TREE_PARAMS)``; ``"stumps"``: discrete
+        ``StumpAdaBoost`` (the shipped learner before trees); None:
+        ``PEOPLE_LEARNER``.
 
     Returns
     -------
     model : Pipeline
-        ``SegmentFeatures`` followed by ``StumpAdaBoost(class_weight="balanced")``.
+        ``SegmentFeatures`` followed by the booster, ``class_weight="balanced"``.
     """
     feats = list(PEOPLE_FEATURES if features is None else features)
     context = PEOPLE_CONTEXT if context is None else bool(context)
+    learner = PEOPLE_LEARNER if learner is None else learner
+    if learner == "trees":
+        boost = GentleTreeBoost(n_estimators=n_estimators, class_weight="balanced",
+                                random_state=SEED, **TREE_PARAMS)
+    elif learner == "stumps":
+        boost = StumpAdaBoost(n_estimators=n_estimators, class_weight="balanced",
+                              random_state=SEED)
+    else:
+        raise ValueError(f"learner must be 'trees' or 'stumps', got {learner!r}.")
     return Pipeline([
         # any lidar: a scan stored clockwise gets the features of the same scan
         # stored counter-clockwise (all training scans count counter-clockwise)
         ("features", SegmentFeatures(features=feats, context=context,
                                      beam_order="counter-clockwise")),
-        ("boost", StumpAdaBoost(n_estimators=n_estimators, class_weight="balanced",
-                                random_state=SEED)),
+        ("boost", boost),
     ])
 
 
@@ -334,7 +355,8 @@ def people_simulator_ceiling(sensors=None, *, n_scans=3000, n_sequences=120, n_s
                          f"PEOPLE_SENSORS: {sorted(PEOPLE_SENSORS)}.")
     if learners is None:
         learners = {
-            "boosted stumps (shipped)": make_people_model()[-1],
+            "boosted stumps": make_people_model(learner="stumps")[-1],
+            "Gentle AdaBoost, depth-3 trees (shipped)": make_people_model()[-1],
             "gradient boosting, 31 leaves": HistGradientBoostingClassifier(
                 max_iter=300, class_weight="balanced", random_state=0),
         }
@@ -416,7 +438,7 @@ def subset_figures(model, threshold, data_home=None):
 
 
 def validate_people_model(samples, *, features=None, n_estimators=None,
-                          sim_share=None, verbose=0):
+                          sim_share=None, learner=None, verbose=0):
     """Leave-one-domain-out table of one configuration and its detection threshold.
 
     Every testable domain is held out in turn (see :func:`people_domains`); the
@@ -431,8 +453,9 @@ def validate_people_model(samples, *, features=None, n_estimators=None,
     ----------
     samples : tuple
         The output of :func:`people_domains`.
-    features, n_estimators, sim_share
-        The configuration; None: the shipped model's.
+    features, n_estimators, sim_share, learner
+        The configuration (``learner``: see :func:`make_people_model`); None: the
+        shipped model's.
     verbose : int, default=0
         Log progress.
 
@@ -455,7 +478,7 @@ def validate_people_model(samples, *, features=None, n_estimators=None,
     used = ~_context_only(domains)
     w = np.zeros(len(y))
     w[used] = domain_weights(y[used], domains[used], sim_share)
-    model = make_people_model(features, n_estimators)
+    model = make_people_model(features, n_estimators, learner=learner)
     X = model[0].fit(segs).transform(segs)
     scores = {}
     for d in testable:
@@ -541,6 +564,9 @@ def train(out_dir, *, data_home=None, verbose=0):
     record = {
         "features": [str(f) for f in model[0].get_feature_names_out()],
         "n_estimators": N_ESTIMATORS,
+        "learner": type(model[-1]).__name__,
+        "learner_params": {k: v for k, v in model[-1].get_params().items()
+                           if k in TREE_PARAMS},
         "sim_share": SIM_SHARE,
         "n_sim_scans": N_SIM_SCANS,
         "n_segments": int(used.sum()),
