@@ -50,6 +50,8 @@ ESTIMATORS += [
     _instance(skboostrange.StumpAdaBoost).set_params(algorithm=algorithm)
     for algorithm in ("real", "gentle")
 ]
+# the histogram splitter of the trees takes another compiled path
+ESTIMATORS.append(_instance(skboostrange.GentleTreeBoost).set_params(splitter="hist"))
 ARRAY_ESTIMATORS = [e for e in ESTIMATORS if get_tags(e).input_tags.two_d_array]
 
 

@@ -5,7 +5,15 @@ import pytest
 from sklearn.datasets import load_breast_cancer, make_classification
 from sklearn.tree import DecisionTreeRegressor
 
-from skboostrange import GentleTreeBoost, StumpAdaBoost, SequentialDecisionList
+from sklearn.pipeline import make_pipeline
+from sklearn.preprocessing import FunctionTransformer
+
+from skboostrange import (
+    GentleTreeBoost,
+    SequentialDecisionList,
+    StumpAdaBoost,
+    contribution_ratio,
+)
 from skboostrange._stumps import StumpSearch
 from skboostrange._stumps._tree import grow_gentle_tree, trees_decision
 
@@ -51,6 +59,43 @@ def test_missing_values_follow_sklearn():
                                 random_state=0).fit(X, 2.0 * y - 1, sample_weight=w)
     np.testing.assert_allclose(tree.values[tree.leaf_of_row], ref.predict(X), atol=1e-12)
     assert np.isnan(X[:, tree.features[0]]).any()
+
+
+@pytest.mark.parametrize("depth", [1, 3])
+def test_histogram_trees_make_the_exact_partitions_on_few_distinct_values(depth):
+    # at most max_bins distinct values: binning loses nothing, so the same rows end in
+    # the same leaves (thresholds differ: bin edges against the node's midpoints)
+    rng = np.random.default_rng(depth)
+    X = rng.integers(0, 40, size=(3000, 6)).astype(float)
+    X[rng.random(X.shape) < 0.05] = np.nan
+    y = (np.nan_to_num(X[:, 0]) + 0.5 * np.nan_to_num(X[:, 1])
+         + 5 * rng.normal(size=3000) > 30).astype(int)
+    w = rng.uniform(0.1, 2.0, size=3000)
+    exact = grow_gentle_tree(StumpSearch(X, np.ones(3000)), w, y, depth, 10)
+    hist = grow_gentle_tree(StumpSearch(X, np.ones(3000), splitter="hist"), w, y, depth,
+                            10)
+    np.testing.assert_array_equal(hist.features, exact.features)
+    np.testing.assert_array_equal(hist.leaf_of_row, exact.leaf_of_row)
+    np.testing.assert_allclose(hist.values, exact.values, atol=1e-12)
+    clf = GentleTreeBoost(10, max_depth=depth, splitter="hist", min_samples_leaf=10)
+    ref = GentleTreeBoost(10, max_depth=depth, min_samples_leaf=10)
+    np.testing.assert_allclose(clf.fit(X, y).decision_function(X),
+                               ref.fit(X, y).decision_function(X), atol=1e-10)
+
+
+def test_histogram_trees_on_many_values_are_close_to_exact():
+    X, y, rng = _data(n=6000, d=8, seed=9, nan=0.02)
+    X_new = rng.normal(size=(3000, 8))
+    y_new = (X_new[:, 0] + X_new[:, 1] * X_new[:, 2] > 0).astype(int)
+    hist = GentleTreeBoost(60, learning_rate=0.3, splitter="hist", max_bins=64).fit(X, y)
+    exact = GentleTreeBoost(60, learning_rate=0.3).fit(X, y)
+    assert abs(hist.score(X_new, y_new) - exact.score(X_new, y_new)) < 0.02
+    assert hist.score(X_new, y_new) > 0.85
+    # every threshold is an edge of the feature's bins
+    search = StumpSearch(X, np.ones(len(y)), splitter="hist", max_bins=64)
+    for f, t in zip(hist.tree_features_.ravel(), hist.tree_thresholds_.ravel()):
+        if f >= 0:
+            assert t in search.bin_edges[f, :search.n_bin_edges[f]]
 
 
 def _reference_boost(X, y, w, n, depth, lr, leaf):
@@ -165,3 +210,19 @@ def test_in_a_decision_list():
     lst = SequentialDecisionList(GentleTreeBoost(10, max_depth=2, learning_rate=0.5),
                                  cv=2).fit(X, y)
     assert lst.score(X, y) > 0.8
+
+
+def test_contribution_ratio_of_trees_is_their_share_of_the_error_decrease():
+    X, y, _ = _data(n=900, d=5, seed=6)
+    clf = GentleTreeBoost(20, max_depth=3, learning_rate=0.5)
+    pipe = make_pipeline(FunctionTransformer(feature_names_out="one-to-one"), clf)
+    ratio = contribution_ratio(pipe.fit(X, y))
+    np.testing.assert_allclose(ratio.to_numpy(), clf.feature_importances_)
+    assert list(ratio.index) == [f"x{j}" for j in range(5)]
+    # in a decision list, each one-vs-rest classifier's column
+    X3, y3 = make_classification(n_samples=600, n_classes=3, n_informative=4,
+                                 random_state=1)
+    lst = SequentialDecisionList(GentleTreeBoost(5, max_depth=2), cv=2).fit(X3, y3)
+    table = contribution_ratio(lst)
+    for c, est in lst.estimators_.items():
+        np.testing.assert_allclose(table[c].to_numpy(), est.feature_importances_)

@@ -57,7 +57,10 @@ def grow_gentle_tree(search, w, y01, max_depth, min_samples_leaf):
     Parameters
     ----------
     search : StumpSearch
-        Exact splitter; rows without sample weight in it are outside the tree.
+        Rows without sample weight in it are outside the tree. With the exact
+        splitter thresholds are midpoints between consecutive distinct values of the
+        node's rows; with the histogram splitter they are the upper edges of the
+        node's non-empty bins.
     w : ndarray of shape (n_samples,)
         Nonnegative boosting weights (their scale does not matter).
     y01 : ndarray of shape (n_samples,)
@@ -76,12 +79,9 @@ def grow_gentle_tree(search, w, y01, max_depth, min_samples_leaf):
     A node splits where the best split lowers its weighted squared error by more than
     the search's tolerance ``rtol * sum(w)``; among splits within that tolerance of
     each other, the lowest feature wins, and within a feature the lowest threshold.
-    Thresholds are midpoints between consecutive distinct values of the node's rows.
     """
-    if search.splitter != "exact":
-        raise ValueError("regression trees need the exact splitter.")
     n = search.n_samples
-    X = search.X
+    X = np.ascontiguousarray(search.X, dtype=np.float64)
     active = search.active
     w = np.asarray(w, dtype=np.float64)
     wpos = np.where(y01 == 1, w, 0.0)
@@ -94,19 +94,19 @@ def grow_gentle_tree(search, w, y01, max_depth, min_samples_leaf):
     gains = np.zeros(n_inner)
     node = np.full(n, -1, dtype=np.int32)
     node[active] = 0
-    na = node[active]
+    tot = np.array([[w2[active, 0].sum(), w2[active, 1].sum(), float(active.size)]])
     d = search.n_features
     for level in range(max_depth):
         m = 2**level
-        tot = np.column_stack([
-            np.bincount(na, weights=w2[active, 0], minlength=m),
-            np.bincount(na, weights=w2[active, 1], minlength=m),
-            np.bincount(na, minlength=m).astype(np.float64),
-        ])
         loss = np.empty((d, m))
         thr = np.empty((d, m))
         nr = np.empty((d, m), dtype=np.uint8)
-        if search._order.shape[1] >= 2:
+        if search.splitter == "hist":
+            _trees.tree_level_hist(search._binned, search._rows, search.bin_edges,
+                                   search.n_bin_edges, node, w2, tot,
+                                   float(min_samples_leaf), tol, search.n_threads, loss,
+                                   thr, nr)
+        elif search._order.shape[1] >= 2:
             _trees.tree_level_exact(search._xs, search._order, search._n_valid, node, w2,
                                     tot, float(min_samples_leaf), tol, search.n_threads,
                                     loss, thr, nr)
@@ -115,31 +115,22 @@ def grow_gentle_tree(search, w, y01, max_depth, min_samples_leaf):
         own = _node_loss(tot[:, 0], tot[:, 1])
         lf = np.full(m, -1, dtype=np.intp)
         lt = np.full(m, np.nan)
-        lr = np.zeros(m, dtype=bool)
+        lr = np.zeros(m, dtype=np.uint8)
         for k in range(m):
             j = best_index(-loss[:, k], tol)
             if j < 0 or not loss[j, k] < own[k] - tol:
                 continue
             h = m - 1 + k
-            lf[k], lt[k], lr[k] = j, thr[j, k], bool(nr[j, k])
-            features[h], thresholds[h], nan_right[h] = lf[k], lt[k], lr[k]
+            lf[k], lt[k], lr[k] = j, thr[j, k], nr[j, k]
+            features[h], thresholds[h], nan_right[h] = j, lt[k], bool(lr[k])
             gains[h] = own[k] - loss[j, k]
-        # every row moves to its child: 2k, or 2k + 1 when it goes right
-        fj = lf[na]
-        split = fj >= 0
-        right = np.zeros(na.shape[0], dtype=bool)
-        x = X[active[split], fj[split]]
-        ks = na[split]
-        right[split] = (x > lt[ks]) | (np.isnan(x) & lr[ks])
-        na = (2 * na + right).astype(np.int32)
-        node[active] = na
-    L = 2**max_depth
-    pos = np.bincount(na, weights=w2[active, 0], minlength=L)
-    neg = np.bincount(na, weights=w2[active, 1], minlength=L)
-    tot = pos + neg
-    values = np.divide(pos - neg, tot, out=np.zeros(L), where=tot > 0)
-    leaf = np.zeros(n, dtype=np.intp)
-    leaf[active] = na
+        # every row moves to its child, 2k or 2k + 1, and the children's sums are taken
+        tot = np.zeros((2 * m, 3))
+        _trees.route_rows(X, active, node, lf, lt, lr, w2, tot)
+    pos, neg = tot[:, 0], tot[:, 1]
+    values = np.divide(pos - neg, pos + neg, out=np.zeros(2**max_depth),
+                       where=(pos + neg) > 0)
+    leaf = np.maximum(node, 0).astype(np.intp)
     return RegressionTree(features, thresholds, nan_right, values, gains, leaf)
 
 

@@ -16,6 +16,7 @@
 from cython.parallel cimport prange
 from libc.math cimport INFINITY, NAN
 from libc.stdint cimport int32_t, uint8_t
+from libc.stdlib cimport calloc, free
 
 import numpy as np
 
@@ -29,6 +30,10 @@ cdef enum:
     # doubles of per-node work space per feature: NaN (W+, W-, count), left running
     # (W+, W-, count), the last value seen
     WORK = 7
+
+
+cdef inline bint _goes_right(double x, double t, uint8_t nan_r) noexcept nogil:
+    return (x > t) | ((x != x) & (nan_r != 0))
 
 
 cdef inline double _midpoint(double a, double b) noexcept nogil:
@@ -49,11 +54,11 @@ cdef inline double _sq(double p, double n) noexcept nogil:
     return (x * 4.0) / t
 
 
-cdef inline void _candidate(const double* b, const double* tot, double x,
+cdef inline void _candidate(const double* b, const double* tot, double threshold,
                             double min_leaf, double tol, double* loss, double* thr,
                             uint8_t* nan_right) noexcept nogil:
-    # The split of a node between its last value seen b[6] and x: left running sums
-    # b[3:6], NaN sums b[0:3], node totals tot[0:3] (W+, W-, count). Kept when it beats
+    # The split of a node at ``threshold``: left sums b[3:6], NaN sums b[0:3], node
+    # totals tot[0:3] (W+, W-, count). Kept when it beats
     # the node's best so far by more than tol (so among near-ties the lowest threshold
     # stays). The NaN rows go to the side with the strictly lower criterion (left on a
     # tie); a side with fewer than min_leaf rows rules its option out.
@@ -72,7 +77,7 @@ cdef inline void _candidate(const double* b, const double* tot, double x,
             side = 1
     if best < loss[0] - tol:
         loss[0] = best
-        thr[0] = _midpoint(b[6], x)
+        thr[0] = threshold
         if nac > 0.0:
             nan_right[0] = side
         else:
@@ -115,8 +120,9 @@ cdef void _level_feature(intp j, const double[:, ::1] xs, const int32_t[:, ::1] 
         b = &work[j, WORK * k]
         x = xs[j, p]
         if b[5] > 0.0 and x > b[6]:
-            _candidate(b, &node_tot[k, 0], x, min_leaf, tol, &loss[j, k], &thr[j, k],
-                       &nan_right[j, k])
+            # between the node's last value seen and this one
+            _candidate(b, &node_tot[k, 0], _midpoint(b[6], x), min_leaf, tol,
+                       &loss[j, k], &thr[j, k], &nan_right[j, k])
         b[3] += w2[r, 0]
         b[4] += w2[r, 1]
         b[5] += 1.0
@@ -149,8 +155,100 @@ def tree_level_exact(const double[:, ::1] xs, const int32_t[:, ::1] order,
                            loss, thr, nan_right, work)
 
 
-cdef inline bint _goes_right(double x, double t, uint8_t nan_r) noexcept nogil:
-    return (x > t) | ((x != x) & (nan_r != 0))
+cdef void _level_feature_hist(intp j, const uint8_t[:, ::1] binned,
+                              const int32_t[::1] rows, const double[:, ::1] edges,
+                              const int32_t[::1] n_edges, const int32_t[::1] node,
+                              const double[:, ::1] w2, const double[:, ::1] node_tot,
+                              double min_leaf, double tol, double[:, ::1] loss,
+                              double[:, ::1] thr, uint8_t[:, ::1] nan_right) noexcept nogil:
+    # One pass over the rows in row order (the binned codes of feature j are
+    # contiguous) fills every node's histogram of (W+, W-, rows) per bin; then each
+    # node's splits after each of its non-empty bins are scored at that bin's upper
+    # edge.
+    cdef intp m = node_tot.shape[0], q, r, k, bn, c
+    cdef double* hist = <double*> calloc(m * 256 * 3, sizeof(double))
+    cdef double b[WORK]
+    cdef double* h
+    if hist == NULL:
+        return  # out of memory: no split for this feature (losses stay +inf)
+    for q in range(rows.shape[0]):
+        r = rows[q]
+        k = node[r]
+        if k < 0:
+            continue
+        h = hist + (k * 256 + binned[j, r]) * 3
+        h[0] += w2[r, 0]
+        h[1] += w2[r, 1]
+        h[2] += 1.0
+    for k in range(m):
+        h = hist + k * 256 * 3
+        b[0] = h[255 * 3]
+        b[1] = h[255 * 3 + 1]
+        b[2] = h[255 * 3 + 2]
+        b[3] = 0.0
+        b[4] = 0.0
+        b[5] = 0.0
+        for bn in range(n_edges[j]):
+            c = bn * 3
+            if h[c + 2] == 0.0:
+                continue
+            b[3] += h[c]
+            b[4] += h[c + 1]
+            b[5] += h[c + 2]
+            _candidate(b, &node_tot[k, 0], edges[j, bn], min_leaf, tol, &loss[j, k],
+                       &thr[j, k], &nan_right[j, k])
+    free(hist)
+
+
+def tree_level_hist(const uint8_t[:, ::1] binned, const int32_t[::1] rows,
+                    const double[:, ::1] edges, const int32_t[::1] n_edges,
+                    const int32_t[::1] node, const double[:, ::1] w2,
+                    const double[:, ::1] node_tot, double min_leaf, double tol,
+                    int n_threads, double[:, ::1] loss, double[:, ::1] thr,
+                    uint8_t[:, ::1] nan_right):
+    """:func:`tree_level_exact` on the binned layout of a histogram ``StumpSearch``.
+
+    ``binned`` (d, n) bin codes (255: NaN), ``rows`` the rows with sample weight,
+    ``edges``/``n_edges`` the bin edges; thresholds are bin edges.
+    """
+    cdef intp d = binned.shape[0], m = node_tot.shape[0], j, k
+    for j in range(d):
+        for k in range(m):
+            loss[j, k] = INFINITY
+            thr[j, k] = NAN
+            nan_right[j, k] = 0
+    if n_threads <= 1 or d == 1:
+        with nogil:
+            for j in range(d):
+                _level_feature_hist(j, binned, rows, edges, n_edges, node, w2, node_tot,
+                                    min_leaf, tol, loss, thr, nan_right)
+    else:
+        for j in prange(d, nogil=True, num_threads=n_threads, schedule="dynamic"):
+            _level_feature_hist(j, binned, rows, edges, n_edges, node, w2, node_tot,
+                                min_leaf, tol, loss, thr, nan_right)
+
+
+def route_rows(const double[:, ::1] X, const int32_t[::1] rows, int32_t[::1] node,
+               const intp[::1] feature, const double[::1] threshold,
+               const uint8_t[::1] nan_right, const double[:, ::1] w2,
+               double[:, ::1] child_tot):
+    """Move every row of ``rows`` from its node ``k`` to child ``2k`` (left) or
+    ``2k + 1`` (right) of the next level, in place, and sum the children's (W+, W-,
+    rows) into ``child_tot`` (zeroed by the caller). A node with feature -1 sends all
+    its rows left."""
+    cdef intp q, r, k, j, c
+    with nogil:
+        for q in range(rows.shape[0]):
+            r = rows[q]
+            k = node[r]
+            j = feature[k]
+            c = 2 * k
+            if j >= 0 and _goes_right(X[r, j], threshold[k], nan_right[k]):
+                c = c + 1
+            node[r] = <int32_t> c
+            child_tot[c, 0] += w2[r, 0]
+            child_tot[c, 1] += w2[r, 1]
+            child_tot[c, 2] += 1.0
 
 
 cdef inline intp _leaf(const double[:, :] X, intp i, const intp* f, const double* th,

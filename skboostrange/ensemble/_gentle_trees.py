@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from numbers import Integral, Real
 from types import SimpleNamespace
+from typing import Literal
 
 import numpy as np
 from scipy.special import expit
@@ -48,8 +49,9 @@ class GentleTreeBoost(BaseStumpBoosting):
 
     A tree looks at up to ``max_depth`` features together, so it learns interactions
     (a leg is narrow *and* round *and* near) that a sum of stumps cannot express. The
-    trees are grown level by level in a compiled kernel over features sorted once per
-    fit: a level of any number of nodes costs one pass per feature, as a stump does.
+    trees are grown level by level in a compiled kernel over features sorted (or
+    binned) once per fit: a level of any number of nodes costs one pass per feature,
+    as a stump does.
     The fitted trees are stored complete, as a few flat arrays.
 
     Read more in the :ref:`User Guide <estimators>`.
@@ -73,6 +75,15 @@ class GentleTreeBoost(BaseStumpBoosting):
     learning_rate : float in (0, 1e6], default=1.0
         Shrinks every tree's outputs (Friedman et al.'s plain Gentle AdaBoost is 1;
         smaller values with more rounds usually generalise better).
+    splitter : {"exact", "hist"}, default="exact"
+        ``"exact"``: a node's thresholds lie between every pair of consecutive
+        distinct values of its samples (features sorted once per fit). ``"hist"``:
+        every feature is binned once into at most ``max_bins`` quantile bins and a
+        level is one pass in sample order filling per-node histograms, several times
+        faster on large data; thresholds are bin edges (the same partitions as exact
+        where a feature has at most ``max_bins`` distinct values).
+    max_bins : int, default=255
+        Number of bins per feature for ``splitter="hist"``, from 2 to 255.
     class_weight : dict, "balanced" or None, default=None
         Weights multiplying ``sample_weight`` per class, as in scikit-learn.
     warm_start : bool, default=False
@@ -151,9 +162,10 @@ class GentleTreeBoost(BaseStumpBoosting):
     Ties are broken deterministically, independently of the order of the samples and
     of the thread count: a split must lower its node's error by more than ``1e-10``
     times the total weight; among splits within that tolerance the lowest feature
-    wins, then the lowest threshold. Thresholds are midpoints between consecutive
-    distinct values of the node's own training samples. Rows with zero
-    ``sample_weight`` take no part in the fit.
+    wins, then the lowest threshold. Exact thresholds are midpoints between
+    consecutive distinct values of the node's own training samples, so they do not
+    depend on the samples of other nodes. Rows with zero ``sample_weight`` take no
+    part in the fit.
 
     References
     ----------
@@ -177,6 +189,8 @@ class GentleTreeBoost(BaseStumpBoosting):
         "max_depth": [Interval(Integral, 1, MAX_DEPTH, closed="both")],
         "min_samples_leaf": [Interval(Integral, 1, None, closed="left")],
         "learning_rate": [Interval(Real, 0, MAX_LEARNING_RATE, closed="right")],
+        "splitter": [StrOptions({"exact", "hist"})],
+        "max_bins": [Interval(Integral, 2, 255, closed="both")],
         "class_weight": [dict, StrOptions({"balanced"}), None],
         "warm_start": ["boolean"],
         "early_stopping": ["boolean"],
@@ -191,12 +205,9 @@ class GentleTreeBoost(BaseStumpBoosting):
         "verbose": ["verbose"],
     }
 
-    #: The trees grow on the exact (sorted) search only.
-    splitter = "exact"
-    max_bins = 255
-
     def __init__(self, n_estimators: int = 100, *, max_depth: int = 3,
                  min_samples_leaf: int = 20, learning_rate: float = 1.0,
+                 splitter: Literal["exact", "hist"] = "exact", max_bins: int = 255,
                  class_weight=None, warm_start: bool = False,
                  early_stopping: bool = False, validation_fraction: float = 0.1,
                  n_iter_no_change: int = 10, tol: float = 1e-7,
@@ -205,6 +216,8 @@ class GentleTreeBoost(BaseStumpBoosting):
         self.max_depth = max_depth
         self.min_samples_leaf = min_samples_leaf
         self.learning_rate = learning_rate
+        self.splitter = splitter
+        self.max_bins = max_bins
         self.class_weight = class_weight
         self.warm_start = warm_start
         self.early_stopping = early_stopping

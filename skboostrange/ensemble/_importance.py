@@ -31,7 +31,11 @@ def _feature_names(estimator, n_features):
 
 
 def _stump_arrays(estimator):
-    """(features, |weights|) of a fitted stump model, one entry per boosting round."""
+    """(features, |weights|) of a fitted stump model, one entry per boosting round;
+    for boosted trees one entry per split node, weighted by its error decrease."""
+    if getattr(estimator, "tree_features_", None) is not None:
+        return (np.asarray(estimator.tree_features_, dtype=np.intp).ravel(),
+                np.abs(np.asarray(estimator.tree_gains_, dtype=np.float64)).ravel())
     feats = getattr(estimator, "stump_features_", None)
     weights = getattr(estimator, "estimator_weights_", None)
     if feats is None or weights is None:
@@ -88,7 +92,10 @@ def contribution_ratio(estimator: BaseEstimator) -> pd.Series | pd.DataFrame:
         :class:`~skboostrange.AdaBoostM2` (``alpha_t = ln(1 / beta_t)``; one feature per
         round, shared by the K per-class stumps) or
         :class:`~skboostrange.SequentialDecisionList` whose binary classifiers are
-        stump models. A :class:`~sklearn.pipeline.Pipeline` ending in one of them is
+        stump models, or :class:`~skboostrange.GentleTreeBoost`, whose split nodes
+        count in place of rounds, each weighted by its decrease of the weighted
+        squared error (``tree_gains_``) in place of ``|alpha_t|``. A
+        :class:`~sklearn.pipeline.Pipeline` ending in one of them is
         accepted too; its features are then named by the preceding steps'
         ``get_feature_names_out`` when they provide it.
 
