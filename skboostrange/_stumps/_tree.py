@@ -96,16 +96,21 @@ def grow_gentle_tree(search, w, y01, max_depth, min_samples_leaf):
     node[active] = 0
     tot = np.array([[w2[active, 0].sum(), w2[active, 1].sum(), float(active.size)]])
     d = search.n_features
+    hist = search.splitter == "hist"
+    if hist:
+        # per feature, node and bin: (W+, W-, rows)
+        H = np.empty((d, 1, 256, 3))
+        _trees.hist_build(search._binned, active, node, np.zeros(1, dtype=np.int32), w2,
+                          H, search.n_threads)
     for level in range(max_depth):
         m = 2**level
         loss = np.empty((d, m))
         thr = np.empty((d, m))
         nr = np.empty((d, m), dtype=np.uint8)
-        if search.splitter == "hist":
-            _trees.tree_level_hist(search._binned, search._rows, search.bin_edges,
-                                   search.n_bin_edges, node, w2, tot,
-                                   float(min_samples_leaf), tol, search.n_threads, loss,
-                                   thr, nr)
+        if hist:
+            _trees.hist_splits(H, search.bin_edges, search.n_bin_edges, tot,
+                               float(min_samples_leaf), tol, search.n_threads, loss, thr,
+                               nr)
         elif search._order.shape[1] >= 2:
             _trees.tree_level_exact(search._xs, search._order, search._n_valid, node, w2,
                                     tot, float(min_samples_leaf), tol, search.n_threads,
@@ -127,6 +132,8 @@ def grow_gentle_tree(search, w, y01, max_depth, min_samples_leaf):
         # every row moves to its child, 2k or 2k + 1, and the children's sums are taken
         tot = np.zeros((2 * m, 3))
         _trees.route_rows(X, active, node, lf, lt, lr, w2, tot)
+        if hist and level + 1 < max_depth:
+            H = _child_histograms(search, H, lf, tot, node, w2)
     pos, neg = tot[:, 0], tot[:, 1]
     values = np.divide(pos - neg, pos + neg, out=np.zeros(2**max_depth),
                        where=(pos + neg) > 0)
@@ -146,6 +153,38 @@ def kernel_trees(features, thresholds, nan_right, values):
             np.ascontiguousarray(np.where(none, np.inf, thresholds), dtype=np.float64),
             np.ascontiguousarray(np.where(none, False, nan_right), dtype=np.uint8),
             np.ascontiguousarray(values, dtype=np.float64))
+
+
+def _child_histograms(search, H, split_feature, child_tot, node, w2):
+    """The next level's histograms: built from the rows of the smaller child of every
+    split, the sibling's as the parent's minus it (the subtraction of LightGBM and
+    scikit-learn's histogram boosting), so a level reads at most half of the rows.
+
+    A node that did not split hands its histogram to its left child (which holds all
+    its rows) and an empty one to its right child.
+    """
+    d, m = H.shape[0], H.shape[1]
+    Hc = np.empty((d, 2 * m, 256, 3))
+    slot = np.full(2 * m, -1, dtype=np.int32)
+    pairs = []
+    for k in range(m):
+        left, right = 2 * k, 2 * k + 1
+        if split_feature[k] < 0:
+            Hc[:, left] = H[:, k]
+            Hc[:, right] = 0.0
+            continue
+        small = left if child_tot[left, 2] <= child_tot[right, 2] else right
+        slot[small] = small
+        pairs.append((k, small, left + right - small))
+    if pairs:
+        active = search.active
+        rows = active[slot[node[active]] >= 0]
+        _trees.hist_build(search._binned, rows, node, slot, w2, Hc, search.n_threads)
+        for k, small, big in pairs:
+            np.subtract(H[:, k], Hc[:, small], out=Hc[:, big])
+            # counts are exact; weights that cancel leave rounding residue, not < 0
+            np.maximum(Hc[:, big], 0.0, out=Hc[:, big])
+    return Hc
 
 
 def trees_decision(X, features, thresholds, nan_right, values, n_threads=1):

@@ -16,7 +16,6 @@
 from cython.parallel cimport prange
 from libc.math cimport INFINITY, NAN
 from libc.stdint cimport int32_t, uint8_t
-from libc.stdlib cimport calloc, free
 
 import numpy as np
 
@@ -155,33 +154,54 @@ def tree_level_exact(const double[:, ::1] xs, const int32_t[:, ::1] order,
                            loss, thr, nan_right, work)
 
 
-cdef void _level_feature_hist(intp j, const uint8_t[:, ::1] binned,
-                              const int32_t[::1] rows, const double[:, ::1] edges,
-                              const int32_t[::1] n_edges, const int32_t[::1] node,
-                              const double[:, ::1] w2, const double[:, ::1] node_tot,
-                              double min_leaf, double tol, double[:, ::1] loss,
-                              double[:, ::1] thr, uint8_t[:, ::1] nan_right) noexcept nogil:
-    # One pass over the rows in row order (the binned codes of feature j are
-    # contiguous) fills every node's histogram of (W+, W-, rows) per bin; then each
-    # node's splits after each of its non-empty bins are scored at that bin's upper
-    # edge.
-    cdef intp m = node_tot.shape[0], q, r, k, bn, c
-    cdef double* hist = <double*> calloc(m * 256 * 3, sizeof(double))
-    cdef double b[WORK]
+cdef void _build_feature(intp j, const uint8_t[:, ::1] binned, const int32_t[::1] rows,
+                         const int32_t[::1] node, const int32_t[::1] slot,
+                         const double[:, ::1] w2, double[:, :, :, ::1] H) noexcept nogil:
+    cdef intp q, r, s, b, c
     cdef double* h
-    if hist == NULL:
-        return  # out of memory: no split for this feature (losses stay +inf)
+    for s in range(slot.shape[0]):
+        if slot[s] >= 0:
+            for b in range(256):
+                for c in range(3):
+                    H[j, slot[s], b, c] = 0.0
     for q in range(rows.shape[0]):
         r = rows[q]
-        k = node[r]
-        if k < 0:
+        s = slot[node[r]]
+        if s < 0:
             continue
-        h = hist + (k * 256 + binned[j, r]) * 3
+        h = &H[j, s, binned[j, r], 0]
         h[0] += w2[r, 0]
         h[1] += w2[r, 1]
         h[2] += 1.0
-    for k in range(m):
-        h = hist + k * 256 * 3
+
+
+def hist_build(const uint8_t[:, ::1] binned, const int32_t[::1] rows,
+               const int32_t[::1] node, const int32_t[::1] slot,
+               const double[:, ::1] w2, double[:, :, :, ::1] H, int n_threads):
+    """Histograms of (W+, W-, rows) per feature, node and bin: ``H[j, slot[k], b]`` for
+    the nodes ``k`` with ``slot[k] >= 0`` (zeroed first), from the rows ``rows``."""
+    cdef intp d = binned.shape[0], j
+    if n_threads <= 1 or d == 1:
+        with nogil:
+            for j in range(d):
+                _build_feature(j, binned, rows, node, slot, w2, H)
+    else:
+        for j in prange(d, nogil=True, num_threads=n_threads, schedule="dynamic"):
+            _build_feature(j, binned, rows, node, slot, w2, H)
+
+
+cdef void _splits_feature(intp j, const double[:, :, :, ::1] H, const double[:, ::1] edges,
+                          const int32_t[::1] n_edges, const double[:, ::1] node_tot,
+                          double min_leaf, double tol, double[:, ::1] loss,
+                          double[:, ::1] thr, uint8_t[:, ::1] nan_right) noexcept nogil:
+    cdef intp k, bn
+    cdef double b[WORK]
+    cdef const double* h
+    for k in range(node_tot.shape[0]):
+        loss[j, k] = INFINITY
+        thr[j, k] = NAN
+        nan_right[j, k] = 0
+        h = &H[j, k, 0, 0]
         b[0] = h[255 * 3]
         b[1] = h[255 * 3 + 1]
         b[2] = h[255 * 3 + 2]
@@ -189,43 +209,32 @@ cdef void _level_feature_hist(intp j, const uint8_t[:, ::1] binned,
         b[4] = 0.0
         b[5] = 0.0
         for bn in range(n_edges[j]):
-            c = bn * 3
-            if h[c + 2] == 0.0:
+            if h[3 * bn + 2] == 0.0:
                 continue
-            b[3] += h[c]
-            b[4] += h[c + 1]
-            b[5] += h[c + 2]
+            b[3] += h[3 * bn]
+            b[4] += h[3 * bn + 1]
+            b[5] += h[3 * bn + 2]
             _candidate(b, &node_tot[k, 0], edges[j, bn], min_leaf, tol, &loss[j, k],
                        &thr[j, k], &nan_right[j, k])
-    free(hist)
 
 
-def tree_level_hist(const uint8_t[:, ::1] binned, const int32_t[::1] rows,
-                    const double[:, ::1] edges, const int32_t[::1] n_edges,
-                    const int32_t[::1] node, const double[:, ::1] w2,
-                    const double[:, ::1] node_tot, double min_leaf, double tol,
-                    int n_threads, double[:, ::1] loss, double[:, ::1] thr,
-                    uint8_t[:, ::1] nan_right):
-    """:func:`tree_level_exact` on the binned layout of a histogram ``StumpSearch``.
-
-    ``binned`` (d, n) bin codes (255: NaN), ``rows`` the rows with sample weight,
-    ``edges``/``n_edges`` the bin edges; thresholds are bin edges.
-    """
-    cdef intp d = binned.shape[0], m = node_tot.shape[0], j, k
-    for j in range(d):
-        for k in range(m):
-            loss[j, k] = INFINITY
-            thr[j, k] = NAN
-            nan_right[j, k] = 0
+def hist_splits(const double[:, :, :, ::1] H, const double[:, ::1] edges,
+                const int32_t[::1] n_edges, const double[:, ::1] node_tot,
+                double min_leaf, double tol, int n_threads, double[:, ::1] loss,
+                double[:, ::1] thr, uint8_t[:, ::1] nan_right):
+    """Best split per (feature, node) from the histograms ``H[j, k]`` of a level (as
+    :func:`tree_level_exact` writes them); a split after each non-empty bin, at the
+    bin's upper edge."""
+    cdef intp d = H.shape[0], j
     if n_threads <= 1 or d == 1:
         with nogil:
             for j in range(d):
-                _level_feature_hist(j, binned, rows, edges, n_edges, node, w2, node_tot,
-                                    min_leaf, tol, loss, thr, nan_right)
+                _splits_feature(j, H, edges, n_edges, node_tot, min_leaf, tol, loss, thr,
+                                nan_right)
     else:
         for j in prange(d, nogil=True, num_threads=n_threads, schedule="dynamic"):
-            _level_feature_hist(j, binned, rows, edges, n_edges, node, w2, node_tot,
-                                min_leaf, tol, loss, thr, nan_right)
+            _splits_feature(j, H, edges, n_edges, node_tot, min_leaf, tol, loss, thr,
+                            nan_right)
 
 
 def route_rows(const double[:, ::1] X, const int32_t[::1] rows, int32_t[::1] node,
