@@ -16,8 +16,9 @@ rate. The peers:
   boosting, which bins every feature into 255 bins once.
 
 Prediction is timed on the held-out quarter in one call and in calls of 30 rows (the
-segments of one scan). Target: GentleTreeBoost fits and predicts faster than every
-exact-split peer; the histogram peer is listed for reference.
+segments of one scan). Target: GentleTreeBoost fits faster than every exact-split
+peer with the exact splitter and than the histogram peer with ``splitter="hist"``,
+and predicts faster than all of them.
 """
 
 import argparse
@@ -91,14 +92,14 @@ def cpu(fn):
 
 
 def predict_cpu(score, Xte, batch):
-    """CPU seconds per 1,000 rows: one call on all rows, or calls of ``batch`` rows."""
+    """CPU microseconds per row: one call on all rows, or calls of ``batch`` rows."""
     if batch is None:
         seconds = min(cpu(lambda: score(Xte))[0] for _ in range(3))
-        return 1e3 * seconds / len(Xte)
+        return 1e6 * seconds / len(Xte)
     n = min(len(Xte), 3000) // batch * batch
     blocks = [Xte[i:i + batch] for i in range(0, n, batch)]
     seconds = min(cpu(lambda: [score(b) for b in blocks])[0] for _ in range(3))
-    return 1e3 * seconds / n
+    return 1e6 * seconds / n
 
 
 def table(X, y, rounds, depth, lr, leaf):
@@ -109,6 +110,9 @@ def table(X, y, rounds, depth, lr, leaf):
         "GentleTreeBoost": (GentleTreeBoost(rounds, max_depth=depth, learning_rate=lr,
                                             min_samples_leaf=leaf, n_jobs=1),
                             "decision_function"),
+        "GentleTreeBoost, splitter='hist'": (GentleTreeBoost(
+            rounds, max_depth=depth, learning_rate=lr, min_samples_leaf=leaf,
+            splitter="hist", n_jobs=1), "decision_function"),
         "Gentle AdaBoost, sklearn trees": (SklearnGentle(rounds, depth, lr, leaf),
                                            "decision_function"),
         "sklearn AdaBoost (SAMME), trees": (AdaBoostClassifier(
@@ -131,11 +135,14 @@ def table(X, y, rounds, depth, lr, leaf):
             small = predict_cpu(score, Xte, 30)
         if not ours:
             ours = {"fit": fit_s, "big": big, "small": small}
-        rows.append([name, f"{fit_s:.2f}", f"{fit_s / ours['fit']:.1f}x", f"{big:.3f}",
-                     f"{big / ours['big']:.1f}x", f"{small:.3f}",
+        if name.endswith("'hist'"):
+            ours["hist fit"] = fit_s
+        ref_fit = ours.get("hist fit", ours["fit"]) if "Hist" in name else ours["fit"]
+        rows.append([name, f"{fit_s:.2f}", f"{fit_s / ref_fit:.1f}x", f"{big:.2f}",
+                     f"{big / ours['big']:.1f}x", f"{small:.2f}",
                      f"{small / ours['small']:.1f}x", f"{ap:.3f}"])
-    return markdown(rows, ["learner", "fit CPU s", "fit: x ours", "predict ms / 1k rows",
-                           "predict: x ours", "in calls of 30: ms / 1k rows",
+    return markdown(rows, ["learner", "fit CPU s", "fit: x ours", "predict us / row",
+                           "predict: x ours", "in calls of 30: us / row",
                            "calls: x ours", "held-out AP"])
 
 
@@ -154,7 +161,8 @@ def main():
         print(table(X, y, args.rounds, args.depth, args.learning_rate,
                     args.min_samples_leaf))
         print("\n'x ours': the peer's time over GentleTreeBoost's (above 1: we are "
-              "faster).\n", flush=True)
+              "faster); the fit of the histogram peer is compared with "
+              "splitter='hist', the others with the exact splitter.\n", flush=True)
 
 
 if __name__ == "__main__":
