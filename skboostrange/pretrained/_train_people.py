@@ -329,9 +329,9 @@ def people_simulator_ceiling(sensors=None, *, n_scans=3000, n_sequences=120, n_s
         Folds of the grouped cross-validation.
     learners : dict, default=None
         Name -> unfitted classifier with ``predict_proba``, fitted to the features
-        (not to Segments). None: the shipped boosted stumps and, as a yardstick, a
-        ``HistGradientBoostingClassifier`` with 300 iterations of 31-leaf trees, both
-        with balanced class weights.
+        (not to Segments). None: 150 boosted stumps, the shipped boosted depth-3 trees
+        and, as a yardstick, a ``HistGradientBoostingClassifier`` with 300 iterations
+        of 31-leaf trees, all with balanced class weights.
     random_state : int, default=7
         Seed of the draws (another seed than the shipped model's training scenes).
     verbose : int, default=0
