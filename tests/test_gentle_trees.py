@@ -200,8 +200,37 @@ def test_errors_name_the_parameter():
         GentleTreeBoost(max_depth=13).fit(X, y)
     with pytest.raises(ValueError, match="min_samples_leaf"):
         GentleTreeBoost(min_samples_leaf=0).fit(X, y)
-    with pytest.raises(ValueError, match="two classes"):
-        GentleTreeBoost().fit(X, np.arange(100) % 3)
+
+
+def test_more_classes_are_one_vs_rest_gentle_adaboost():
+    X, y = make_classification(n_samples=900, n_classes=3, n_informative=5,
+                               random_state=3)
+    w = np.random.default_rng(0).uniform(0.5, 1.5, size=len(y))
+    clf = GentleTreeBoost(15, max_depth=2, learning_rate=0.5).fit(X, y, sample_weight=w)
+    F = clf.decision_function(X)
+    assert F.shape == (900, 3) and clf.tree_values_.shape == (15, 3, 4)
+    for k in range(3):
+        one = GentleTreeBoost(15, max_depth=2, learning_rate=0.5)
+        one.fit(X, (y == k).astype(int), sample_weight=w)
+        np.testing.assert_allclose(F[:, k], one.decision_function(X), atol=1e-12)
+        np.testing.assert_array_equal(clf.tree_features_[:, k], one.tree_features_)
+    p = clf.predict_proba(X)
+    np.testing.assert_allclose(p.sum(axis=1), 1.0)
+    q = 1 / (1 + np.exp(-2 * F))
+    np.testing.assert_allclose(p, q / q.sum(axis=1, keepdims=True), rtol=1e-12)
+    np.testing.assert_array_equal(clf.predict(X), clf.classes_[np.argmax(F, axis=1)])
+    assert clf.score(X, y) > 0.8
+    staged = list(clf.staged_decision_function(X))
+    np.testing.assert_allclose(staged[-1], F, atol=1e-12)
+    leaves = clf.apply(X)
+    assert leaves.shape == (900, 15, 3)
+    by_hand = np.take_along_axis(clf.tree_values_[None], leaves[..., None], 3)[..., 0]
+    np.testing.assert_allclose(by_hand.sum(axis=1), F, atol=1e-12)
+    assert clf.feature_importances_.sum() == pytest.approx(1.0)
+    # warm start continues every class's boosting
+    warm = GentleTreeBoost(5, max_depth=2, learning_rate=0.5, warm_start=True)
+    warm.fit(X, y, sample_weight=w).set_params(n_estimators=15).fit(X, y, sample_weight=w)
+    np.testing.assert_allclose(warm.decision_function(X), F, atol=1e-10)
 
 
 def test_in_a_decision_list():

@@ -32,6 +32,7 @@ def _iris(binary):
     (sb.StumpAdaBoost(n_estimators=8, algorithm="gentle"), True),
     (sb.ViolaJonesBoost(n_estimators=8), True),
     (sb.GentleTreeBoost(n_estimators=8, min_samples_leaf=5), True),
+    (sb.GentleTreeBoost(n_estimators=8, min_samples_leaf=5), False),
     (sb.AdaBoostM2(n_estimators=8), False),
     (sb.SequentialDecisionList(sb.StumpAdaBoost(n_estimators=8)), False),
 ], ids=lambda e: type(e).__name__ if not isinstance(e, bool) else "")

@@ -7,7 +7,7 @@ from types import SimpleNamespace
 from typing import Literal
 
 import numpy as np
-from scipy.special import expit
+from scipy.special import expit, logsumexp
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted
 
@@ -36,7 +36,7 @@ _NO_PROGRESS = 1e-12
 
 
 class GentleTreeBoost(BaseStumpBoosting):
-    """Gentle AdaBoost with regression trees of a fixed depth (two classes).
+    """Gentle AdaBoost with regression trees of a fixed depth.
 
     Each round fits a regression tree of depth ``max_depth`` to ``y`` in {-1, +1} by
     weighted least squares on the current boosting weights: every split minimises the
@@ -46,6 +46,11 @@ class GentleTreeBoost(BaseStumpBoosting):
     2000, Algorithm 4, with trees as in their Sec. 7; the ``GENTLE`` boosting of
     OpenCV's ``ml::Boost`` with ``max_depth > 1``). With ``max_depth=1`` it is
     ``StumpAdaBoost(algorithm="gentle")`` up to ties and the minimum leaf size.
+
+    With ``K > 2`` classes every round fits one tree per class, class against the rest,
+    each on its own boosting weights (one-vs-rest Gentle AdaBoost, as Friedman et al.
+    propose for K classes in their Sec. 6): ``decision_function`` has one column per
+    class and :meth:`predict` takes the largest.
 
     A tree looks at up to ``max_depth`` features together, so it learns interactions
     (a leg is narrow *and* round *and* near) that a sum of stumps cannot express. The
@@ -112,10 +117,10 @@ class GentleTreeBoost(BaseStumpBoosting):
 
     Attributes
     ----------
-    classes_ : ndarray of shape (2,)
-        The class labels; ``y = +1`` means ``classes_[1]``.
+    classes_ : ndarray of shape (n_classes,)
+        The class labels; with two, ``y = +1`` means ``classes_[1]``.
     n_classes_ : int
-        2.
+        Number of classes.
     n_features_in_ : int
         Number of features seen during fit.
     feature_names_in_ : ndarray of shape (`n_features_in_`,)
@@ -125,7 +130,8 @@ class GentleTreeBoost(BaseStumpBoosting):
     tree_features_ : ndarray of shape (`n_estimators_`, 2**max_depth - 1), dtype intp
         The feature of every split node, in heap order (the children of node ``h`` are
         ``2h + 1`` and ``2h + 2``); ``-1`` where a node does not split and sends every
-        sample left.
+        sample left. With more than two classes this and the other ``tree_*`` arrays
+        have a class axis after the first: shape (`n_estimators_`, `n_classes_`, ...).
     tree_thresholds_ : ndarray of shape (`n_estimators_`, 2**max_depth - 1)
         A sample goes right when ``x[feature] > threshold``.
     tree_missing_right_ : ndarray of shape (`n_estimators_`, 2**max_depth - 1), dtype bool
@@ -138,8 +144,9 @@ class GentleTreeBoost(BaseStumpBoosting):
         The decrease of the weighted squared error (on the round's weights, which sum
         to 1) at every split node, times the learning rate; 0 where a node does not
         split.
-    estimator_errors_ : ndarray of shape (`n_estimators_`,)
-        The weighted training error of the sign of each tree's outputs.
+    estimator_errors_ : ndarray of shape (`n_estimators_`,) or (`n_estimators_`, `n_classes_`)
+        The weighted training error of the sign of each tree's outputs (per class's
+        tree with more than two classes).
     feature_importances_ : ndarray of shape (`n_features_in_`,)
         Each feature's share of the summed ``tree_gains_``: the contribution ratio of
         Stein et al. carried over from stumps to trees, with a split's error decrease
@@ -157,7 +164,11 @@ class GentleTreeBoost(BaseStumpBoosting):
     -----
     ``decision_function`` is ``f(x) = sum_t learning_rate c_t(x)``, an estimate of half
     the log-odds (Friedman et al., Sec. 4), so ``predict_proba`` is
-    ``1 / (1 + exp(-2 f))``, as for the Gentle stumps of :class:`StumpAdaBoost`.
+    ``1 / (1 + exp(-2 f))``, as for the Gentle stumps of :class:`StumpAdaBoost`. With
+    more classes each column ``f_k`` estimates half the log-odds of class ``k`` against
+    the rest, and ``predict_proba`` normalises the ``1 / (1 + exp(-2 f_k))`` to sum to 1
+    (as :class:`~sklearn.multiclass.OneVsRestClassifier` does); its argmax is that of
+    ``decision_function``.
 
     Ties are broken deterministically, independently of the order of the samples and
     of the thread count: a split must lower its node's error by more than ``1e-10``
@@ -228,9 +239,9 @@ class GentleTreeBoost(BaseStumpBoosting):
         self.random_state = random_state
         self.verbose = verbose
 
-    def _binary_only_hint(self):
-        return ("GentleTreeBoost boosts two classes: use a SequentialDecisionList of "
-                "GentleTreeBoost classifiers, AdaBoostM2 or StumpAdaBoost for more.")
+    def _n_columns(self):
+        # one score column for two classes, one per class (one-vs-rest) for more
+        return 1 if self.n_classes_ == 2 else self.n_classes_
 
     def _depth(self):
         # the depth of the fitted trees (a warm start keeps it)
@@ -242,13 +253,14 @@ class GentleTreeBoost(BaseStumpBoosting):
 
     def _fields(self):
         inner = 2 ** self._depth() - 1
+        per = () if self._n_columns() == 1 else (self._n_columns(),)
         return [
-            ("tree_features_", "features", np.intp, (inner,)),
-            ("tree_thresholds_", "thresholds", np.float64, (inner,)),
-            ("tree_missing_right_", "missing_right", bool, (inner,)),
-            ("tree_values_", "values", np.float64, (inner + 1,)),
-            ("tree_gains_", "gains", np.float64, (inner,)),
-            ("estimator_errors_", "eps", np.float64, ()),
+            ("tree_features_", "features", np.intp, per + (inner,)),
+            ("tree_thresholds_", "thresholds", np.float64, per + (inner,)),
+            ("tree_missing_right_", "missing_right", bool, per + (inner,)),
+            ("tree_values_", "values", np.float64, per + (inner + 1,)),
+            ("tree_gains_", "gains", np.float64, per + (inner,)),
+            ("estimator_errors_", "eps", np.float64, per),
         ]
 
     def _begin_boosting(self, X, y_enc, sample_weight, search, start=0):
@@ -256,64 +268,97 @@ class GentleTreeBoost(BaseStumpBoosting):
             raise ValueError(
                 f"warm_start=True cannot change max_depth from {self._depth()} to "
                 f"{self.max_depth}; fit a new estimator instead.")
-        yy = 2.0 * y_enc - 1.0
-        log_w = -yy * self._raw_scores(X)[:, 0] if start else np.zeros(X.shape[0])
-        return SimpleNamespace(search=search, y=y_enc, yy=yy, sw=sample_weight,
-                               active=sample_weight > 0, log_w=log_w)
+        C = self._n_columns()
+        # column c: y = +1 for classes_[1] (two classes) or for classes_[c] (more)
+        Y = (y_enc[:, None] == 1) if C == 1 else (y_enc[:, None] == np.arange(C))
+        yy = 2.0 * Y - 1.0
+        log_w = -yy * self._raw_scores(X) if start else np.zeros(yy.shape)
+        return SimpleNamespace(search=search, Y=Y.astype(np.intp), yy=yy,
+                               sw=sample_weight, active=sample_weight > 0, log_w=log_w)
 
     def _boost_round(self, t, s):
-        w = normalised_weights(s.log_w, s.sw, s.active)
-        tree = grow_gentle_tree(s.search, w, s.y, self.max_depth, self.min_samples_leaf)
-        stalled = np.abs(tree.values).max() <= _NO_PROGRESS
+        trees, eps = [], []
+        for c in range(s.yy.shape[1]):
+            w = normalised_weights(s.log_w[:, c], s.sw, s.active)
+            tree = grow_gentle_tree(s.search, w, s.Y[:, c], self.max_depth,
+                                    self.min_samples_leaf)
+            tree.values = self.learning_rate * tree.values
+            h = tree.values[tree.leaf_of_row]
+            eps.append(float(w[(h > 0) != (s.Y[:, c] == 1)].sum()))
+            s.log_w[:, c] -= s.yy[:, c] * h
+            trees.append(tree)
+        stalled = max(np.abs(tree.values).max() for tree in trees) <= (
+            self.learning_rate * _NO_PROGRESS)
         if stalled and t > 0:
             return None
-        out = self.learning_rate * tree.values
-        h = out[tree.leaf_of_row]
-        eps = float(w[(h > 0) != (s.y == 1)].sum())
-        s.log_w = s.log_w - s.yy * h
-        return {"features": tree.features, "thresholds": tree.thresholds,
-                "missing_right": tree.nan_right, "values": out,
-                "gains": self.learning_rate * tree.gains, "eps": eps,
-                "last": eps <= 0.0 or stalled}
+        one = len(trees) == 1
+
+        def stack(attr):
+            arrays = [getattr(tree, attr) for tree in trees]
+            return arrays[0] if one else np.stack(arrays)
+
+        return {"features": stack("features"), "thresholds": stack("thresholds"),
+                "missing_right": stack("nan_right"), "values": stack("values"),
+                "gains": self.learning_rate * stack("gains"),
+                "eps": eps[0] if one else np.asarray(eps),
+                "last": max(eps) <= 0.0 or stalled}
 
     def _round_summary(self, record):
         splits = int((np.asarray(record["features"]) >= 0).sum())
-        return f"tree error {record['eps']:.4f}, {splits} splits"
+        return f"tree error {float(np.mean(record['eps'])):.4f}, {splits} splits"
 
     # ---------------------------------------------------------------- scores
+    def _columns(self, arr):
+        # (T, C, ...) view of a fitted array, whatever the number of classes
+        arr = np.asarray(arr)
+        return arr.reshape(arr.shape[0], self._n_columns(), -1)
+
     def _kernel_stumps(self, f):
-        # the trees as the compiled predictor takes them (see kernel_trees)
-        return kernel_trees(f["tree_features_"], f["tree_thresholds_"],
-                            f["tree_missing_right_"], f["tree_values_"])
+        # per score column, the trees as the compiled predictor takes them
+        cols = [self._columns(f[a]) for a in ("tree_features_", "tree_thresholds_",
+                                              "tree_missing_right_", "tree_values_")]
+        return [kernel_trees(*(a[:, c] for a in cols)) for c in range(cols[0].shape[1])]
 
     def _kernel_scores(self, X, trees):
         n_threads = effective_n_threads(self.n_jobs) if X.shape[0] >= _THREADED_ROWS else 1
-        return _trees.trees_decision(np.ascontiguousarray(X), *trees, n_threads)[:, None]
+        X = np.ascontiguousarray(X)
+        return np.column_stack([_trees.trees_decision(X, *col, n_threads) for col in trees])
 
     def _staged_raw_scores(self, X):
-        values = self.tree_values_
+        values = self._columns(self.tree_values_)
         leaves = self.apply(X)  # validates X
-        F = np.zeros((X.shape[0], 1))
+        leaves = leaves.reshape(leaves.shape[0], leaves.shape[1], -1)
+        C = values.shape[1]
+        F = np.zeros((X.shape[0], C))
         for t in range(self.n_estimators_):
-            F[:, 0] += values[t, leaves[:, t]]
+            for c in range(C):
+                F[:, c] += values[t, c, leaves[:, t, c]]
             yield F
 
     def __sklearn_is_fitted__(self):
         return hasattr(self, "tree_features_") and hasattr(self, "tree_values_")
 
     def _decision_from(self, F):
-        return F[:, 0]
+        return F[:, 0] if F.shape[1] == 1 else F
 
     def _index_from(self, F):
-        return (F[:, 0] > 0).astype(np.intp)
+        if F.shape[1] == 1:
+            return (F[:, 0] > 0).astype(np.intp)
+        return np.argmax(F, axis=1)
 
     def _proba_from(self, F):
-        p1 = expit(2.0 * F[:, 0])
-        return np.column_stack([1.0 - p1, p1])
+        if F.shape[1] == 1:
+            p1 = expit(2.0 * F[:, 0])
+            return np.column_stack([1.0 - p1, p1])
+        # one-vs-rest: each column's probability of its class, normalised
+        return np.exp(self._log_proba_from(F))
 
     def _log_proba_from(self, F):
-        f = 2.0 * F[:, 0]
-        return np.column_stack([-np.logaddexp(0.0, f), -np.logaddexp(0.0, -f)])
+        if F.shape[1] == 1:
+            f = 2.0 * F[:, 0]
+            return np.column_stack([-np.logaddexp(0.0, f), -np.logaddexp(0.0, -f)])
+        log_p = -np.logaddexp(0.0, -2.0 * F)
+        return log_p - logsumexp(log_p, axis=1, keepdims=True)
 
     @property
     def feature_importances_(self):
@@ -338,9 +383,16 @@ class GentleTreeBoost(BaseStumpBoosting):
 
         Returns
         -------
-        leaves : ndarray of shape (n_samples, n_estimators_)
-            Leaf indices, 0 to ``2**max_depth - 1`` from left to right.
+        leaves : ndarray of shape (n_samples, n_estimators_) or \
+                (n_samples, n_estimators_, n_classes)
+            Leaf indices, 0 to ``2**max_depth - 1`` from left to right; with more than
+            two classes one per class's tree.
         """
         X = validate_predict_input(self, X)
-        return trees_leaves(X, self.tree_features_, self.tree_thresholds_,
-                            self.tree_missing_right_).astype(np.intp)
+        T, C = self.n_estimators_, self._n_columns()
+        inner = 2 ** self._depth() - 1
+        leaves = trees_leaves(X, self.tree_features_.reshape(T * C, inner),
+                              self.tree_thresholds_.reshape(T * C, inner),
+                              self.tree_missing_right_.reshape(T * C, inner))
+        leaves = leaves.astype(np.intp)
+        return leaves if C == 1 else leaves.reshape(X.shape[0], T, C)

@@ -16,6 +16,20 @@ log = logging.getLogger("skboostrange.pretrained")
 CLASSES = ("room", "corridor", "doorway")
 
 
+def make_classifier(cfg):
+    """The classifier of a configuration: ``learner="trees"`` gives
+    ``GentleTreeBoost(n_estimators, **tree_params)`` (one-vs-rest with three classes),
+    ``"m2"`` (the default) ``AdaBoostM2(n_estimators)``."""
+    from skboostrange.ensemble import AdaBoostM2, GentleTreeBoost
+
+    learner = cfg.get("learner", "m2")
+    if learner == "trees":
+        return GentleTreeBoost(n_estimators=cfg["n_estimators"], **cfg["tree_params"])
+    if learner == "m2":
+        return AdaBoostM2(n_estimators=cfg["n_estimators"])
+    raise ValueError(f"learner must be 'trees' or 'm2', got {learner!r}.")
+
+
 def ipa_maps(data_home):
     from skboostrange.datasets import IPA_MAPS, load_ipa_map
 

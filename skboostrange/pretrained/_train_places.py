@@ -10,10 +10,16 @@ import math
 from skboostrange.pretrained import _places_common as common
 from skboostrange.pretrained._common import write
 
-#: Training set and model, chosen by leave-one-building-out validation (model card).
+#: Training set and model, chosen by leave-one-building-out validation (model card):
+#: one-vs-rest Gentle AdaBoost with depth-3 trees (GentleTreeBoost with three
+#: classes), which beats AdaBoost.M2's stumps on the mean and the worst building; the
+#: histogram splitter keeps its fits on 300 features to a minute.
 CONFIG = dict(
     n_plans=24, plan_seed=12345, ipa_stride=6, gen_stride=9, generated_weight=0.5,
-    n_estimators=200, check_seed=2024,
+    learner="trees", n_estimators=150,
+    tree_params=dict(max_depth=3, learning_rate=0.3, min_samples_leaf=20,
+                     splitter="hist"),
+    check_seed=2024,
 )
 
 #: The scans the model takes: 360 beams over the full circle from -pi.
@@ -21,9 +27,7 @@ FOV = dict(n_beams=360, n_cast=360, angle_min=-math.pi)
 
 
 def make_model(cfg=CONFIG):
-    from skboostrange.ensemble import AdaBoostM2
-
-    return AdaBoostM2(n_estimators=cfg["n_estimators"])
+    return common.make_classifier(cfg)
 
 
 def train(out_dir, *, data_home=None, verbose=0, config=None):

@@ -21,7 +21,10 @@ from skboostrange.pretrained._train_places import CONFIG as _PLACES_CONFIG
 
 log = logging.getLogger("skboostrange.pretrained")
 
-CONFIG = dict(_PLACES_CONFIG)
+#: The 360-degree model's training set, with AdaBoost.M2 (200 rounds of stumps) as
+#: the classifier (see the model card).
+CONFIG = {**_PLACES_CONFIG, "learner": "m2", "n_estimators": 200}
+CONFIG.pop("tree_params")
 
 #: 720 beams cast over the circle from -pi/2; the first 360 are the front half.
 FOV = dict(n_beams=360, n_cast=720, angle_min=-math.pi / 2)
@@ -30,9 +33,7 @@ CARMEN_LOGS = ("freiburg-079-corrected", "freiburg-101-corrected", "intel-correc
 
 
 def make_model(cfg=CONFIG):
-    from skboostrange.ensemble import AdaBoostM2
-
-    return AdaBoostM2(n_estimators=cfg["n_estimators"])
+    return common.make_classifier(cfg)
 
 
 def classify_carmen(model, data_home=None, *, step=1, logs=CARMEN_LOGS):
