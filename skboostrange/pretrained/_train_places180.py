@@ -21,10 +21,8 @@ from skboostrange.pretrained._train_places import CONFIG as _PLACES_CONFIG
 
 log = logging.getLogger("skboostrange.pretrained")
 
-#: The 360-degree model's training set, with AdaBoost.M2 (200 rounds of stumps) as
-#: the classifier (see the model card).
-CONFIG = {**_PLACES_CONFIG, "learner": "m2", "n_estimators": 200}
-CONFIG.pop("tree_params")
+#: The 360-degree model's training set and classifier (see the model card).
+CONFIG = dict(_PLACES_CONFIG)
 
 #: 720 beams cast over the circle from -pi/2; the first 360 are the front half.
 FOV = dict(n_beams=360, n_cast=720, angle_min=-math.pi / 2)
