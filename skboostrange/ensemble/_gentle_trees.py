@@ -219,10 +219,13 @@ class GentleTreeBoost(BaseStumpBoosting):
     def __init__(self, n_estimators: int = 100, *, max_depth: int = 3,
                  min_samples_leaf: int = 20, learning_rate: float = 1.0,
                  splitter: Literal["exact", "hist"] = "exact", max_bins: int = 255,
-                 class_weight=None, warm_start: bool = False,
+                 class_weight: dict | Literal["balanced"] | None = None,
+                 warm_start: bool = False,
                  early_stopping: bool = False, validation_fraction: float = 0.1,
                  n_iter_no_change: int = 10, tol: float = 1e-7,
-                 n_jobs: int | None = None, random_state=None, verbose: int = 0) -> None:
+                 n_jobs: int | None = None,
+                 random_state: int | np.random.RandomState | None = None,
+                 verbose: int = 0) -> None:
         self.n_estimators = n_estimators
         self.max_depth = max_depth
         self.min_samples_leaf = min_samples_leaf
