@@ -652,5 +652,9 @@ proba : ndarray of shape (n_samples, n_classes)
         Sums to 1 unless every stump is constant (then all zeros).
         """
         check_is_fitted(self)
+        return self._feature_contributions()
+
+    def _feature_contributions(self):
+        """The contribution ratio of the fitted weak learners (stumps here)."""
         return _stump_contributions(self.stump_features_, self.estimator_weights_,
                                     self.n_features_in_)

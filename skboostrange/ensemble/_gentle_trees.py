@@ -9,7 +9,6 @@ from typing import Literal
 import numpy as np
 from scipy.special import expit, logsumexp
 from sklearn.utils._param_validation import Interval, StrOptions
-from sklearn.utils.validation import check_is_fitted
 
 from skboostrange._stumps import _trees
 from skboostrange._stumps._tree import grow_gentle_tree, kernel_trees, trees_leaves
@@ -363,13 +362,8 @@ class GentleTreeBoost(BaseStumpBoosting):
         log_p = -np.logaddexp(0.0, -2.0 * F)
         return log_p - logsumexp(log_p, axis=1, keepdims=True)
 
-    @property
-    def feature_importances_(self):
-        """Each feature's share of the summed error decrease of the trees' splits.
-
-        Sums to 1 unless no tree splits (then all zeros).
-        """
-        check_is_fitted(self)
+    def _feature_contributions(self):
+        # each feature's share of the summed error decrease of the trees' splits
         used = self.tree_features_ >= 0
         out = np.bincount(self.tree_features_[used], weights=self.tree_gains_[used],
                           minlength=self.n_features_in_)
@@ -386,8 +380,8 @@ class GentleTreeBoost(BaseStumpBoosting):
 
         Returns
         -------
-        leaves : ndarray of shape (n_samples, n_estimators_) or \
-                (n_samples, n_estimators_, n_classes)
+        leaves : ndarray of shape (n_samples, `n_estimators_`) or \
+                (n_samples, `n_estimators_`, `n_classes_`)
             Leaf indices, 0 to ``2**max_depth - 1`` from left to right; with more than
             two classes one per class's tree.
         """
