@@ -42,13 +42,13 @@ class GentleTreeBoost(BaseStumpBoosting):
     summed weighted squared error ``sum_sides 4 W+ W- / (W+ + W-)`` of its two sides,
     every leaf outputs its weighted mean ``c = (W+ - W-) / (W+ + W-)``, and the samples
     are re-weighted by ``exp(-y learning_rate c(x))`` (Friedman, Hastie & Tibshirani
-    2000, Algorithm 4, with trees as in their Sec. 7; the ``GENTLE`` boosting of
+    2000, Algorithm 4, with trees as the weak learners; the ``GENTLE`` boosting of
     OpenCV's ``ml::Boost`` with ``max_depth > 1``). With ``max_depth=1`` it is
     ``StumpAdaBoost(algorithm="gentle")`` up to ties and the minimum leaf size.
 
     With ``K > 2`` classes every round fits one tree per class, class against the rest,
-    each on its own boosting weights (one-vs-rest Gentle AdaBoost, as Friedman et al.
-    propose for K classes in their Sec. 6): ``decision_function`` has one column per
+    each on its own boosting weights (one-vs-rest Gentle AdaBoost, one of the K-class
+    schemes Friedman et al. discuss): ``decision_function`` has one column per
     class and :meth:`predict` takes the largest.
 
     A tree looks at up to ``max_depth`` features together, so it learns interactions
