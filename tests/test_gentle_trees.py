@@ -98,6 +98,20 @@ def test_histogram_trees_on_many_values_are_close_to_exact():
             assert t in search.bin_edges[f, :search.n_bin_edges[f]]
 
 
+def test_deep_histogram_trees_within_the_memory_budget(monkeypatch):
+    # beyond the budget every level is built directly, a block of features at a time:
+    # the same trees as with the sibling subtraction (up to its rounding)
+    import skboostrange._stumps._tree as tree_module
+
+    X, y, _ = _data(n=3000, d=7, seed=11, nan=0.03)
+    ref = GentleTreeBoost(6, max_depth=5, splitter="hist", min_samples_leaf=5).fit(X, y)
+    monkeypatch.setattr(tree_module, "HIST_MEMORY", 3 * 16 * 256 * 3 * 8)
+    small = GentleTreeBoost(6, max_depth=5, splitter="hist", min_samples_leaf=5).fit(X, y)
+    np.testing.assert_array_equal(small.tree_features_, ref.tree_features_)
+    np.testing.assert_allclose(small.decision_function(X), ref.decision_function(X),
+                               atol=1e-9)
+
+
 def _reference_boost(X, y, w, n, depth, lr, leaf):
     # Friedman et al.'s Algorithm 4 with sklearn's trees
     yy = 2.0 * y - 1

@@ -19,6 +19,15 @@ from skboostrange._stumps._search import best_index
 __all__ = ["RegressionTree", "grow_gentle_tree", "kernel_trees", "trees_decision",
            "trees_leaves"]
 
+#: Bytes of histograms the histogram splitter may hold at once. A level of m nodes
+#: takes ``n_features * m * 6 KiB``; the sibling subtraction keeps two levels, so deep
+#: trees on many features (2**11 nodes x 300 features would be 3.7 GiB) build each
+#: level directly instead, a block of features at a time within this budget.
+HIST_MEMORY = 256 * 2**20
+
+#: Bytes of one node's histogram of one feature: 256 bins of (W+, W-, rows).
+_HIST_BYTES = 256 * 3 * 8
+
 
 @dataclass
 class RegressionTree:
@@ -97,7 +106,10 @@ def grow_gentle_tree(search, w, y01, max_depth, min_samples_leaf):
     tot = np.array([[w2[active, 0].sum(), w2[active, 1].sum(), float(active.size)]])
     d = search.n_features
     hist = search.splitter == "hist"
-    if hist:
+    # the sibling subtraction holds the histograms of two levels, the deepest searched
+    # one of 2**(max_depth - 1) nodes
+    subtract = hist and 1.5 * d * 2**(max_depth - 1) * _HIST_BYTES <= HIST_MEMORY
+    if subtract:
         # per feature, node and bin: (W+, W-, rows)
         H = np.empty((d, 1, 256, 3))
         _trees.hist_build(search._binned, active, node, np.zeros(1, dtype=np.int32), w2,
@@ -107,10 +119,13 @@ def grow_gentle_tree(search, w, y01, max_depth, min_samples_leaf):
         loss = np.empty((d, m))
         thr = np.empty((d, m))
         nr = np.empty((d, m), dtype=np.uint8)
-        if hist:
+        if subtract:
             _trees.hist_splits(H, search.bin_edges, search.n_bin_edges, tot,
                                float(min_samples_leaf), tol, search.n_threads, loss, thr,
                                nr)
+        elif hist:
+            _direct_hist_level(search, node, w2, tot, float(min_samples_leaf), tol, loss,
+                               thr, nr)
         elif search._order.shape[1] >= 2:
             _trees.tree_level_exact(search._xs, search._order, search._n_valid, node, w2,
                                     tot, float(min_samples_leaf), tol, search.n_threads,
@@ -132,7 +147,7 @@ def grow_gentle_tree(search, w, y01, max_depth, min_samples_leaf):
         # every row moves to its child, 2k or 2k + 1, and the children's sums are taken
         tot = np.zeros((2 * m, 3))
         _trees.route_rows(X, active, node, lf, lt, lr, w2, tot)
-        if hist and level + 1 < max_depth:
+        if subtract and level + 1 < max_depth:
             H = _child_histograms(search, H, lf, tot, node, w2)
     pos, neg = tot[:, 0], tot[:, 1]
     values = np.divide(pos - neg, pos + neg, out=np.zeros(2**max_depth),
@@ -153,6 +168,22 @@ def kernel_trees(features, thresholds, nan_right, values):
             np.ascontiguousarray(np.where(none, np.inf, thresholds), dtype=np.float64),
             np.ascontiguousarray(np.where(none, False, nan_right), dtype=np.uint8),
             np.ascontiguousarray(values, dtype=np.float64))
+
+
+def _direct_hist_level(search, node, w2, tot, min_leaf, tol, loss, thr, nr):
+    """A level's splits from histograms built over all its rows, a block of features at
+    a time so that the block's histograms fit in ``HIST_MEMORY``."""
+    d, m = search.n_features, tot.shape[0]
+    block = max(1, int(HIST_MEMORY // (m * _HIST_BYTES)))
+    slot = np.arange(m, dtype=np.int32)
+    for j0 in range(0, d, block):
+        j1 = min(d, j0 + block)
+        H = np.empty((j1 - j0, m, 256, 3))
+        _trees.hist_build(search._binned[j0:j1], search.active, node, slot, w2, H,
+                          search.n_threads)
+        _trees.hist_splits(H, search.bin_edges[j0:j1], search.n_bin_edges[j0:j1], tot,
+                           min_leaf, tol, search.n_threads, loss[j0:j1], thr[j0:j1],
+                           nr[j0:j1])
 
 
 def _child_histograms(search, H, split_feature, child_tot, node, w2):
