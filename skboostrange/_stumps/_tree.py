@@ -146,7 +146,13 @@ def grow_gentle_tree(search, w, y01, max_depth, min_samples_leaf):
             gains[h] = own[k] - loss[j, k]
         # every row moves to its child, 2k or 2k + 1, and the children's sums are taken
         tot = np.zeros((2 * m, 3))
-        _trees.route_rows(X, active, node, lf, lt, lr, w2, tot)
+        if hist:
+            # the split's bin: its threshold is that bin's upper edge
+            sb = np.array([np.searchsorted(search.bin_edges[j, :search.n_bin_edges[j]], t)
+                           if j >= 0 else 0 for j, t in zip(lf, lt)], dtype=np.intp)
+            _trees.route_rows_binned(search._binned, active, node, lf, sb, lr, w2, tot)
+        else:
+            _trees.route_rows(X, active, node, lf, lt, lr, w2, tot)
         if subtract and level + 1 < max_depth:
             H = _child_histograms(search, H, lf, tot, node, w2)
     pos, neg = tot[:, 0], tot[:, 1]

@@ -260,6 +260,33 @@ def route_rows(const double[:, ::1] X, const int32_t[::1] rows, int32_t[::1] nod
             child_tot[c, 2] += 1.0
 
 
+def route_rows_binned(const uint8_t[:, ::1] binned, const int32_t[::1] rows,
+                      int32_t[::1] node, const intp[::1] feature,
+                      const intp[::1] split_bin, const uint8_t[::1] nan_right,
+                      const double[:, ::1] w2, double[:, ::1] child_tot):
+    """:func:`route_rows` from the bin codes of a histogram search: a row goes right
+    when its bin is above the split's bin (``x > edges[bin]``), NaN (bin 255) to
+    ``nan_right``; one byte read per row instead of a double of X."""
+    cdef intp q, r, k, j, c
+    cdef uint8_t code
+    with nogil:
+        for q in range(rows.shape[0]):
+            r = rows[q]
+            k = node[r]
+            j = feature[k]
+            c = 2 * k
+            if j >= 0:
+                code = binned[j, r]
+                if code == 255:
+                    c = c + (nan_right[k] != 0)
+                else:
+                    c = c + (code > split_bin[k])
+            node[r] = <int32_t> c
+            child_tot[c, 0] += w2[r, 0]
+            child_tot[c, 1] += w2[r, 1]
+            child_tot[c, 2] += 1.0
+
+
 cdef inline intp _leaf(const double[:, :] X, intp i, const intp* f, const double* th,
                        const uint8_t* nr, intp depth) noexcept nogil:
     # The leaf (0 .. 2**depth - 1) of row i in a complete tree stored in heap order
