@@ -237,6 +237,15 @@ def hist_splits(const double[:, :, :, ::1] H, const double[:, ::1] edges,
                             nan_right)
 
 
+cdef inline void _move(int32_t[::1] node, intp r, intp c, const double[:, ::1] w2,
+                       double[:, ::1] child_tot) noexcept nogil:
+    # row r into child c, and its weights into the child's sums
+    node[r] = <int32_t> c
+    child_tot[c, 0] += w2[r, 0]
+    child_tot[c, 1] += w2[r, 1]
+    child_tot[c, 2] += 1.0
+
+
 def route_rows(const double[:, ::1] X, const int32_t[::1] rows, int32_t[::1] node,
                const intp[::1] feature, const double[::1] threshold,
                const uint8_t[::1] nan_right, const double[:, ::1] w2,
@@ -254,10 +263,7 @@ def route_rows(const double[:, ::1] X, const int32_t[::1] rows, int32_t[::1] nod
             c = 2 * k
             if j >= 0 and _goes_right(X[r, j], threshold[k], nan_right[k]):
                 c = c + 1
-            node[r] = <int32_t> c
-            child_tot[c, 0] += w2[r, 0]
-            child_tot[c, 1] += w2[r, 1]
-            child_tot[c, 2] += 1.0
+            _move(node, r, c, w2, child_tot)
 
 
 def route_rows_binned(const uint8_t[:, ::1] binned, const int32_t[::1] rows,
@@ -281,10 +287,7 @@ def route_rows_binned(const uint8_t[:, ::1] binned, const int32_t[::1] rows,
                     c = c + (nan_right[k] != 0)
                 else:
                     c = c + (code > split_bin[k])
-            node[r] = <int32_t> c
-            child_tot[c, 0] += w2[r, 0]
-            child_tot[c, 1] += w2[r, 1]
-            child_tot[c, 2] += 1.0
+            _move(node, r, c, w2, child_tot)
 
 
 cdef inline intp _leaf(const double[:, :] X, intp i, const intp* f, const double* th,

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import time
 from abc import ABCMeta, abstractmethod
-from numbers import Integral
+from numbers import Integral, Real
 
 import numpy as np
 from joblib import cpu_count, effective_n_jobs
@@ -30,7 +30,7 @@ from numpy.typing import ArrayLike
 from sklearn.base import BaseEstimator, ClassifierMixin, _fit_context
 from sklearn.model_selection import train_test_split
 from sklearn.utils import check_random_state, compute_sample_weight
-from sklearn.utils._param_validation import Interval
+from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.multiclass import check_classification_targets, type_of_target
 from sklearn.utils.validation import _check_sample_weight, check_is_fitted, validate_data
 
@@ -78,6 +78,27 @@ N_JOBS_CONSTRAINT = [
     Interval(Integral, 1, None, closed="left"),
     None,
 ]
+
+
+#: The parameter constraints of the binary/multi-class AdaBoost estimators that share
+#: the fit skeleton's options (StumpAdaBoost, GentleTreeBoost).
+BOOSTING_CONSTRAINTS = {
+    "n_estimators": [Interval(Integral, 1, None, closed="left")],
+    "splitter": [StrOptions({"exact", "hist"})],
+    "max_bins": [Interval(Integral, 2, 255, closed="both")],
+    "class_weight": [dict, StrOptions({"balanced"}), None],
+    "warm_start": ["boolean"],
+    "early_stopping": ["boolean"],
+    "validation_fraction": [
+        Interval(Real, 0, 1, closed="neither"),
+        Interval(Integral, 1, None, closed="left"),
+    ],
+    "n_iter_no_change": [Interval(Integral, 1, None, closed="left")],
+    "tol": [Interval(Real, 0, None, closed="left")],
+    "n_jobs": N_JOBS_CONSTRAINT,
+    "random_state": ["random_state"],
+    "verbose": ["verbose"],
+}
 
 
 def validate_predict_input(estimator, X):

@@ -8,13 +8,13 @@ from typing import Literal
 
 import numpy as np
 from scipy.special import expit, logsumexp
-from sklearn.utils._param_validation import Interval, StrOptions
+from sklearn.utils._param_validation import Interval
 
 from skboostrange._stumps import _trees
 from skboostrange._stumps._tree import grow_gentle_tree, kernel_trees, trees_leaves
 from skboostrange.ensemble._base import (
     _THREADED_ROWS,
-    N_JOBS_CONSTRAINT,
+    BOOSTING_CONSTRAINTS,
     BaseStumpBoosting,
     effective_n_threads,
     normalised_weights,
@@ -195,24 +195,10 @@ class GentleTreeBoost(BaseStumpBoosting):
     """
 
     _parameter_constraints = {
-        "n_estimators": [Interval(Integral, 1, None, closed="left")],
+        **BOOSTING_CONSTRAINTS,
         "max_depth": [Interval(Integral, 1, MAX_DEPTH, closed="both")],
         "min_samples_leaf": [Interval(Integral, 1, None, closed="left")],
         "learning_rate": [Interval(Real, 0, MAX_LEARNING_RATE, closed="right")],
-        "splitter": [StrOptions({"exact", "hist"})],
-        "max_bins": [Interval(Integral, 2, 255, closed="both")],
-        "class_weight": [dict, StrOptions({"balanced"}), None],
-        "warm_start": ["boolean"],
-        "early_stopping": ["boolean"],
-        "validation_fraction": [
-            Interval(Real, 0, 1, closed="neither"),
-            Interval(Integral, 1, None, closed="left"),
-        ],
-        "n_iter_no_change": [Interval(Integral, 1, None, closed="left")],
-        "tol": [Interval(Real, 0, None, closed="left")],
-        "n_jobs": N_JOBS_CONSTRAINT,
-        "random_state": ["random_state"],
-        "verbose": ["verbose"],
     }
 
     def __init__(self, n_estimators: int = 100, *, max_depth: int = 3,

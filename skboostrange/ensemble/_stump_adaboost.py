@@ -3,7 +3,7 @@ Gentle AdaBoost."""
 
 from __future__ import annotations
 
-from numbers import Integral, Real
+from numbers import Real
 from types import SimpleNamespace
 from typing import Literal
 
@@ -13,8 +13,8 @@ from sklearn.utils._param_validation import Interval, StrOptions
 
 from skboostrange._stumps import stumps_sides
 from skboostrange.ensemble._base import (
+    BOOSTING_CONSTRAINTS,
     EPS_FLOOR,
-    N_JOBS_CONSTRAINT,
     STUMP_FIELDS,
     BaseStumpBoosting,
     best_region_stump,
@@ -234,23 +234,9 @@ class StumpAdaBoost(BaseStumpBoosting):
 
 
     _parameter_constraints = {
-        "n_estimators": [Interval(Integral, 1, None, closed="left")],
+        **BOOSTING_CONSTRAINTS,
         "algorithm": [StrOptions({"discrete", "real", "gentle"})],
         "learning_rate": [Interval(Real, 0, MAX_LEARNING_RATE, closed="right")],
-        "splitter": [StrOptions({"exact", "hist"})],
-        "max_bins": [Interval(Integral, 2, 255, closed="both")],
-        "class_weight": [dict, StrOptions({"balanced"}), None],
-        "warm_start": ["boolean"],
-        "early_stopping": ["boolean"],
-        "validation_fraction": [
-            Interval(Real, 0, 1, closed="neither"),
-            Interval(Integral, 1, None, closed="left"),
-        ],
-        "n_iter_no_change": [Interval(Integral, 1, None, closed="left")],
-        "tol": [Interval(Real, 0, None, closed="left")],
-        "n_jobs": N_JOBS_CONSTRAINT,
-        "random_state": ["random_state"],
-        "verbose": ["verbose"],
     }
 
     def __init__(self, n_estimators: int = 100, *,
