@@ -90,7 +90,6 @@ def grow_gentle_tree(search, w, y01, max_depth, min_samples_leaf):
     each other, the lowest feature wins, and within a feature the lowest threshold.
     """
     n = search.n_samples
-    X = np.ascontiguousarray(search.X, dtype=np.float64)
     active = search.active
     w = np.asarray(w, dtype=np.float64)
     wpos = np.where(y01 == 1, w, 0.0)
@@ -152,7 +151,8 @@ def grow_gentle_tree(search, w, y01, max_depth, min_samples_leaf):
                            if j >= 0 else 0 for j, t in zip(lf, lt)], dtype=np.intp)
             _trees.route_rows_binned(search._binned, active, node, lf, sb, lr, w2, tot)
         else:
-            _trees.route_rows(X, active, node, lf, lt, lr, w2, tot)
+            _trees.route_rows(np.ascontiguousarray(search.X, dtype=np.float64), active,
+                              node, lf, lt, lr, w2, tot)
         if subtract and level + 1 < max_depth:
             H = _child_histograms(search, H, lf, tot, node, w2)
     pos, neg = tot[:, 0], tot[:, 1]
