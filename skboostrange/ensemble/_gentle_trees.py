@@ -20,6 +20,7 @@ from skboostrange.ensemble._base import (
     normalised_weights,
     validate_predict_input,
 )
+from skboostrange.ensemble._importance import _stump_arrays, _stump_contributions
 
 __all__ = ["GentleTreeBoost"]
 
@@ -349,12 +350,9 @@ class GentleTreeBoost(BaseStumpBoosting):
         return log_p - logsumexp(log_p, axis=1, keepdims=True)
 
     def _feature_contributions(self):
-        # each feature's share of the summed error decrease of the trees' splits
-        used = self.tree_features_ >= 0
-        out = np.bincount(self.tree_features_[used], weights=self.tree_gains_[used],
-                          minlength=self.n_features_in_)
-        total = out.sum()
-        return out / total if total > 0 else out
+        # each feature's share of the summed error decrease of the trees' splits: the
+        # stumps' ratio with split nodes for rounds (contribution_ratio reads the same)
+        return _stump_contributions(*_stump_arrays(self), self.n_features_in_)
 
     def apply(self, X):
         """The leaf of every sample in every tree.
