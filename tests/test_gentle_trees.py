@@ -112,6 +112,40 @@ def test_deep_histogram_trees_within_the_memory_budget(monkeypatch):
                                atol=1e-9)
 
 
+@pytest.mark.parametrize("n_threads", [1, 2])
+def test_one_call_histogram_tree_is_the_level_by_level_tree(monkeypatch, n_threads):
+    # the compiled tree (row partition, sibling subtraction) against the splits of
+    # histograms built level by level over all of a node's rows: rows without weight,
+    # NaN, nodes too small to split, 7 features (a block of four and three more)
+    import skboostrange._stumps._tree as tree_module
+
+    X, y, rng = _data(n=2500, d=7, seed=5, nan=0.05)
+    X[:, 6] = np.round(X[:, 6])  # few distinct values: many rows per bin
+    sw = rng.uniform(0.5, 2.0, size=len(y))
+    sw[rng.random(len(y)) < 0.1] = 0.0
+    w = sw * rng.exponential(size=len(y))
+    search = StumpSearch(X, sw, splitter="hist", max_bins=32, n_threads=n_threads)
+    for depth, leaf in ((1, 1), (3, 20), (6, 60)):
+        one = grow_gentle_tree(search, w, y, depth, leaf)
+        monkeypatch.setattr(tree_module, "HIST_MEMORY", 0)
+        ref = grow_gentle_tree(search, w, y, depth, leaf)
+        monkeypatch.undo()
+        np.testing.assert_array_equal(one.features, ref.features)
+        np.testing.assert_array_equal(one.thresholds, ref.thresholds)
+        np.testing.assert_array_equal(one.nan_right, ref.nan_right)
+        np.testing.assert_array_equal(one.leaf_of_row, ref.leaf_of_row)
+        np.testing.assert_allclose(one.values, ref.values, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(one.gains, ref.gains, rtol=1e-9, atol=1e-15)
+        if depth == 6:
+            assert (one.features < 0).any() and (one.features >= 0).sum() > 10
+        # each leaf's value is the weighted mean of y in {-1, +1} of its rows
+        on = sw > 0
+        for leaf_id in np.unique(one.leaf_of_row[on]):
+            rows = on & (one.leaf_of_row == leaf_id)
+            np.testing.assert_allclose(one.values[leaf_id],
+                                       np.average(2.0 * y[rows] - 1, weights=w[rows]))
+
+
 def _reference_boost(X, y, w, n, depth, lr, leaf):
     # Friedman et al.'s Algorithm 4 with sklearn's trees
     yy = 2.0 * y - 1

@@ -5,8 +5,10 @@ y in {-1, +1} by weighted least squares, stored complete in heap order (split no
 ``0 .. 2**D - 2``, the children of node ``h`` are ``2h + 1`` and ``2h + 2``; leaves
 ``0 .. 2**D - 1`` below them). A node that does not split has feature -1 and sends
 every row left, so its right subtree is never reached and its left subtree repeats
-it. Each level is searched in one compiled pass per feature
-(:func:`skboostrange._stumps._trees.tree_level_exact`).
+it. With the exact splitter each level is searched in one compiled pass per feature
+(:func:`skboostrange._stumps._trees.tree_level_exact`); the histogram splitter grows
+the whole tree in one compiled call (:func:`skboostrange._stumps._trees.grow_hist_tree`)
+unless its histograms would exceed ``HIST_MEMORY``.
 """
 
 from dataclasses import dataclass
@@ -92,37 +94,48 @@ def grow_gentle_tree(search, w, y01, max_depth, min_samples_leaf):
     n = search.n_samples
     active = search.active
     w = np.asarray(w, dtype=np.float64)
-    wpos = np.where(y01 == 1, w, 0.0)
-    w2 = np.column_stack([wpos, w - wpos])
-    tol = search.rtol * float(w[active].sum())
+    w2 = np.empty((n, 2))
+    np.multiply(w, y01 == 1, out=w2[:, 0])
+    np.subtract(w, w2[:, 0], out=w2[:, 1])
+    # the same sums over all rows as over the active ones when every row is active,
+    # without copying them out
+    wa, w2a = (w, w2) if search._all_active else (w[active], w2[active])
+    tol = search.rtol * float(wa.sum())
+    tot = np.array([[w2a[:, 0].sum(), w2a[:, 1].sum(), float(active.size)]])
     n_inner = 2**max_depth - 1
     features = np.full(n_inner, -1, dtype=np.intp)
     thresholds = np.full(n_inner, np.nan)
     nan_right = np.zeros(n_inner, dtype=bool)
     gains = np.zeros(n_inner)
-    node = np.full(n, -1, dtype=np.int32)
-    node[active] = 0
-    tot = np.array([[w2[active, 0].sum(), w2[active, 1].sum(), float(active.size)]])
+    if search._all_active:
+        node = np.zeros(n, dtype=np.int32)
+    else:
+        node = np.full(n, -1, dtype=np.int32)
+        node[active] = 0
     d = search.n_features
     hist = search.splitter == "hist"
     # the sibling subtraction holds the histograms of two levels, the deepest searched
     # one of 2**(max_depth - 1) nodes
     subtract = hist and 1.5 * d * 2**(max_depth - 1) * _HIST_BYTES <= HIST_MEMORY
     if subtract:
-        # per feature, node and bin: (W+, W-, rows)
-        H = np.empty((d, 1, 256, 3))
-        _trees.hist_build(search._binned, active, node, np.zeros(1, dtype=np.int32), w2,
-                          H, search.n_threads)
+        # the whole tree in one compiled call: the root's histograms, then at every
+        # level the smaller child's of each split and its sibling's as the parent's
+        # minus it (the subtraction of LightGBM and scikit-learn's histogram
+        # boosting), so a level below the root reads at most half of the rows
+        nan_right = np.zeros(n_inner, dtype=np.uint8)
+        values = np.empty(2**max_depth)
+        _trees.grow_hist_tree(search._binned, search.bin_edges, search.n_bin_edges,
+                              active, w2, tot[0], max_depth, float(min_samples_leaf),
+                              tol, search.n_threads, features, thresholds, nan_right,
+                              gains, values, node)
+        return RegressionTree(features, thresholds, nan_right.view(bool), values, gains,
+                              np.maximum(node, 0).astype(np.intp))
     for level in range(max_depth):
         m = 2**level
         loss = np.empty((d, m))
         thr = np.empty((d, m))
         nr = np.empty((d, m), dtype=np.uint8)
-        if subtract:
-            _trees.hist_splits(H, search.bin_edges, search.n_bin_edges, tot,
-                               float(min_samples_leaf), tol, search.n_threads, loss, thr,
-                               nr)
-        elif hist:
+        if hist:
             _direct_hist_level(search, node, w2, tot, float(min_samples_leaf), tol, loss,
                                thr, nr)
         elif search._order.shape[1] >= 2:
@@ -153,8 +166,6 @@ def grow_gentle_tree(search, w, y01, max_depth, min_samples_leaf):
         else:
             _trees.route_rows(np.ascontiguousarray(search.X, dtype=np.float64), active,
                               node, lf, lt, lr, w2, tot)
-        if subtract and level + 1 < max_depth:
-            H = _child_histograms(search, H, lf, tot, node, w2)
     pos, neg = tot[:, 0], tot[:, 1]
     values = np.divide(pos - neg, pos + neg, out=np.zeros(2**max_depth),
                        where=(pos + neg) > 0)
@@ -190,38 +201,6 @@ def _direct_hist_level(search, node, w2, tot, min_leaf, tol, loss, thr, nr):
         _trees.hist_splits(H, search.bin_edges[j0:j1], search.n_bin_edges[j0:j1], tot,
                            min_leaf, tol, search.n_threads, loss[j0:j1], thr[j0:j1],
                            nr[j0:j1])
-
-
-def _child_histograms(search, H, split_feature, child_tot, node, w2):
-    """The next level's histograms: built from the rows of the smaller child of every
-    split, the sibling's as the parent's minus it (the subtraction of LightGBM and
-    scikit-learn's histogram boosting), so a level reads at most half of the rows.
-
-    A node that did not split hands its histogram to its left child (which holds all
-    its rows) and an empty one to its right child.
-    """
-    d, m = H.shape[0], H.shape[1]
-    Hc = np.empty((d, 2 * m, 256, 3))
-    slot = np.full(2 * m, -1, dtype=np.int32)
-    pairs = []
-    for k in range(m):
-        left, right = 2 * k, 2 * k + 1
-        if split_feature[k] < 0:
-            Hc[:, left] = H[:, k]
-            Hc[:, right] = 0.0
-            continue
-        small = left if child_tot[left, 2] <= child_tot[right, 2] else right
-        slot[small] = small
-        pairs.append((k, small, left + right - small))
-    if pairs:
-        active = search.active
-        rows = active[slot[node[active]] >= 0]
-        _trees.hist_build(search._binned, rows, node, slot, w2, Hc, search.n_threads)
-        for k, small, big in pairs:
-            np.subtract(H[:, k], Hc[:, small], out=Hc[:, big])
-            # counts are exact; weights that cancel leave rounding residue, not < 0
-            np.maximum(Hc[:, big], 0.0, out=Hc[:, big])
-    return Hc
 
 
 def trees_decision(X, features, thresholds, nan_right, values, n_threads=1):

@@ -290,6 +290,357 @@ def route_rows_binned(const uint8_t[:, ::1] binned, const int32_t[::1] rows,
             _move(node, r, c, w2, child_tot)
 
 
+cdef inline double _own_loss(const double* t) noexcept nogil:
+    # A node's weighted squared error before splitting, 4 max(W+ W-, 0) / (W+ + W-);
+    # 0 for an empty node.
+    cdef double s = t[0] + t[1], x = t[0] * t[1]
+    if not s > 0.0:
+        return 0.0
+    if not x > 0.0:
+        x = 0.0
+    return (4.0 * x) / s
+
+
+cdef inline intp _lower_bound(const double* a, intp n, double v) noexcept nogil:
+    # The first index with a[i] >= v (numpy.searchsorted, side="left").
+    cdef intp lo = 0, hi = n, mid
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if a[mid] < v:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+cdef void _hist_segments(intp j, const uint8_t[:, ::1] binned, const int32_t* idx,
+                         const double* wq, const uint8_t* cls, const intp* starts,
+                         const intp* build, intp n_build, double* H, intp m) noexcept nogil:
+    # Feature j's histograms of the nodes build[0 .. n_build - 1] of a level of m
+    # nodes, from their rows idx[starts[c] .. starts[c + 1] - 1], into H laid out as
+    # (n_features, m, 256, 3). A row has weight in one class only: wq[q] is it and
+    # cls[q] its column (0: W+, 1: W-), aligned with idx; the other column would add
+    # an exact 0, so one addition fewer per row gives the same sums.
+    cdef intp t, c, q
+    cdef double* hc
+    cdef double* h
+    cdef const uint8_t* col = &binned[j, 0]
+    for t in range(n_build):
+        c = build[t]
+        hc = H + (j * m + c) * 768
+        for q in range(768):
+            hc[q] = 0.0
+        for q in range(starts[c], starts[c + 1]):
+            h = hc + 3 * col[idx[q]]
+            h[cls[q]] += wq[q]
+            h[2] += 1.0
+
+
+cdef void _hist_block(intp jb, intp d, const uint8_t[:, ::1] binned, const int32_t* idx,
+                      const double* wq, const uint8_t* cls, const intp* starts,
+                      const intp* build, intp n_build, double* H, intp m) noexcept nogil:
+    # _hist_segments of features 4 jb .. 4 jb + 3: four at a time where there are
+    # four, so that a row's index and weights are read once for the four and the
+    # four independent additions overlap. Each feature's sums still run over the
+    # rows in the same order, so the histograms are those of _hist_segments.
+    cdef intp j0 = 4 * jb, t, c, q, r, k, k0, k1, k2, k3
+    cdef double a
+    cdef intp b
+    cdef double* h0
+    cdef double* h1
+    cdef double* h2
+    cdef double* h3
+    cdef double* h
+    cdef const uint8_t* c0
+    cdef const uint8_t* c1
+    cdef const uint8_t* c2
+    cdef const uint8_t* c3
+    if j0 + 4 > d:
+        for k in range(j0, d):
+            _hist_segments(k, binned, idx, wq, cls, starts, build, n_build, H, m)
+        return
+    c0 = &binned[j0, 0]
+    c1 = &binned[j0 + 1, 0]
+    c2 = &binned[j0 + 2, 0]
+    c3 = &binned[j0 + 3, 0]
+    for t in range(n_build):
+        c = build[t]
+        h0 = H + (j0 * m + c) * 768
+        h1 = H + ((j0 + 1) * m + c) * 768
+        h2 = H + ((j0 + 2) * m + c) * 768
+        h3 = H + ((j0 + 3) * m + c) * 768
+        for q in range(768):
+            h0[q] = 0.0
+            h1[q] = 0.0
+            h2[q] = 0.0
+            h3[q] = 0.0
+        for q in range(starts[c], starts[c + 1]):
+            # every load before the first store: a byte may alias a double, so the
+            # compiler would not move a later code's load ahead of a store itself
+            r = idx[q]
+            a = wq[q]
+            b = cls[q]
+            k0 = 3 * c0[r]
+            k1 = 3 * c1[r]
+            k2 = 3 * c2[r]
+            k3 = 3 * c3[r]
+            h0[k0 + b] += a
+            h0[k0 + 2] += 1.0
+            h1[k1 + b] += a
+            h1[k1 + 2] += 1.0
+            h2[k2 + b] += a
+            h2[k2 + 2] += 1.0
+            h3[k3 + b] += a
+            h3[k3 + 2] += 1.0
+
+
+cdef void _subtract_feature(intp j, const double* H, double* Hc, intp m,
+                            const intp* feature_of_node, const intp* small) noexcept nogil:
+    # Feature j's histograms of the children of a level of m nodes: the smaller child
+    # of a split is built already (_hist_segments); its sibling is the parent's minus
+    # it (weights that cancel leave rounding residue: floored at 0, counts are exact).
+    # A node without a split hands its histogram to its left child, an empty one to
+    # its right child.
+    cdef intp k, q, s, big
+    cdef const double* hp
+    cdef const double* hs
+    cdef double* hb
+    cdef double x
+    for k in range(m):
+        hp = H + (j * m + k) * 768
+        if feature_of_node[k] < 0:
+            hb = Hc + (j * 2 * m + 2 * k) * 768
+            for q in range(768):
+                hb[q] = hp[q]
+                hb[768 + q] = 0.0
+            continue
+        s = small[k]
+        big = 4 * k + 1 - s
+        hs = Hc + (j * 2 * m + s) * 768
+        hb = Hc + (j * 2 * m + big) * 768
+        for q in range(768):
+            x = hp[q] - hs[q]
+            hb[q] = x if x > 0.0 else 0.0
+
+
+cdef void _children_block(intp jb, intp d, const uint8_t[:, ::1] binned,
+                          const int32_t* idx, const double* wq, const uint8_t* cls,
+                          const intp* starts, const intp* build, intp n_build,
+                          const double* H, double* Hc, intp m, const intp* feature_of_node,
+                          const intp* small) noexcept nogil:
+    # The children's histograms of features 4 jb .. 4 jb + 3 (one thread's work).
+    cdef intp j
+    _hist_block(jb, d, binned, idx, wq, cls, starts, build, n_build, Hc, 2 * m)
+    for j in range(4 * jb, min(4 * jb + 4, d)):
+        _subtract_feature(j, H, Hc, m, feature_of_node, small)
+
+
+cdef inline void _gather(const double[:, ::1] w2, intp r, double* wq,
+                         uint8_t* cls) noexcept nogil:
+    # Row r's weight and class column: a row of class +1 has w2[r, 1] = w - w = 0.
+    cdef uint8_t c = w2[r, 1] != 0.0
+    wq[0] = w2[r, c]
+    cls[0] = c
+
+
+def grow_hist_tree(const uint8_t[:, ::1] binned, const double[:, ::1] edges,
+                   const int32_t[::1] n_edges, const int32_t[::1] active,
+                   const double[:, ::1] w2, const double[::1] root_tot, int max_depth,
+                   double min_leaf, double tol, int n_threads, intp[::1] features,
+                   double[::1] thresholds, uint8_t[::1] nan_right, double[::1] gains,
+                   double[::1] values, int32_t[::1] node):
+    """A whole depth-``max_depth`` tree of the histogram splitter in one call.
+
+    The same tree as growing it level by level with :func:`hist_build`,
+    :func:`hist_splits` and :func:`route_rows_binned` and the sibling subtraction
+    (bit for bit: every sum runs over the same rows in the same order), without the
+    interpreter between the steps. The active rows are kept partitioned by node
+    (stably, so each node's rows stay in ascending order) and their weights gathered
+    alongside, so a histogram reads its node's rows contiguously; it fills four
+    features per pass over them, and a row adds its weight to its own class's column
+    only. ``active`` must be ascending (as ``StumpSearch.active`` is).
+
+    ``root_tot``: (W+, W-, rows) of the active rows. Writes the split nodes
+    (``features`` -1 where a node does not split), the leaf ``values`` and ``node``,
+    the leaf of every active row (-1 elsewhere, untouched).
+    """
+    cdef intp d = binned.shape[0], n_act = active.shape[0], D = max_depth
+    cdef intp nb = (d + 3) // 4
+    cdef intp level, m, k, q, r, j, h, c, nl, nrr, s0, s1, n_build, sb
+    cdef double top, own, best, lp, ln, rp, rn, fl, fr
+    cdef uint8_t code
+    cdef intp right, nanr
+    idx_a = np.array(active, dtype=np.int32)
+    buf_a = np.empty(max(n_act, 1), dtype=np.int32)
+    wq_a = np.empty(max(n_act, 1))
+    cls_a = np.empty(max(n_act, 1), dtype=np.uint8)
+    cdef intp leaves = 1 << D
+    starts_a = np.zeros(leaves + 1, dtype=np.intp)
+    nstarts_a = np.zeros(leaves + 1, dtype=np.intp)
+    tot_a = np.zeros((leaves, 3))
+    ntot_a = np.zeros((leaves, 3))
+    lf_a = np.full(leaves, -1, dtype=np.intp)
+    sbin_a = np.zeros(leaves, dtype=np.intp)
+    small_a = np.zeros(leaves, dtype=np.intp)
+    build_a = np.zeros(leaves, dtype=np.intp)
+    cdef int32_t[::1] idx = idx_a, buf = buf_a
+    cdef double[::1] wq = wq_a
+    cdef uint8_t[::1] cls = cls_a
+    cdef intp[::1] starts = starts_a, nstarts = nstarts_a, lf = lf_a, sbin = sbin_a
+    cdef intp[::1] small = small_a, build = build_a
+    cdef double[:, ::1] tot = tot_a, ntot = ntot_a
+    cdef double[:, ::1] loss, thr, totm
+    cdef uint8_t[:, ::1] nr
+    cdef double[:, :, :, ::1] H, Hc
+    cdef double* Hp
+    tot[0, 0], tot[0, 1], tot[0, 2] = root_tot[0], root_tot[1], root_tot[2]
+    starts[1] = n_act
+    with nogil:
+        for q in range(n_act):
+            r = idx[q]
+            _gather(w2, r, &wq[q], &cls[q])
+    H = np.empty((d, 1, 256, 3))
+    Hp = &H[0, 0, 0, 0]
+    build[0] = 0
+    if n_threads <= 1 or nb == 1:
+        with nogil:
+            for j in range(nb):
+                _hist_block(j, d, binned, &idx[0], &wq[0], &cls[0], &starts[0], &build[0],
+                            1, Hp, 1)
+    else:
+        for j in prange(nb, nogil=True, num_threads=n_threads, schedule="dynamic"):
+            _hist_block(j, d, binned, &idx[0], &wq[0], &cls[0], &starts[0], &build[0], 1,
+                        Hp, 1)
+    for level in range(D):
+        m = 1 << level
+        loss = np.empty((d, m))
+        thr = np.empty((d, m))
+        nr = np.empty((d, m), dtype=np.uint8)
+        totm = tot[:m]
+        if n_threads <= 1 or d == 1:
+            with nogil:
+                for j in range(d):
+                    _splits_feature(j, H, edges, n_edges, totm, min_leaf, tol, loss, thr,
+                                    nr)
+        else:
+            for j in prange(d, nogil=True, num_threads=n_threads, schedule="dynamic"):
+                _splits_feature(j, H, edges, n_edges, totm, min_leaf, tol, loss, thr,
+                                nr)
+        with nogil:
+            # each node's split: the lowest feature within tol of the lowest loss,
+            # kept when it beats the node's own error by more than tol
+            n_build = 0
+            for k in range(m):
+                lf[k] = -1
+                top = -INFINITY
+                for j in range(d):
+                    if loss[j, k] < INFINITY and -loss[j, k] > top:
+                        top = -loss[j, k]
+                if top == -INFINITY:
+                    continue
+                for j in range(d):
+                    if -loss[j, k] >= top - tol:
+                        break
+                own = _own_loss(&tot[k, 0])
+                if not loss[j, k] < own - tol:
+                    continue
+                h = m - 1 + k
+                lf[k] = j
+                features[h] = j
+                thresholds[h] = thr[j, k]
+                nan_right[h] = nr[j, k]
+                gains[h] = own - loss[j, k]
+                sbin[k] = _lower_bound(&edges[j, 0], n_edges[j], thr[j, k])
+            # every row moves to its child 2k (left) or 2k + 1, stably
+            for k in range(m):
+                s0 = starts[k]
+                s1 = starts[k + 1]
+                j = lf[k]
+                nl = 0
+                nrr = 0
+                # the children's sums in registers: a row adds its weights times 1 to
+                # its side and times 0 (an exact 0) to the other
+                lp = 0.0
+                ln = 0.0
+                rp = 0.0
+                rn = 0.0
+                if j < 0:
+                    for q in range(s0, s1):
+                        r = idx[q]
+                        lp += w2[r, 0]
+                        ln += w2[r, 1]
+                    nl = s1 - s0
+                else:
+                    nanr = nan_right[m - 1 + k] != 0
+                    sb = sbin[k]
+                    for q in range(s0, s1):
+                        # without a branch on the side, which is a coin toss for the
+                        # predictor: the row is written to both places and one count
+                        # advances (idx is rewritten behind the read position only)
+                        r = idx[q]
+                        code = binned[j, r]
+                        right = (code > sb) if code != 255 else nanr
+                        idx[s0 + nl] = <int32_t> r
+                        buf[nrr] = <int32_t> r
+                        nl = nl + 1 - right
+                        nrr = nrr + right
+                        fr = <double> right
+                        fl = 1.0 - fr
+                        lp += w2[r, 0] * fl
+                        ln += w2[r, 1] * fl
+                        rp += w2[r, 0] * fr
+                        rn += w2[r, 1] * fr
+                for q in range(nrr):
+                    idx[s0 + nl + q] = buf[q]
+                ntot[2 * k, 0] = lp
+                ntot[2 * k, 1] = ln
+                ntot[2 * k, 2] = <double> nl
+                ntot[2 * k + 1, 0] = rp
+                ntot[2 * k + 1, 1] = rn
+                ntot[2 * k + 1, 2] = <double> nrr
+                nstarts[2 * k] = s0
+                nstarts[2 * k + 1] = s0 + nl
+                if j >= 0:
+                    small[k] = 2 * k if ntot[2 * k, 2] <= ntot[2 * k + 1, 2] else 2 * k + 1
+                    build[n_build] = small[k]
+                    n_build = n_build + 1
+            nstarts[2 * m] = n_act
+            for c in range(2 * m + 1):
+                starts[c] = nstarts[c]
+            for c in range(2 * m):
+                tot[c, 0] = ntot[c, 0]
+                tot[c, 1] = ntot[c, 1]
+                tot[c, 2] = ntot[c, 2]
+        if level + 1 == D:
+            break
+        # the next level's histograms: the smaller child of every split built, its
+        # sibling by subtraction
+        Hc = np.empty((d, 2 * m, 256, 3))
+        with nogil:
+            if n_build:
+                for q in range(n_act):
+                    r = idx[q]
+                    _gather(w2, r, &wq[q], &cls[q])
+        if n_threads <= 1 or nb == 1:
+            with nogil:
+                for j in range(nb):
+                    _children_block(j, d, binned, &idx[0], &wq[0], &cls[0], &starts[0],
+                                    &build[0], n_build, &H[0, 0, 0, 0], &Hc[0, 0, 0, 0],
+                                    m, &lf[0], &small[0])
+        else:
+            for j in prange(nb, nogil=True, num_threads=n_threads, schedule="dynamic"):
+                _children_block(j, d, binned, &idx[0], &wq[0], &cls[0], &starts[0],
+                                &build[0], n_build, &H[0, 0, 0, 0], &Hc[0, 0, 0, 0], m,
+                                &lf[0], &small[0])
+        H = Hc
+    with nogil:
+        for k in range(leaves):
+            best = tot[k, 0] + tot[k, 1]
+            values[k] = (tot[k, 0] - tot[k, 1]) / best if best > 0.0 else 0.0
+            for q in range(starts[k], starts[k + 1]):
+                node[idx[q]] = <int32_t> k
+
+
 cdef inline intp _leaf(const double[:, :] X, intp i, const intp* f, const double* th,
                        const uint8_t* nr, intp depth) noexcept nogil:
     # The leaf (0 .. 2**depth - 1) of row i in a complete tree stored in heap order
