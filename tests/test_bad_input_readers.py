@@ -319,8 +319,9 @@ def test_rosbag_cut_ros1_bag(tmp_path, shared_data, frac):
     data = src.read_bytes()
     path = tmp_path / "cut.bag"
     path.write_bytes(data[: int(len(data) * frac)])
-    with pytest.raises(ValueError, match=r"cut\.bag: not a readable ROS bag"):
-        read_rosbag(path)  # was rosbags' AnyReaderError
+    with pytest.raises(ValueError, match=r"cut\.bag: not a readable ROS bag.*"
+                                         r"errors='skip'"):
+        read_rosbag(path)  # was rosbags' AnyReaderError; the message says what to do
     scans, msgs = _quiet(read_rosbag, path, errors="skip")
     # the scans in front of the cut: the same ranges, stamps and positions as the
     # intact bag (messages are read in file order, which is time order here)

@@ -68,7 +68,9 @@ def _open(path, errors="raise", recover=False):
         except Exception as exc:  # rosbags raises its own errors, or worse, on damage
             if errors == "raise":
                 raise ValueError(
-                    f"{path}: not a readable ROS bag ({_cause(exc)}).") from exc
+                    f"{path}: not a readable ROS bag ({_cause(exc)}); errors='skip' "
+                    f"(--errors skip on the command line) reads what a cut or "
+                    f"damaged bag holds before the damage.") from exc
             first = _cause(exc)
     try:
         from skboostrange.scans._io_rosbag_recover import recover as recover_bag
