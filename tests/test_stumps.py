@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from skboostrange._stumps import StumpSearch, best_index, stumps_decision, stumps_sides
+from skboostrange._stumps import (StumpSearch, _binning, best_index, stumps_decision,
+                                  stumps_sides)
 
 
 def _thresholds(col, active, splitter, edges=None):
@@ -191,6 +192,38 @@ def test_zero_weight_rows_are_the_same_as_removed_rows():
     removed = StumpSearch(X[keep], w[keep]).halfline(v[keep])
     np.testing.assert_allclose(full.gain, removed.gain, rtol=1e-12)
     np.testing.assert_array_equal(full.threshold, removed.threshold)
+
+
+@pytest.mark.parametrize("max_bins", [2, 7, 64, 255])
+def test_bin_codes_are_the_number_of_edges_below_the_value(max_bins):
+    # the branch-free search against numpy's: every value, the edges themselves, the
+    # values just beside them, NaN (bin 255), ties and a constant column
+    rng = np.random.default_rng(max_bins)
+    X = rng.normal(size=(3000, 5))
+    X[:, 1] = np.round(X[:, 1] * 3)  # few distinct values
+    X[:, 2] = 1.5  # constant: no edge
+    X[:, 3] = rng.exponential(size=3000) ** 4  # heavy tail
+    X[rng.random(X.shape) < 0.05] = np.nan
+    search = StumpSearch(X, np.ones(3000), splitter="hist", max_bins=max_bins,
+                         n_threads=2)
+    assert search.n_bin_edges[2] == 0 and search.n_bin_edges.max() <= max_bins - 1
+    # a column-major X is binned from its columns, a row-major one from its rows
+    fortran = StumpSearch(np.asfortranarray(X), np.ones(3000), splitter="hist",
+                          max_bins=max_bins)
+    np.testing.assert_array_equal(fortran._binned, search._binned)
+    for j in range(X.shape[1]):
+        e = search.bin_edges[j, :search.n_bin_edges[j]]
+        assert np.all(np.diff(e) > 0) and np.all(search.bin_edges[j, e.size:] == np.inf)
+        col = X[:, j]
+        ref = np.where(np.isnan(col), 255, np.searchsorted(e, col, side="left"))
+        np.testing.assert_array_equal(search._binned[j], ref)
+        # an edge is in the bin below it (x > edge goes right): also just beside them
+        probe = np.concatenate([e, np.nextafter(e, np.inf), np.nextafter(e, -np.inf),
+                                [-1e300, 1e300, np.inf, -np.inf]])
+        codes = _binning.bin_columns(np.ascontiguousarray(probe[None, :]),
+                                     search.bin_edges[j:j + 1],
+                                     search.n_bin_edges[j:j + 1], 1)
+        np.testing.assert_array_equal(codes[0], np.searchsorted(e, probe, side="left"))
 
 
 def test_best_index_prefers_the_lowest_feature_within_tolerance():

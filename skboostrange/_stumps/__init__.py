@@ -18,6 +18,7 @@ from skboostrange._stumps._search import (
     SammeStump,
     StumpSearch,
     best_index,
+    leaf_table,
     stumps_decision,
     stumps_sides,
 )
@@ -28,6 +29,7 @@ __all__ = [
     "SammeStump",
     "StumpSearch",
     "best_index",
+    "leaf_table",
     "stumps_decision",
     "stumps_sides",
 ]

@@ -10,27 +10,79 @@ import numpy as np
 ctypedef Py_ssize_t intp
 
 
+cdef inline uint8_t _bin(const double* e, double x) noexcept nogil:
+    # The number of edges below x in e[0 .. 254], ascending and padded with +inf (a
+    # feature has at most 254 edges, so e[254] is +inf): eight halving steps with no
+    # branch, since whether a value lies above an edge is a coin toss for the branch
+    # predictor and a mispredicted binary search costs several times this one. NaN
+    # (every comparison false) is set to 255 by the caller.
+    cdef intp pos = 0
+    pos += 128 * (e[127] < x)
+    pos += 64 * (e[pos + 63] < x)
+    pos += 32 * (e[pos + 31] < x)
+    pos += 16 * (e[pos + 15] < x)
+    pos += 8 * (e[pos + 7] < x)
+    pos += 4 * (e[pos + 3] < x)
+    pos += 2 * (e[pos + 1] < x)
+    pos += e[pos] < x
+    return <uint8_t> pos
+
+
 def bin_columns(const double[:, ::1] Xt, const double[:, ::1] edges,
                 const int32_t[::1] n_edges, int n_threads):
-    """Bin every row of Xt (d, n): bin = number of edges < x; NaN goes to bin 255."""
+    """Bin every row of Xt (d, n): bin = number of edges < x; NaN goes to bin 255.
+
+    ``edges`` has 255 columns: row j holds feature j's ``n_edges[j] <= 254`` edges in
+    ascending order, then +inf.
+    """
     cdef intp n = Xt.shape[1], d = Xt.shape[0]
+    if edges.shape[1] != 255:
+        raise ValueError(f"edges must have 255 columns; got {edges.shape[1]}.")
+    if d and np.max(n_edges) > 254:
+        raise ValueError("a feature has more than 254 bin edges.")
     out_arr = np.empty((d, n), dtype=np.uint8)
     cdef uint8_t[:, ::1] out = out_arr
-    cdef intp i, j, lo, hi, mid
+    cdef intp i, j
     cdef double x
+    cdef const double* e
     for j in prange(d, nogil=True, num_threads=n_threads, schedule="static"):
+        e = &edges[j, 0]
         for i in range(n):
             x = Xt[j, i]
             if isnan(x):
                 out[j, i] = 255
-                continue
-            lo = 0
-            hi = n_edges[j]
-            while lo < hi:
-                mid = (lo + hi) // 2
-                if edges[j, mid] < x:
-                    lo = mid + 1
+            else:
+                out[j, i] = _bin(e, x)
+    return out_arr
+
+
+cdef enum:
+    # features binned together in one pass over the rows of a row-major X
+    ROW_BLOCK = 16
+
+
+def bin_rows(const double[:, ::1] X, const double[:, ::1] edges,
+             const int32_t[::1] n_edges, int n_threads):
+    """:func:`bin_columns` of ``X.T`` from a row-major X (n, d), without transposing it:
+    each thread bins a block of 16 features, reading the rows' 16 values side by side.
+    """
+    cdef intp n = X.shape[0], d = X.shape[1], nb = (d + ROW_BLOCK - 1) // ROW_BLOCK
+    if edges.shape[1] != 255:
+        raise ValueError(f"edges must have 255 columns; got {edges.shape[1]}.")
+    if d and np.max(n_edges) > 254:
+        raise ValueError("a feature has more than 254 bin edges.")
+    out_arr = np.empty((d, n), dtype=np.uint8)
+    cdef uint8_t[:, ::1] out = out_arr
+    cdef intp i, j, jb, j0, j1
+    cdef double x
+    for jb in prange(nb, nogil=True, num_threads=n_threads, schedule="static"):
+        j0 = jb * ROW_BLOCK
+        j1 = min(j0 + ROW_BLOCK, d)
+        for i in range(n):
+            for j in range(j0, j1):
+                x = X[i, j]
+                if isnan(x):
+                    out[j, i] = 255
                 else:
-                    hi = mid
-            out[j, i] = <uint8_t> lo
+                    out[j, i] = _bin(&edges[j, 0], x)
     return out_arr

@@ -175,11 +175,12 @@ class StumpSearch:
         d = self.n_features
         edges = np.full((d, 255), np.inf)
         n_edges = np.zeros(d, dtype=np.int32)
-        Xt = np.ascontiguousarray(self.X.T)
-        Xt_active = Xt if self._all_active else Xt[:, active]
 
         def make_edges(rows):
-            for j, col in zip(range(rows.start, rows.stop), np.sort(Xt_active[rows], axis=1)):
+            # each thread transposes and sorts its own block of features (numpy's sort
+            # releases the GIL), so no whole transposed copy of X is made
+            cols = np.sort(np.ascontiguousarray(Xa[:, rows].T), axis=1)
+            for j, col in zip(range(rows.start, rows.stop), cols):
                 e = _bin_edges(col[: np.searchsorted(col, np.inf, side="right")], max_bins)
                 edges[j, : e.size] = e
                 n_edges[j] = e.size
@@ -187,7 +188,11 @@ class StumpSearch:
         _run_blocks(make_edges, d, self.n_threads)
         self.bin_edges = edges
         self.n_bin_edges = n_edges
-        self._binned = _binning.bin_columns(Xt, edges, n_edges, self.n_threads)
+        if self.X.flags.f_contiguous and not self.X.flags.c_contiguous:
+            self._binned = _binning.bin_columns(self.X.T, edges, n_edges, self.n_threads)
+        else:
+            self._binned = _binning.bin_rows(np.ascontiguousarray(self.X), edges, n_edges,
+                                             self.n_threads)
         self._rows = active
         counts_src = self._binned if self._all_active else self._binned[:, active]
         nonempty = np.zeros((d, 256), dtype=np.uint8)
@@ -553,13 +558,22 @@ def _as_u8(mask):
 
 
 def stumps_decision(X, features, thresholds, nan_right, left_values, right_values,
-                    n_threads=1):
-    """Sum of the stumps' leaf values for every row of X: shape (n_samples, K)."""
+                    n_threads=1, leaf_table=None):
+    """Sum of the stumps' leaf values for every row of X: shape (n_samples, K).
+
+    ``leaf_table``: ``leaf_table(left_values, right_values)``, if the caller keeps it.
+    """
     return _predict.stumps_decision(
         X, np.ascontiguousarray(features, dtype=np.intp),
         np.ascontiguousarray(thresholds, dtype=np.float64), _as_u8(nan_right),
         np.ascontiguousarray(left_values, dtype=np.float64),
-        np.ascontiguousarray(right_values, dtype=np.float64), int(n_threads))
+        np.ascontiguousarray(right_values, dtype=np.float64), int(n_threads), leaf_table)
+
+
+def leaf_table(left_values, right_values):
+    """The (T, 2, K) table of both leaves of every stump that the predictor reads."""
+    return np.ascontiguousarray(np.stack([left_values, right_values], axis=1),
+                                dtype=np.float64)
 
 
 def stumps_sides(X, features, thresholds, nan_right, n_threads=1):

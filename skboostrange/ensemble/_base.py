@@ -35,7 +35,8 @@ from sklearn.utils.multiclass import check_classification_targets, type_of_targe
 from sklearn.utils.validation import _check_sample_weight, check_is_fitted, validate_data
 
 from skboostrange._doc_link import DocLinkMixin
-from skboostrange._stumps import StumpSearch, best_index, stumps_decision, stumps_sides
+from skboostrange._stumps import (StumpSearch, best_index, leaf_table, stumps_decision,
+                                  stumps_sides)
 from skboostrange.ensemble._importance import _stump_contributions
 
 __all__ = []
@@ -550,17 +551,23 @@ class BaseStumpBoosting(DocLinkMixin, ClassifierMixin, BaseEstimator,
         """The fitted rounds as compiled-predictor stumps, built on first use (not
         pickled)."""
         if getattr(self, "_kernel_cache", None) is None:
-            self._kernel_cache = self._kernel_stumps(
-                {attr: getattr(self, attr) for attr, *_ in self._fields()})
+            self._kernel_cache = self._kernel_prepared(self._kernel_stumps(
+                {attr: getattr(self, attr) for attr, *_ in self._fields()}))
         return self._kernel_cache
 
+    def _kernel_prepared(self, stumps):
+        # what prediction keeps besides the stumps: both leaves side by side, as the
+        # predictor reads them (not rebuilt on every call)
+        return (*stumps, leaf_table(stumps[3], stumps[4]))
+
     def _kernel_scores(self, X, stumps):
-        features, thresholds, nan_right, left, right = stumps
+        features, thresholds, nan_right, left, right = stumps[:5]
         if features.shape[0] == 0:
             return np.zeros((X.shape[0], left.shape[1]))
         n_threads = effective_n_threads(self.n_jobs) if X.shape[0] >= _THREADED_ROWS else 1
         return stumps_decision(X, features, thresholds, nan_right, left, right,
-                               n_threads=n_threads)
+                               n_threads=n_threads,
+                               leaf_table=stumps[5] if len(stumps) > 5 else None)
 
     def _raw_scores(self, X):
         """The summed leaf scores of the fitted stumps, (n_samples, n_columns)."""
@@ -568,7 +575,7 @@ class BaseStumpBoosting(DocLinkMixin, ClassifierMixin, BaseEstimator,
 
     def _staged_raw_scores(self, X):
         X = validate_predict_input(self, X)
-        features, thresholds, nan_right, left, right = self._kernel
+        features, thresholds, nan_right, left, right = self._kernel[:5]
         sides = stumps_sides(X, features, thresholds, nan_right)
         m = self._kernel_per_round
         F = np.zeros((X.shape[0], left.shape[1]))

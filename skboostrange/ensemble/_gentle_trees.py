@@ -308,6 +308,9 @@ class GentleTreeBoost(BaseStumpBoosting):
                                               "tree_missing_right_", "tree_values_")]
         return [kernel_trees(*(a[:, c] for a in cols)) for c in range(cols[0].shape[1])]
 
+    def _kernel_prepared(self, trees):
+        return trees
+
     def _kernel_scores(self, X, trees):
         n_threads = effective_n_threads(self.n_jobs) if X.shape[0] >= _THREADED_ROWS else 1
         X = np.ascontiguousarray(X)
