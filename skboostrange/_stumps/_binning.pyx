@@ -28,6 +28,15 @@ cdef inline uint8_t _bin(const double* e, double x) noexcept nogil:
     return <uint8_t> pos
 
 
+def _codes_for(edges, n_edges, intp d, intp n):
+    # the edges _bin reads (255 columns, at most 254 edges a feature) and the output
+    if edges.shape[1] != 255:
+        raise ValueError(f"edges must have 255 columns; got {edges.shape[1]}.")
+    if d and np.max(n_edges) > 254:
+        raise ValueError("a feature has more than 254 bin edges.")
+    return np.empty((d, n), dtype=np.uint8)
+
+
 def bin_columns(const double[:, ::1] Xt, const double[:, ::1] edges,
                 const int32_t[::1] n_edges, int n_threads):
     """Bin every row of Xt (d, n): bin = number of edges < x; NaN goes to bin 255.
@@ -36,11 +45,7 @@ def bin_columns(const double[:, ::1] Xt, const double[:, ::1] edges,
     ascending order, then +inf.
     """
     cdef intp n = Xt.shape[1], d = Xt.shape[0]
-    if edges.shape[1] != 255:
-        raise ValueError(f"edges must have 255 columns; got {edges.shape[1]}.")
-    if d and np.max(n_edges) > 254:
-        raise ValueError("a feature has more than 254 bin edges.")
-    out_arr = np.empty((d, n), dtype=np.uint8)
+    out_arr = _codes_for(edges, n_edges, d, n)
     cdef uint8_t[:, ::1] out = out_arr
     cdef intp i, j
     cdef double x
@@ -67,11 +72,7 @@ def bin_rows(const double[:, ::1] X, const double[:, ::1] edges,
     each thread bins a block of 16 features, reading the rows' 16 values side by side.
     """
     cdef intp n = X.shape[0], d = X.shape[1], nb = (d + ROW_BLOCK - 1) // ROW_BLOCK
-    if edges.shape[1] != 255:
-        raise ValueError(f"edges must have 255 columns; got {edges.shape[1]}.")
-    if d and np.max(n_edges) > 254:
-        raise ValueError("a feature has more than 254 bin edges.")
-    out_arr = np.empty((d, n), dtype=np.uint8)
+    out_arr = _codes_for(edges, n_edges, d, n)
     cdef uint8_t[:, ::1] out = out_arr
     cdef intp i, j, jb, j0, j1
     cdef double x

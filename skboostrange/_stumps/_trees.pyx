@@ -489,7 +489,7 @@ def grow_hist_tree(const uint8_t[:, ::1] binned, const double[:, ::1] edges,
     cdef intp[::1] starts = starts_a, nstarts = nstarts_a, lf = lf_a, sbin = sbin_a
     cdef intp[::1] small = small_a, build = build_a
     cdef double[:, ::1] tot = tot_a, ntot = ntot_a
-    cdef double[:, ::1] loss, thr, totm
+    cdef double[:, ::1] loss, thr
     cdef uint8_t[:, ::1] nr
     cdef double[:, :, :, ::1] H, Hc
     cdef double* Hp
@@ -516,16 +516,7 @@ def grow_hist_tree(const uint8_t[:, ::1] binned, const double[:, ::1] edges,
         loss = np.empty((d, m))
         thr = np.empty((d, m))
         nr = np.empty((d, m), dtype=np.uint8)
-        totm = tot[:m]
-        if n_threads <= 1 or d == 1:
-            with nogil:
-                for j in range(d):
-                    _splits_feature(j, H, edges, n_edges, totm, min_leaf, tol, loss, thr,
-                                    nr)
-        else:
-            for j in prange(d, nogil=True, num_threads=n_threads, schedule="dynamic"):
-                _splits_feature(j, H, edges, n_edges, totm, min_leaf, tol, loss, thr,
-                                nr)
+        hist_splits(H, edges, n_edges, tot[:m], min_leaf, tol, n_threads, loss, thr, nr)
         with nogil:
             # each node's split: the lowest feature within tol of the lowest loss,
             # kept when it beats the node's own error by more than tol
