@@ -146,6 +146,37 @@ def test_one_call_histogram_tree_is_the_level_by_level_tree(monkeypatch, n_threa
                                        np.average(2.0 * y[rows] - 1, weights=w[rows]))
 
 
+@pytest.mark.parametrize("seed", range(12))
+def test_one_call_histogram_tree_on_random_small_problems(monkeypatch, seed):
+    # shapes the other tests do not reach: one to nine features (the four-feature
+    # blocks and their remainder), a handful of rows, constant and all-NaN columns,
+    # one class only in some nodes, deep trees whose nodes run out of rows
+    import skboostrange._stumps._tree as tree_module
+
+    rng = np.random.default_rng(100 + seed)
+    n, d = int(rng.integers(5, 400)), int(rng.integers(1, 10))
+    X = rng.normal(size=(n, d))
+    X[:, rng.integers(d)] = np.round(X[:, rng.integers(d)])
+    X[rng.random((n, d)) < rng.uniform(0, 0.3)] = np.nan
+    if d > 2:
+        X[:, 1] = 3.0
+        X[:, 2] = np.nan
+    y = (rng.random(n) < rng.uniform(0.1, 0.9)).astype(int)
+    sw = np.where(rng.random(n) < 0.2, 0.0, rng.uniform(0.1, 3.0, size=n))
+    sw[:2] = 1.0
+    w = sw * rng.exponential(size=n)
+    depth, leaf = int(rng.integers(1, 7)), int(rng.integers(1, 6))
+    search = StumpSearch(X, sw, splitter="hist", max_bins=int(rng.integers(2, 256)),
+                         n_threads=int(rng.integers(1, 3)))
+    one = grow_gentle_tree(search, w, y, depth, leaf)
+    monkeypatch.setattr(tree_module, "HIST_MEMORY", 0)
+    ref = grow_gentle_tree(search, w, y, depth, leaf)
+    np.testing.assert_array_equal(one.features, ref.features)
+    np.testing.assert_array_equal(one.thresholds, ref.thresholds)
+    np.testing.assert_array_equal(one.leaf_of_row[sw > 0], ref.leaf_of_row[sw > 0])
+    np.testing.assert_allclose(one.values, ref.values, rtol=0, atol=1e-12)
+
+
 def _reference_boost(X, y, w, n, depth, lr, leaf):
     # Friedman et al.'s Algorithm 4 with sklearn's trees
     yy = 2.0 * y - 1
