@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import numbers
 from collections.abc import Mapping
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pandas as pd
+from joblib import cpu_count
 from scipy import ndimage as ndi
 from sklearn.base import BaseEstimator
 
@@ -16,6 +18,23 @@ __all__ = ["IPA_LABEL_VALUES", "label_map"]
 
 #: The label encoding of ipa_room_segmentation: class name -> grey value (0 obstacle).
 IPA_LABEL_VALUES = {"room": 77, "corridor": 115, "doorway": 179}
+
+
+def _predict_in_threads(model, scans, n_threads):
+    """``model.predict(scans)`` on ``n_threads`` contiguous parts of the scans at once.
+
+    The feature kernels release the GIL, so the parts run side by side; each scan is
+    classified on its own, so the labels are those of one call.
+    """
+    n = len(scans)
+    parts = min(n_threads, max(1, n // 1000))
+    if parts <= 1:
+        return np.asarray(model.predict(scans))
+    bounds = np.linspace(0, n, parts + 1).astype(int)
+    with ThreadPoolExecutor(parts) as pool:
+        out = list(pool.map(lambda ab: np.asarray(model.predict(scans[ab[0]:ab[1]])),
+                            zip(bounds[:-1], bounds[1:])))
+    return np.concatenate(out)
 
 
 def _n_beams_of(model):
@@ -73,7 +92,8 @@ def label_map(
     batch_size : int, default=20000
         Scans cast and classified at a time (bounds the memory).
     n_jobs : int, default=None
-        Threads of the ray caster (None: all).
+        Threads of the ray caster and of the classification, which runs on that many
+        parts of every batch at once (None or -1: all cores).
     return_classes : bool, default=False
         Also return the class per cast cell.
 
@@ -143,6 +163,7 @@ def label_map(
             for r, c in pos:
                 cast[r, c] = True
     rows, cols = np.nonzero(cast)
+    n_threads = cpu_count() if n_jobs is None or n_jobs < 0 else max(1, int(n_jobs))
     x, y = grid.cell_to_world(rows, cols)
     poses = np.column_stack([x, y, np.zeros_like(x)])
     codes = np.zeros(len(rows), dtype=np.uint8)
@@ -151,8 +172,7 @@ def label_map(
         stop = min(start + int(batch_size), len(rows))
         scans = grid.simulate_scans(poses[start:stop], n_beams=int(n_beams),
                                     max_range=max_range, n_jobs=n_jobs)
-        pred = np.asarray(model.predict(scans))
-        labels[start:stop] = pred
+        labels[start:stop] = _predict_in_threads(model, scans, n_threads)
     unknown = sorted(set(labels.tolist()) - set(values))
     if unknown:
         raise ValueError(f"the model predicts classes {unknown!r} that class_values "

@@ -100,3 +100,22 @@ def test_batches_do_not_change_the_result(grid):
     a = label_map(grid, model, stride=2)
     b = label_map(grid, model, stride=2, batch_size=7)
     np.testing.assert_array_equal(a, b)
+
+
+def test_threads_do_not_change_the_result(grid):
+    # with n_jobs the batches are classified in parts side by side
+    from skboostrange import labelling
+
+    model = MeanRangeClassifier(1.2).fit(np.zeros((1, 24)))
+    calls = []
+    original = model.predict
+    model.predict = lambda X: calls.append(len(X)) or original(X)
+    one = label_map(grid, model, stride=1, n_jobs=1)
+    assert len(calls) == 1
+    calls.clear()
+    two = label_map(grid, model, stride=1, n_jobs=2)
+    np.testing.assert_array_equal(one, two)
+    assert len(calls) == 2 and sum(calls) == int(grid.free.sum())
+    scans = grid.simulate_scans(np.zeros((2500, 2)) + 1.0, n_beams=24)
+    np.testing.assert_array_equal(labelling._predict_in_threads(model, scans, 3),
+                                  original(scans))
