@@ -59,8 +59,13 @@ cdef inline double _cast_one(const unsigned char[:, ::1] blocked, Py_ssize_t hei
     beyond ``max_t``, reads ``max_t``. The traversal visits at most
     ``width + height + 1`` cells, whatever the inputs.
     """
-    cdef double dx = cos(angle)
-    cdef double dy = sin(angle)
+    return _cast_dir(blocked, height, width, gx, gy, cos(angle), sin(angle), max_t)
+
+
+cdef inline double _cast_dir(const unsigned char[:, ::1] blocked, Py_ssize_t height,
+                             Py_ssize_t width, double gx, double gy, double dx,
+                             double dy, double max_t) noexcept nogil:
+    # _cast_one along the direction (dx, dy) = (cos, sin) of the ray's angle
     cdef double w = <double> width
     cdef double h = <double> height
     cdef double t0 = 0.0, tx0, tx1, ty0, ty1, t1, ex, ey
@@ -92,21 +97,24 @@ cdef inline double _cast_one(const unsigned char[:, ::1] blocked, Py_ssize_t hei
     _axis_steps(gx, ix, dx, &step_x, &t_delta_x, &t_max_x)
     _axis_steps(gy, iy, dy, &step_y, &t_delta_y, &t_max_y)
     # every step crosses one cell boundary: a ray crosses at most width + height of
-    # them before it leaves the grid, so the bound only guards against rounding
+    # them before it leaves the grid, so the bound only guards against rounding.
+    # Which boundary comes next alternates irregularly along a slanted ray, so a
+    # step is taken without a branch on it: both axes are updated by a selected
+    # increment, the axis not crossed by an exact 0 (the same sums as branching).
+    cdef const unsigned char* cells = &blocked[0, 0]
+    cdef bint bx
     for n_steps in range(max_steps):
-        if t_max_x < t_max_y:
-            t = t_max_x
-            ix = ix + step_x
-            t_max_x = t_max_x + t_delta_x
-        else:
-            t = t_max_y
-            iy = iy + step_y
-            t_max_y = t_max_y + t_delta_y
+        bx = t_max_x < t_max_y
+        t = t_max_x if bx else t_max_y
+        ix = ix + (step_x if bx else 0)
+        iy = iy + (0 if bx else step_y)
+        t_max_x = t_max_x + (t_delta_x if bx else 0.0)
+        t_max_y = t_max_y + (0.0 if bx else t_delta_y)
         if not (t <= max_t):
             return max_t
-        if ix < 0 or iy < 0 or ix >= width or iy >= height:
+        if <size_t> ix >= <size_t> width or <size_t> iy >= <size_t> height:
             return max_t
-        if blocked[iy, ix]:
+        if cells[iy * width + ix]:
             return t if t > t0 else t0
     return max_t
 
@@ -115,11 +123,26 @@ cdef void _cast_block(const unsigned char[:, ::1] blocked, const double[::1] gx,
                       const double[::1] gy, const double[::1] theta,
                       const double[::1] angles, double max_t, double scale,
                       Py_ssize_t start, Py_ssize_t stop, int n_threads,
-                      double[:, ::1] res) noexcept nogil:
+                      const double[:, ::1] dirs, double[:, ::1] res) noexcept nogil:
     cdef Py_ssize_t height = blocked.shape[0]
     cdef Py_ssize_t width = blocked.shape[1]
     cdef Py_ssize_t m = angles.shape[0]
     cdef Py_ssize_t i, k
+    if dirs.shape[0] == m:
+        # every pose of the block has the same heading: the directions of its beams
+        # were computed once (with the same cos and sin of the same angles)
+        if n_threads > 0:
+            for i in prange(start, stop, schedule="dynamic", chunksize=4,
+                            num_threads=n_threads):
+                for k in range(m):
+                    res[i, k] = scale * _cast_dir(blocked, height, width, gx[i], gy[i],
+                                                  dirs[k, 0], dirs[k, 1], max_t)
+        else:
+            for i in prange(start, stop, schedule="dynamic", chunksize=4):
+                for k in range(m):
+                    res[i, k] = scale * _cast_dir(blocked, height, width, gx[i], gy[i],
+                                                  dirs[k, 0], dirs[k, 1], max_t)
+        return
     if n_threads > 0:
         for i in prange(start, stop, schedule="dynamic", chunksize=4,
                         num_threads=n_threads):
@@ -221,11 +244,19 @@ def cast_rays(blocked, gx, gy, theta, angles, max_t, scale, int n_threads=0):
     cdef Py_ssize_t block = max(1, <Py_ssize_t> (_BLOCK_VISITS / (per_ray * m)))
     cdef Py_ssize_t start = 0, stop
     cdef double c_max_t = max_t, c_scale = scale
+    cdef Py_ssize_t k
+    # one heading for every pose (a map labelled cell by cell): the beams' directions
+    # once, instead of a cosine and a sine per ray
+    dirs_arr = np.empty((m if np.all(theta == theta[0]) else 0, 2))
+    cdef double[:, ::1] dirs = dirs_arr
+    for k in range(dirs.shape[0]):
+        dirs[k, 0] = cos(cth[0] + cang[k])
+        dirs[k, 1] = sin(cth[0] + cang[k])
     while start < n:
         stop = min(n, start + block)
         with nogil:
             _cast_block(grid, cgx, cgy, cth, cang, c_max_t, c_scale, start, stop,
-                        n_threads, res)
+                        n_threads, dirs, res)
         PyErr_CheckSignals()
         start = stop
     return out
