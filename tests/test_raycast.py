@@ -310,3 +310,22 @@ def test_long_cast_is_interruptible():
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, old)
+
+
+@pytest.mark.parametrize("heading", [0.0, 1.234, -3.0])
+def test_one_heading_for_all_poses_gives_the_per_ray_ranges(heading):
+    # poses sharing a heading take the beams' directions computed once; one pose with
+    # another heading sends the whole call through the per-ray cosines
+    from skboostrange.maps import _raycast
+
+    rng = np.random.default_rng(3)
+    occ = (rng.random((50, 70)) < 0.08).astype(np.uint8)
+    gx, gy = rng.uniform(-5, 75, 400), rng.uniform(-5, 55, 400)
+    angles = np.concatenate([rng.uniform(-7, 7, 50), np.arange(8) * np.pi / 4])
+    same = _raycast.cast_rays(occ, gx, gy, np.full(400, heading), angles, 90.0, 0.05, 2)
+    theta = np.full(401, heading)
+    theta[-1] = heading + 0.5
+    mixed = _raycast.cast_rays(occ, np.r_[gx, 10.0], np.r_[gy, 10.0], theta, angles,
+                               90.0, 0.05, 2)
+    np.testing.assert_array_equal(same, mixed[:400])
+    assert np.isfinite(same).all() and (same < 90 * 0.05).any()
