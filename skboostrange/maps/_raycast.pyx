@@ -132,25 +132,25 @@ cdef void _cast_block(const unsigned char[:, ::1] blocked, const double[::1] gx,
         # every pose of the block has the same heading: the directions of its beams
         # were computed once (with the same cos and sin of the same angles)
         if n_threads > 0:
-            for i in prange(start, stop, schedule="dynamic", chunksize=4,
+            for i in prange(start, stop, schedule="dynamic", chunksize=1,
                             num_threads=n_threads):
                 for k in range(m):
                     res[i, k] = scale * _cast_dir(blocked, height, width, gx[i], gy[i],
                                                   dirs[k, 0], dirs[k, 1], max_t)
         else:
-            for i in prange(start, stop, schedule="dynamic", chunksize=4):
+            for i in prange(start, stop, schedule="dynamic", chunksize=1):
                 for k in range(m):
                     res[i, k] = scale * _cast_dir(blocked, height, width, gx[i], gy[i],
                                                   dirs[k, 0], dirs[k, 1], max_t)
         return
     if n_threads > 0:
-        for i in prange(start, stop, schedule="dynamic", chunksize=4,
+        for i in prange(start, stop, schedule="dynamic", chunksize=1,
                         num_threads=n_threads):
             for k in range(m):
                 res[i, k] = scale * _cast_one(blocked, height, width, gx[i], gy[i],
                                               theta[i] + angles[k], max_t)
     else:
-        for i in prange(start, stop, schedule="dynamic", chunksize=4):
+        for i in prange(start, stop, schedule="dynamic", chunksize=1):
             for k in range(m):
                 res[i, k] = scale * _cast_one(blocked, height, width, gx[i], gy[i],
                                               theta[i] + angles[k], max_t)
@@ -241,7 +241,9 @@ def cast_rays(blocked, gx, gy, theta, angles, max_t, scale, int n_threads=0):
     # cells visited per pose at most: bounded by the grid and by the ray's length
     cdef double per_ray = min(<double> (blocked.shape[0] + blocked.shape[1] + 2),
                               2.0 * max_t + 4.0)
-    cdef Py_ssize_t block = max(1, <Py_ssize_t> (_BLOCK_VISITS / (per_ray * m)))
+    # (at least 16 poses a block, one pose a thread at a time: with many beams a block
+    # of the visit budget held only four poses, handed to one thread in one piece)
+    cdef Py_ssize_t block = max(16, <Py_ssize_t> (_BLOCK_VISITS / (per_ray * m)))
     cdef Py_ssize_t start = 0, stop
     cdef double c_max_t = max_t, c_scale = scale
     cdef Py_ssize_t k
