@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import numbers
 from collections.abc import Mapping
 from concurrent.futures import ThreadPoolExecutor
@@ -58,6 +59,7 @@ def label_map(
     batch_size: int = 20000,
     n_jobs: int | None = None,
     return_classes: bool = False,
+    verbose: int = 0,
 ) -> np.ndarray | tuple[np.ndarray, pd.DataFrame]:
     """Label image of a map: every free cell gets the class of a place classifier.
 
@@ -96,6 +98,9 @@ def label_map(
         parts of every batch at once (None or -1: all cores).
     return_classes : bool, default=False
         Also return the class per cast cell.
+    verbose : int, default=0
+        Report every batch (scans cast and classified so far, seconds): to the
+        ``skboostrange.labelling`` logger, or to stderr when logging is not configured.
 
     Returns
     -------
@@ -164,6 +169,12 @@ def label_map(
                 cast[r, c] = True
     rows, cols = np.nonzero(cast)
     n_threads = cpu_count() if n_jobs is None or n_jobs < 0 else max(1, int(n_jobs))
+    if verbose:
+        # the experiments' progress messages (imported here: only when asked for)
+        from skboostrange.experiments._report import progress_logger
+
+        log = progress_logger("label_map", verbose,
+                              logging.getLogger("skboostrange.labelling"))
     x, y = grid.cell_to_world(rows, cols)
     poses = np.column_stack([x, y, np.zeros_like(x)])
     codes = np.zeros(len(rows), dtype=np.uint8)
@@ -173,6 +184,9 @@ def label_map(
         scans = grid.simulate_scans(poses[start:stop], n_beams=int(n_beams),
                                     max_range=max_range, n_jobs=n_jobs)
         labels[start:stop] = _predict_in_threads(model, scans, n_threads)
+        if verbose:
+            log(f"{stop:,} of {len(rows):,} scans cast and classified "
+                f"({100 * stop / len(rows):.0f} %)")
     unknown = sorted(set(labels.tolist()) - set(values))
     if unknown:
         raise ValueError(f"the model predicts classes {unknown!r} that class_values "

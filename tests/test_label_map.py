@@ -119,3 +119,19 @@ def test_threads_do_not_change_the_result(grid):
     scans = grid.simulate_scans(np.zeros((2500, 2)) + 1.0, n_beams=24)
     np.testing.assert_array_equal(labelling._predict_in_threads(model, scans, 3),
                                   original(scans))
+
+
+def test_verbose_reports_every_batch(grid, caplog):
+    import logging
+
+    model = MeanRangeClassifier(1.2).fit(np.zeros((1, 24)))
+    with caplog.at_level(logging.INFO, logger="skboostrange.labelling"):
+        label_map(grid, model, stride=1, batch_size=1000, verbose=1)
+    lines = [r.getMessage() for r in caplog.records if r.name == "skboostrange.labelling"]
+    n = int(grid.free.sum())
+    assert len(lines) == -(-n // 1000)
+    assert lines[-1].startswith("[label_map") and f"{n:,} of {n:,} scans" in lines[-1]
+    caplog.clear()
+    with caplog.at_level(logging.INFO, logger="skboostrange.labelling"):
+        label_map(grid, model, stride=1, batch_size=1000)
+    assert not [r for r in caplog.records if r.name == "skboostrange.labelling"]

@@ -280,7 +280,7 @@ def _cmd_label_map(args):
     grid = load_labelled_map(args.map)
     model = None if args.model is None else load_model(args.model)
     progress = Progress("label-map", unit="cells", quiet=args.quiet)
-    image = label_map(grid, model, stride=args.stride)
+    image = label_map(grid, model, stride=args.stride, verbose=0 if args.quiet else 1)
     Image.fromarray(np.ascontiguousarray(image, dtype=np.uint8)).save(out)
     counts = {v: int((image == v).sum()) for v in (77, 115, 179)}
     progress.close(f"label-map: {grid.shape[0]} x {grid.shape[1]} cells in "

@@ -93,23 +93,25 @@ def _fmt(value):
     return str(value)
 
 
-def progress_logger(name, verbose):
-    """Return ``log(message)``, which reports the progress of experiment ``name``.
+def progress_logger(name, verbose, to=None):
+    """Return ``log(message)``, which reports the progress of the job ``name``.
 
-    Messages go to the ``skboostrange.experiments`` logger, prefixed with the name and
-    the seconds since this call, at level INFO when ``verbose > 0`` and DEBUG
-    otherwise. When logging is not configured (no handler on the logger or its
-    parents), INFO messages are written to stderr, as logging's last-resort handler
-    does for warnings, so that ``verbose=1`` shows progress in a plain session.
+    Messages go to the logger ``to`` (default: the ``skboostrange.experiments``
+    logger), prefixed with the name and the seconds since this call, at level INFO
+    when ``verbose > 0`` and DEBUG otherwise. When logging is not configured (no
+    handler on the logger or its parents), INFO messages are written to stderr, as
+    logging's last-resort handler does for warnings, so that ``verbose=1`` shows
+    progress in a plain session.
     """
     level = logging.INFO if verbose and verbose > 0 else logging.DEBUG
+    target = logger if to is None else to
     start = time.perf_counter()
 
     def log(message):
         text = f"[{name} {time.perf_counter() - start:6.1f}s] {message}"
-        if level == logging.INFO and not logger.hasHandlers():
+        if level == logging.INFO and not target.hasHandlers():
             print(text, file=sys.stderr, flush=True)
         else:
-            logger.log(level, "%s", text)
+            target.log(level, "%s", text)
 
     return log
