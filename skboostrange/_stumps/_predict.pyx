@@ -65,21 +65,14 @@ cdef inline void _leaf_sums_4(const double[:, :] X, intp i, const intp[::1] feat
 
 def stumps_decision(const double[:, :] X, const intp[::1] features,
                     const double[::1] thresholds, const uint8_t[::1] nan_right,
-                    const double[:, ::1] left_values, const double[:, ::1] right_values,
-                    int n_threads=1, leaf_table=None):
-    """Sum of the stumps' leaf values for every row: (n, K).
-
-    ``leaf_table``: ``stack([left_values, right_values], axis=1)`` (T, 2, K) when the
-    caller keeps it (a robot's per-scan call then does not rebuild it).
-    """
-    cdef intp n = X.shape[0], K = left_values.shape[1]
+                    const double[:, :, ::1] values, int n_threads=1):
+    """Sum of the stumps' leaf values for every row: (n, K). ``values`` is the
+    (T, 2, K) table of both leaves of every stump (``_search.leaf_table``)."""
+    cdef intp n = X.shape[0], K = values.shape[2]
+    if values.shape[0] != features.shape[0] or values.shape[1] != 2:
+        raise ValueError("values must have shape (n_stumps, 2, K).")
     out_arr = np.zeros((n, K), dtype=np.float64)
     cdef double[:, ::1] out = out_arr
-    if leaf_table is None:
-        leaf_table = np.stack([left_values, right_values], axis=1)
-    cdef const double[:, :, ::1] values = leaf_table
-    if values.shape[0] != features.shape[0] or values.shape[2] != K:
-        raise ValueError("leaf_table must have shape (n_stumps, 2, K).")
     cdef intp i, b, n4 = n // 4
     if K == 1:
         # binary models: blocks of four rows, the rest one row at a time

@@ -558,16 +558,17 @@ def _as_u8(mask):
 
 
 def stumps_decision(X, features, thresholds, nan_right, left_values, right_values,
-                    n_threads=1, leaf_table=None):
+                    n_threads=1, table=None):
     """Sum of the stumps' leaf values for every row of X: shape (n_samples, K).
 
-    ``leaf_table``: ``leaf_table(left_values, right_values)``, if the caller keeps it.
+    ``table``: ``leaf_table(left_values, right_values)``, if the caller keeps it.
     """
+    if table is None:
+        table = leaf_table(left_values, right_values)
     return _predict.stumps_decision(
         X, np.ascontiguousarray(features, dtype=np.intp),
-        np.ascontiguousarray(thresholds, dtype=np.float64), _as_u8(nan_right),
-        np.ascontiguousarray(left_values, dtype=np.float64),
-        np.ascontiguousarray(right_values, dtype=np.float64), int(n_threads), leaf_table)
+        np.ascontiguousarray(thresholds, dtype=np.float64), _as_u8(nan_right), table,
+        int(n_threads))
 
 
 def leaf_table(left_values, right_values):

@@ -497,7 +497,8 @@ class BaseStumpBoosting(DocLinkMixin, ClassifierMixin, BaseEstimator,
             records.append(record)
             t = self.n_estimators_ + len(records)
             if scoring or verbose:
-                stumps = self._kernel_stumps(self._stack(records[-1:]))
+                stumps = self._kernel_prepared(
+                    self._kernel_stumps(self._stack(records[-1:])))
                 F_tr += self._kernel_scores(Xtr, stumps)
             if scoring:
                 F_val += self._kernel_scores(Xval, stumps)
@@ -556,18 +557,17 @@ class BaseStumpBoosting(DocLinkMixin, ClassifierMixin, BaseEstimator,
         return self._kernel_cache
 
     def _kernel_prepared(self, stumps):
-        # what prediction keeps besides the stumps: both leaves side by side, as the
-        # predictor reads them (not rebuilt on every call)
+        # the stumps and both leaves side by side, as the predictor reads them (kept,
+        # not rebuilt on every call)
         return (*stumps, leaf_table(stumps[3], stumps[4]))
 
     def _kernel_scores(self, X, stumps):
-        features, thresholds, nan_right, left, right = stumps[:5]
+        features, thresholds, nan_right, left, right, table = stumps
         if features.shape[0] == 0:
             return np.zeros((X.shape[0], left.shape[1]))
         n_threads = effective_n_threads(self.n_jobs) if X.shape[0] >= _THREADED_ROWS else 1
         return stumps_decision(X, features, thresholds, nan_right, left, right,
-                               n_threads=n_threads,
-                               leaf_table=stumps[5] if len(stumps) > 5 else None)
+                               n_threads=n_threads, table=table)
 
     def _raw_scores(self, X):
         """The summed leaf scores of the fitted stumps, (n_samples, n_columns)."""
@@ -575,7 +575,7 @@ class BaseStumpBoosting(DocLinkMixin, ClassifierMixin, BaseEstimator,
 
     def _staged_raw_scores(self, X):
         X = validate_predict_input(self, X)
-        features, thresholds, nan_right, left, right = self._kernel[:5]
+        features, thresholds, nan_right, left, right, _ = self._kernel
         sides = stumps_sides(X, features, thresholds, nan_right)
         m = self._kernel_per_round
         F = np.zeros((X.shape[0], left.shape[1]))
