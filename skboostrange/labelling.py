@@ -5,7 +5,6 @@ from __future__ import annotations
 import logging
 import numbers
 from collections.abc import Mapping
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pandas as pd
@@ -13,6 +12,7 @@ from joblib import cpu_count
 from scipy import ndimage as ndi
 from sklearn.base import BaseEstimator
 
+from skboostrange._stumps._search import _run_blocks
 from skboostrange.maps import LabelledMap
 
 __all__ = ["IPA_LABEL_VALUES", "label_map"]
@@ -31,11 +31,13 @@ def _predict_in_threads(model, scans, n_threads):
     parts = min(n_threads, max(1, n // 1000))
     if parts <= 1:
         return np.asarray(model.predict(scans))
-    bounds = np.linspace(0, n, parts + 1).astype(int)
-    with ThreadPoolExecutor(parts) as pool:
-        out = list(pool.map(lambda ab: np.asarray(model.predict(scans[ab[0]:ab[1]])),
-                            zip(bounds[:-1], bounds[1:])))
-    return np.concatenate(out)
+    out = np.empty(n, dtype=object)
+
+    def classify(rows):
+        out[rows] = np.asarray(model.predict(scans[rows]))
+
+    _run_blocks(classify, n, parts)
+    return out
 
 
 def _n_beams_of(model):
