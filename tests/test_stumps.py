@@ -429,6 +429,55 @@ def _four_column_pass_check(nans):
             assert np.all(low[~has, k] == np.inf)
 
 
+@pytest.mark.skipif(not __import__("skboostrange._stumps._split_search",
+                                    fromlist=["HAVE_AVX2"]).HAVE_AVX2,
+                    reason="the grouped single-column pass needs AVX2")
+@pytest.mark.parametrize("case", ["continuous", "ties", "nan", "one_row", "constant"])
+def test_grouped_single_column_pass_equals_the_scalar_pass_bit_for_bit(case):
+    # the AVX2 pass on four features side by side (grouped by valid count and ties, a
+    # short group repeating a feature) must give every feature the gains, NaN mass
+    # and "no threshold" of the feature-by-feature scalar pass, exactly, whatever the
+    # thread count; the tie rows take the masked branch, the others the unmasked one
+    from skboostrange._stumps import _split_search
+
+    rng = np.random.default_rng(11)
+    n, d = (1, 7) if case == "one_row" else (2500, 23)
+    X = rng.normal(size=(n, d))
+    if case == "ties":  # from no ties to nearly all ties, and a mix in one feature
+        for j in range(d):
+            X[:, j] = X[:, j].round(j % 4) if j % 5 else X[:, j]
+        X[: n // 2, 3] = X[: n // 2, 3].round(0)
+    if case == "nan":
+        X[rng.random((n, d)) < np.linspace(0.0, 0.3, d)] = np.nan
+        X[:, 5] = np.nan
+    if case == "constant":
+        X[:, ::2] = 1.0
+    w = rng.random(n)
+    w[: n // 10] = 0.0
+    v = np.where(rng.random(n) < 0.5, w, -w)
+    for n_threads in (1, 2, 3):
+        s = StumpSearch(X, w, n_threads=n_threads)
+        if case == "nan":
+            assert np.unique(s._n_valid).size > 4
+        total = float(v[s.active].sum())
+        ref = [np.empty(d) for _ in range(3)]
+        _split_search.halfline_gains_1(s._order, s._boundary, s._n_valid, v, total,
+                                       n_threads, *ref)
+        got = [np.full(d, 7.0) for _ in range(3)]
+        layout = s._grouped_layout()
+        assert sorted(set(layout[2].ravel())) == list(range(d))
+        _split_search.halfline_gains_1_grouped(*layout, s._order, v, total, n_threads,
+                                               *got)
+        for a, b in zip(ref, got):
+            np.testing.assert_array_equal(a, b)
+        previous = _split_search._use_avx2(False)
+        try:  # and halfline itself gives the same without AVX2
+            without = s.halfline(v).gain
+        finally:
+            _split_search._use_avx2(previous)
+        np.testing.assert_array_equal(s.halfline(v).gain, without)
+
+
 def test_halfline_columns_winners_equal_the_queries_of_a_boosting_round():
     # locate=True names, per column, what a discrete boosting round on v = w y would
     # ask the search one query at a time: best_index within rtol * sum|v|, the

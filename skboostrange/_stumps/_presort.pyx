@@ -4,7 +4,7 @@
 # a chosen split. Features are independent and run in OpenMP threads.
 
 from cython.parallel cimport prange
-from libc.stdint cimport int32_t, uint8_t
+from libc.stdint cimport int8_t, int32_t, uint8_t
 
 ctypedef Py_ssize_t intp
 
@@ -28,6 +28,24 @@ def finish_presort(const double[:, ::1] Xt, const intp[:, ::1] o,
             boundary[j, p] = xs[j, p] != xs[j, p + 1]
         if n > 0:
             boundary[j, n - 1] = 0
+
+
+def interleave_presort(const int32_t[:, ::1] order, const uint8_t[:, ::1] boundary,
+                       const int32_t[:, ::1] group_features, int n_threads,
+                       int32_t[:, :, ::1] order4, int8_t[:, :, ::1] bd4):
+    """The presorted order of groups of four features side by side, for AVX2 passes.
+
+    ``order4[g, p, q] = order[group_features[g, q], p]`` and ``bd4[g, p, q]`` is -1
+    where that feature's ``boundary`` is set, else 0.
+    """
+    cdef intp n_groups = group_features.shape[0], n = order.shape[1]
+    cdef intp g, p, q, j
+    for g in prange(n_groups, nogil=True, num_threads=n_threads, schedule="static"):
+        for q in range(4):
+            j = group_features[g, q]
+            for p in range(n):
+                order4[g, p, q] = order[j, p]
+                bd4[g, p, q] = -1 if boundary[j, p] else 0
 
 
 def filter_presort(const double[:, ::1] xs, const int32_t[:, ::1] order,

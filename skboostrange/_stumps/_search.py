@@ -21,6 +21,8 @@ RTOL = 1e-10
 #: Searches over fewer entries (rows x features) than this run on one thread: below
 #: it a pass takes well under a millisecond and thread start-up and imbalance dominate.
 SMALL_PROBLEM = 250_000
+#: features transposed and sorted together when presorting
+_SORT_CHUNK = 16
 
 
 class HalflineSplits:
@@ -155,21 +157,59 @@ class StumpSearch:
 
     # -- preparation -----------------------------------------------------------------
     def _prepare_exact(self, Xa, active):
-        Xt = np.ascontiguousarray(Xa.T)
-        o = np.empty(Xt.shape, dtype=np.intp)
+        n, d = Xa.shape
+        self._xs = np.empty((d, n))
+        self._order = np.empty((d, n), dtype=np.int32)
+        self._boundary = np.empty((d, n), dtype=np.uint8)
+        self._n_valid = np.empty(d, dtype=np.int32)
+        remap = not self._all_active
 
         def sort_rows(rows):
-            # numpy's sort releases the GIL: blocks of features sort in parallel threads;
-            # the order among equal values is irrelevant, only sums at boundaries count
-            o[rows] = np.argsort(Xt[rows], axis=1)  # NaN sorts last
+            # each thread transposes and sorts its features a few at a time (numpy's
+            # sort releases the GIL): the small buffers stay in cache, where a whole
+            # transposed copy and argsort of X would be 2 x 8 bytes per entry of fresh
+            # memory. The order among equal values is irrelevant: only sums at
+            # boundaries count
+            for a in range(rows.start, rows.stop, _SORT_CHUNK):
+                b = min(a + _SORT_CHUNK, rows.stop)
+                Xb = np.ascontiguousarray(Xa[:, a:b].T)
+                self._n_valid[a:b] = np.count_nonzero(~np.isnan(Xb), axis=1)
+                _presort.finish_presort(Xb, np.argsort(Xb, axis=1), active, remap, 1,
+                                        self._xs[a:b], self._order[a:b],
+                                        self._boundary[a:b])  # NaN sorts last
 
-        _run_blocks(sort_rows, Xt.shape[0], self.n_threads)
-        self._xs = np.empty_like(Xt)
-        self._order = np.empty(Xt.shape, dtype=np.int32)
-        self._boundary = np.empty(Xt.shape, dtype=np.uint8)
-        _presort.finish_presort(Xt, o, active, not self._all_active, self.n_threads,
-                               self._xs, self._order, self._boundary)
-        self._n_valid = (~np.isnan(Xt)).sum(axis=1).astype(np.int32)
+        _run_blocks(sort_rows, d, self.n_threads)
+
+    def _grouped_layout(self):
+        """The presorted order of four features side by side (built once, when a
+        single-column exact pass first runs on an AVX2 processor; see
+        ``_split_search.halfline_gains_1_grouped``).
+
+        Features are grouped by valid count, since a group runs one loop, and within
+        a count by their number of ties, so that the groups of features without ties
+        skip the boundary masks at every step; a short last group repeats its first
+        feature. Costs a second copy of the order (int32) and of the boundaries.
+        """
+        if getattr(self, "_groups", None) is None:
+            nv = self._n_valid
+            ties = np.array([max(k - 1, 0) - np.count_nonzero(b[: max(k - 1, 0)])
+                             for k, b in zip(nv, self._boundary)])
+            features = np.lexsort((ties, nv)).astype(np.int32)
+            groups, counts = [], []
+            for k in np.unique(nv):
+                same = features[nv[features] == k]
+                for a in range(0, same.size, 4):
+                    g = same[a:a + 4]
+                    groups.append(np.concatenate([g, np.repeat(g[:1], 4 - g.size)]))
+                    counts.append(k)
+            group_features = np.array(groups, dtype=np.int32).reshape(-1, 4)
+            n = self._order.shape[1]
+            order4 = np.empty((len(groups), n, 4), dtype=np.int32)
+            bd4 = np.empty((len(groups), n, 4), dtype=np.int8)
+            _presort.interleave_presort(self._order, self._boundary, group_features,
+                                        self.n_threads, order4, bd4)
+            self._groups = (order4, bd4, group_features, np.array(counts, dtype=np.int32))
+        return self._groups
 
     def _prepare_hist(self, Xa, active, max_bins):
         d = self.n_features
@@ -265,9 +305,14 @@ class StumpSearch:
             cols = [np.ascontiguousarray(v[:, k]) for k in range(K)]
             if K == 1:
                 g_right, g_left, m = np.empty(d), np.empty(d), np.empty(d)
-                _split_search.halfline_gains_1(self._order, self._boundary, self._n_valid,
-                                               cols[0], float(total[0]), self.n_threads,
-                                               g_right, g_left, m)
+                if _split_search.avx2_active():
+                    _split_search.halfline_gains_1_grouped(
+                        *self._grouped_layout(), self._order, cols[0], float(total[0]),
+                        self.n_threads, g_right, g_left, m)
+                else:
+                    _split_search.halfline_gains_1(
+                        self._order, self._boundary, self._n_valid, cols[0],
+                        float(total[0]), self.n_threads, g_right, g_left, m)
                 gain[:, 0] = np.maximum(g_right, g_left) + np.maximum(m, 0.0)
                 nan_mass[:, 0] = m
             else:

@@ -11,7 +11,7 @@
 
 from cython.parallel cimport parallel, prange
 from libc.math cimport INFINITY, NAN, fabs, isfinite
-from libc.stdint cimport int32_t, uint8_t
+from libc.stdint cimport int8_t, int32_t, uint8_t
 from libc.stdlib cimport free, malloc
 
 ctypedef Py_ssize_t intp
@@ -215,8 +215,41 @@ cdef extern from *:
         for (; p < nv - 1; p++) { SKB_STEP(0) }
         SKB_STORE(0)
     }
+    /* one group of the interleaved layout of halfline_gains_1_grouped: o4[4 p + q] is
+       the row at sorted position p of the group's feature q and b4[4 p + q] is -1 where
+       position p is a boundary, else 0; the four running sums are the lanes of one
+       vector and the rows' weights are gathered. Each lane adds in the order of the
+       scalar pass and min/max take the same operand as its ternaries, so the results
+       are the same bit for bit. A step whose four positions are all boundaries (every
+       step of a feature without ties) skips the masks; grouping features of similar tie
+       counts keeps that branch predictable. */
+    __attribute__((target("avx2")))
+    static void skb_gains_1x4_avx2(const int32_t* o4, const int8_t* b4, ptrdiff_t nv,
+                                   const double* pv, double* lo, double* hi) {
+        const __m256d pinf = _mm256_set1_pd(INFINITY), ninf = _mm256_set1_pd(-INFINITY);
+        __m256d l = _mm256_setzero_pd(), mn = pinf, mx = ninf;
+        for (ptrdiff_t p = 0; p < nv - 1; p++) {
+            const __m128i idx = _mm_loadu_si128((const __m128i*)(o4 + 4 * p));
+            l = _mm256_add_pd(l, _mm256_i32gather_pd(pv, idx, 8));
+            int32_t bb;
+            memcpy(&bb, b4 + 4 * p, 4);
+            if (bb == -1) {
+                mn = _mm256_min_pd(l, mn);
+                mx = _mm256_max_pd(l, mx);
+            } else {
+                const __m256d m = _mm256_castsi256_pd(
+                    _mm256_cvtepi8_epi64(_mm_cvtsi32_si128(bb)));
+                mn = _mm256_min_pd(_mm256_blendv_pd(pinf, l, m), mn);
+                mx = _mm256_max_pd(_mm256_blendv_pd(ninf, l, m), mx);
+            }
+        }
+        _mm256_storeu_pd(lo, mn);
+        _mm256_storeu_pd(hi, mx);
+    }
     #else
     static int skb_have_avx2(void) { return 0; }
+    static void skb_gains_1x4_avx2(const int32_t* o4, const int8_t* b4, ptrdiff_t nv,
+                                   const double* pv, double* lo, double* hi) {}
     static void skb_gains_4x4_avx2(const int32_t* const* o, const uint8_t* const* bd,
                                    ptrdiff_t nv, const double* pv, double* lo, double* hi) {}
     static void skb_gains_4x1_avx2(const int32_t* const* o, const uint8_t* const* bd,
@@ -249,6 +282,8 @@ cdef extern from *:
                             const double* pv, double* lo, double* hi) noexcept nogil
     void skb_gains_4_scalar(const int32_t* o, const uint8_t* bd, intp nv,
                             const double* pv, double* lo, double* hi) noexcept nogil
+    void skb_gains_1x4_avx2(const int32_t* o4, const int8_t* b4, intp nv,
+                            const double* pv, double* lo, double* hi) noexcept nogil
 
 
 #: whether the four-column pass can run in AVX2 (decided once, at import)
@@ -263,6 +298,11 @@ def _use_avx2(bint on):
     previous = _avx2
     _avx2 = on and HAVE_AVX2
     return previous
+
+
+def avx2_active():
+    """Whether the AVX2 passes run (HAVE_AVX2 unless turned off by ``_use_avx2``)."""
+    return bool(_avx2)
 
 
 cdef inline void _nan_mass_4(const int32_t* o, intp nv, intp n_act, const double* pv,
@@ -318,6 +358,53 @@ cdef void _gains_4_pass(const int32_t[:, ::1] order, const uint8_t[:, ::1] bound
     else:
         for g in prange(n_groups, num_threads=n_threads, schedule="dynamic"):
             _gains_4_group(order, boundary, n_valid, pv, 4 * g, low, high, nan_mass)
+
+
+cdef void _gains_1_grouped_one(const int32_t[:, :, ::1] order4,
+                               const int8_t[:, :, ::1] bd4,
+                               const int32_t[:, ::1] group_features,
+                               const int32_t[::1] group_nv, const int32_t[:, ::1] order,
+                               const double* pv, double total, intp g,
+                               double[::1] gain_right, double[::1] gain_left,
+                               double[::1] nan_mass) noexcept nogil:
+    cdef double lo[4]
+    cdef double hi[4]
+    cdef intp q, j, nv = group_nv[g], n_act = order.shape[1]
+    skb_gains_1x4_avx2(&order4[g, 0, 0], &bd4[g, 0, 0], nv, pv, lo, hi)
+    for q in range(4):
+        j = group_features[g, q]
+        _gains_out(j, _nan_mass(&order[j, 0], nv, n_act, pv), lo[q], hi[q], total,
+                   gain_right, gain_left, nan_mass)
+
+
+def halfline_gains_1_grouped(const int32_t[:, :, ::1] order4, const int8_t[:, :, ::1] bd4,
+                             const int32_t[:, ::1] group_features,
+                             const int32_t[::1] group_nv, const int32_t[:, ::1] order,
+                             const double[::1] v, double total, int n_threads,
+                             double[::1] gain_right, double[::1] gain_left,
+                             double[::1] nan_mass):
+    """halfline_gains_1 on the interleaved layout of ``interleave_presort``, in AVX2.
+
+    Group ``g`` holds the features ``group_features[g]`` (all with ``group_nv[g]``
+    valid rows; a feature may fill two lanes of a short group, which writes the same
+    result twice). The gains, bit for bit those of halfline_gains_1, go to the
+    features' own rows of the outputs. Needs ``HAVE_AVX2``.
+    """
+    cdef intp g, n_groups = order4.shape[0]
+    cdef const double* pv = &v[0]
+    if not HAVE_AVX2:
+        raise RuntimeError("halfline_gains_1_grouped needs AVX2.")
+    if n_groups == 0:
+        return
+    with nogil:
+        if n_threads <= 1:
+            for g in range(n_groups):
+                _gains_1_grouped_one(order4, bd4, group_features, group_nv, order, pv,
+                                     total, g, gain_right, gain_left, nan_mass)
+        else:
+            for g in prange(n_groups, num_threads=n_threads, schedule="dynamic"):
+                _gains_1_grouped_one(order4, bd4, group_features, group_nv, order, pv,
+                                     total, g, gain_right, gain_left, nan_mass)
 
 
 def halfline_gains_4(const int32_t[:, ::1] order, const uint8_t[:, ::1] boundary,
