@@ -23,6 +23,7 @@ from skboostrange.datasets import (
     make_floor_plans,
     make_leader_tracks,
     make_people_scans,
+    perturb_scans,
 )
 from skboostrange.ensemble import (
     AdaBoostM2,
@@ -83,6 +84,7 @@ __all__ = [
     "make_people_scans",
     "make_floor_plan",
     "make_floor_plans",
+    "perturb_scans",
     "make_leader_tracks",
     # robot output: detections and place labels
     "detect_people",

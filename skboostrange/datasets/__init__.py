@@ -15,6 +15,7 @@ from skboostrange.datasets._people import (
     load_leg_tracker,
     make_people_scans,
 )
+from skboostrange.datasets._noise import perturb_scans
 from skboostrange.datasets._places import IPA_MAPS, load_ipa_map
 
 __all__ = [
@@ -27,6 +28,7 @@ __all__ = [
     "PEOPLE_SENSORS",
     "load_leg_tracker",
     "make_people_scans",
+    "perturb_scans",
     "LEADER_SITUATIONS",
     "LEADER_SITUATION_NAMES",
     "load_pedestrian_tracks",
