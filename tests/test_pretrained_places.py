@@ -68,6 +68,37 @@ def test_recorded_validation_meets_the_targets(record):
                         "lab_ipa", "office_e", "mean", "worst"}
 
 
+def test_recorded_validation_covers_perturbed_scans(record):
+    # every held-out building is also scored on a perturbed copy of its scans (range
+    # noise and missing returns of a real laser); the model trained on clean scans
+    # only had 0.780 / 0.632 there
+    val = record["validation"]
+    assert val["mean"]["accuracy_perturbed"] >= 0.85
+    assert val["worst"]["accuracy_perturbed"] >= 0.7
+    for name in ("Fr52", "lab_ipa"):
+        assert 0.0 < val[name]["balanced_accuracy_perturbed"] <= 1.0
+    assert record["config"]["perturb"] == _train_places.CONFIG["perturb"]
+
+
+@pytest.mark.parametrize("name", ["places", "places180"])
+def test_shipped_models_keep_their_accuracy_on_perturbed_scans(name):
+    # on the fixed generated building, a perturbed copy of the scans (noise and
+    # missing returns as perturb_scans draws them) costs the shipped models little:
+    # 2-3 points, where the models trained on clean scans only lost 8-9
+    from skboostrange.datasets import perturb_scans
+    from skboostrange.pretrained import _places_common, _train_places180
+
+    cfg = json.loads((ROOT / f"{name}.json").read_text())["config"]
+    fov = _train_places.FOV if name == "places" else _train_places180.FOV
+    plan = make_floor_plans(1, random_state=cfg["check_seed"], building_length=(20, 30))[0]
+    X, y = _places_common.scans_of(plan, 25, fov)
+    model = load_pretrained(name)
+    clean = np.mean(np.asarray(model.predict(X)).astype(str) == y)
+    noisy = np.mean(np.asarray(model.predict(perturb_scans(X, random_state=0))
+                               ).astype(str) == y)
+    assert noisy >= clean - 0.05
+
+
 def test_laser_scans_input(model, record):
     X, y, _ = _subset_scans(record)
     from skboostrange.scans import LaserScans

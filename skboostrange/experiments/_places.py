@@ -118,7 +118,9 @@ def _recorded(name):
     record = json.loads((resources.files("skboostrange.pretrained")
                          / f"{name}.json").read_text())
     table = pd.DataFrame(record["validation"]).T
-    return table[["accuracy", "balanced_accuracy"]].astype(float), record
+    cols = [c for c in ("accuracy", "balanced_accuracy", "accuracy_perturbed",
+                        "balanced_accuracy_perturbed") if c in table]
+    return table[cols].astype(float), record
 
 
 def _lobo_section(report, data, simulated, n_estimators, cfg, log):

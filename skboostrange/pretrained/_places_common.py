@@ -1,15 +1,19 @@
 """Shared training code of the place models ("places" and "places180").
 
 Training data: scans ray-cast from the six labelled ipa_room_segmentation maps and from
-buildings of :func:`~skboostrange.datasets.make_floor_plans`. Validation: leave one ipa
-building out (the generated buildings are always in the training set), so every
-figure is measured on a real building the model has not seen.
+buildings of :func:`~skboostrange.datasets.make_floor_plans`, a share of them with
+the noise and missing returns of a real laser
+(:func:`~skboostrange.datasets.perturb_scans`). Validation: leave one ipa building out
+(the generated buildings are always in the training set), so every figure is
+measured on a real building the model has not seen, once on its clean ray-cast scans
+and once on a perturbed copy of them, as a real laser would see it.
 """
 
 import logging
 import time
 
 import numpy as np
+import pandas as pd
 
 log = logging.getLogger("skboostrange.pretrained")
 
@@ -62,24 +66,62 @@ def scans_of(grid, stride, fov, seed=0):
     return X[:, : fov["n_beams"]], np.asarray(y).astype(str)
 
 
+#: Seeds of the perturbed copies of the held-out scans (perturb_scans with its
+#: defaults): one per ipa map, the same whatever the training configuration.
+TEST_PERTURB_SEED = 10_000
+
+
+def perturbed(X, cfg, seed):
+    """The training scans of one map, a share of them with the range noise and the
+    missing returns of a real laser (``cfg["perturb"]``: ``share``, ``seed`` and
+    keyword arguments of :func:`~skboostrange.datasets.perturb_scans`; None or
+    absent: the clean scans)."""
+    from skboostrange.datasets import perturb_scans
+
+    spec = dict(cfg.get("perturb") or {})
+    if not spec:
+        return X
+    share = spec.pop("share", 1.0)
+    rng = np.random.RandomState(spec.pop("seed", 0) + seed)
+    rows = rng.random_sample(len(X)) < share
+    out = np.array(X, dtype=np.float64)
+    if rows.any():
+        out[rows] = perturb_scans(out[rows], random_state=rng, **spec)
+    return out
+
+
 def dataset(cfg, data_home, features, fov, verbose=0):
-    """Feature rows, labels and building names of every training scan."""
+    """Feature rows, labels and building names of every training scan, and the test
+    features of every ipa map.
+
+    Returns ``F, y, domains, ipa, tests``: ``tests[name]`` holds the features of the
+    map's clean scans and of a perturbed copy of them (``TEST_PERTURB_SEED``), the
+    rows of ``domains == name`` in the same order.
+    """
+    from skboostrange.datasets import perturb_scans
+
     parts = []
+    tests = {}
     maps = dict(ipa_maps(data_home))
     t0 = time.perf_counter()
     for i, (name, grid) in enumerate(maps.items()):
         X, y = scans_of(grid, cfg["ipa_stride"], fov, seed=i)
-        parts.append((name, features.fit_transform(X), y))
+        clean = features.fit_transform(X)
+        train = clean if not cfg.get("perturb") else features.fit_transform(
+            perturbed(X, cfg, i))
+        parts.append((name, train, y))
+        tests[name] = (clean, features.fit_transform(
+            perturb_scans(X, random_state=TEST_PERTURB_SEED + i)))
     for i, (name, grid) in enumerate(generated_maps(cfg).items()):
         X, y = scans_of(grid, cfg["gen_stride"], fov, seed=100 + i)
-        parts.append((name, features.fit_transform(X), y))
+        parts.append((name, features.fit_transform(perturbed(X, cfg, 100 + i)), y))
     if verbose:
         log.info("features of %d scans in %.0f s", sum(len(p[2]) for p in parts),
                  time.perf_counter() - t0)
     F = np.vstack([p[1] for p in parts])
     y = np.concatenate([p[2] for p in parts])
     domains = np.concatenate([[p[0]] * len(p[2]) for p in parts])
-    return F, y, domains, list(maps)
+    return F, y, domains, list(maps), tests
 
 
 def domain_weights(domains, generated_weight):
@@ -94,17 +136,35 @@ def domain_weights(domains, generated_weight):
     return w
 
 
-def validate(classifier, F, y, domains, test_domains, verbose=0, sample_weight=None):
-    from sklearn.metrics import balanced_accuracy_score, make_scorer
+def validate(classifier, F, y, domains, tests, verbose=0, sample_weight=None):
+    """Leave one ipa building out: accuracy and balanced accuracy on the held-out
+    building's clean scans and on their perturbed copy (``tests``, see
+    :func:`dataset`), per building, mean and worst."""
+    from sklearn.metrics import accuracy_score, balanced_accuracy_score
 
     from skboostrange.model_selection import leave_one_domain_out
 
     t0 = time.perf_counter()
-    table = leave_one_domain_out(
-        classifier, F, y, domains, test_domains=test_domains,
+    report, models = leave_one_domain_out(
+        classifier, F, y, domains, test_domains=list(tests),
         params=None if sample_weight is None else {"sample_weight": sample_weight},
-        scoring={"accuracy": "accuracy",
-                 "balanced_accuracy": make_scorer(balanced_accuracy_score)})
+        scoring="accuracy", return_estimators=True)
+    # the folds are scored on the clean and on the perturbed scans of the held-out
+    # building (its training rows may be perturbed ones)
+    rows = {}
+    for name, (clean, noisy) in tests.items():
+        truth = y[domains == name]
+        row = {"n_train": report.loc[name, "n_train"], "n_test": len(truth)}
+        for suffix, Fd in (("", clean), ("_perturbed", noisy)):
+            pred = models[name].predict(Fd)
+            row["accuracy" + suffix] = accuracy_score(truth, pred)
+            row["balanced_accuracy" + suffix] = balanced_accuracy_score(truth, pred)
+        rows[name] = row
+    table = pd.DataFrame.from_dict(rows, orient="index")
+    table.index.name = "domain"
+    scores = table.drop(columns=["n_train", "n_test"])
+    table.loc["mean"] = [np.nan, np.nan, *scores.mean(axis=0).to_numpy()]
+    table.loc["worst"] = [np.nan, np.nan, *scores.min(axis=0).to_numpy()]
     if verbose:
         log.info("leave-one-building-out in %.0f s:\n%s", time.perf_counter() - t0,
                  table.round(4).to_string())
@@ -119,9 +179,9 @@ def validate_and_fit(cfg, data_home, features, fov, make_model, verbose=0):
     """
     from sklearn.pipeline import Pipeline
 
-    F, y, domains, ipa = dataset(cfg, data_home, features, fov, verbose)
+    F, y, domains, ipa, tests = dataset(cfg, data_home, features, fov, verbose)
     w = domain_weights(domains, cfg["generated_weight"])
-    table = validate(make_model(cfg), F, y, domains, ipa, verbose, sample_weight=w)
+    table = validate(make_model(cfg), F, y, domains, tests, verbose, sample_weight=w)
     classifier = make_model(cfg).fit(F, y, sample_weight=w)
     features.fit(np.zeros((1, fov["n_beams"])))
     model = Pipeline([("features", features), ("classifier", classifier)])

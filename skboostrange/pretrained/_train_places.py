@@ -13,9 +13,14 @@ from skboostrange.pretrained._common import write
 #: Training set and model, chosen by leave-one-building-out validation (model card):
 #: one-vs-rest Gentle AdaBoost with depth-3 trees (GentleTreeBoost with three
 #: classes), which beats AdaBoost.M2's stumps on the mean and the worst building; the
-#: histogram splitter keeps its fits on 300 features to a minute.
+#: histogram splitter keeps its fits on 300 features to a minute. Half of the
+#: training scans carry the range noise and the missing returns of a real laser
+#: (perturb_scans with its defaults, measured on the CARMEN logs): ray-cast scans
+#: alone teach thresholds that noise crosses, and held-out buildings scanned with
+#: that noise lost 13 points.
 CONFIG = dict(
     n_plans=24, plan_seed=12345, ipa_stride=6, gen_stride=9, generated_weight=0.5,
+    perturb=dict(share=0.5, seed=500),
     learner="trees", n_estimators=150,
     tree_params=dict(max_depth=3, learning_rate=0.3, min_samples_leaf=20,
                      splitter="hist"),
@@ -39,7 +44,8 @@ def train(out_dir, *, data_home=None, verbose=0, config=None):
     Returns
     -------
     table : DataFrame
-        Accuracy and balanced accuracy per held-out ipa building, mean and worst.
+        Accuracy and balanced accuracy per held-out ipa building, mean and worst, on
+        its clean scans and on a perturbed copy of them (``*_perturbed``).
     """
     from skboostrange.features import PlaceScanFeatures
 

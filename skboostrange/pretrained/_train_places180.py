@@ -87,7 +87,8 @@ def train(out_dir, *, data_home=None, verbose=0, config=None):
     Returns
     -------
     table : DataFrame
-        Accuracy and balanced accuracy per held-out ipa building, mean and worst.
+        Accuracy and balanced accuracy per held-out ipa building, mean and worst, on
+        its clean scans and on a perturbed copy of them (``*_perturbed``).
     """
     from skboostrange.features import PlaceScanFeatures
 
