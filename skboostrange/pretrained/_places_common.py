@@ -179,7 +179,7 @@ def validate_and_fit(cfg, data_home, features, fov, make_model, verbose=0):
     """
     from sklearn.pipeline import Pipeline
 
-    F, y, domains, ipa, tests = dataset(cfg, data_home, features, fov, verbose)
+    F, y, domains, _, tests = dataset(cfg, data_home, features, fov, verbose)
     w = domain_weights(domains, cfg["generated_weight"])
     table = validate(make_model(cfg), F, y, domains, tests, verbose, sample_weight=w)
     classifier = make_model(cfg).fit(F, y, sample_weight=w)
