@@ -514,3 +514,16 @@ def test_halfline_columns_winners_equal_the_queries_of_a_boosting_round():
                           if want.nan_mass[j, 0] != 0 else heavier)
             assert nan_r == expect_nan
             np.testing.assert_array_equal(sides, search.goes_right(j, thr, nan_r))
+
+
+@pytest.mark.parametrize("splitter", ["exact", "hist"])
+@pytest.mark.parametrize("order", ["C", "F"])
+def test_the_search_never_writes_into_x(splitter, order):
+    # presorting and binning work on copies of a few features at a time; for a
+    # column-major X the features are contiguous already, so a copy must be asked for
+    rng = np.random.default_rng(4)
+    X = np.asarray(rng.normal(size=(500, 40)), order=order)
+    X[rng.random(X.shape) < 0.05] = np.nan
+    before = X.copy()
+    StumpSearch(X, np.ones(500), splitter=splitter, n_threads=2)
+    np.testing.assert_array_equal(X, before)

@@ -217,13 +217,18 @@ class StumpSearch:
         n_edges = np.zeros(d, dtype=np.int32)
 
         def make_edges(rows):
-            # each thread transposes and sorts its own block of features (numpy's sort
-            # releases the GIL), so no whole transposed copy of X is made
-            cols = np.sort(np.ascontiguousarray(Xa[:, rows].T), axis=1)
-            for j, col in zip(range(rows.start, rows.stop), cols):
-                e = _bin_edges(col[: np.searchsorted(col, np.inf, side="right")], max_bins)
-                edges[j, : e.size] = e
-                n_edges[j] = e.size
+            # each thread transposes and sorts its features a few at a time, in place
+            # (numpy's sort releases the GIL): no whole transposed copy of X is made,
+            # and the small buffer stays in cache instead of faulting in fresh memory
+            for a in range(rows.start, rows.stop, _SORT_CHUNK):
+                b = min(a + _SORT_CHUNK, rows.stop)
+                cols = np.array(Xa[:, a:b].T, order="C")  # a copy, even of a
+                cols.sort(axis=1)                           # column-major X
+                for j, col in zip(range(a, b), cols):
+                    e = _bin_edges(col[: np.searchsorted(col, np.inf, side="right")],
+                                   max_bins)
+                    edges[j, : e.size] = e
+                    n_edges[j] = e.size
 
         _run_blocks(make_edges, d, self.n_threads)
         self.bin_edges = edges
