@@ -162,6 +162,7 @@ class StumpSearch:
         self._order = np.empty((d, n), dtype=np.int32)
         self._boundary = np.empty((d, n), dtype=np.uint8)
         self._n_valid = np.empty(d, dtype=np.int32)
+        self._groups = None  # see _grouped_layout
         remap = not self._all_active
 
         def sort_rows(rows):
@@ -190,7 +191,7 @@ class StumpSearch:
         skip the boundary masks at every step; a short last group repeats its first
         feature. Costs a second copy of the order (int32) and of the boundaries.
         """
-        if getattr(self, "_groups", None) is None:
+        if self._groups is None:
             nv = self._n_valid
             ties = np.array([max(k - 1, 0) - np.count_nonzero(b[: max(k - 1, 0)])
                              for k, b in zip(nv, self._boundary)])
@@ -282,6 +283,7 @@ class StumpSearch:
         _presort.filter_presort(self._xs, self._order, new_index, child.n_threads,
                                child._xs, child._order, child._boundary)
         child._n_valid = (~np.isnan(child._xs)).sum(axis=1).astype(np.int32)
+        child._groups = None
         return child
 
     # -- searches --------------------------------------------------------------------
