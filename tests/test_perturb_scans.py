@@ -86,3 +86,18 @@ def test_bad_parameters_are_named(kwargs, name):
 def test_ranges_must_be_two_dimensional():
     with pytest.raises(ValueError, match="2-D"):
         perturb_scans(np.ones(10))
+
+
+def test_laser_scans_in_laser_scans_out():
+    # the geometry, poses and labels are kept; the ranges are those of the array form
+    from skboostrange.datasets import make_floor_plan
+
+    scans = make_floor_plan(n_rooms=2, random_state=0).labelled_scans(stride=40)
+    out = perturb_scans(scans, random_state=2)
+    np.testing.assert_array_equal(out.ranges,
+                                  perturb_scans(scans.ranges, random_state=2))
+    assert out.angle_increment == scans.angle_increment
+    assert out.range_max == scans.range_max
+    np.testing.assert_array_equal(out.poses, scans.poses)
+    np.testing.assert_array_equal(out.labels, scans.labels)
+    assert not np.array_equal(out.ranges, scans.ranges)

@@ -6,6 +6,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from sklearn.utils import check_random_state
 
+from skboostrange.scans import LaserScans
+
 __all__ = ["perturb_scans"]
 
 
@@ -19,12 +21,12 @@ def _check_interval(name, value):
     return lo, hi
 
 
-def perturb_scans(ranges: ArrayLike, *,
+def perturb_scans(ranges: ArrayLike | LaserScans, *,
                   range_noise: tuple[float, float] = (0.005, 0.015),
                   dropout_rate: float = 0.05, dropout_run: float = 4.0,
                   max_range: float = 30.0,
                   random_state: int | np.random.RandomState | None = None
-                  ) -> np.ndarray:
+                  ) -> np.ndarray | LaserScans:
     """Ray-cast scans with the noise and the missing returns of a real laser.
 
     A ray caster returns the exact distance to the map's walls on every beam; a real
@@ -42,7 +44,7 @@ def perturb_scans(ranges: ArrayLike, *,
 
     Parameters
     ----------
-    ranges : array-like of shape (n_scans, n_beams)
+    ranges : array-like of shape (n_scans, n_beams) or LaserScans
         Ranges in metres; values ``>= max_range``, NaN, inf and ``<= 0`` are
         no-returns and stay as they are.
     range_noise : (float, float), default=(0.005, 0.015)
@@ -58,8 +60,10 @@ def perturb_scans(ranges: ArrayLike, *,
 
     Returns
     -------
-    ranges : ndarray of shape (n_scans, n_beams)
-        A perturbed copy (float64). Noisy ranges stay in ``(0, max_range]``.
+    ranges : ndarray of shape (n_scans, n_beams) or LaserScans
+        A perturbed copy (float64), a LaserScans with the same geometry, poses,
+        labels and times when given one. Noisy ranges stay in ``(0, max_range]``; in
+        a LaserScans, those beyond its ``range_max`` read as no-returns.
     """
     lo, hi = _check_interval("range_noise", range_noise)
     if not isinstance(dropout_rate, numbers.Real) or not 0.0 <= dropout_rate <= 0.5:
@@ -68,7 +72,7 @@ def perturb_scans(ranges: ArrayLike, *,
         raise ValueError(f"dropout_run must be a float >= 1; got {dropout_run!r}.")
     if not isinstance(max_range, numbers.Real) or not 0.0 < max_range < np.inf:
         raise ValueError(f"max_range must be a positive finite float; got {max_range!r}.")
-    R = np.array(ranges, dtype=np.float64)
+    R = np.array(np.asarray(ranges), dtype=np.float64)
     if R.ndim != 2:
         raise ValueError(f"ranges must be 2-D (n_scans, n_beams); got shape {R.shape}.")
     rng = check_random_state(random_state)
@@ -87,4 +91,8 @@ def perturb_scans(ranges: ArrayLike, *,
             lengths = rng.geometric(p, size=n_runs[i])
             for s, k in zip(starts, lengths):
                 R[i, s:s + k] = max_range
+    if isinstance(ranges, LaserScans):
+        out = ranges[:]  # a copy with everything but the ranges
+        out.ranges = R
+        return out
     return R
