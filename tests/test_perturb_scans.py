@@ -83,9 +83,20 @@ def test_bad_parameters_are_named(kwargs, name):
         perturb_scans(np.ones((2, 10)), **kwargs)
 
 
-def test_ranges_must_be_two_dimensional():
+def test_ranges_must_be_two_dimensional_and_numeric():
     with pytest.raises(ValueError, match="2-D"):
         perturb_scans(np.ones(10))
+    with pytest.raises(ValueError, match="ranges must be numeric"):
+        perturb_scans([["1.0", "far"]])
+
+
+def test_empty_and_no_return_scans_pass_through():
+    assert perturb_scans(np.empty((0, 360)), random_state=0).shape == (0, 360)
+    assert perturb_scans(np.empty((3, 0)), random_state=0).shape == (3, 0)
+    R = np.full((2, 10), np.nan)
+    R[1] = np.inf
+    out = perturb_scans(R, dropout_rate=0.0, random_state=0)
+    assert np.isnan(out[0]).all() and np.isinf(out[1]).all()
 
 
 def test_laser_scans_in_laser_scans_out():

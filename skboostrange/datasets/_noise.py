@@ -72,7 +72,10 @@ def perturb_scans(ranges: ArrayLike | LaserScans, *,
         raise ValueError(f"dropout_run must be a float >= 1; got {dropout_run!r}.")
     if not isinstance(max_range, numbers.Real) or not 0.0 < max_range < np.inf:
         raise ValueError(f"max_range must be a positive finite float; got {max_range!r}.")
-    R = np.array(np.asarray(ranges), dtype=np.float64)
+    try:
+        R = np.array(np.asarray(ranges), dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"ranges must be numeric (metres); got {exc}") from None
     if R.ndim != 2:
         raise ValueError(f"ranges must be 2-D (n_scans, n_beams); got shape {R.shape}.")
     rng = check_random_state(random_state)
