@@ -22,6 +22,14 @@ from sklearn.model_selection import cross_validate
 __all__ = ["leave_one_domain_out"]
 
 
+def _add_mean_and_worst(table, scores):
+    """Append the rows ``"mean"`` and ``"worst"`` (the minimum over the domains) of
+    the columns ``scores`` of a per-domain table; its other columns get NaN there."""
+    for name, value in (("mean", table[scores].mean()), ("worst", table[scores].min())):
+        table.loc[name] = value.reindex(table.columns).astype(float)
+    return table
+
+
 def leave_one_domain_out(
     estimator: BaseEstimator,
     X: ArrayLike | Any,
@@ -128,9 +136,7 @@ def leave_one_domain_out(
     report = pd.DataFrame(cols, index=pd.Index(held, name="domain"))
     report.insert(0, "n_test", [len(t) for _, t in folds])
     report.insert(0, "n_train", [len(t) for t, _ in folds])
-    scores = report.drop(columns=["n_train", "n_test"])
-    report.loc["mean"] = [np.nan, np.nan, *scores.mean(axis=0).to_numpy()]
-    report.loc["worst"] = [np.nan, np.nan, *scores.min(axis=0).to_numpy()]
+    _add_mean_and_worst(report, list(cols))
     if return_estimators:
         return report, dict(zip(held, res["estimator"]))
     return report

@@ -143,6 +143,7 @@ def validate(classifier, F, y, domains, tests, verbose=0, sample_weight=None):
     from sklearn.metrics import accuracy_score, balanced_accuracy_score
 
     from skboostrange.model_selection import leave_one_domain_out
+    from skboostrange.model_selection._domain import _add_mean_and_worst
 
     t0 = time.perf_counter()
     report, models = leave_one_domain_out(
@@ -162,9 +163,7 @@ def validate(classifier, F, y, domains, tests, verbose=0, sample_weight=None):
         rows[name] = row
     table = pd.DataFrame.from_dict(rows, orient="index")
     table.index.name = "domain"
-    scores = table.drop(columns=["n_train", "n_test"])
-    table.loc["mean"] = [np.nan, np.nan, *scores.mean(axis=0).to_numpy()]
-    table.loc["worst"] = [np.nan, np.nan, *scores.min(axis=0).to_numpy()]
+    _add_mean_and_worst(table, list(table.columns.drop(["n_train", "n_test"])))
     if verbose:
         log.info("leave-one-building-out in %.0f s:\n%s", time.perf_counter() - t0,
                  table.round(4).to_string())

@@ -21,6 +21,7 @@ from skboostrange.datasets._people import (PEOPLE_SENSORS, load_leg_tracker,
 from skboostrange.ensemble import GentleTreeBoost, StumpAdaBoost
 from skboostrange.features._segment import (CONTEXT_FEATURE_NAMES, SEGMENT_FEATURE_NAMES,
                                             SegmentFeatures)
+from skboostrange.model_selection._domain import _add_mean_and_worst
 from skboostrange.scans._segments import Segments, label_segments, segment_scans
 
 __all__ = ["PEOPLE_FEATURES", "PEOPLE_CONTEXT", "make_people_model", "people_domains",
@@ -384,11 +385,8 @@ def people_simulator_ceiling(sensors=None, *, n_scans=3000, n_sequences=120, n_s
                 f"{k} {row[k]:.3f}" for k in learners), time.perf_counter() - t0)
     table = pd.DataFrame(rows).T
     table.index.name = "sensor"
-    ap = table[list(learners)]
     table = table.astype({"n_segments": "float64", "n_legs": "float64"})
-    table.loc["mean"] = [np.nan, np.nan, *ap.mean().to_numpy()]
-    table.loc["worst"] = [np.nan, np.nan, *ap.min().to_numpy()]
-    return table
+    return _add_mean_and_worst(table, list(learners))
 
 
 #: Scans per simulated domain of the shipped model, and its simulated weight share.
@@ -506,10 +504,7 @@ def validate_people_model(samples, *, features=None, n_estimators=None,
                    "recall": np.sum(pred & (yt == 1)) / max(yt.sum(), 1)}
     table = pd.DataFrame(rows).T
     table.index.name = "domain"
-    sc = table.drop(columns="n_test")
-    table.loc["mean"] = [np.nan, *sc.mean().to_numpy()]
-    table.loc["worst"] = [np.nan, *sc.min().to_numpy()]
-    return table, threshold
+    return _add_mean_and_worst(table, list(table.columns.drop("n_test"))), threshold
 
 
 def train(out_dir, *, data_home=None, verbose=0):
