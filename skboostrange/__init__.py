@@ -27,6 +27,7 @@ from skboostrange.datasets import (
 )
 from skboostrange.ensemble import (
     AdaBoostM2,
+    AutoContextClassifier,
     GentleTreeBoost,
     SequentialDecisionList,
     StumpAdaBoost,
@@ -55,6 +56,7 @@ __all__ = [
     # estimators
     "StumpAdaBoost",
     "GentleTreeBoost",
+    "AutoContextClassifier",
     "ViolaJonesBoost",
     "SequentialDecisionList",
     "AdaBoostM2",

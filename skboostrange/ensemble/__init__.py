@@ -2,6 +2,8 @@
 
 from skboostrange.ensemble._stump_adaboost import StumpAdaBoost
 from skboostrange.ensemble._adaboost_m2 import AdaBoostM2
+from skboostrange.ensemble._auto_context import (AutoContextClassifier, scan_blocks,
+                                                 score_context)
 from skboostrange.ensemble._decision_list import SequentialDecisionList
 from skboostrange.ensemble._gentle_trees import GentleTreeBoost
 from skboostrange.ensemble._importance import contribution_ratio
@@ -12,6 +14,9 @@ __all__ = [
     "AdaBoostM2",
     "SequentialDecisionList",
     "GentleTreeBoost",
+    "AutoContextClassifier",
+    "score_context",
+    "scan_blocks",
     "ViolaJonesBoost",
     "contribution_ratio",
 ]

@@ -308,6 +308,27 @@ def _segment_geometry(segments):
     return geometry
 
 
+def _scan_order(segments):
+    """The segments scan by scan in beam order, for the per-scan kernels.
+
+    Returns ``order`` (int64), ``starts`` (int64: ``order[starts[g]:starts[g + 1]]``
+    are the segments of the ``g``-th scan present, in beam order) and ``wrap``
+    (uint8, one per scan: 1 when it covers the full circle, so that its first and
+    last segment are neighbours). ``segments`` must not be empty.
+    """
+    n = len(segments)
+    scan = np.asarray(segments.scan_index, dtype=np.int64)
+    first_beam = np.asarray(segments.first_beam, dtype=np.int64)
+    # beam order within each scan: segment_scans' output already is (a cheap check)
+    key = scan * (int(first_beam.max()) + 1) + first_beam
+    order = (np.arange(n, dtype=np.int64) if np.all(key[1:] > key[:-1])
+             else np.argsort(key, kind="stable").astype(np.int64))
+    s_sorted = scan[order]
+    starts = np.r_[0, np.flatnonzero(s_sorted[1:] != s_sorted[:-1]) + 1, n].astype(np.int64)
+    wrap = np.ascontiguousarray(segments.full_circle[order[starts[:-1]]], dtype=np.uint8)
+    return order, starts, wrap
+
+
 def _context_features(segments, geometry, out=None):
     """The context features from the segments and their geometry, into ``out``
     (n_segments, 9; possibly columns of a wider array) when given."""
@@ -320,15 +341,7 @@ def _context_features(segments, geometry, out=None):
     if n == 0:
         return out
     f64 = np.float64
-    scan = np.asarray(segments.scan_index, dtype=np.int64)
-    first_beam = np.asarray(segments.first_beam, dtype=np.int64)
-    # beam order within each scan: segment_scans' output already is (a cheap check)
-    key = scan * (int(first_beam.max()) + 1) + first_beam
-    order = (np.arange(n, dtype=np.int64) if np.all(key[1:] > key[:-1])
-             else np.argsort(key, kind="stable").astype(np.int64))
-    s_sorted = scan[order]
-    starts = np.r_[0, np.flatnonzero(s_sorted[1:] != s_sorted[:-1]) + 1, n].astype(np.int64)
-    wrap = np.ascontiguousarray(segments.full_circle[order[starts[:-1]]], dtype=np.uint8)
+    order, starts, wrap = _scan_order(segments)
     segment_context_kernel(
         np.ascontiguousarray(segments.points, dtype=f64),
         np.ascontiguousarray(segments.offsets, dtype=np.int64),

@@ -475,3 +475,63 @@ def segment_context_kernel(const double[:, ::1] points, const cnp.int64_t[::1] o
                         out[i, 4] = cap_offset
     finally:
         free(rad)
+
+
+def score_context_kernel(const double[::1] cx, const double[::1] cy,
+                         const cnp.int64_t[::1] order, const cnp.int64_t[::1] starts,
+                         const unsigned char[::1] wrap, const double[::1] score,
+                         double radius, double no_neighbour, double[:, :] out):
+    """The score context of AutoContextClassifier, one scan at a time.
+
+    ``order[starts[g]:starts[g + 1]]`` are the segments of scan ``g`` in beam order
+    and ``wrap[g]`` is 1 when the scan covers the full circle (as for
+    ``segment_context_kernel``). Columns of ``out``: the largest ``score`` of another
+    segment of the scan whose centroid lies within ``radius`` of the segment's (0
+    without one), then the larger and the smaller score of the two segments adjacent
+    in beam order (``no_neighbour`` for a missing one, at the ends of a partial scan).
+    A scan's segments are compared pairwise: a scan holds tens of segments, and the
+    pairs cost less than building a search tree per call.
+    """
+    cdef Py_ssize_t n = cx.shape[0]
+    cdef Py_ssize_t g, a, b, i, j, prv, nxt
+    cdef double r2 = radius * radius, best, dx, dy, sp, sn
+    cdef bint ring
+    if cy.shape[0] != n or score.shape[0] != n or order.shape[0] != n:
+        raise ValueError(f"cx, cy, score and order must have one entry per segment "
+                         f"({n}); got {cy.shape[0]}, {score.shape[0]} and "
+                         f"{order.shape[0]}.")
+    _check_shape("out", out, n, 3)
+    if starts.shape[0] < 1 or starts[0] != 0 or starts[starts.shape[0] - 1] != n:
+        raise ValueError(f"starts must run from 0 to {n}.")
+    if wrap.shape[0] != starts.shape[0] - 1:
+        raise ValueError(f"wrap must have {starts.shape[0] - 1} entries (one per scan); "
+                         f"got {wrap.shape[0]}.")
+    with nogil:
+        for g in range(starts.shape[0] - 1):
+            ring = wrap[g] and starts[g + 1] - starts[g] > 1
+            for a in range(starts[g], starts[g + 1]):
+                i = order[a]
+                best = 0.0
+                for b in range(starts[g], starts[g + 1]):
+                    j = order[b]
+                    if j == i:
+                        continue
+                    dx = cx[j] - cx[i]
+                    dy = cy[j] - cy[i]
+                    if dx * dx + dy * dy <= r2 and score[j] > best:
+                        best = score[j]
+                out[i, 0] = best
+                prv = -1
+                nxt = -1
+                if a > starts[g]:
+                    prv = order[a - 1]
+                elif ring:
+                    prv = order[starts[g + 1] - 1]
+                if a + 1 < starts[g + 1]:
+                    nxt = order[a + 1]
+                elif ring:
+                    nxt = order[starts[g]]
+                sp = score[prv] if prv >= 0 else no_neighbour
+                sn = score[nxt] if nxt >= 0 else no_neighbour
+                out[i, 1] = sp if sp > sn else sn
+                out[i, 2] = sn if sp > sn else sp

@@ -1,0 +1,361 @@
+"""Auto-context for segments: a second classifier that sees the first one's scores."""
+
+from __future__ import annotations
+
+from numbers import Integral, Real
+
+import numpy as np
+from numpy.typing import ArrayLike
+from sklearn.base import BaseEstimator, ClassifierMixin, _fit_context, clone
+from sklearn.model_selection import GroupKFold
+from sklearn.utils._param_validation import HasMethods, Interval
+from sklearn.utils.validation import _check_sample_weight, check_is_fitted
+
+from skboostrange._doc_link import DocLinkMixin
+from skboostrange.ensemble._base import check_binary_target, check_two_classes
+from skboostrange.ensemble._gentle_trees import GentleTreeBoost
+from skboostrange.features._segment import SegmentFeatures, _scan_order
+from skboostrange.features._segment_kernels import score_context_kernel
+from skboostrange.scans._segments import Segments
+
+__all__ = ["AutoContextClassifier", "SCORE_CONTEXT_NAMES", "score_context", "scan_blocks"]
+
+#: The columns the second stage adds to the features, in this order.
+SCORE_CONTEXT_NAMES = ("score", "max_score_near", "max_score_neighbour",
+                       "min_score_neighbour")
+
+#: The neighbour score of a segment at the end of a partial scan: below every score.
+NO_NEIGHBOUR = -1.0
+
+
+def score_context(segments: Segments, scores: ArrayLike, radius: float = 0.6) -> np.ndarray:
+    """The score context of every segment, from the scores of its scan's segments.
+
+    Parameters
+    ----------
+    segments : Segments
+        The segments (all segments of each scan).
+    scores : array-like of shape (n_segments,)
+        A score per segment in [0, 1] (a first classifier's ``predict_proba``).
+    radius : float, default=0.6
+        Centroid distance within which another segment counts as near, metres.
+
+    Returns
+    -------
+    context : ndarray of shape (n_segments, 4)
+        Columns ``SCORE_CONTEXT_NAMES``: the segment's own score; the largest score
+        of another segment of its scan whose centroid lies within ``radius`` (0
+        without one); the larger and the smaller score of the two segments adjacent
+        in beam order (-1 for a missing one, at the ends of a partial scan; on a
+        full circle, ``Segments.full_circle``, the first and last are adjacent).
+    """
+    if not isinstance(segments, Segments):
+        raise TypeError(f"score_context takes a Segments (see segment_scans); got "
+                        f"{type(segments).__name__}.")
+    scores = np.ascontiguousarray(scores, dtype=np.float64)
+    n = len(segments)
+    if scores.shape != (n,):
+        raise ValueError(f"scores must have shape ({n},), one per segment; got "
+                         f"{scores.shape}.")
+    out = np.empty((n, len(SCORE_CONTEXT_NAMES)))
+    if n == 0:
+        return out
+    out[:, 0] = scores
+    order, starts, wrap = _scan_order(segments)
+    c = segments.centroids
+    score_context_kernel(np.ascontiguousarray(c[:, 0]), np.ascontiguousarray(c[:, 1]),
+                         order, starts, wrap, scores, float(radius), NO_NEIGHBOUR,
+                         out[:, 1:])
+    return out
+
+
+#: Blocks per fold of scan_blocks.
+BLOCKS_PER_FOLD = 5
+
+
+def scan_blocks(scan_index: ArrayLike, n_folds: int) -> np.ndarray:
+    """Fold labels for blocks of consecutive scans, dealt to the folds in turn.
+
+    The scans (distinct values of ``scan_index``, in increasing order) are cut into
+    ``BLOCKS_PER_FOLD * n_folds`` blocks of consecutive scans (as equal as possible),
+    and block ``b`` goes to fold ``b % n_folds``: every fold holds parts of the whole
+    recording, and consecutive scans, which look almost the same, share a fold
+    except at the block ends.
+
+    Parameters
+    ----------
+    scan_index : array-like of int of shape (n_segments,)
+        The scan of every segment.
+    n_folds : int
+        Number of folds.
+
+    Returns
+    -------
+    folds : ndarray of int of shape (n_segments,)
+        A fold in ``0 .. n_folds - 1`` per segment (fewer folds with fewer scans).
+    """
+    uniq, inv = np.unique(np.asarray(scan_index), return_inverse=True)
+    n_blocks = BLOCKS_PER_FOLD * n_folds
+    block = np.arange(len(uniq)) * n_blocks // max(len(uniq), 1)
+    return (block % n_folds)[inv]
+
+
+class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
+    """Two-stage segment classifier: the second stage sees the first stage's scores.
+
+    A single segment of a few points often looks like a leg and like a short wall
+    piece or a pole alike; whether the segments around it look like legs tells
+    them apart (a leg has the other leg near it, a wall piece has more wall beside
+    it). Auto-context (Tu & Bai 2010) learns that from the data: a first classifier
+    scores every segment from its features, and a second one is trained on the
+    features together with :func:`score_context` of those scores (the segment's own
+    score, the best score of a segment within ``radius``, and the scores of its two
+    neighbours in beam order).
+
+    The second stage must be trained on scores like those it will see at
+    prediction, not on the first stage's over-confident scores of its own training
+    segments: the training scores are cross-fitted, each fold of ``groups`` scored
+    by a first-stage model trained on the other folds. The first stage used at
+    prediction is then fitted on everything.
+
+    Parameters
+    ----------
+    features : transformer, default=None
+        Turns ``Segments`` into a feature array (fitted on the training segments);
+        None: ``SegmentFeatures(context=True)``.
+    estimator : classifier, default=None
+        Binary classifier with ``predict_proba``, cloned for both stages and the
+        cross-fitted folds; None: ``GentleTreeBoost()``.
+    cv : int, default=4
+        Folds of the cross-fitted first-stage scores (at most the number of
+        groups).
+    radius : float, default=0.6
+        Centroid distance within which a segment's neighbours count as near, metres.
+
+    Attributes
+    ----------
+    features_ : transformer
+        The fitted ``features``.
+    first_estimator_ : classifier
+        The first stage, fitted on all training segments.
+    estimator_ : classifier
+        The second stage, fitted on the features and the score context.
+    classes_ : ndarray of shape (2,)
+        The class labels; ``predict_proba[:, 1]`` is the score of ``classes_[1]``.
+    feature_names_ : list of str
+        The second stage's columns: the feature names (when ``features`` has
+        ``get_feature_names_out``), then ``SCORE_CONTEXT_NAMES``.
+
+    See Also
+    --------
+    score_context : The columns the second stage adds.
+    scan_blocks : The default groups of the cross-fitted first stage.
+    skboostrange.features.SegmentFeatures : The default features.
+
+    Notes
+    -----
+    A scan's segments must be passed together, in fitting and in prediction, since
+    the score context of a segment comes from the other segments of its scan.
+    Segments of zero ``sample_weight`` are not fitted on, but they do take part in
+    the context of their scans: that is how whole scans are passed when only some of
+    their segments are labelled. The input is not a 2-D array, so sklearn's generic
+    estimator checks are skipped (``input_tags.two_d_array = False``).
+
+    References
+    ----------
+    .. [1] Z. Tu and X. Bai, "Auto-context and its application to high-level vision
+       tasks and 3D brain image segmentation", IEEE TPAMI 32(10), 2010.
+
+    Examples
+    --------
+    >>> from skboostrange.datasets import make_people_scans
+    >>> from skboostrange.ensemble import AutoContextClassifier, GentleTreeBoost
+    >>> from skboostrange.scans import label_segments, segment_scans
+    >>> scans = make_people_scans(n_scans=40, random_state=0)
+    >>> segs = segment_scans(scans)
+    >>> model = AutoContextClassifier(estimator=GentleTreeBoost(n_estimators=20))
+    >>> model.fit(segs, label_segments(segs, beam_labels=scans.beam_labels)).feature_names_[-4:]
+    ['score', 'max_score_near', 'max_score_neighbour', 'min_score_neighbour']
+    >>> model.predict_proba(segs).shape == (len(segs), 2)
+    True
+    """
+
+    _parameter_constraints = {
+        "features": [HasMethods(["fit", "transform"]), None],
+        "estimator": [HasMethods(["fit", "predict_proba"]), None],
+        "cv": [Interval(Integral, 2, None, closed="left")],
+        "radius": [Interval(Real, 0, None, closed="neither")],
+    }
+
+    def __init__(self, features=None, estimator=None, cv: int = 4,
+                 radius: float = 0.6) -> None:
+        self.features = features
+        self.estimator = estimator
+        self.cv = cv
+        self.radius = radius
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.input_tags.two_d_array = False
+        tags.classifier_tags.multi_class = False
+        return tags
+
+    def _check_segments(self, X):
+        if not isinstance(X, Segments):
+            raise TypeError(f"{type(self).__name__} takes a Segments (see segment_scans); "
+                            f"got {type(X).__name__}.")
+
+    @_fit_context(prefer_skip_nested_validation=False)
+    def fit(self, X: Segments, y: ArrayLike, sample_weight: ArrayLike | None = None,
+            groups: ArrayLike | None = None) -> AutoContextClassifier:
+        """Fit the features, the cross-fitted first stage and the second stage.
+
+        Parameters
+        ----------
+        X : Segments
+            The training segments, whole scans.
+        y : array-like of shape (n_segments,)
+            Two classes.
+        sample_weight : array-like of shape (n_segments,), default=None
+            Weights of the segments; a zero weight keeps a segment out of the fits
+            but in its scan's context.
+        groups : array-like of shape (n_segments,), default=None
+            Group of every segment for the cross-fitted folds (``GroupKFold``): the
+            first-stage scores of a group come from a model trained without it. Give
+            recordings or scenes, so that the scores are those of data the model has
+            not seen. None: :func:`scan_blocks` of ``scan_index`` (every fold holds
+            blocks of consecutive scans from all over the data, so that the nearly
+            identical consecutive scans of a recording seldom sit on both sides and
+            every fold sees both classes).
+
+        Returns
+        -------
+        self : AutoContextClassifier
+        """
+        self._check_segments(X)
+        n = len(X)
+        y = np.asarray(y)
+        if y.shape != (n,):
+            raise ValueError(f"y must have shape ({n},), one label per segment; got "
+                             f"{y.shape}.")
+        check_binary_target(y, "AutoContextClassifier scores one class against the "
+                               "other.")
+        w = _check_sample_weight(sample_weight, np.empty((n, 0)), dtype=np.float64)
+        fitted = w > 0
+        self.classes_ = np.unique(y)
+        check_two_classes(np.unique(y[fitted]), type(self).__name__)
+        if groups is None:
+            groups = scan_blocks(X.scan_index, self.cv)
+        else:
+            groups = np.asarray(groups)
+            if groups.shape != (n,):
+                raise ValueError(f"groups must have shape ({n},), one per segment; got "
+                                 f"{groups.shape}.")
+        n_groups = len(np.unique(groups[fitted]))
+        if n_groups < 2:
+            raise ValueError("groups: the weighted segments hold one group only; the "
+                             "cross-fitted first stage needs at least two.")
+        features = SegmentFeatures(context=True) if self.features is None else self.features
+        estimator = GentleTreeBoost() if self.estimator is None else self.estimator
+        self.features_ = clone(features).fit(X, y)
+        Z = np.asarray(self.features_.transform(X), dtype=np.float64)
+        positive = self.classes_[1]
+
+        def fit_on(mask, A):
+            est = clone(estimator)
+            if sample_weight is None:
+                return est.fit(A[mask], y[mask])
+            return est.fit(A[mask], y[mask], sample_weight=w[mask])
+
+        def proba(est, A):
+            return est.predict_proba(A)[:, list(est.classes_).index(positive)]
+
+        scores = np.empty(n)
+        folds = GroupKFold(n_splits=min(self.cv, n_groups))
+        for k, (train, test) in enumerate(folds.split(Z, y, groups)):
+            mask = np.zeros(n, dtype=bool)
+            mask[train] = True
+            mask &= fitted
+            if len(np.unique(y[mask])) < 2:
+                raise ValueError(
+                    f"groups: fold {k} of the cross-fitted first stage trains on one "
+                    "class only; give groups that mix both classes, or fewer folds (cv).")
+            scores[test] = proba(fit_on(mask, Z), Z[test])
+        self.first_estimator_ = fit_on(fitted, Z)
+        self.estimator_ = fit_on(fitted, np.hstack([Z, score_context(X, scores,
+                                                                     self.radius)]))
+        if hasattr(self.features_, "get_feature_names_out"):
+            names = [str(f) for f in self.features_.get_feature_names_out()]
+        else:
+            names = [f"x{i}" for i in range(Z.shape[1])]
+        self.feature_names_ = names + list(SCORE_CONTEXT_NAMES)
+        return self
+
+    def _second_stage_input(self, X):
+        check_is_fitted(self)
+        self._check_segments(X)
+        Z = np.asarray(self.features_.transform(X), dtype=np.float64)
+        if len(X) == 0:
+            return np.empty((0, Z.shape[1] + len(SCORE_CONTEXT_NAMES)))
+        est = self.first_estimator_
+        s = est.predict_proba(Z)[:, list(est.classes_).index(self.classes_[1])]
+        return np.hstack([Z, score_context(X, s, self.radius)])
+
+    def predict_proba(self, X: Segments) -> np.ndarray:
+        """Class probabilities of the second stage.
+
+        Parameters
+        ----------
+        X : Segments
+            The segments, whole scans.
+
+        Returns
+        -------
+        proba : ndarray of shape (n_segments, 2)
+            Columns in the order of ``classes_``.
+        """
+        A = self._second_stage_input(X)
+        if len(A) == 0:
+            return np.empty((0, 2))
+        return self._reorder(self.estimator_.predict_proba(A))
+
+    def _reorder(self, proba):
+        # the stages were fitted on the same labels, so their classes_ agree; kept
+        # general for an estimator that orders its classes otherwise
+        idx = [list(self.estimator_.classes_).index(c) for c in self.classes_]
+        return proba[:, idx]
+
+    def decision_function(self, X: Segments) -> np.ndarray:
+        """The second stage's decision function (positive for ``classes_[1]``).
+
+        Parameters
+        ----------
+        X : Segments
+            The segments, whole scans.
+
+        Returns
+        -------
+        scores : ndarray of shape (n_segments,)
+        """
+        A = self._second_stage_input(X)
+        if len(A) == 0:
+            return np.empty(0)
+        if hasattr(self.estimator_, "decision_function"):
+            return self.estimator_.decision_function(A)
+        p = self._reorder(self.estimator_.predict_proba(A))[:, 1]
+        return p - 0.5
+
+    def predict(self, X: Segments) -> np.ndarray:
+        """The more probable class of every segment.
+
+        Parameters
+        ----------
+        X : Segments
+            The segments, whole scans.
+
+        Returns
+        -------
+        y : ndarray of shape (n_segments,)
+        """
+        p = self.predict_proba(X)
+        return self.classes_[(p[:, 1] > p[:, 0]).astype(np.intp)]
