@@ -301,6 +301,24 @@ def segment_geometry_kernel(const double[:, ::1] pts, const double[::1] ranges,
             geometry[i, G_JUMP_NEXT] = ranges[e - 1] - next_range[i]
 
 
+cdef inline void _beam_neighbours(const cnp.int64_t* order, Py_ssize_t first,
+                                  Py_ssize_t stop, Py_ssize_t a, bint ring,
+                                  Py_ssize_t* prv, Py_ssize_t* nxt) noexcept nogil:
+    # The segments before and after position ``a`` of a scan's beam order
+    # ``order[first:stop]``, -1 for none; on a full circle (``ring``) the first and
+    # the last are adjacent.
+    prv[0] = -1
+    nxt[0] = -1
+    if a > first:
+        prv[0] = order[a - 1]
+    elif ring:
+        prv[0] = order[stop - 1]
+    if a + 1 < stop:
+        nxt[0] = order[a + 1]
+    elif ring:
+        nxt[0] = order[first]
+
+
 def segment_context_kernel(const double[:, ::1] points, const cnp.int64_t[::1] offsets,
                            const double[:, ::1] geometry,
                            const cnp.int64_t[::1] order, const cnp.int64_t[::1] starts,
@@ -442,16 +460,8 @@ def segment_context_kernel(const double[:, ::1] points, const cnp.int64_t[::1] o
                     out[i, 6] = n_legs
                     # line through the previous segment's last and the next one's first
                     # point
-                    prv = -1
-                    nxt = -1
-                    if a > starts[g]:
-                        prv = order[a - 1]
-                    elif ring:
-                        prv = order[starts[g + 1] - 1]
-                    if a + 1 < starts[g + 1]:
-                        nxt = order[a + 1]
-                    elif ring:
-                        nxt = order[starts[g]]
+                    _beam_neighbours(&order[0], starts[g], starts[g + 1], a, ring, &prv,
+                                     &nxt)
                     if prv >= 0 and nxt >= 0:
                         ex = geom[nxt, 5] - geom[prv, 7]
                         ey = geom[nxt, 6] - geom[prv, 8]
@@ -521,16 +531,7 @@ def score_context_kernel(const double[::1] cx, const double[::1] cy,
                     if dx * dx + dy * dy <= r2 and score[j] > best:
                         best = score[j]
                 out[i, 0] = best
-                prv = -1
-                nxt = -1
-                if a > starts[g]:
-                    prv = order[a - 1]
-                elif ring:
-                    prv = order[starts[g + 1] - 1]
-                if a + 1 < starts[g + 1]:
-                    nxt = order[a + 1]
-                elif ring:
-                    nxt = order[starts[g]]
+                _beam_neighbours(&order[0], starts[g], starts[g + 1], a, ring, &prv, &nxt)
                 sp = score[prv] if prv >= 0 else no_neighbour
                 sn = score[nxt] if nxt >= 0 else no_neighbour
                 out[i, 1] = sp if sp > sn else sn
