@@ -75,7 +75,7 @@ def people_data():
         parts.append(segs)
         labels.append(label_segments(segs, beam_labels=scans.beam_labels))
     segs = Segments.concatenate(parts)
-    X = make_people_model()[0].fit(segs).transform(segs)
+    X = make_people_model(learner="trees")[0].fit(segs).transform(segs)
     return X, np.concatenate(labels), "people features, simulated sensors"
 
 
