@@ -22,15 +22,22 @@ _DTYPES = {"scan": np.int64, "time": np.float64, "x": np.float64, "y": np.float6
 
 _default_model = None
 
+#: The shipped people models a ``model`` string may name (when no such file exists).
+PEOPLE_MODELS = ("people", "people_fast")
+
 
 def _resolve_model(model):
-    """The estimator: the shipped model (cached), a model file, or an estimator."""
+    """The estimator: the shipped model (cached), a shipped model's name, a model
+    file, or an estimator."""
     global _default_model
     if model is None:
         if _default_model is None:
             from skboostrange.pretrained import load_pretrained
             _default_model = load_pretrained("people")
         return _default_model
+    if isinstance(model, str) and model in PEOPLE_MODELS and not Path(model).exists():
+        from skboostrange.pretrained import load_pretrained
+        return load_pretrained(model)
     if isinstance(model, (str, Path)):
         from skboostrange.pretrained import load_model
         return load_model(model)  # its errors name the file
@@ -64,8 +71,9 @@ class PeopleDetector:
     model : estimator, str or path-like, default=None
         A fitted classifier taking ``Segments`` (``predict_proba`` or, failing that,
         ``decision_function``), or a skops model file (see
-        :func:`~skboostrange.pretrained.load_model`); None: the shipped
-        ``load_pretrained("people")``.
+        :func:`~skboostrange.pretrained.load_model`), or the name of a shipped people
+        model (``"people"``, ``"people_fast"``: the single-stage model, faster; see
+        the model card); None: the shipped ``load_pretrained("people")``.
     threshold : float, default=None
         Smallest score of a detection; None: the model's ``detection_threshold_``
         when it has one (the shipped model carries the threshold chosen by its
@@ -185,8 +193,9 @@ def detect_people(scans: LaserScans,
     scans : LaserScans
         The scans (one sequence or several; see ``LaserScans.sequence``).
     model : estimator, str or path-like, default=None
-        A fitted classifier taking ``Segments``, a skops model file, or None for the
-        shipped model. A file that cannot be loaded raises a ``ValueError`` naming it.
+        A fitted classifier taking ``Segments``, a skops model file, a shipped people
+        model's name (``"people_fast"``), or None for the shipped ``"people"``. A file
+        that cannot be loaded raises a ``ValueError`` naming it.
     threshold : float, default=None
         Smallest score of a detection; None: the model's ``detection_threshold_``
         (the shipped model's validated threshold), else 0.5 on ``predict_proba``

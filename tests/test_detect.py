@@ -124,3 +124,22 @@ def test_default_model_detects_people():
     hit = det["segment"].to_numpy()
     # detections are people far more often than a random pick of segments
     assert len(hit) > 0 and y[hit].mean() > 2 * y.mean()
+
+
+def test_a_shipped_model_by_name():
+    pytest.importorskip("skops")
+    from skboostrange.pretrained import load_pretrained
+    from skboostrange.pretrained._train_people import shipped_threshold
+
+    scans = make_people_scans(n_scans=10, n_sequences=1, sensor="hokuyo_utm30",
+                              random_state=4)
+    fast = load_pretrained("people_fast")
+    det = detect_people(scans, model="people_fast")
+    segs = segment_scans(scans)
+    p = fast.predict_proba(segs)[:, 1]
+    np.testing.assert_array_equal(det["segment"],
+                                  np.flatnonzero(p >= shipped_threshold("people_fast")))
+    np.testing.assert_allclose(det["score"], p[det["segment"]])
+    # a name that is not a shipped people model is taken as a file and named
+    with pytest.raises(ValueError, match="places"):
+        detect_people(scans, model="places")

@@ -8,7 +8,7 @@ import pytest
 from skboostrange.datasets import LEG_TRACKER_BAGS, load_leg_tracker, make_people_scans
 from skboostrange.experiments import heuristic_people_detector, run_people_experiment
 from skboostrange.features import SEGMENT_FEATURE_NAMES, segment_features
-from skboostrange.ensemble import StumpAdaBoost
+from skboostrange.ensemble import AutoContextClassifier, StumpAdaBoost
 from skboostrange.scans import Segments, label_segments, segment_scans
 
 needs_rosbags = pytest.mark.needs_rosbags  # skipped without rosbags (conftest.py)
@@ -146,7 +146,8 @@ def test_experiment_quick_simulated():
     w = tp.domain_weights(y, domains, tp.SIM_SHARE)
     tr = domains != held
     m = tp.make_people_model(n_estimators=_LODO_ROUNDS[True])
-    m.fit(segs[tr], y[tr], boost__sample_weight=w[tr])
+    assert isinstance(m, AutoContextClassifier)  # the shipped learner
+    m.fit(segs[tr], y[tr], sample_weight=w[tr], groups=domains[tr])
     ap = average_precision_score(y[~tr], m.predict_proba(segs[~tr])[:, 1])
     lodo = report.results["leave_one_domain_out"]
     assert lodo.loc[held, "average_precision"] == pytest.approx(ap)
@@ -214,7 +215,7 @@ def test_people_simulator_ceiling():
                               random_state=rng.randint(2**31 - 1))
     segs = segment_scans(scans)
     y = label_segments(segs, beam_labels=scans.beam_labels)
-    X = tp.make_people_model()[0].fit(segs).transform(segs)
+    X = tp.make_people_model(learner="trees")[0].fit(segs).transform(segs)
     scores = np.zeros(len(y))
     for tr, te in GroupKFold(2).split(X, y, scans.sequence[segs.scan_index]):
         m = StumpAdaBoost(n_estimators=10, class_weight="balanced", random_state=0)

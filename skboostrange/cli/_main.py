@@ -363,8 +363,8 @@ def build_parser():
                    "or scan .csv")
     p.add_argument("--topic", help="the sensor_msgs/LaserScan topic of a bag (default: "
                    "the only one)")
-    p.add_argument("--model", metavar="FILE", help="a .skops model (default: the shipped "
-                   "people model)")
+    p.add_argument("--model", metavar="FILE", help="a .skops model, or people_fast for "
+                   "the shipped single-stage model (default: the shipped people model)")
     p.add_argument("--threshold", type=_finite_float,
                    help="smallest score of a detection (default: the model's own)")
     p.add_argument("--out", required=True, metavar="FILE",

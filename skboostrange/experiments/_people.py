@@ -373,8 +373,8 @@ def run_people_experiment(data_home=None, *, simulated=None, quick=False, random
                "one: each recording, and each simulated sensor model of PEOPLE_SENSORS. "
                f"A subsample (every {_LODO_SCAN_STEP[quick]}th real scan, "
                f"{_LODO_SIM_SCANS[quick]} scans per simulated sensor, "
-               f"{_LODO_ROUNDS[quick]} rounds): the figures scatter around the model "
-               "card's by a few hundredths on the mean and more per domain, and a "
+               f"{_LODO_ROUNDS[quick]} rounds per stage): the figures scatter around the "
+               "model card's by a few hundredths on the mean and more per domain, and a "
                "simulated sensor whose few scans hold only one class is not held out.")
     report.add("Leave-one-domain-out average precision, precision and recall",
                lodo.astype(float).round(4))

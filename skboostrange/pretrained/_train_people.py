@@ -1,8 +1,9 @@
-"""The shipped people detector: its data, its leave-one-domain-out study and training.
+"""The shipped people detectors: their data, leave-one-domain-out study and training.
 
 ``python -m skboostrange.pretrained people`` calls :func:`train`, which writes
 ``people.skops`` and ``people_validation.json`` (the validation figures the tests
-check the shipped file against). :func:`people_domains` builds the samples and
+check the shipped file against); ``people_fast`` (:mod:`._train_people_fast`) writes
+the single-stage model ``people_fast.skops`` and ``people_fast_validation.json``. :func:`people_domains` builds the samples and
 :func:`people_domain_study` the leave-one-domain-out table of the model card.
 """
 
@@ -18,7 +19,8 @@ from sklearn.pipeline import Pipeline
 from skboostrange.datasets._base import get_data_home
 from skboostrange.datasets._people import (PEOPLE_SENSORS, load_leg_tracker,
                                            make_people_scans)
-from skboostrange.ensemble import GentleTreeBoost, StumpAdaBoost
+from skboostrange.ensemble import (AutoContextClassifier, GentleTreeBoost, StumpAdaBoost,
+                                   scan_blocks)
 from skboostrange.features._segment import (CONTEXT_FEATURE_NAMES, SEGMENT_FEATURE_NAMES,
                                             SegmentFeatures)
 from skboostrange.model_selection._domain import _add_mean_and_worst
@@ -57,7 +59,16 @@ FAR_BEARING, NEGATIVE_MAX_RANGE = np.radians(30.0), 5.0
 #: Gentle AdaBoost with depth-3 regression trees beats boosted stumps by more than a
 #: simulator redraw moves either, on the mean and on the worst domain. A tree combines
 #: up to three features (narrow *and* round *and* near), which a sum of stumps cannot.
-PEOPLE_LEARNER = "trees"
+#: Those trees in two auto-context stages ("auto-context") raise the held-out average
+#: precision of 12 and 11 of the 14 domains on two simulator draws, and every recorded
+#: bag's but one: the second stage sees how leg-like the first stage found the
+#: segments around each segment. It costs a second pass of trees ("people_fast" keeps
+#: the single stage).
+PEOPLE_LEARNER = "auto-context"
+#: The learner of the "people_fast" model.
+FAST_LEARNER = "trees"
+#: Folds of the auto-context model's cross-fitted first stage, grouped by domain.
+AUTO_CONTEXT_CV = 4
 #: Its settings: shrinkage 0.3 over 150 rounds, and at least 20 segments per leaf so
 #: that no leaf follows a handful of heavily weighted segments.
 TREE_PARAMS = {"max_depth": 3, "learning_rate": 0.3, "min_samples_leaf": 20}
@@ -65,54 +76,93 @@ TREE_PARAMS = {"max_depth": 3, "learning_rate": 0.3, "min_samples_leaf": 20}
 SEED = 0
 
 
-def shipped_threshold():
-    """The detection threshold recorded with the shipped model (on predict_proba)."""
+def shipped_threshold(name="people"):
+    """The detection threshold recorded with a shipped model (on predict_proba).
+
+    Parameters
+    ----------
+    name : {"people", "people_fast"}, default="people"
+        The shipped model.
+    """
     from importlib import resources
 
     rec = json.loads((resources.files("skboostrange.pretrained")
-                      / "people_validation.json").read_text())
+                      / f"{name}_validation.json").read_text())
     return float(rec["threshold"])
 
 
 def make_people_model(features=None, n_estimators=150, context=None, learner=None):
-    """The detector pipeline: segment features then boosting.
+    """The detector: segment features then boosting.
 
     Parameters
     ----------
     features : list of str, default=None
         Segment features; None: ``PEOPLE_FEATURES``.
     n_estimators : int, default=150
-        Boosting rounds.
+        Boosting rounds (of each stage, for ``"auto-context"``).
     context : bool, default=None
         Append the context features; None: ``PEOPLE_CONTEXT``.
-    learner : {"trees", "stumps"}, default=None
-        ``"trees"``: ``GentleTreeBoost(**TREE_PARAMS)``; ``"stumps"``: discrete
-        ``StumpAdaBoost`` (the shipped learner before trees); None:
-        ``PEOPLE_LEARNER``.
+    learner : {"auto-context", "trees", "stumps"}, default=None
+        ``"trees"``: ``GentleTreeBoost(**TREE_PARAMS)``; ``"auto-context"``: those
+        trees in the two stages of an :class:`~skboostrange.ensemble.AutoContextClassifier`
+        (``cv=AUTO_CONTEXT_CV``); ``"stumps"``: discrete ``StumpAdaBoost`` (the
+        shipped learner before trees); None: ``PEOPLE_LEARNER``.
 
     Returns
     -------
-    model : Pipeline
-        ``SegmentFeatures`` followed by the booster, ``class_weight="balanced"``.
+    model : Pipeline or AutoContextClassifier
+        ``SegmentFeatures`` followed by the booster (``class_weight="balanced"``) as
+        a Pipeline, or both inside an ``AutoContextClassifier``.
     """
     feats = list(PEOPLE_FEATURES if features is None else features)
     context = PEOPLE_CONTEXT if context is None else bool(context)
     learner = PEOPLE_LEARNER if learner is None else learner
-    if learner == "trees":
+    if learner in ("trees", "auto-context"):
         boost = GentleTreeBoost(n_estimators=n_estimators, class_weight="balanced",
                                 random_state=SEED, **TREE_PARAMS)
     elif learner == "stumps":
         boost = StumpAdaBoost(n_estimators=n_estimators, class_weight="balanced",
                               random_state=SEED)
     else:
-        raise ValueError(f"learner must be 'trees' or 'stumps', got {learner!r}.")
-    return Pipeline([
-        # any lidar: a scan stored clockwise gets the features of the same scan
-        # stored counter-clockwise (all training scans count counter-clockwise)
-        ("features", SegmentFeatures(features=feats, context=context,
-                                     beam_order="counter-clockwise")),
-        ("boost", boost),
-    ])
+        raise ValueError("learner must be 'auto-context', 'trees' or 'stumps', got "
+                         f"{learner!r}.")
+    # any lidar: a scan stored clockwise gets the features of the same scan stored
+    # counter-clockwise (all training scans count counter-clockwise)
+    feature_step = SegmentFeatures(features=feats, context=context,
+                                   beam_order="counter-clockwise")
+    if learner == "auto-context":
+        return AutoContextClassifier(features=feature_step, estimator=boost,
+                                     cv=AUTO_CONTEXT_CV)
+    return Pipeline([("features", feature_step), ("boost", boost)])
+
+
+def model_parts(model):
+    """The fitted feature step and the (last) booster of a people model."""
+    if isinstance(model, AutoContextClassifier):
+        return model.features_, model.estimator_
+    return model[0], model[-1]
+
+
+def _parent_domains(domains):
+    """Every segment's domain, the context-only segments in their bag's."""
+    return np.array([str(d)[:-len(CONTEXT_ONLY)] if str(d).endswith(CONTEXT_ONLY)
+                     else str(d) for d in domains], dtype=object)
+
+
+def _fit_people_model(model, segs, y, domains, weights):
+    """Fit ``model`` on ``segs``; ``weights`` 0 for the context-only segments.
+
+    A Pipeline computes the features on all of ``segs`` (whole scans, for the
+    context features) and boosts on the weighted segments only; an
+    ``AutoContextClassifier`` takes them all, its zero-weight segments in the
+    context only, with its cross-fitted folds grouped by domain.
+    """
+    if isinstance(model, AutoContextClassifier):
+        return model.fit(segs, y, sample_weight=weights, groups=_parent_domains(domains))
+    used = weights > 0
+    X = model[0].fit(segs).transform(segs)
+    model[-1].fit(X[used], y[used], sample_weight=weights[used])
+    return model
 
 
 def _positive_bag_samples(segs, mask=False):
@@ -296,7 +346,8 @@ def people_domain_study(data_home=None, *, candidates=None, n_sim_scans=300, sca
         feats, share = cand if isinstance(cand, tuple) else (cand, sim_share)
         w = domain_weights(y, domains, share)
         t0 = time.perf_counter()
-        rep = leave_one_domain_out(make_people_model(feats, n_estimators), segs, y, domains,
+        rep = leave_one_domain_out(make_people_model(feats, n_estimators, learner="trees"),
+                                   segs, y, domains,
                                    scoring="average_precision", test_domains=testable,
                                    params={"boost__sample_weight": w})
         cols[name] = rep["score"]
@@ -357,11 +408,11 @@ def people_simulator_ceiling(sensors=None, *, n_scans=3000, n_sequences=120, n_s
     if learners is None:
         learners = {
             "boosted stumps": make_people_model(learner="stumps")[-1],
-            "Gentle AdaBoost, depth-3 trees (shipped)": make_people_model()[-1],
+            "Gentle AdaBoost, depth-3 trees (shipped)": make_people_model(learner="trees")[-1],
             "gradient boosting, 31 leaves": HistGradientBoostingClassifier(
                 max_iter=300, class_weight="balanced", random_state=0),
         }
-    features = make_people_model()[0]
+    features = make_people_model(learner="trees")[0]
     rng = np.random.RandomState(random_state)
     rows = {}
     for sensor in sensors:
@@ -435,17 +486,30 @@ def subset_figures(model, threshold, data_home=None):
     return figs
 
 
+def _held_out_scores(model, samples, weights, held_out):
+    """Labels and scores of the used segments of ``held_out``, trained without it."""
+    from sklearn.base import clone
+
+    segs, y, domains, _ = samples
+    parent = _parent_domains(domains)
+    tr, te = parent != held_out, parent == held_out
+    fitted = _fit_people_model(clone(model), segs[tr], y[tr], domains[tr], weights[tr])
+    keep = domains[te] == held_out  # not the context-only segments
+    return y[te][keep], fitted.predict_proba(segs[te])[keep, 1]
+
+
 def validate_people_model(samples, *, features=None, n_estimators=None,
-                          sim_share=None, learner=None, verbose=0):
+                          sim_share=None, learner=None, n_jobs=None, verbose=0):
     """Leave-one-domain-out table of one configuration and its detection threshold.
 
-    Every testable domain is held out in turn (see :func:`people_domains`); the
-    features are computed once on all segments, so the context features see whole
-    scans (the ``NAME:context`` segments of ``people_domains(context_segments=True)``
-    are in them but never trained on nor scored); the held-out scores (``predict_proba``) give the average precision per domain, and
-    the threshold is the one maximising the mean over the held-out domains of the F1
-    score (each domain counted once, whatever its size); precision and recall at that
-    threshold are reported per domain.
+    Every testable domain is held out in turn (see :func:`people_domains`): the
+    model is trained on whole scans of the other domains (the ``NAME:context``
+    segments of ``people_domains(context_segments=True)`` are in them, for the
+    context features, but never trained on nor scored) and scores the held-out
+    domain's scans; the held-out scores (``predict_proba``) give the average
+    precision per domain, and the threshold is the one maximising the mean over the
+    held-out domains of the F1 score (each domain counted once, whatever its size);
+    precision and recall at that threshold are reported per domain.
 
     Parameters
     ----------
@@ -454,6 +518,8 @@ def validate_people_model(samples, *, features=None, n_estimators=None,
     features, n_estimators, sim_share, learner
         The configuration (``learner``: see :func:`make_people_model`); None: the
         shipped model's.
+    n_jobs : int, default=None
+        Held-out domains fitted in parallel (joblib); the figures do not depend on it.
     verbose : int, default=0
         Log progress.
 
@@ -465,27 +531,26 @@ def validate_people_model(samples, *, features=None, n_estimators=None,
     threshold : float
         The chosen threshold on ``predict_proba``.
     """
+    from joblib import Parallel, delayed
     from sklearn.metrics import average_precision_score
 
     features = PEOPLE_FEATURES if features is None else features
     n_estimators = N_ESTIMATORS if n_estimators is None else n_estimators
     sim_share = SIM_SHARE if sim_share is None else sim_share
-    from sklearn.base import clone
 
     segs, y, domains, testable = samples
     used = ~_context_only(domains)
+    # the weights of all domains, held-out ones included, as the figures of the
+    # model card were computed
     w = np.zeros(len(y))
     w[used] = domain_weights(y[used], domains[used], sim_share)
     model = make_people_model(features, n_estimators, learner=learner)
-    X = model[0].fit(segs).transform(segs)
-    scores = {}
-    for d in testable:
-        tr = used & (domains != d)
-        te = domains == d
-        boost = clone(model[-1]).fit(X[tr], y[tr], sample_weight=w[tr])
-        scores[d] = (y[te], boost.predict_proba(X[te])[:, 1])
-        if verbose:
-            log.info("held out %s: AP %.3f", d, average_precision_score(*scores[d]))
+    results = Parallel(n_jobs=n_jobs)(delayed(_held_out_scores)(model, samples, w, d)
+                                      for d in testable)
+    scores = dict(zip(testable, results))
+    if verbose:
+        for d, (yt, p) in scores.items():
+            log.info("held out %s: AP %.3f", d, average_precision_score(yt, p))
     pooled = np.concatenate([p for _, p in scores.values()])
     grid = np.unique(np.round(np.quantile(pooled, np.linspace(0.5, 0.999, 250)), 4))
 
@@ -507,13 +572,14 @@ def validate_people_model(samples, *, features=None, n_estimators=None,
     return _add_mean_and_worst(table, list(table.columns.drop("n_test"))), threshold
 
 
-def train(out_dir, *, data_home=None, verbose=0):
-    """Train the shipped people detector and write ``people.skops``.
+def train(out_dir, *, data_home=None, n_jobs=-1, verbose=0, name="people",
+          learner=None):
+    """Train a shipped people detector and write ``NAME.skops``.
 
     Deterministic (seeded simulator and boosting): the leave-one-domain-out study of
     the chosen configuration, then the final model on every domain (all recorded
     bags, every simulated sensor and random geometries), then its figures on the
-    check subsets. Writes ``people.skops`` and ``people_validation.json`` into
+    check subsets. Writes ``NAME.skops`` and ``NAME_validation.json`` into
     ``out_dir``.
 
     Parameters
@@ -522,8 +588,14 @@ def train(out_dir, *, data_home=None, verbose=0):
         Output folder.
     data_home : str or path-like, default=None
         The recorded-data folder (required: the model is trained on the bags).
+    n_jobs : int, default=-1
+        Held-out domains validated in parallel (the files do not depend on it).
     verbose : int, default=0
         Log progress.
+    name : str, default="people"
+        The files' name.
+    learner : str, default=None
+        See :func:`make_people_model`; None: ``PEOPLE_LEARNER``.
 
     Returns
     -------
@@ -544,23 +616,26 @@ def train(out_dir, *, data_home=None, verbose=0):
     if verbose:
         log.info("%d segments (%d legs) in %d domains, %.0f s", int(used.sum()),
                  int(y.sum()), len(set(domains[used])), time.perf_counter() - t0)
-    table, threshold = validate_people_model(samples, verbose=verbose)
+    table, threshold = validate_people_model(samples, learner=learner, n_jobs=n_jobs,
+                                             verbose=verbose)
     if verbose:
         log.info("validation done, %.0f s", time.perf_counter() - t0)
-    model = make_people_model(PEOPLE_FEATURES, N_ESTIMATORS)
+    model = make_people_model(PEOPLE_FEATURES, N_ESTIMATORS, learner=learner)
     # features of whole scans (context), boosting on the used segments only
-    X = model[0].fit(segs).transform(segs)
-    model[-1].fit(X[used], y[used],
-                  sample_weight=domain_weights(y[used], domains[used], SIM_SHARE))
+    w = np.zeros(len(y))
+    w[used] = domain_weights(y[used], domains[used], SIM_SHARE)
+    _fit_people_model(model, segs, y, domains, w)
     # the detection threshold travels with the model (detect_people's default)
     model.detection_threshold_ = threshold
     out_dir.mkdir(parents=True, exist_ok=True)
-    sio.dump(model, out_dir / "people.skops")
+    sio.dump(model, out_dir / f"{name}.skops")
+    feature_step, booster = model_parts(model)
     record = {
-        "features": [str(f) for f in model[0].get_feature_names_out()],
+        "features": [str(f) for f in feature_step.get_feature_names_out()],
         "n_estimators": N_ESTIMATORS,
-        "learner": type(model[-1]).__name__,
-        "learner_params": {k: v for k, v in model[-1].get_params().items()
+        "model": type(model).__name__,
+        "learner": type(booster).__name__,
+        "learner_params": {k: v for k, v in booster.get_params().items()
                            if k in TREE_PARAMS},
         "sim_share": SIM_SHARE,
         "n_sim_scans": N_SIM_SCANS,
@@ -572,18 +647,19 @@ def train(out_dir, *, data_home=None, verbose=0):
                                              "recall")},
         "check_subsets": subset_figures(model, threshold, home),
     }
-    (out_dir / "people_validation.json").write_text(json.dumps(record, indent=1) + "\n")
+    (out_dir / f"{name}_validation.json").write_text(json.dumps(record, indent=1) + "\n")
     if verbose:
-        log.info("wrote %s, %.0f s", out_dir / "people.skops", time.perf_counter() - t0)
+        log.info("wrote %s, %.0f s", out_dir / f"{name}.skops", time.perf_counter() - t0)
     return table
 
 
 def train_from_bags(bags, *, negatives=(), out=None, topic=None, annotation_topic="auto",
                     radius=LABEL_RADIUS, n_estimators=N_ESTIMATORS, cv=5,
                     random_state=SEED, verbose=0):
-    """Train the shipped detector's pipeline on a user's own annotated bags.
+    """Train the shipped detector's model on a user's own annotated bags.
 
-    Positives are the segments whose centroid lies within ``radius`` of a
+    The model is ``make_people_model()`` (the shipped configuration; its first
+    stage's folds are blocks of scans of every bag, ``scan_blocks``). Positives are the segments whose centroid lies within ``radius`` of a
     ``geometry_msgs/PoseArray`` annotation of their scan; the other segments of those
     scans are negatives, and so is every segment of every ``sensor_msgs/LaserScan``
     topic of the ``negatives`` bags. The figures are out of fold: ``cv`` folds grouped
@@ -657,10 +733,20 @@ def train_from_bags(bags, *, negatives=(), out=None, topic=None, annotation_topi
         log.info("%d segments (%d legs) from %d sources", len(y), int(y.sum()),
                  len(parts))
     model = make_people_model(PEOPLE_FEATURES, n_estimators)
-    model.set_params(boost__random_state=random_state)
+    fit_params = {}
+    if isinstance(model, AutoContextClassifier):
+        model.set_params(estimator__random_state=random_state)
+        # the first stage's folds: blocks of every source, so that each fold sees
+        # every bag (a bag of negatives alone must not make a fold of one class)
+        inner = np.zeros(len(y), dtype=np.int64)
+        for i in range(len(parts)):
+            inner[source == i] = scan_blocks(segs.scan_index[source == i], model.cv)
+        fit_params["groups"] = inner
+    else:
+        model.set_params(boost__random_state=random_state)
     folds = GroupKFold(n_splits=min(cv, len(np.unique(group))))
     proba = cross_val_predict(model, segs, y, groups=group, cv=folds,
-                              method="predict_proba")[:, 1]
+                              method="predict_proba", params=fit_params)[:, 1]
     grid = np.unique(np.quantile(proba, np.linspace(0.5, 0.999, 250)))
     pos = y == 1
     f1 = [2 * np.sum((proba >= t) & pos) / max(np.sum(proba >= t) + pos.sum(), 1)
@@ -680,7 +766,7 @@ def train_from_bags(bags, *, negatives=(), out=None, topic=None, annotation_topi
     rows["all"] = figures(np.ones(len(y), dtype=bool))
     table = pd.DataFrame(rows).T.astype({"segments": np.int64, "legs": np.int64})
     table.index.name = "source"
-    model.fit(segs, y)
+    model.fit(segs, y, **fit_params)
     model.detection_threshold_ = threshold
     if out is not None:
         import skops.io as sio

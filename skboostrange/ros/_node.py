@@ -15,7 +15,8 @@ PROG = "python -m skboostrange.ros"
 # name -> (default, description); the node declares them in this order
 PARAMETERS = {
     "topic": ("scan", "sensor_msgs/msg/LaserScan input topic"),
-    "model": ("", "path of a .skops model file; empty: the shipped people model"),
+    "model": ("", "path of a .skops model file, or people_fast (the shipped "
+              "single-stage model); empty: the shipped people model"),
     "threshold": (math.nan, "smallest score of a detection; NaN: the model's"),
     "poses_topic": ("people/poses", "geometry_msgs/msg/PoseArray output topic"),
     "markers_topic": ("people/markers", "visualization_msgs/msg/MarkerArray output "
