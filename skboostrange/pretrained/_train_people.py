@@ -3,8 +3,9 @@
 ``python -m skboostrange.pretrained people`` calls :func:`train`, which writes
 ``people.skops`` and ``people_validation.json`` (the validation figures the tests
 check the shipped file against); ``people_fast`` (:mod:`._train_people_fast`) writes
-the single-stage model ``people_fast.skops`` and ``people_fast_validation.json``. :func:`people_domains` builds the samples and
-:func:`people_domain_study` the leave-one-domain-out table of the model card.
+the single-stage model ``people_fast.skops`` and ``people_fast_validation.json``.
+:func:`people_domains` builds the samples and :func:`people_domain_study` the
+leave-one-domain-out table of the model card.
 """
 
 import json
@@ -408,7 +409,8 @@ def people_simulator_ceiling(sensors=None, *, n_scans=3000, n_sequences=120, n_s
     if learners is None:
         learners = {
             "boosted stumps": make_people_model(learner="stumps")[-1],
-            "Gentle AdaBoost, depth-3 trees (shipped)": make_people_model(learner="trees")[-1],
+            "Gentle AdaBoost, depth-3 trees (shipped)":
+                make_people_model(learner="trees")[-1],
             "gradient boosting, 31 leaves": HistGradientBoostingClassifier(
                 max_iter=300, class_weight="balanced", random_state=0),
         }
@@ -659,7 +661,8 @@ def train_from_bags(bags, *, negatives=(), out=None, topic=None, annotation_topi
     """Train the shipped detector's model on a user's own annotated bags.
 
     The model is ``make_people_model()`` (the shipped configuration; its first
-    stage's folds are blocks of scans of every bag, ``scan_blocks``). Positives are the segments whose centroid lies within ``radius`` of a
+    stage's folds are blocks of scans of every bag, ``scan_blocks``). Positives are
+    the segments whose centroid lies within ``radius`` of a
     ``geometry_msgs/PoseArray`` annotation of their scan; the other segments of those
     scans are negatives, and so is every segment of every ``sensor_msgs/LaserScan``
     topic of the ``negatives`` bags. The figures are out of fold: ``cv`` folds grouped
