@@ -6,7 +6,8 @@ from numbers import Integral, Real
 
 import numpy as np
 from numpy.typing import ArrayLike
-from sklearn.base import BaseEstimator, ClassifierMixin, _fit_context, clone
+from sklearn.base import (BaseEstimator, ClassifierMixin, TransformerMixin,
+                          _fit_context, clone)
 from sklearn.model_selection import GroupKFold
 from sklearn.utils._param_validation import HasMethods, Interval
 from sklearn.utils.validation import _check_sample_weight, check_is_fitted
@@ -187,7 +188,8 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
         "radius": [Interval(Real, 0, None, closed="neither")],
     }
 
-    def __init__(self, features=None, estimator=None, cv: int = 4,
+    def __init__(self, features: TransformerMixin | None = None,
+                 estimator: ClassifierMixin | None = None, cv: int = 4,
                  radius: float = 0.6) -> None:
         self.features = features
         self.estimator = estimator
