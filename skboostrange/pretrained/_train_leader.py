@@ -92,6 +92,13 @@ def real_auc(model, real):
 
 
 def check_subset(model, cfg):
+    """Figures of ``model`` on two seeded crowd runs (``cfg["check_seed"]``).
+
+    The crowd simulator is chaotic: the runs of a seed follow the last bits of the
+    floating-point functions, which differ between machines, so these figures hold
+    on the machine that trained the model; the real-scene figures
+    (:func:`real_auc`) hold everywhere.
+    """
     from skboostrange.datasets import make_leader_tracks
 
     sim = make_leader_tracks(n_runs=2, crowd=True, random_state=cfg["check_seed"])
