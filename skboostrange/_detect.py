@@ -35,9 +35,13 @@ def _resolve_model(model):
             from skboostrange.pretrained import load_pretrained
             _default_model = load_pretrained("people")
         return _default_model
-    if isinstance(model, str) and model in PEOPLE_MODELS and not Path(model).exists():
-        from skboostrange.pretrained import load_pretrained
-        return load_pretrained(model)
+    if isinstance(model, str) and not Path(model).exists():
+        if model in PEOPLE_MODELS:
+            from skboostrange.pretrained import load_pretrained
+            return load_pretrained(model)
+        if not Path(model).suffix:  # a misspelt name rather than a missing file
+            raise ValueError(f"model {model!r} is neither a model file nor a shipped "
+                             f"people model ({', '.join(PEOPLE_MODELS)}).")
     if isinstance(model, (str, Path)):
         from skboostrange.pretrained import load_model
         return load_model(model)  # its errors name the file

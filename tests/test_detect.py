@@ -140,6 +140,7 @@ def test_a_shipped_model_by_name():
     np.testing.assert_array_equal(det["segment"],
                                   np.flatnonzero(p >= shipped_threshold("people_fast")))
     np.testing.assert_allclose(det["score"], p[det["segment"]])
-    # a name that is not a shipped people model is taken as a file and named
-    with pytest.raises(ValueError, match="places"):
+    # a name that is not a shipped people model is named with the ones there are
+    with pytest.raises(ValueError, match="'places' is neither a model file nor a "
+                                         "shipped people model .people, people_fast."):
         detect_people(scans, model="places")
