@@ -334,3 +334,40 @@ def test_contribution_ratio_of_trees_is_their_share_of_the_error_decrease():
     table = contribution_ratio(lst)
     for c, est in lst.estimators_.items():
         np.testing.assert_allclose(table[c].to_numpy(), est.feature_importances_)
+
+
+def _walk(X, features, thresholds, nan_right, values):
+    # the trees' sums by an explicit walk in numpy, tree after tree from 0
+    n, (T, inner) = len(X), features.shape
+    depth = int(np.log2(inner + 1))
+    out = np.zeros(n)
+    rows = np.arange(n)
+    for t in range(T):
+        h = np.zeros(n, dtype=np.intp)
+        for _ in range(depth):
+            f = features[t, h]
+            x = X[rows, np.maximum(f, 0)]
+            right = (f >= 0) & ((x > thresholds[t, h]) | (np.isnan(x) & nan_right[t, h]))
+            h = 2 * h + 1 + right
+        out += values[t, h - inner]
+    return out
+
+
+@pytest.mark.parametrize("n", [1, 7, 64, 65, 300, 1031])
+@pytest.mark.parametrize("depth", [2, 3, 4])
+def test_compiled_sums_equal_a_walk_bit_for_bit(n, depth):
+    # depth 3 has its own vectorised path (blocks of 64 rows, eight at a time): every
+    # block length, NaN on either side, unsplit nodes and threads give the walk's sums
+    rng = np.random.default_rng(n + 10 * depth)
+    T, d, inner = 40, 9, 2**depth - 1
+    X = rng.normal(size=(n, d))
+    X[rng.random(X.shape) < 0.1] = np.nan
+    features = rng.integers(0, d, size=(T, inner))
+    features[rng.random(features.shape) < 0.15] = -1  # nodes that do not split
+    thresholds = rng.normal(size=(T, inner))
+    nan_right = rng.random((T, inner)) < 0.5
+    values = rng.normal(size=(T, 2**depth))
+    ref = _walk(X, features, thresholds, nan_right, values)
+    for threads in (1, 2):
+        got = trees_decision(X, features, thresholds, nan_right, values, n_threads=threads)
+        np.testing.assert_array_equal(got, ref)

@@ -13,7 +13,7 @@
 # search. Each feature is handled by one thread from start to end, so the result does
 # not depend on the number of threads.
 
-from cython.parallel cimport prange
+from cython.parallel cimport prange, threadid
 from libc.math cimport INFINITY, NAN
 from libc.stdint cimport int32_t, uint8_t
 
@@ -687,6 +687,109 @@ cdef inline void _scores_lanes(const double[:, ::1] X, intp i, const intp[:, ::1
         out[q] = s[q]
 
 
+cdef extern from *:
+    """
+    /* Depth-3 trees, eight rows at a time in AVX2 where the compiler and the processor
+       have it. The rows' features are read from a transposed block (feature-major),
+       so every split node of a tree is a vector load and compare for four rows; the
+       leaf is then chosen with blends instead of a walk, and its value added to the
+       rows' sums in tree order, from 0: the very sums of the walking predictor, bit
+       for bit. Per tree and per four rows: 7 loads, 7 compares (NaN goes right only
+       where the node says so), 10 blends and an add, with no dependent loads. */
+    #include <stddef.h>
+    #include <stdint.h>
+    #if defined(__GNUC__) && defined(__x86_64__)
+    #include <immintrin.h>
+    #define SKB_TREES_AVX2 1
+    static int skb_trees_have_avx2(void) {
+        __builtin_cpu_init();
+        return __builtin_cpu_supports("avx2");
+    }
+    #define SKB_T3_BIT(K, X, OUT) {                                                \
+        __m256d x_ = (X);                                                          \
+        OUT = _mm256_or_pd(_mm256_cmp_pd(x_, thr##K, _CMP_GT_OQ),                  \
+                           _mm256_and_pd(_mm256_cmp_pd(x_, x_, _CMP_UNORD_Q), nm##K)); }
+    #define SKB_T3_NODE(K)                                                         \
+        const __m256d thr##K = _mm256_set1_pd(tt[K]);                              \
+        const __m256d nm##K = nt[K] ? ones : zero;                                 \
+        {   const double* col = xt + ft[K] * stride + r;                           \
+            SKB_T3_BIT(K, _mm256_loadu_pd(col), a##K)                              \
+            SKB_T3_BIT(K, _mm256_loadu_pd(col + 4), c##K) }
+    #define SKB_T3_LEAF(B0, B1, B2, B3, B4, B5, B6, ACC) {                         \
+        __m256d l1 = _mm256_blendv_pd(B1, B2, B0);                                 \
+        __m256d l2 = _mm256_blendv_pd(_mm256_blendv_pd(B3, B4, l1),                \
+                                      _mm256_blendv_pd(B5, B6, l1), B0);           \
+        __m256d q0 = _mm256_blendv_pd(_mm256_blendv_pd(v0, v1, l2),                \
+                                      _mm256_blendv_pd(v2, v3, l2), l1);           \
+        __m256d q1 = _mm256_blendv_pd(_mm256_blendv_pd(v4, v5, l2),                \
+                                      _mm256_blendv_pd(v6, v7, l2), l1);           \
+        ACC = _mm256_add_pd(ACC, _mm256_blendv_pd(q0, q1, B0)); }
+    /* xt: (n_features, stride) block, rows 0 .. nb - 1 (nb a multiple of 8); trees in
+       heap order: f, th, nr (T, 7), v (T, 8); the rows' sums into s[0 .. nb - 1] */
+    __attribute__((target("avx2")))
+    static void skb_depth3_avx2(const double* xt, ptrdiff_t stride, ptrdiff_t nb,
+                                const ptrdiff_t* f, const double* th, const uint8_t* nr,
+                                const double* v, ptrdiff_t T, double* s) {
+        const __m256d ones = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+        const __m256d zero = _mm256_setzero_pd();
+        for (ptrdiff_t r = 0; r < nb; r += 8) {
+            __m256d accA = _mm256_setzero_pd(), accB = _mm256_setzero_pd();
+            for (ptrdiff_t t = 0; t < T; t++) {
+                const ptrdiff_t* ft = f + 7 * t;
+                const double* tt = th + 7 * t;
+                const uint8_t* nt = nr + 7 * t;
+                const double* vt = v + 8 * t;
+                __m256d a0, a1, a2, a3, a4, a5, a6, c0, c1, c2, c3, c4, c5, c6;
+                SKB_T3_NODE(0) SKB_T3_NODE(1) SKB_T3_NODE(2) SKB_T3_NODE(3)
+                SKB_T3_NODE(4) SKB_T3_NODE(5) SKB_T3_NODE(6)
+                const __m256d v0 = _mm256_set1_pd(vt[0]), v1 = _mm256_set1_pd(vt[1]),
+                              v2 = _mm256_set1_pd(vt[2]), v3 = _mm256_set1_pd(vt[3]),
+                              v4 = _mm256_set1_pd(vt[4]), v5 = _mm256_set1_pd(vt[5]),
+                              v6 = _mm256_set1_pd(vt[6]), v7 = _mm256_set1_pd(vt[7]);
+                SKB_T3_LEAF(a0, a1, a2, a3, a4, a5, a6, accA)
+                SKB_T3_LEAF(c0, c1, c2, c3, c4, c5, c6, accB)
+            }
+            _mm256_storeu_pd(s + r, accA);
+            _mm256_storeu_pd(s + r + 4, accB);
+        }
+    }
+    #else
+    #define SKB_TREES_AVX2 0
+    static int skb_trees_have_avx2(void) { return 0; }
+    static void skb_depth3_avx2(const double* xt, ptrdiff_t stride, ptrdiff_t nb,
+                                const ptrdiff_t* f, const double* th, const uint8_t* nr,
+                                const double* v, ptrdiff_t T, double* s) {}
+    #endif
+    """
+    int skb_trees_have_avx2() nogil
+    void skb_depth3_avx2(const double* xt, intp stride, intp nb, const intp* f,
+                         const double* th, const uint8_t* nr, const double* v, intp T,
+                         double* s) noexcept nogil
+
+cdef enum:
+    # rows of a transposed block of the depth-3 path (its features stay in L1)
+    BLOCK = 64
+
+cdef bint _HAVE_AVX2 = skb_trees_have_avx2()
+
+
+cdef void _depth3_block(const double[:, ::1] X, intp i0, const intp[:, ::1] f,
+                        const double[:, ::1] th, const uint8_t[:, ::1] nr,
+                        const double[:, ::1] values, double* xt, double* s,
+                        double[::1] out) noexcept nogil:
+    # rows i0 .. i0 + BLOCK - 1 (fewer at the end: the block repeats row i0)
+    cdef intp n = X.shape[0], d = X.shape[1], nb = min(<intp>BLOCK, n - i0)
+    cdef intp nbp = (nb + 7) // 8 * 8, r, j, row
+    for r in range(nbp):
+        row = i0 + r if r < nb else i0
+        for j in range(d):
+            xt[j * BLOCK + r] = X[row, j]
+    skb_depth3_avx2(xt, BLOCK, nbp, &f[0, 0], &th[0, 0], &nr[0, 0], &values[0, 0],
+                    f.shape[0], s)
+    for r in range(nb):
+        out[i0 + r] = s[r]
+
+
 def trees_decision(const double[:, ::1] X, const intp[:, ::1] features,
                    const double[:, ::1] thresholds, const uint8_t[:, ::1] nan_right,
                    const double[:, ::1] values, int n_threads=1):
@@ -709,6 +812,17 @@ def trees_decision(const double[:, ::1] X, const intp[:, ::1] features,
     cdef const double[:, ::1] th = thresholds
     cdef const uint8_t[:, ::1] nr = nan_right
     cdef intp nb = (n + LANES - 1) // LANES
+    cdef intp n_blocks = (n + BLOCK - 1) // BLOCK, d = X.shape[1], tid
+    cdef int nt = max(1, n_threads) if n >= 256 else 1
+    cdef double[:, ::1] work
+    if depth == 3 and _HAVE_AVX2 and d > 0:
+        # per thread: its transposed block and the block's sums
+        work = np.empty((nt, (d + 1) * BLOCK))
+        for b in prange(n_blocks, nogil=True, num_threads=nt, schedule="static"):
+            tid = threadid()
+            _depth3_block(X, BLOCK * b, f, th, nr, values, &work[tid, 0],
+                          &work[tid, d * BLOCK], out)
+        return out_arr
     if n_threads <= 1 or n < 256:
         with nogil:
             for b in range(nb):
