@@ -69,11 +69,17 @@ def test_detect_parquet_and_csv_agree(demo_bag, tmp_path, capsys):
     pd.testing.assert_frame_equal(pd.read_csv(a), pd.read_parquet(b), check_exact=True)
 
 
-def test_detect_with_the_fast_model_by_name(tmp_path, capsys):
+def _scan_csv(tmp_path):
+    """Twelve simulated scans and the scan CSV file that holds them."""
     scans = make_people_scans(n_scans=12, n_sequences=1, random_state=3)
     path = tmp_path / "scans.csv"
     with pytest.warns(UserWarning, match="annotations are not written"):
         write_scan_csv(scans, path)
+    return scans, path
+
+
+def test_detect_with_the_fast_model_by_name(tmp_path, capsys):
+    scans, path = _scan_csv(tmp_path)
     out = tmp_path / "det.csv"
     assert _run(["detect", str(path), "--out", str(out), "--model", "people_fast", "-q"],
                 capsys)[0] == 0
@@ -84,10 +90,7 @@ def test_detect_with_the_fast_model_by_name(tmp_path, capsys):
 
 
 def test_detect_on_csv_and_empty_input(tmp_path, capsys):
-    scans = make_people_scans(n_scans=12, n_sequences=1, random_state=3)
-    path = tmp_path / "scans.csv"
-    with pytest.warns(UserWarning, match="annotations are not written"):
-        write_scan_csv(scans, path)
+    scans, path = _scan_csv(tmp_path)
     out = tmp_path / "det.csv"
     assert _run(["detect", str(path), "--out", str(out), "--threshold", "0.5"],
                 capsys)[0] == 0
