@@ -19,10 +19,8 @@ import argparse  # noqa: E402
 
 from _bench import best, markdown, people_scans  # noqa: E402
 
-import numpy as np  # noqa: E402
-
 from skboostrange._detect import PeopleDetector, detect_people  # noqa: E402
-from skboostrange.ensemble import AutoContextClassifier, score_context  # noqa: E402
+from skboostrange.ensemble import AutoContextClassifier  # noqa: E402
 from skboostrange.datasets import get_data_home  # noqa: E402
 from skboostrange.pretrained import load_pretrained  # noqa: E402
 from skboostrange.scans import segment_scans  # noqa: E402
@@ -31,10 +29,8 @@ from skboostrange.scans import segment_scans  # noqa: E402
 def stages(model, segs):
     """The feature step and the classification of the features of ``segs``."""
     if isinstance(model, AutoContextClassifier):
-        def classify(X):
-            first = model.first_estimator_.predict_proba(X)[:, 1]
-            context = score_context(segs, first, model.radius)
-            return model.estimator_.predict_proba(np.hstack([X, context]))
+        def classify(X):  # predict_proba from the features on
+            return model.estimator_.predict_proba(model._second_stage_input(segs, X))
         return model.features_, classify
     return model[0], model[-1].predict_proba
 

@@ -70,6 +70,11 @@ def score_context(segments: Segments, scores: ArrayLike, radius: float = 0.6) ->
     return out
 
 
+def _positive_proba(estimator, X, positive):
+    """``estimator``'s probability of the class ``positive`` for the rows of ``X``."""
+    return estimator.predict_proba(X)[:, list(estimator.classes_).index(positive)]
+
+
 #: Blocks per fold of scan_blocks.
 BLOCKS_PER_FOLD = 5
 
@@ -269,9 +274,6 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
                 return est.fit(A[mask], y[mask])
             return est.fit(A[mask], y[mask], sample_weight=w[mask])
 
-        def proba(est, A):
-            return est.predict_proba(A)[:, list(est.classes_).index(positive)]
-
         scores = np.empty(n)
         folds = GroupKFold(n_splits=min(self.cv, n_groups))
         for k, (train, test) in enumerate(folds.split(Z, y, groups)):
@@ -282,7 +284,7 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
                 raise ValueError(
                     f"groups: fold {k} of the cross-fitted first stage trains on one "
                     "class only; give groups that mix both classes, or fewer folds (cv).")
-            scores[test] = proba(fit_on(mask, Z), Z[test])
+            scores[test] = _positive_proba(fit_on(mask, Z), Z[test], positive)
         self.first_estimator_ = fit_on(fitted, Z)
         self.estimator_ = fit_on(fitted, np.hstack([Z, score_context(X, scores,
                                                                      self.radius)]))
@@ -293,14 +295,16 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
         self.feature_names_ = names + list(SCORE_CONTEXT_NAMES)
         return self
 
-    def _second_stage_input(self, X):
+    def _second_stage_input(self, X, Z=None):
+        # the features of X (``Z`` when already computed) and their score context
         check_is_fitted(self)
         self._check_segments(X)
-        Z = np.asarray(self.features_.transform(X), dtype=np.float64)
+        if Z is None:
+            Z = self.features_.transform(X)
+        Z = np.asarray(Z, dtype=np.float64)
         if len(X) == 0:
             return np.empty((0, Z.shape[1] + len(SCORE_CONTEXT_NAMES)))
-        est = self.first_estimator_
-        s = est.predict_proba(Z)[:, list(est.classes_).index(self.classes_[1])]
+        s = _positive_proba(self.first_estimator_, Z, self.classes_[1])
         return np.hstack([Z, score_context(X, s, self.radius)])
 
     def predict_proba(self, X: Segments) -> np.ndarray:
