@@ -14,7 +14,7 @@ from sklearn.utils.validation import _check_feature_names_in, check_is_fitted, v
 from skboostrange._doc_link import DocLinkMixin
 from skboostrange.features._line_extraction import beams_on_lines
 from skboostrange.features._polygon import hu_invariants, polygon_moments
-from skboostrange.features._range_differences import capped_diff_stats
+from skboostrange.features._range_differences import capped_diff_stats, gap_counts
 from skboostrange.features._range_minima import minima_pair
 from skboostrange.scans import LaserScans
 
@@ -22,7 +22,9 @@ __all__ = ["PlaceScanFeatures"]
 
 _DEFAULT_MAX_RANGES = tuple(float(c) for c in range(1, 15))
 _DEFAULT_GAPS = tuple(round(0.1 * i, 1) for i in range(1, 50))
-_CHUNK = 1024
+# scans per pass of the vectorised features: a chunk's arrays (a few of 512 x 360
+# doubles, 1.5 MB each) stay in the caches; 1024 scans a pass take 1.4x as long
+_CHUNK = 512
 # ranges up to this keep every feature finite (the area is about pi r^2 < 1e302)
 _RANGE_LIMIT = 1e150
 
@@ -422,20 +424,14 @@ class PlaceScanFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
 
 
 def _gap_counts(diff, thresholds):
-    """``(n, T)`` counts of ``diff > t`` for each threshold, in O(n m) by binning."""
-    n = diff.shape[0]
+    """``(n, T)`` counts of ``diff > t`` for each threshold (compiled, O(n m log T))."""
     n_t = thresholds.size
     if n_t == 0:
-        return np.zeros((n, 0))
+        return np.zeros((diff.shape[0], 0))
     order = np.argsort(thresholds, kind="stable")
-    ts = thresholds[order]
-    # number of thresholds strictly below each difference
-    idx = np.searchsorted(ts, diff, side="left")
-    flat = (idx + (n_t + 1) * np.arange(n)[:, None]).ravel()
-    counts = np.bincount(flat, minlength=n * (n_t + 1)).reshape(n, n_t + 1)
-    above = np.cumsum(counts[:, ::-1], axis=1)[:, ::-1]  # above[:, j] = #(idx >= j)
-    out = np.empty((n, n_t), dtype=np.float64)
-    out[:, order] = above[:, 1:]  # diff > ts[j]  <=>  idx >= j + 1
+    out = np.empty((diff.shape[0], n_t), dtype=np.float64)
+    out[:, order] = gap_counts(np.ascontiguousarray(diff, dtype=np.float64),
+                               np.ascontiguousarray(thresholds[order], dtype=np.float64))
     return out
 
 
@@ -455,13 +451,16 @@ def _fourier(c, ks):
     c1 = _coef(c, 1)
     if c1 is None:
         return out
+    m = c.shape[1]
+    # the frequencies a scan of m beams represents, and their columns of c
+    have = [j for j, k in enumerate(ks) if _coef(c[:0], k) is not None]
+    if not have:
+        return out
+    cols = np.array([ks[j] % m for j in have])
     a1 = np.abs(c1)
     ok = a1 > 0
     safe = np.where(ok, a1, 1.0)
-    for j, k in enumerate(ks):
-        ck = _coef(c, k)
-        if ck is not None:
-            out[:, j] = np.where(ok, np.abs(ck) / safe, 0.0)
+    out[:, have] = np.where(ok[:, None], np.abs(c[:, cols]) / safe[:, None], 0.0)
     return out
 
 
