@@ -329,3 +329,103 @@ def test_one_heading_for_all_poses_gives_the_per_ray_ranges(heading):
                                90.0, 0.05, 2)
     np.testing.assert_array_equal(same, mixed[:400])
     assert np.isfinite(same).all() and (same < 90 * 0.05).any()
+
+
+def _reference_cast(blocked, gx, gy, angle, max_t):
+    # the grid traversal of one ray in plain Python, with the kernel's floating-point
+    # operations in the kernel's order: the ranges must agree to the bit
+    h, w = blocked.shape
+    dx, dy = np.cos(angle), np.sin(angle)
+    t0 = 0.0
+    if 0 <= gx < w and 0 <= gy < h:
+        ix, iy = int(np.floor(gx)), int(np.floor(gy))
+    else:
+        slabs = []
+        for g, d, size in ((gx, dx, w), (gy, dy, h)):
+            if d > 0:
+                slabs.append((-g / d, (size - g) / d))
+            elif d < 0:
+                slabs.append(((size - g) / d, -g / d))
+            elif 0 <= g < size:
+                slabs.append((-np.inf, np.inf))
+            else:
+                return max_t
+        t0, t1 = max(slabs[0][0], slabs[1][0]), min(slabs[0][1], slabs[1][1])
+        if not t0 < t1 or t1 <= 0:
+            return max_t
+        t0 = max(t0, 0.0)
+        if t0 >= max_t:
+            return max_t
+        ex, ey = gx + t0 * dx, gy + t0 * dy
+        ix = 0 if ex < 0 else (w - 1 if ex >= w else int(np.floor(ex)))
+        iy = 0 if ey < 0 else (h - 1 if ey >= h else int(np.floor(ey)))
+    if blocked[iy, ix]:
+        return t0
+
+    def axis(g, i, d):
+        if d > 0:
+            return 1, 1.0 / d, (i + 1 - g) * (1.0 / d)
+        if d < 0:
+            return -1, -1.0 / d, (g - i) * (-1.0 / d)
+        return 0, np.inf, np.inf
+
+    sx, tdx, tmx = axis(gx, ix, dx)
+    sy, tdy, tmy = axis(gy, iy, dy)
+    while True:
+        if tmx < tmy:
+            t, ix, tmx = tmx, ix + sx, tmx + tdx
+        else:
+            t, iy, tmy = tmy, iy + sy, tmy + tdy
+        if not t <= max_t or not (0 <= ix < w and 0 <= iy < h):
+            return max_t
+        if blocked[iy, ix]:
+            return max(t, t0)
+
+
+@pytest.mark.parametrize("avx2", [True, False], ids=["four-rays", "one-ray"])
+def test_ranges_equal_a_plain_traversal_to_the_bit(avx2):
+    # four rays in flight (AVX2) or one at a time: every range equals the traversal of
+    # its ray alone, for poses inside, on the edge of and outside the grid, rays that
+    # end at once (a blocked start, missing the grid) and beams along the axes
+    from skboostrange.maps import _raycast
+
+    rng = np.random.default_rng(11)
+    blocked = (rng.random((23, 31)) < 0.06).astype(np.uint8)
+    blocked[5:9, 12] = 7  # any non-zero value blocks
+    gx = np.r_[rng.uniform(-10, 41, 60), 0.0, 31.0, 12.5, 15.0]
+    gy = np.r_[rng.uniform(-10, 33, 60), 0.0, 23.0, 6.5, 11.0]
+    angles = np.r_[rng.uniform(-4, 4, 37), np.arange(4) * np.pi / 2]
+    previous = _raycast._use_avx2(avx2)
+    try:
+        for theta in (np.zeros(len(gx)), rng.uniform(-3, 3, len(gx))):
+            got = _raycast.cast_rays(blocked, gx, gy, theta, angles, 25.0, 0.5, 2)
+            for i in range(len(gx)):
+                expected = [_reference_cast(blocked, gx[i], gy[i], theta[i] + a, 25.0)
+                            for a in angles]
+                np.testing.assert_array_equal(got[i], 0.5 * np.asarray(expected))
+    finally:
+        _raycast._use_avx2(previous)
+    assert (got < 12.5).any() and (got == 12.5).any() and (got == 0).any()
+
+
+def test_four_rays_at_a_time_give_the_ranges_of_one_at_a_time():
+    from skboostrange.maps import _raycast
+
+    if not _raycast.HAVE_AVX2:
+        pytest.skip("the four-ray traversal needs AVX2")
+    rng = np.random.default_rng(2)
+    blocked = (rng.random((300, 400)) < 0.01).astype(np.uint8)
+    blocked[:, 200] = 1
+    blocked[150, :] = 1
+    gx, gy = rng.uniform(-20, 420, 500), rng.uniform(-20, 320, 500)
+    angles = -np.pi + 2 * np.pi * np.arange(361) / 361
+    out = []
+    for on in (True, False):
+        previous = _raycast._use_avx2(on)
+        try:
+            out.append(_raycast.cast_rays(blocked, gx, gy, np.zeros(500), angles, 250.0,
+                                          0.05, 2))
+        finally:
+            _raycast._use_avx2(previous)
+    np.testing.assert_array_equal(out[0], out[1])
+    assert (out[0] < 250 * 0.05).mean() > 0.5
