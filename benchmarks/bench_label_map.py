@@ -5,10 +5,10 @@ the recorded data (``../shared/data`` or ``SKBOOSTRANGE_DATA``) for the ipa map;
 ``--quick`` (or without the data) a generated building stands in.
 
 Prints, for several strides, the time to label every free cell, the number of scans
-cast, and the time relative to classifying one scan per free cell (ipa_room_
-segmentation's AdaBoost method), extrapolated from the stride-1 rate measured on a
-part of the map in the same run. Targets: under 30 s for the largest ipa map at the
-default stride on 2 cores; model files <= 200 KB; load_pretrained <= 50 ms.
+cast, and the time relative to classifying one scan per free cell (stride 1, ipa_room_
+segmentation's AdaBoost method), measured on the whole map in the same run (with
+``--quick``: extrapolated from a band of the map). Targets: stride 1 on the largest
+ipa map under 30 s on 2 cores; model files <= 200 KB; load_pretrained <= 50 ms.
 """
 
 import argparse
@@ -41,14 +41,17 @@ def main(argv=None):
     print(f"map: {name}, {grid.shape[0]} x {grid.shape[1]} cells at {grid.resolution} m, "
           f"{n_free:,} free cells; threads: {os.cpu_count()}\n")
 
-    # the per-cell rate: one scan per free cell on a band of the map
-    band = grid.crop(rows=slice(0, max(1, grid.shape[0] // 8)))
-    n_band = int(band.free.sum())
-    t_band, _ = best(lambda: label_map(band, model, stride=1), 1)
-    per_cell = t_band / max(n_band, 1)
-    every_cell = per_cell * n_free
-    rows = [(f"1 (extrapolated from {n_band:,} cells)", f"{n_free:,}", f"{every_cell:.1f}",
-             "1.000")]
+    if args.quick:
+        # the per-cell rate: one scan per free cell on a band of the map
+        band = grid.crop(rows=slice(0, max(1, grid.shape[0] // 8)))
+        n_band = int(band.free.sum())
+        t_band, _ = best(lambda: label_map(band, model, stride=1), 1)
+        every_cell = t_band / max(n_band, 1) * n_free
+        first = f"1 (extrapolated from {n_band:,} cells)"
+    else:
+        every_cell, _ = best(lambda: label_map(grid, model, stride=1), 1)
+        first = "1 (every free cell)"
+    rows = [(first, f"{n_free:,}", f"{every_cell:.1f}", "1.000")]
     for stride in ((5, 3) if not args.quick else (8, 5)):
         t, (image, cast) = best(lambda: label_map(grid, model, stride=stride,
                                                   return_classes=True),
