@@ -435,12 +435,15 @@ def _gap_counts(diff, thresholds):
     return out
 
 
+def _has_frequency(k, m):
+    """Whether the DFT of a scan of ``m`` beams represents frequency ``k``."""
+    return (k >= 0 and k <= m // 2) or (k < 0 and -k <= (m - 1) // 2)
+
+
 def _coef(c, k):
     """Column ``c_k`` when a scan of ``m`` beams represents frequency ``k``, else None."""
     m = c.shape[1]
-    if (k >= 0 and k <= m // 2) or (k < 0 and -k <= (m - 1) // 2):
-        return c[:, k % m]
-    return None
+    return c[:, k % m] if _has_frequency(k, m) else None
 
 
 def _fourier(c, ks):
@@ -453,7 +456,7 @@ def _fourier(c, ks):
         return out
     m = c.shape[1]
     # the frequencies a scan of m beams represents, and their columns of c
-    have = [j for j, k in enumerate(ks) if _coef(c[:0], k) is not None]
+    have = [j for j, k in enumerate(ks) if _has_frequency(k, m)]
     if not have:
         return out
     cols = np.array([ks[j] % m for j in have])

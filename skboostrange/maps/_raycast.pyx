@@ -122,6 +122,16 @@ cdef inline bint _ray_start(const unsigned char* cells, Py_ssize_t height,
     return True
 
 
+cdef inline double _range_at(double t, unsigned char c, double t0,
+                             double max_t) noexcept nogil:
+    """The range of a ray that ended on a step of length ``t`` into a cell of value
+    ``c``: ``max_t`` beyond the range (or NaN) and at the border, else where it met
+    the blocked cell (not before its entry into the grid, ``t0``)."""
+    if not (t <= max_t) or c == _OUTSIDE:
+        return max_t
+    return t if t > t0 else t0
+
+
 cdef inline bint _ray_step(const unsigned char* cells, double max_t,
                            _Ray* ray) noexcept nogil:
     """One cell further; True (and ``ray.result`` set) when the ray ends there.
@@ -138,11 +148,8 @@ cdef inline bint _ray_step(const unsigned char* cells, double max_t,
     ray.t_max_x = ray.t_max_x + (ray.t_delta_x if bx else 0.0)
     ray.t_max_y = ray.t_max_y + (0.0 if bx else ray.t_delta_y)
     cdef unsigned char c = cells[ray.cell]
-    if not (t <= max_t) or c == _OUTSIDE:
-        ray.result = max_t
-        return True
-    if c:
-        ray.result = t if t > ray.t0 else ray.t0
+    if c or not (t <= max_t):
+        ray.result = _range_at(t, c, ray.t0, max_t)
         return True
     return False
 
@@ -289,7 +296,6 @@ cdef void _cast_pose_avx2(const unsigned char* cells, Py_ssize_t height,
     cdef Py_ssize_t beam[4]
     cdef Py_ssize_t nxt = 0
     cdef int q, ended, live = 0
-    cdef double t
     cdef _Ray ray
     for q in range(4):
         beam[q] = -1
@@ -304,11 +310,7 @@ cdef void _cast_pose_avx2(const unsigned char* cells, Py_ssize_t height,
         for q in range(4):
             if not (ended >> q) & 1:
                 continue
-            t = t_end[q]
-            if not (t <= max_t) or c_end[q] == _OUTSIDE:
-                out[beam[q]] = scale * max_t
-            else:
-                out[beam[q]] = scale * (t if t > t0[q] else t0[q])
+            out[beam[q]] = scale * _range_at(t_end[q], c_end[q], t0[q], max_t)
             if not _lane_start(cells, height, width, gx, gy, dxs, dys, m, max_t, scale,
                                &nxt, out, q, beam, tmx, tmy, tdx, tdy, t0, cell, sx,
                                sy):
@@ -392,13 +394,14 @@ cdef void _cast_heading(const unsigned char* cells, Py_ssize_t height, Py_ssize_
     of ``theta + angles[k]``, then :func:`_cast_pose`."""
     cdef Py_ssize_t m = angles.shape[0], k
     cdef double* buf = <double*> malloc(2 * m * sizeof(double))
-    cdef double a
+    cdef double a, dx, dy
     if buf == NULL:
         # no memory for the directions: one beam at a time (the same ranges)
         for k in range(m):
             a = theta + angles[k]
-            _cast_one_dir(cells, height, width, gx, gy, cos(a), sin(a), max_t, scale,
-                          &out[k])
+            dx = cos(a)
+            dy = sin(a)
+            _cast_pose(cells, height, width, gx, gy, &dx, &dy, 1, max_t, scale, &out[k])
         return
     for k in range(m):
         a = theta + angles[k]
@@ -406,13 +409,6 @@ cdef void _cast_heading(const unsigned char* cells, Py_ssize_t height, Py_ssize_
         buf[m + k] = sin(a)
     _cast_pose(cells, height, width, gx, gy, buf, buf + m, m, max_t, scale, out)
     free(buf)
-
-
-cdef inline void _cast_one_dir(const unsigned char* cells, Py_ssize_t height,
-                               Py_ssize_t width, double gx, double gy, double dx,
-                               double dy, double max_t, double scale,
-                               double* out) noexcept nogil:
-    _cast_pose(cells, height, width, gx, gy, &dx, &dy, 1, max_t, scale, out)
 
 
 def _check_poses(gx, gy, theta):
