@@ -24,7 +24,9 @@ for pyx in sorted((HERE / "skboostrange").rglob("*.pyx")):
             name,
             [str(rel)],
             include_dirs=[np.get_include()],
-            extra_compile_args=["-O3"] + omp,
+            # no fused multiply-adds: a kernel's sums and products round as written,
+            # whatever -march the build is given, so features match the shipped models'
+            extra_compile_args=["-O3", "-ffp-contract=off"] + omp,
             extra_link_args=omp,
             define_macros=[("NPY_NO_DEPRECATED_API", "NPY_1_9_API_VERSION")],
         )

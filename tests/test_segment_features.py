@@ -489,3 +489,56 @@ def test_exact_fits_read_zero_not_rounding_noise():
     assert real[~three].mean() > 0.5
     np.testing.assert_allclose(X[:, 1:][real], ref[real], rtol=1e-6)
     assert np.all(X[:, 1:][~real] == 0.0)
+
+
+def _hypot_arguments():
+    """Differences of every scale the kernel meets and the edges of its fast path: equal
+    arguments, one negligible against the other, zeros, the limits of the range whose
+    squares neither overflow nor underflow, subnormals, inf and NaN."""
+    rng = np.random.default_rng(11)
+    n = 400_000
+    x = rng.uniform(-1, 1, n) * 10.0 ** rng.uniform(-6, 3, n)
+    y = rng.uniform(-1, 1, n) * 10.0 ** rng.uniform(-6, 3, n)
+    y[::7] = x[::7] * (1 + rng.uniform(-1e-3, 1e-3, len(x[::7])))  # near-equal sides
+    y[1::11] = x[1::11] * rng.uniform(0, 1e-15, len(x[1::11]))     # y negligible
+    edges = np.array([0.0, -0.0, 2.0 ** -511, 2.0 ** -512, 2.0 ** 511, 2.0 ** 512,
+                      5e-324, 1e-310, 1e300, -1e300, np.inf, -np.inf, np.nan, 1.0, 3.0])
+    ex, ey = np.meshgrid(edges, edges)
+    return np.concatenate([x, ex.ravel()]), np.concatenate([y, ey.ravel()])
+
+
+def _glibc_at_least(major, minor):
+    import platform
+
+    lib, version = platform.libc_ver()
+    if lib != "glibc" or not version:
+        return False
+    return tuple(int(v) for v in version.split(".")[:2]) >= (major, minor)
+
+
+def test_inline_hypot_one_and_two_at_a_time_agree_bit_for_bit():
+    from skboostrange.features._segment_kernels import _hypot
+
+    x, y = _hypot_arguments()
+    one, many = _hypot(x, y)
+    np.testing.assert_array_equal(one.view(np.int64), many.view(np.int64))
+    # the edges in every position of a pair (an odd count puts them in both lanes)
+    one, many = _hypot(x[1:], y[1:])
+    np.testing.assert_array_equal(one.view(np.int64), many.view(np.int64))
+
+
+def test_inline_hypot_matches_libm():
+    # the kernels' hypot repeats glibc's (2.35 and later) operations: on such a system
+    # the features are the same to the bit as with libm's hypot (which np.hypot
+    # calls); elsewhere libm rounds its own way, within an ulp
+    from skboostrange.features._segment_kernels import _hypot
+
+    x, y = _hypot_arguments()
+    ref = np.hypot(x, y)
+    for got in _hypot(x, y):
+        assert np.array_equal(np.isnan(got), np.isnan(ref))
+        if _glibc_at_least(2, 35):
+            np.testing.assert_array_equal(got.view(np.int64), ref.view(np.int64))
+        else:
+            np.testing.assert_array_max_ulp(got[~np.isnan(ref)], ref[~np.isnan(ref)],
+                                            maxulp=1)

@@ -14,8 +14,125 @@ with the same expressions, so both give the same values to the bit.
 import numpy as np
 
 cimport numpy as cnp
-from libc.math cimport atan2, fabs, hypot, isfinite, sqrt, sin, cos, M_PI, INFINITY
+from libc.math cimport atan2, fabs, isfinite, sqrt, sin, cos, M_PI, INFINITY
 from libc.stdlib cimport malloc, free
+
+cdef extern from *:
+    """
+    /* hypot(x, y) as glibc >= 2.35 computes it, inlined. hypot was the costliest call
+       of the feature kernel (about half of its time, four calls per point): the libm
+       call pays for a function call, errno and a branch the predictor misses half the
+       time. Here, for x and y whose squares neither overflow nor underflow, the same
+       operations in the same order: h = sqrt(x^2 + y^2), then one correction of h
+       by the rounding error of its square, (h^2 - x^2 - y^2) / (2h), written in one
+       of two forms chosen by whether h <= 2y (C. F. Borges, "An improved algorithm
+       for hypot(a, b)", arXiv:1904.09481). Both forms are computed and one kept by a
+       bit mask, so no branch depends on the data. Other arguments (huge, tiny, zero,
+       inf, NaN, or y negligible against x) go to libm's hypot. The tests check it
+       against libm bit for bit. */
+    #include <math.h>
+    #include <stdint.h>
+    #include <string.h>
+    #if defined(__SSE2__)
+    #include <emmintrin.h>
+    #endif
+    #if defined(__GNUC__)
+    #define SKB_INLINE static inline __attribute__((always_inline))
+    #else
+    #define SKB_INLINE static inline
+    #endif
+    /* c ? a : b, without a branch */
+    SKB_INLINE double skb_pick(int c, double a, double b) {
+        uint64_t ua, ub, m = (uint64_t)0 - (uint64_t)(c != 0), r;
+        double out;
+        memcpy(&ua, &a, 8);
+        memcpy(&ub, &b, 8);
+        r = (ua & m) | (ub & ~m);
+        memcpy(&out, &r, 8);
+        return out;
+    }
+    SKB_INLINE double skb_hypot(double x, double y) {
+        const double a = fabs(x), b = fabs(y);
+        /* NaN fails every comparison: it goes to libm */
+        if (!(a <= 0x1p+511 && b <= 0x1p+511 && a >= 0x1p-511 && b >= 0x1p-511))
+            return hypot(x, y);
+    #if defined(__SSE2__)
+        const double ax = _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(a), _mm_set_sd(b)));
+        const double ay = _mm_cvtsd_f64(_mm_min_sd(_mm_set_sd(a), _mm_set_sd(b)));
+    #else
+        const double ax = a < b ? b : a, ay = a < b ? a : b;
+    #endif
+        if (!(ay > ax * 0x1p-54))
+            return hypot(x, y);
+        const double h = sqrt(ax * ax + ay * ay);
+        const double d1 = h - ay, d2 = h - ax;
+        const double e1 = ax * (2.0 * d1 - ax) + (d1 - 2.0 * (ax - ay)) * d1;
+        const double e2 = 2.0 * d2 * (ax - 2.0 * ay) + ((4.0 * d2 - ay) * ay + d2 * d2);
+        return h - skb_pick(h <= 2.0 * ay, e1, e2) / (2.0 * h);
+    }
+    /* out[k] = skb_hypot(dx[k], dy[k]) for k < n. With SSE2, two at a time: the same
+       operations on the two lanes of a register give each lane the scalar result, and
+       the square root and the division, the slow part, then serve two points. A pair
+       with an argument outside the common range is done one by one. */
+    static void skb_hypot_n(const double* dx, const double* dy, double* out,
+                            Py_ssize_t n) {
+        Py_ssize_t k = 0;
+    #if defined(__SSE2__)
+        const __m128d sign = _mm_set1_pd(-0.0), large = _mm_set1_pd(0x1p+511);
+        const __m128d tiny = _mm_set1_pd(0x1p-511), eps = _mm_set1_pd(0x1p-54);
+        const __m128d two = _mm_set1_pd(2.0), four = _mm_set1_pd(4.0);
+        for (; k + 2 <= n; k += 2) {
+            const __m128d a = _mm_andnot_pd(sign, _mm_loadu_pd(dx + k));
+            const __m128d b = _mm_andnot_pd(sign, _mm_loadu_pd(dy + k));
+            const __m128d ax = _mm_max_pd(a, b), ay = _mm_min_pd(a, b);
+            const __m128d ok = _mm_and_pd(
+                _mm_and_pd(_mm_and_pd(_mm_cmple_pd(a, large), _mm_cmple_pd(b, large)),
+                           _mm_and_pd(_mm_cmpge_pd(a, tiny), _mm_cmpge_pd(b, tiny))),
+                _mm_cmpgt_pd(ay, _mm_mul_pd(ax, eps)));
+            if (_mm_movemask_pd(ok) != 3) {
+                out[k] = skb_hypot(dx[k], dy[k]);
+                out[k + 1] = skb_hypot(dx[k + 1], dy[k + 1]);
+                continue;
+            }
+            const __m128d h = _mm_sqrt_pd(_mm_add_pd(_mm_mul_pd(ax, ax), _mm_mul_pd(ay, ay)));
+            const __m128d d1 = _mm_sub_pd(h, ay), d2 = _mm_sub_pd(h, ax);
+            const __m128d e1 = _mm_add_pd(
+                _mm_mul_pd(ax, _mm_sub_pd(_mm_mul_pd(two, d1), ax)),
+                _mm_mul_pd(_mm_sub_pd(d1, _mm_mul_pd(two, _mm_sub_pd(ax, ay))), d1));
+            const __m128d e2 = _mm_add_pd(
+                _mm_mul_pd(_mm_mul_pd(two, d2), _mm_sub_pd(ax, _mm_mul_pd(two, ay))),
+                _mm_add_pd(_mm_mul_pd(_mm_sub_pd(_mm_mul_pd(four, d2), ay), ay),
+                           _mm_mul_pd(d2, d2)));
+            const __m128d c = _mm_cmple_pd(h, _mm_mul_pd(two, ay));
+            const __m128d e = _mm_or_pd(_mm_and_pd(c, e1), _mm_andnot_pd(c, e2));
+            _mm_storeu_pd(out + k, _mm_sub_pd(h, _mm_div_pd(e, _mm_mul_pd(two, h))));
+        }
+    #endif
+        for (; k < n; k++)
+            out[k] = skb_hypot(dx[k], dy[k]);
+    }
+    """
+    double skb_hypot(double x, double y) noexcept nogil
+    void skb_hypot_n(const double* dx, const double* dy, double* out,
+                     Py_ssize_t n) noexcept nogil
+
+
+def _hypot(x, y):
+    """The kernels' hypot of two equal-length float64 arrays, one value at a time
+    (``skb_hypot``) and two at a time (``skb_hypot_n``), for the tests."""
+    cdef const double[::1] xv = np.ascontiguousarray(x, dtype=np.float64)
+    cdef const double[::1] yv = np.ascontiguousarray(y, dtype=np.float64)
+    cdef Py_ssize_t k, n = xv.shape[0]
+    if yv.shape[0] != n:
+        raise ValueError("x and y must have the same length.")
+    one = np.empty(n)
+    many = np.empty(n)
+    cdef double[::1] ov = one, mv = many
+    for k in range(n):
+        ov[k] = skb_hypot(xv[k], yv[k])
+    if n:
+        skb_hypot_n(&xv[0], &yv[0], &mv[0], n)
+    return one, many
 
 cnp.import_array()
 
@@ -34,7 +151,7 @@ GEOMETRY_COLUMNS = ("centroid_x", "centroid_y", "reach", "width", "jump_prev",
 cdef inline double _norm(double x, double y) noexcept nogil:
     # hypot, not sqrt(x * x + y * y): the squares underflow to 0 for steps below
     # 1e-154 (a degenerate triangle, curvature 0) and overflow above 1e154
-    return hypot(x, y)
+    return skb_hypot(x, y)
 
 
 cdef inline void _centroid(const double[:, ::1] pts, Py_ssize_t s, Py_ssize_t e,
@@ -116,6 +233,10 @@ def segment_features_kernel(const double[:, ::1] pts, const double[::1] ranges,
     cdef bint ok
     cdef double* buf
     cdef double* stp
+    cdef double* hx
+    cdef double* hy
+    cdef double* hd
+    cdef double* l3s
     _check_shape("out", out, m, 14)
     if with_geometry:
         _check_shape("geometry", geometry, m, 6)
@@ -124,11 +245,18 @@ def segment_features_kernel(const double[:, ::1] pts, const double[::1] ranges,
             maxn = offsets[i + 1] - offsets[i]
     # buf: scratch for the medians; stp: the n - 1 step lengths of the segment, each
     # computed once (hypot is the costliest call here) and read by the boundary,
-    # regularity and curvature features, which all use the same steps
-    buf = <double*>malloc(2 * maxn * sizeof(double))
+    # regularity and curvature features, which all use the same steps; l3s: the
+    # n - 2 distances between a point's two neighbours. Every loop that needs one
+    # hypot per point first writes the differences to hx, hy and has skb_hypot_n
+    # compute them into hd (or stp, l3s) two at a time, then sums in point order.
+    buf = <double*>malloc(6 * maxn * sizeof(double))
     if buf == NULL:
         raise MemoryError()
     stp = buf + maxn
+    l3s = buf + 2 * maxn
+    hx = buf + 3 * maxn
+    hy = buf + 4 * maxn
+    hd = buf + 5 * maxn
     try:
         with nogil:
             for i in range(m):
@@ -159,7 +287,7 @@ def segment_features_kernel(const double[:, ::1] pts, const double[::1] ranges,
                 # 2 std, 7 linearity
                 out[i, 1] = sqrt(sw / (n - 1 if n > 1 else 1))
                 half = 0.5 * (sxx - syy)
-                root = hypot(half, sxy)
+                root = skb_hypot(half, sxy)
                 t = 0.5 * (sxx + syy) - root
                 out[i, 6] = t if t > 0 else 0.0
                 # 3 mad_from_median (per-axis median)
@@ -169,9 +297,13 @@ def segment_features_kernel(const double[:, ::1] pts, const double[::1] ranges,
                 for j in range(n):
                     buf[j] = pts[s + j, 1]
                 cy = _median(buf, n)
+                for j in range(n):
+                    hx[j] = pts[s + j, 0] - cx
+                    hy[j] = pts[s + j, 1] - cy
+                skb_hypot_n(hx, hy, hd, n)
                 acc = 0.0
-                for j in range(s, e):
-                    acc += _norm(pts[j, 0] - cx, pts[j, 1] - cy)
+                for j in range(n):
+                    acc += hd[j]
                 out[i, 2] = acc / n
                 # 4, 5 jumps; 6 width
                 out[i, 3] = ranges[s] - prev_range[i]
@@ -189,7 +321,7 @@ def segment_features_kernel(const double[:, ::1] pts, const double[::1] ranges,
                 rad = sqrt(uc * uc + vc * vc + sw / n)
                 ok = ok and isfinite(rad) and rad <= max_radius
                 if not ok:
-                    offn = hypot(uc, vc)
+                    offn = skb_hypot(uc, vc)
                     if offn > 0:
                         nx = uc / offn
                         ny = vc / offn
@@ -203,21 +335,34 @@ def segment_features_kernel(const double[:, ::1] pts, const double[::1] ranges,
                     uc = nx * max_radius
                     vc = ny * max_radius
                     rad = max_radius
+                for j in range(n):
+                    hx[j] = pts[s + j, 0] - mx - uc
+                    hy[j] = pts[s + j, 1] - my - vc
+                skb_hypot_n(hx, hy, hd, n)
                 acc = 0.0
-                for j in range(s, e):
-                    d = rad - _norm(pts[j, 0] - mx - uc, pts[j, 1] - my - vc)
+                for j in range(n):
+                    d = rad - hd[j]
                     acc += d * d
                 out[i, 7] = acc
                 out[i, 8] = rad
                 # 10 boundary length; 12 mean curvature, 13 mean angular difference in
                 # the same walk: stp[k] = |x_{k+1} - x_k| (local k), each computed once
-                # and read again for the interior point before it and by 11
+                # and read again for the interior point before it and by 11;
+                # l3s[k] = |x_{k+2} - x_k|
+                for j in range(n - 1):
+                    hx[j] = pts[s + j + 1, 0] - pts[s + j, 0]
+                    hy[j] = pts[s + j + 1, 1] - pts[s + j, 1]
+                skb_hypot_n(hx, hy, stp, n - 1)
+                for j in range(n - 2):
+                    hx[j] = pts[s + j + 2, 0] - pts[s + j, 0]
+                    hy[j] = pts[s + j + 2, 1] - pts[s + j, 1]
+                if n > 2:
+                    skb_hypot_n(hx, hy, l3s, n - 2)
                 acc = 0.0
                 curv = 0.0
                 turn = 0.0
                 for j in range(s + 1, e):
-                    step = _norm(pts[j, 0] - pts[j - 1, 0], pts[j, 1] - pts[j - 1, 1])
-                    stp[j - s - 1] = step
+                    step = stp[j - s - 1]
                     acc += step
                     if j == s + 1:
                         continue
@@ -231,7 +376,7 @@ def segment_features_kernel(const double[:, ::1] pts, const double[::1] ranges,
                     dotp = ax * bx + ay * by
                     l1 = stp[q - s - 1]  # = _norm(ax, ay)
                     l2 = step            # = _norm(bx, by)
-                    l3 = _norm(pts[j, 0] - pts[q - 1, 0], pts[j, 1] - pts[q - 1, 1])
+                    l3 = l3s[q - s - 1]  # = _norm(x_j - x_{q-1})
                     if l1 * l2 * l3 > 0:
                         curv += 2.0 * fabs(cr) / (l1 * l2 * l3)
                     if l1 > 0 and l2 > 0:
@@ -443,7 +588,7 @@ def segment_context_kernel(const double[:, ::1] points, const cnp.int64_t[::1] o
                         if d2 < legs2 and geom[j, 9] < front_jump:
                             n_legs += 1.0
                     if partner >= 0:
-                        d = hypot(geom[partner, 0] - cx, geom[partner, 1] - cy)
+                        d = skb_hypot(geom[partner, 0] - cx, geom[partner, 1] - cy)
                         out[i, 0] = d if d < cap_distance else cap_distance
                         wj = geom[partner, 2]
                         if wj < wi:
@@ -465,7 +610,7 @@ def segment_context_kernel(const double[:, ::1] points, const cnp.int64_t[::1] o
                     if prv >= 0 and nxt >= 0:
                         ex = geom[nxt, 5] - geom[prv, 7]
                         ey = geom[nxt, 6] - geom[prv, 8]
-                        L = hypot(ex, ey)
+                        L = skb_hypot(ex, ey)
                         if L < 1e-12:
                             L = 1e-12
                         sc = (ex * (cy - geom[prv, 8]) - ey * (cx - geom[prv, 7])) / L
