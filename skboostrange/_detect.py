@@ -20,25 +20,29 @@ COLUMNS = ["scan", "time", "x", "y", "score", "segment"]
 _DTYPES = {"scan": np.int64, "time": np.float64, "x": np.float64, "y": np.float64,
            "score": np.float64, "segment": np.int64}
 
-_default_model = None
+#: The shipped people models loaded so far, by name: detect_people is called once per
+#: batch of a stream, and a file's load (5-10 ms) would cost more than the batch.
+_shipped = {}
 
 #: The shipped people models a ``model`` string may name (when no such file exists).
 PEOPLE_MODELS = ("people", "people_fast")
 
 
+def _shipped_model(name):
+    if name not in _shipped:
+        from skboostrange.pretrained import load_pretrained
+        _shipped[name] = load_pretrained(name)
+    return _shipped[name]
+
+
 def _resolve_model(model):
-    """The estimator: the shipped model (cached), a shipped model's name, a model
-    file, or an estimator."""
-    global _default_model
+    """The estimator: a shipped model (None: "people"; loaded once per process), a
+    shipped model's name, a model file, or an estimator."""
     if model is None:
-        if _default_model is None:
-            from skboostrange.pretrained import load_pretrained
-            _default_model = load_pretrained("people")
-        return _default_model
+        return _shipped_model("people")
     if isinstance(model, str) and not Path(model).exists():
         if model in PEOPLE_MODELS:
-            from skboostrange.pretrained import load_pretrained
-            return load_pretrained(model)
+            return _shipped_model(model)
         if not Path(model).suffix:  # a misspelt name rather than a missing file
             raise ValueError(f"model {model!r} is neither a model file nor a shipped "
                              f"people model ({', '.join(PEOPLE_MODELS)}).")
@@ -77,7 +81,8 @@ class PeopleDetector:
         ``decision_function``), or a skops model file (see
         :func:`~skboostrange.pretrained.load_model`), or the name of a shipped people
         model (``"people"``, ``"people_fast"``: the single-stage model, faster; see
-        the model card); None: the shipped ``load_pretrained("people")``.
+        the model card); None: the shipped ``load_pretrained("people")``. A shipped
+        model is loaded once per process and shared by every detector and call.
     threshold : float, default=None
         Smallest score of a detection; None: the model's ``detection_threshold_``
         when it has one (the shipped model carries the threshold chosen by its
@@ -198,8 +203,9 @@ def detect_people(scans: LaserScans,
         The scans (one sequence or several; see ``LaserScans.sequence``).
     model : estimator, str or path-like, default=None
         A fitted classifier taking ``Segments``, a skops model file, a shipped people
-        model's name (``"people_fast"``), or None for the shipped ``"people"``. A file
-        that cannot be loaded raises a ``ValueError`` naming it.
+        model's name (``"people_fast"``, loaded once per process), or None for the
+        shipped ``"people"``. A file that cannot be loaded raises a ``ValueError``
+        naming it.
     threshold : float, default=None
         Smallest score of a detection; None: the model's ``detection_threshold_``
         (the shipped model's validated threshold), else 0.5 on ``predict_proba``

@@ -140,6 +140,12 @@ def test_a_shipped_model_by_name():
     np.testing.assert_array_equal(det["segment"],
                                   np.flatnonzero(p >= shipped_threshold("people_fast")))
     np.testing.assert_allclose(det["score"], p[det["segment"]])
+    # a name is loaded once per process, as the default is
+    from skboostrange._detect import _resolve_model
+
+    assert _resolve_model("people_fast") is _resolve_model("people_fast")
+    assert _resolve_model(None) is _resolve_model("people")
+    assert _resolve_model("people") is not _resolve_model("people_fast")
     # a name that is not a shipped people model is named with the ones there are
     with pytest.raises(ValueError, match="'places' is neither a model file nor a "
                                          "shipped people model .people, people_fast."):
