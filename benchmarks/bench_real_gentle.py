@@ -14,9 +14,8 @@ yardstick of a round. Run
 
 import numpy as np
 from _bench import markdown
-from bench_stump_adaboost import opencv_boost, problems, timed_fit
+from bench_stump_adaboost import opencv_boost, problems, split, timed_fit
 from sklearn.datasets import load_breast_cancer
-from sklearn.model_selection import train_test_split
 
 from skboostrange import StumpAdaBoost
 
@@ -30,8 +29,8 @@ def ours(algorithm, splitter):
     return fit, lambda m, X: m.predict(X)
 
 
-def table(X, y, T, title):
-    Xtr, Xte, ytr, yte = train_test_split(X, y, test_size=0.25, random_state=0, stratify=y)
+def table(X, y, T, title, n_train=None):
+    Xtr, Xte, ytr, yte = split(X, y, n_train)
     rows = []
     for splitter in ("exact", "hist"):
         fit, predict = ours("discrete", splitter)
@@ -67,7 +66,8 @@ def table(X, y, T, title):
 
 def main():
     (n, d, T), (X, y) = problems(__doc__.splitlines()[0])
-    table(X, y, T, f"Real and Gentle AdaBoost, make_classification {n:,} x {d}, {T} rounds")
+    table(X, y, T, f"Real and Gentle AdaBoost, make_classification {n:,} x {d}, {T} rounds",
+          n_train=n)
     Xb, yb = load_breast_cancer(return_X_y=True)
     table(Xb, yb, T, f"Real and Gentle AdaBoost, breast cancer (569 x 30), {T} rounds")
 

@@ -97,8 +97,16 @@ def peers():
     return {k: v for k, v in table.items() if v is not None}
 
 
-def fit_table(X, y, T, title):
-    Xtr, Xte, ytr, yte = train_test_split(X, y, test_size=0.25, random_state=0, stratify=y)
+def split(X, y, n_train=None):
+    """Training and held-out rows: ``n_train`` rows to fit on (the size the table
+    names) and the rest held out; a quarter held out without it."""
+    if n_train is None:
+        return train_test_split(X, y, test_size=0.25, random_state=0, stratify=y)
+    return train_test_split(X, y, train_size=n_train, random_state=0, stratify=y)
+
+
+def fit_table(X, y, T, title, n_train=None):
+    Xtr, Xte, ytr, yte = split(X, y, n_train)
     results = {}
     for name, (fit, predict) in peers().items():
         seconds, model = timed_fit(lambda: fit(Xtr, ytr, T))
@@ -156,20 +164,21 @@ def latency_table(X, y, T):
 
 def problems(description):
     """The data of this benchmark and of ``bench_real_gentle.py``, after parsing the
-    command line (``--quick``): ``(n, d, T)`` and the make_classification problem."""
+    command line (``--quick``): ``(n, d, T)`` and the make_classification problem,
+    with ``n // 3`` rows more than the ``n`` that are fitted on, to hold out."""
     parser = argparse.ArgumentParser(description=description)
     parser.add_argument("--quick", action="store_true", help="5,000 x 100 instead")
     args = parser.parse_args()
     n, d, T = (5_000, 100, 100) if args.quick else (20_000, 300, 100)
     print(f"threads: {N_THREADS}")
-    X, y = make_classification(n_samples=n, n_features=d, n_informative=30,
+    X, y = make_classification(n_samples=n + n // 3, n_features=d, n_informative=30,
                                n_redundant=20, flip_y=0.05, random_state=0)
     return (n, d, T), (X, y)
 
 
 def main():
     (n, d, T), (X, y) = problems(__doc__.splitlines()[0])
-    fit_table(X, y, T, f"Fit, make_classification {n:,} x {d}, {T} rounds")
+    fit_table(X, y, T, f"Fit, make_classification {n:,} x {d}, {T} rounds", n_train=n)
     Xb, yb = load_breast_cancer(return_X_y=True)
     fit_table(Xb, yb, T, f"Fit, breast cancer (569 x 30, real), {T} rounds")
     scaling_table(n, d, T)
