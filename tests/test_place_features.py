@@ -385,3 +385,29 @@ def test_huge_line_min_points_and_n_fourier_are_handled():
     assert t.transform(X)[0, j] == 0
     with pytest.raises(ValueError, match="n_fourier"):
         PlaceScanFeatures(n_fourier=2**31).fit(X)
+
+
+def test_centroid_distances_are_numpys_hypot():
+    # the compiled distances of the end points to the centroid (features P.4, P.5)
+    # repeat glibc's hypot: the same bits as np.hypot there, within an ulp elsewhere
+    import platform
+
+    from skboostrange.features._polygon_moments import centroid_distances
+
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=(50, 361)) * 10.0 ** rng.uniform(-4, 2, (50, 1))
+    y = rng.normal(size=(50, 361)) * 10.0 ** rng.uniform(-4, 2, (50, 1))
+    x[0, :5] = [0.0, 1e-300, 1e300, np.inf, np.nan]
+    cx, cy = rng.normal(size=50), rng.normal(size=50)
+    cx[1] = x[1, 7]  # a point on the centroid: hypot(0, dy)
+    got = centroid_distances(x, y, cx, cy)
+    ref = np.hypot(x - cx[:, None], y - cy[:, None])
+    lib, version = platform.libc_ver()
+    if lib == "glibc" and tuple(int(v) for v in version.split(".")[:2]) >= (2, 35):
+        np.testing.assert_array_equal(got.view(np.int64), ref.view(np.int64))
+    else:
+        assert np.array_equal(np.isnan(got), np.isnan(ref))
+        ok = ~np.isnan(ref)
+        np.testing.assert_array_max_ulp(got[ok], ref[ok], maxulp=1)
+    with pytest.raises(ValueError, match="same shape"):
+        centroid_distances(x, np.ascontiguousarray(y[:, :5]), cx, cy)

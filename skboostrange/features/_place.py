@@ -14,6 +14,7 @@ from sklearn.utils.validation import _check_feature_names_in, check_is_fitted, v
 from skboostrange._doc_link import DocLinkMixin
 from skboostrange.features._line_extraction import beams_on_lines
 from skboostrange.features._polygon import hu_invariants, polygon_moments
+from skboostrange.features._polygon_moments import centroid_distances
 from skboostrange.features._range_differences import capped_diff_stats, gap_counts
 from skboostrange.features._range_minima import minima_pair
 from skboostrange.scans import LaserScans
@@ -405,7 +406,9 @@ class PlaceScanFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
         unit_perim = mom["perimeter"]
         safe_p = np.where(perim > 0, perim, 1.0)
         cols += [area, perim, np.where(perim > 0, area / safe_p, 0.0)]
-        dist = np.hypot(x - (mom["cx"] * scale)[:, None], y - (mom["cy"] * scale)[:, None])
+        # np.hypot's values (glibc's), compiled and two at a time: 3x faster
+        dist = centroid_distances(np.ascontiguousarray(x), np.ascontiguousarray(y),
+                                  mom["cx"] * scale, mom["cy"] * scale)
         cols += [dist.mean(axis=1), dist.std(axis=1)]
         coef = np.fft.fft(px + 1j * py, axis=1) / px.shape[1]
         cols += list(_fourier(coef, self._fourier_ks()).T)

@@ -88,3 +88,31 @@ def polygon_moment_kernel(const double[:, ::1] x, const double[:, ::1] y):
             res[s, 11] = sign * m21 / 60.0
             res[s, 12] = sign * m12 / 60.0
     return out
+
+
+cdef extern from "_skb_hypot.h":
+    void skb_hypot_n(const double* dx, const double* dy, double* out,
+                     Py_ssize_t n) noexcept nogil
+
+
+def centroid_distances(const double[:, ::1] x, const double[:, ::1] y,
+                       const double[::1] cx, const double[::1] cy):
+    """``hypot(x - cx[:, None], y - cy[:, None])``: the distance of every end point
+    of row ``s`` to the point ``(cx[s], cy[s])``, as ``np.hypot`` gives it on glibc
+    (>= 2.35), two points at a time (see ``_skb_hypot.h``)."""
+    cdef Py_ssize_t n = x.shape[0], m = x.shape[1], s, i
+    if y.shape[0] != n or y.shape[1] != m or cx.shape[0] != n or cy.shape[0] != n:
+        raise ValueError("x and y must have the same shape and cx, cy one entry per "
+                         "row.")
+    out = np.empty((n, m), dtype=np.float64)
+    cdef double[:, ::1] res = out
+    cdef double[::1] dx = np.empty(max(m, 1)), dy = np.empty(max(m, 1))
+    if m == 0:
+        return out
+    with nogil:
+        for s in range(n):
+            for i in range(m):
+                dx[i] = x[s, i] - cx[s]
+                dy[i] = y[s, i] - cy[s]
+            skb_hypot_n(&dx[0], &dy[0], &res[s, 0], m)
+    return out
