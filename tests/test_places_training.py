@@ -77,3 +77,28 @@ def test_dataset_and_validation_score_clean_and_perturbed_held_out_scans(shared_
     body = table.loc[ipa]
     np.testing.assert_allclose(table.loc["mean"].iloc[2:], body.iloc[:, 2:].mean())
     np.testing.assert_allclose(table.loc["worst"].iloc[2:], body.iloc[:, 2:].min())
+
+
+def test_generated_buildings_can_be_held_out_too(shared_data):
+    features = PlaceScanFeatures(max_range=30.0, angle_min=-math.pi)
+    F, y, domains, ipa, tests = common.dataset(TINY, shared_data, features, FOV,
+                                               test_generated=True)
+    generated = [f"generated{i:02d}" for i in range(TINY["n_plans"])]
+    assert list(tests) == ipa + generated
+    # the training rows are the same as without the option
+    F0, y0, d0, _, _ = common.dataset(TINY, shared_data, features, FOV)
+    np.testing.assert_array_equal(F, F0)
+    np.testing.assert_array_equal(domains, d0)
+    name = generated[1]
+    plan = common.generated_maps(TINY)[name]
+    X, truth = common.scans_of(plan, TINY["gen_stride"], FOV, seed=101)
+    clean, noisy = tests[name]
+    np.testing.assert_array_equal(clean, features.fit_transform(X))
+    np.testing.assert_array_equal(noisy, features.fit_transform(
+        perturb_scans(X, random_state=common.TEST_PERTURB_SEED + 101)))
+    np.testing.assert_array_equal(truth, y[domains == name])
+    table = common.validate(common.make_classifier(TINY), F, y, domains, tests,
+                            sample_weight=common.domain_weights(domains, 0.5))
+    assert list(table.index) == [*ipa, *generated, "mean", "worst"]
+    # the held-out building is out of its fold's training rows
+    assert table.loc[name, "n_train"] == len(y) - len(truth)

@@ -61,7 +61,9 @@ def test_reproduces_the_recorded_subset(model, record):
     assert np.mean(pred == y) == pytest.approx(record["subset"]["accuracy"], abs=0.02)
 
 
-def test_recorded_validation_meets_the_targets(record):
+def test_recorded_validation_stays_above_a_floor(record):
+    # a floor against a broken retraining, well below the marks of 0.92 / 0.85 (the
+    # model card has the figures; the mean does not reach its mark)
     val = record["validation"]
     assert val["mean"]["accuracy"] >= 0.85 and val["worst"]["accuracy"] >= 0.75
     assert set(val) >= {"Fr52", "NLB_furniture", "lab_c_furnitures", "lab_d_furniture",

@@ -90,13 +90,16 @@ def perturbed(X, cfg, seed):
     return out
 
 
-def dataset(cfg, data_home, features, fov, verbose=0):
+def dataset(cfg, data_home, features, fov, verbose=0, test_generated=False):
     """Feature rows, labels and building names of every training scan, and the test
-    features of every ipa map.
+    features of every ipa map (and of every generated building with
+    ``test_generated``, so that :func:`validate` holds each of them out too; the
+    shipped validation holds out the real buildings only).
 
     Returns ``F, y, domains, ipa, tests``: ``tests[name]`` holds the features of the
-    map's clean scans and of a perturbed copy of them (``TEST_PERTURB_SEED``), the
-    rows of ``domains == name`` in the same order.
+    map's clean scans and of a perturbed copy of them (``TEST_PERTURB_SEED`` plus the
+    map's number: 0-5 for the ipa maps, 100 on for the generated ones), the rows of
+    ``domains == name`` in the same order.
     """
     from skboostrange.datasets import perturb_scans
 
@@ -115,6 +118,9 @@ def dataset(cfg, data_home, features, fov, verbose=0):
     for i, (name, grid) in enumerate(generated_maps(cfg).items()):
         X, y = scans_of(grid, cfg["gen_stride"], fov, seed=100 + i)
         parts.append((name, features.fit_transform(perturbed(X, cfg, 100 + i)), y))
+        if test_generated:
+            tests[name] = (features.fit_transform(X), features.fit_transform(
+                perturb_scans(X, random_state=TEST_PERTURB_SEED + 100 + i)))
     if verbose:
         log.info("features of %d scans in %.0f s", sum(len(p[2]) for p in parts),
                  time.perf_counter() - t0)
