@@ -390,7 +390,7 @@ def test_huge_line_min_points_and_n_fourier_are_handled():
 def test_centroid_distances_are_numpys_hypot():
     # the compiled distances of the end points to the centroid (features P.4, P.5)
     # repeat glibc's hypot: the same bits as np.hypot there, within an ulp elsewhere
-    import platform
+    from reference.libm import assert_matches_libm_hypot
 
     from skboostrange.features._polygon_moments import centroid_distances
 
@@ -401,13 +401,6 @@ def test_centroid_distances_are_numpys_hypot():
     cx, cy = rng.normal(size=50), rng.normal(size=50)
     cx[1] = x[1, 7]  # a point on the centroid: hypot(0, dy)
     got = centroid_distances(x, y, cx, cy)
-    ref = np.hypot(x - cx[:, None], y - cy[:, None])
-    lib, version = platform.libc_ver()
-    if lib == "glibc" and tuple(int(v) for v in version.split(".")[:2]) >= (2, 35):
-        np.testing.assert_array_equal(got.view(np.int64), ref.view(np.int64))
-    else:
-        assert np.array_equal(np.isnan(got), np.isnan(ref))
-        ok = ~np.isnan(ref)
-        np.testing.assert_array_max_ulp(got[ok], ref[ok], maxulp=1)
+    assert_matches_libm_hypot(got, np.hypot(x - cx[:, None], y - cy[:, None]))
     with pytest.raises(ValueError, match="same shape"):
         centroid_distances(x, np.ascontiguousarray(y[:, :5]), cx, cy)

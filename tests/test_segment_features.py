@@ -15,6 +15,7 @@ from skboostrange.datasets import make_people_scans
 from skboostrange.features import SEGMENT_FEATURE_NAMES, SegmentFeatures, segment_features
 from skboostrange.scans import LaserScans, Segments, segment_scans
 
+from reference.libm import assert_matches_libm_hypot
 from reference.segment_features import features_numpy
 
 NAMES = list(SEGMENT_FEATURE_NAMES)
@@ -507,15 +508,6 @@ def _hypot_arguments():
     return np.concatenate([x, ex.ravel()]), np.concatenate([y, ey.ravel()])
 
 
-def _glibc_at_least(major, minor):
-    import platform
-
-    lib, version = platform.libc_ver()
-    if lib != "glibc" or not version:
-        return False
-    return tuple(int(v) for v in version.split(".")[:2]) >= (major, minor)
-
-
 def test_inline_hypot_one_and_two_at_a_time_agree_bit_for_bit():
     from skboostrange.features._segment_kernels import _hypot
 
@@ -536,9 +528,4 @@ def test_inline_hypot_matches_libm():
     x, y = _hypot_arguments()
     ref = np.hypot(x, y)
     for got in _hypot(x, y):
-        assert np.array_equal(np.isnan(got), np.isnan(ref))
-        if _glibc_at_least(2, 35):
-            np.testing.assert_array_equal(got.view(np.int64), ref.view(np.int64))
-        else:
-            np.testing.assert_array_max_ulp(got[~np.isnan(ref)], ref[~np.isnan(ref)],
-                                            maxulp=1)
+        assert_matches_libm_hypot(got, ref)

@@ -8,4 +8,5 @@ tests compare the kernels against them on random and edge-case inputs:
 - :mod:`reference.segment_features`: the 14 segment features of ``SegmentFeatures``;
 - :mod:`reference.polygon`: the region moments of the polygons of ``PlaceScanFeatures``;
 - :mod:`reference.geometry`: batched per-group reductions and fits used by the above.
+- :mod:`reference.libm`: the kernels' inlined ``hypot`` against libm's (``np.hypot``).
 """
