@@ -106,21 +106,21 @@ def dataset(cfg, data_home, features, fov, verbose=0, test_generated=False):
     parts = []
     tests = {}
     maps = dict(ipa_maps(data_home))
+    # (name, grid, pose stride, seed of its headings and noise, held out?)
+    buildings = ([(name, grid, cfg["ipa_stride"], i, True)
+                  for i, (name, grid) in enumerate(maps.items())]
+                 + [(name, grid, cfg["gen_stride"], 100 + i, test_generated)
+                    for i, (name, grid) in enumerate(generated_maps(cfg).items())])
     t0 = time.perf_counter()
-    for i, (name, grid) in enumerate(maps.items()):
-        X, y = scans_of(grid, cfg["ipa_stride"], fov, seed=i)
-        clean = features.fit_transform(X)
+    for name, grid, stride, seed, held_out in buildings:
+        X, y = scans_of(grid, stride, fov, seed=seed)
+        clean = features.fit_transform(X) if held_out or not cfg.get("perturb") else None
         train = clean if not cfg.get("perturb") else features.fit_transform(
-            perturbed(X, cfg, i))
+            perturbed(X, cfg, seed))
         parts.append((name, train, y))
-        tests[name] = (clean, features.fit_transform(
-            perturb_scans(X, random_state=TEST_PERTURB_SEED + i)))
-    for i, (name, grid) in enumerate(generated_maps(cfg).items()):
-        X, y = scans_of(grid, cfg["gen_stride"], fov, seed=100 + i)
-        parts.append((name, features.fit_transform(perturbed(X, cfg, 100 + i)), y))
-        if test_generated:
-            tests[name] = (features.fit_transform(X), features.fit_transform(
-                perturb_scans(X, random_state=TEST_PERTURB_SEED + 100 + i)))
+        if held_out:
+            tests[name] = (clean, features.fit_transform(
+                perturb_scans(X, random_state=TEST_PERTURB_SEED + seed)))
     if verbose:
         log.info("features of %d scans in %.0f s", sum(len(p[2]) for p in parts),
                  time.perf_counter() - t0)
