@@ -74,3 +74,35 @@ def test_trainers_writer_records_the_table_and_loads_back(tmp_path):
     record = json.loads((tmp_path / "new" / "m.json").read_text())
     assert record == {"validation": {"a": {"accuracy": 0.5}, "mean": {"accuracy": None}},
                       "subset": {"n": 2}, "config": {"k": 1}}
+
+
+def test_reproducible_dump_depends_on_the_model_only(tmp_path):
+    import copy
+    import zipfile
+
+    from skboostrange.pretrained._common import dump_reproducible
+
+    rng = np.random.default_rng(2)
+    X = rng.normal(size=(80, 3))
+    y = (X[:, 0] + X[:, 2] > 0).astype(int)
+    shared = StumpAdaBoost(n_estimators=4).fit(X, y)
+    # one fitted object reached twice: skops marks it by id, and it must stay shared
+    model = make_pipeline(FunctionTransformer(np.tanh), StumpAdaBoost(n_estimators=6))
+    model.fit(X, y)
+    model.extra_ = [shared, shared]
+    a, b = tmp_path / "a.skops", tmp_path / "b.skops"
+    dump_reproducible(model, a)
+    dump_reproducible(copy.deepcopy(model), b)   # other objects, other ids
+    assert a.read_bytes() == b.read_bytes()
+    plain = tmp_path / "plain.skops"
+    skops_io.dump(model, plain)
+    assert plain.read_bytes() != a.read_bytes()  # what the renumbering is for
+    back = load_model(a)
+    np.testing.assert_array_equal(back.decision_function(X), model.decision_function(X))
+    assert back.extra_[0] is back.extra_[1]
+    np.testing.assert_array_equal(back.extra_[0].predict(X), shared.predict(X))
+    assert all(i.date_time == (1980, 1, 1, 0, 0, 0) for i in zipfile.ZipFile(a).infolist())
+    # a changed model gives another file
+    model.steps[1][1].estimator_weights_ = model.steps[1][1].estimator_weights_ * 2
+    dump_reproducible(model, b)
+    assert a.read_bytes() != b.read_bytes()

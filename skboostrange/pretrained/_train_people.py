@@ -604,7 +604,7 @@ def train(out_dir, *, data_home=None, n_jobs=-1, verbose=0, name="people",
     table : DataFrame
         The leave-one-domain-out table of :func:`validate_people_model`.
     """
-    import skops.io as sio
+    from skboostrange.pretrained._common import dump_reproducible
 
     t0 = time.perf_counter()
     home = get_data_home(data_home, required=True)
@@ -630,7 +630,7 @@ def train(out_dir, *, data_home=None, n_jobs=-1, verbose=0, name="people",
     # the detection threshold travels with the model (detect_people's default)
     model.detection_threshold_ = threshold
     out_dir.mkdir(parents=True, exist_ok=True)
-    sio.dump(model, out_dir / f"{name}.skops")
+    dump_reproducible(model, out_dir / f"{name}.skops")
     feature_step, booster = model_parts(model)
     record = {
         "features": [str(f) for f in feature_step.get_feature_names_out()],
@@ -702,6 +702,7 @@ def train_from_bags(bags, *, negatives=(), out=None, topic=None, annotation_topi
     from sklearn.metrics import average_precision_score
     from sklearn.model_selection import GroupKFold, cross_val_predict
 
+    from skboostrange.pretrained._common import dump_reproducible
     from skboostrange.scans import read_rosbag, rosbag_topics
 
     if not bags:
@@ -772,7 +773,5 @@ def train_from_bags(bags, *, negatives=(), out=None, topic=None, annotation_topi
     model.fit(segs, y, **fit_params)
     model.detection_threshold_ = threshold
     if out is not None:
-        import skops.io as sio
-
-        sio.dump(model, Path(out))
+        dump_reproducible(model, Path(out))
     return table
