@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from skboostrange.datasets import make_leader_tracks
-from skboostrange.datasets._crowd import CROWD_ROLES, SocialForce
+from skboostrange.datasets import _crowd, _leader
+from skboostrange.datasets._crowd import CROWD_ROLES, SocialForce, snap
 from skboostrange.features import LeaderTrackFeatures
 
 
@@ -115,6 +116,50 @@ def test_crowd_is_deterministic_and_has_features(crowd):
     np.testing.assert_allclose(again[["x", "y"]].to_numpy(), crowd[["x", "y"]].to_numpy())
     X = LeaderTrackFeatures().fit_transform(crowd)
     assert X.shape == (len(crowd), 24) and np.isfinite(X).all()
+
+
+class _OtherLibm:
+    """numpy, with exp, hypot and the trigonometric functions one ulp off.
+
+    Stands in for another machine whose numpy or libm rounds these functions
+    differently (every call, the worst case); everything else is numpy's.
+    """
+
+    _OFF = ("exp", "hypot", "arctan2", "arcsin", "cos", "sin", "sqrt")
+
+    def __getattr__(self, name):
+        fn = getattr(np, name)
+        if name not in self._OFF:
+            return fn
+
+        def off(*args, **kwargs):
+            out = fn(*args, **kwargs)
+            return np.nextafter(out, np.inf) if np.ndim(out) else \
+                np.float64(np.nextafter(out, np.inf))
+        return off
+
+
+def test_snap_is_an_exact_grid():
+    x = np.array([0.0, 1e-7, 0.3, -12.345678901, 40.0 + 2.0 ** -21])
+    s = snap(x)
+    np.testing.assert_array_equal(s * 2.0 ** 20, np.rint(s * 2.0 ** 20))
+    assert np.abs(s - x).max() <= 2.0 ** -21
+    np.testing.assert_array_equal(snap(s), s)
+
+
+@pytest.mark.parametrize("crowd_mode", [True, False])
+def test_seeded_runs_do_not_follow_the_last_bits(monkeypatch, crowd_mode):
+    # the social-force crowd is chaotic: without the state grid, one ulp of exp or
+    # hypot per call sends a seeded run elsewhere (more rows, other positions)
+    kwargs = dict(n_runs=2, crowd=crowd_mode, random_state=99)
+    here = make_leader_tracks(**kwargs)
+    monkeypatch.setattr(_crowd, "np", _OtherLibm())
+    monkeypatch.setattr(_leader, "np", _OtherLibm())
+    elsewhere = make_leader_tracks(**kwargs)
+    assert len(elsewhere) == len(here)
+    cols = ["t", "x", "y", "robot_x", "robot_y", "robot_theta", "robot_vx", "robot_vy"]
+    np.testing.assert_array_equal(elsewhere[cols].to_numpy(), here[cols].to_numpy())
+    assert (elsewhere["label"] == here["label"]).all()
 
 
 def test_crowd_bad_parameters():

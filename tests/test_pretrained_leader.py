@@ -56,15 +56,15 @@ def test_reproduces_the_recorded_real_scene_figures(model, record, shared_data):
 
 
 def test_classifies_the_simulated_check_subset(model, record):
-    # The crowd simulator is chaotic: the runs of a seed follow the last bits of
-    # the floating-point functions, which differ between machines, so the rows of
-    # the check subset are not the recorded ones everywhere (see the model card);
-    # the model's accuracy on them is checked against the recorded one.
+    # the crowd simulator rounds its state to a grid, so that a seeded run is the
+    # same run on every machine (test_crowd): the check subset's rows and figures
+    # are the recorded ones
     got = _train_leader.check_subset(model, record["config"])
     rec = record["subset"]
-    assert got["n_rows"] > 1000
-    assert got["accuracy"] >= rec["accuracy"] - 0.05
-    assert 0.05 < got["mean_proba_good"] < 0.5
+    assert got["n_rows"] == rec["n_rows"]
+    assert got["predicted_good"] == rec["predicted_good"]
+    assert got["accuracy"] == pytest.approx(rec["accuracy"], abs=1e-12)
+    assert got["mean_proba_good"] == pytest.approx(rec["mean_proba_good"], rel=1e-9)
 
 
 def test_recorded_real_scene_figures(record):

@@ -11,7 +11,7 @@ leader-following simulator on this model.
 
 import numpy as np
 
-__all__ = ["SocialForce", "simulate_crowd_runs", "CROWD_ROLES"]
+__all__ = ["SocialForce", "simulate_crowd_runs", "CROWD_ROLES", "snap"]
 
 #: Roles of the pedestrians of a crowd run.
 CROWD_ROLES = ("leader", "leader_group", "same_direction", "counter_flow", "crossing",
@@ -26,6 +26,25 @@ _K_TURN = 2.0
 
 def _wrap(a):
     return np.remainder(a + np.pi, 2 * np.pi) - np.pi
+
+
+#: Grid of the simulated state and of the reported tracks: 2**-20 (about 1e-6 m,
+#: m/s or rad).
+_GRID = 2.0 ** 20
+
+
+def snap(a):
+    """Round to the 2**-20 grid (about a micrometre), exactly.
+
+    The social-force dynamics are chaotic: a last-bit difference in ``exp`` or
+    ``hypot``, which numpy and libm versions and CPUs are free to make, grows until
+    the crowd takes another course and a seeded run is another run. Rounding the
+    state to a grid after every step removes such a difference before it can grow,
+    unless a value falls within a rounding error of a grid midpoint (a chance of
+    about 1e-10 per value and step). Scaling by a power of two and ``rint`` are
+    exact, so the rounding itself is the same everywhere.
+    """
+    return np.rint(np.asarray(a, dtype=float) * _GRID) / _GRID
 
 
 class SocialForce:
@@ -283,7 +302,7 @@ def _one_run(rng, run, situation, *, dt, corridor_width, n_pedestrians, group_pr
             v = v * np.minimum(1.0, cap / np.maximum(sp, 1e-9))[:, None]
             p = pos[idx] + v * h
             p[walled, 1] = np.clip(p[walled, 1], -half + 0.15, half - 0.15)
-            pos[idx], vel[idx] = p, v
+            pos[idx], vel[idx] = snap(p), snap(v)
         # robot controller (as in the scripted simulator), blocked by anyone in its lane
         x_, y_, th_, v_ = robot
         following = following_run and t < transition
@@ -305,7 +324,7 @@ def _one_run(rng, run, situation, *, dt, corridor_width, n_pedestrians, group_pr
         v_ = v_ + np.clip(v_des - v_, -_ACCEL * dt, _ACCEL * dt)
         omega = np.clip(_K_TURN * _wrap(h_des - th_), -_OMEGA_MAX, _OMEGA_MAX)
         th_ = th_ + omega * dt
-        robot = np.array([x_ + v_ * np.cos(th_) * dt, y_ + v_ * np.sin(th_) * dt, th_, v_])
+        robot = snap([x_ + v_ * np.cos(th_) * dt, y_ + v_ * np.sin(th_) * dt, th_, v_])
 
     # ---- what the robot's laser tracker reports: visible, unoccluded, in range
     T = np.arange(n_steps) * dt
@@ -389,13 +408,13 @@ def simulate_crowd_runs(n_runs, situations, *, dt, position_noise, dropout,
                 "ped_id": r["ped"],
                 "is_leader": r["ped"] == 0,
                 "t": T[seg],
-                "x": c * r["x"] - s * r["y"] + ox,
-                "y": s * r["x"] + c * r["y"] + oy,
-                "robot_x": c * rx - s * ry + ox,
-                "robot_y": s * rx + c * ry + oy,
-                "robot_theta": _wrap(rth + phi),
-                "robot_vx": rv * np.cos(rth + phi),
-                "robot_vy": rv * np.sin(rth + phi),
+                "x": snap(c * r["x"] - s * r["y"] + ox),
+                "y": snap(s * r["x"] + c * r["y"] + oy),
+                "robot_x": snap(c * rx - s * ry + ox),
+                "robot_y": snap(s * rx + c * ry + oy),
+                "robot_theta": snap(_wrap(rth + phi)),
+                "robot_vx": snap(rv * np.cos(rth + phi)),
+                "robot_vy": snap(rv * np.sin(rth + phi)),
                 "label": r["label"],
             }))
     frame = pd.concat(frames, ignore_index=True)

@@ -16,6 +16,7 @@ import pandas as pd
 from sklearn.utils import check_random_state
 
 from skboostrange.datasets._base import get_data_home
+from skboostrange.datasets._crowd import snap
 
 __all__ = [
     "make_leader_tracks",
@@ -157,6 +158,12 @@ def make_leader_tracks(n_runs: int = 48, *, situations: Sequence[str] | None = N
     ``role`` (one of ``"leader"``, ``"leader_group"``, ``"same_direction"``,
     ``"counter_flow"``, ``"crossing"``, ``"standing"``), ``ped_id`` and
     ``is_leader``; ``situation`` is the leader's situation of the run.
+
+    Positions, velocities and angles, of the simulated state after every step and of
+    the output columns, lie on a grid of 2**-20 (about a micrometre; see
+    ``skboostrange.datasets._crowd.snap``): the social-force crowd is chaotic, and
+    without the grid a last-bit difference of ``exp`` or ``hypot`` between two
+    machines' numpy or libm would make a seeded run another run.
 
     References
     ----------
@@ -334,13 +341,13 @@ def make_leader_tracks(n_runs: int = 48, *, situations: Sequence[str] | None = N
             "track_id": run[keep],
             "situation": np.broadcast_to(sit[:, None], keep.shape)[keep],
             "t": np.broadcast_to(T, keep.shape)[keep],
-            "x": wx[keep],
-            "y": wy[keep],
-            "robot_x": wrx[keep],
-            "robot_y": wry[keep],
-            "robot_theta": _wrap(rth + phi)[keep],
-            "robot_vx": rvx[keep],
-            "robot_vy": rvy[keep],
+            "x": snap(wx[keep]),
+            "y": snap(wy[keep]),
+            "robot_x": snap(wrx[keep]),
+            "robot_y": snap(wry[keep]),
+            "robot_theta": snap(_wrap(rth + phi)[keep]),
+            "robot_vx": snap(rvx[keep]),
+            "robot_vy": snap(rvy[keep]),
             "label": label[keep],
         }
     )
