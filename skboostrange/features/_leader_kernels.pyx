@@ -3,7 +3,11 @@
 
 import numpy as np
 
-from libc.math cimport atan2, cos, fabs, fmod, hypot, isfinite, sin, sqrt, M_PI
+from libc.math cimport atan2, cos, fabs, fmod, isfinite, sin, sqrt, M_PI
+
+cdef extern from "_skb_hypot.h":
+    # hypot as glibc (>= 2.35) computes it, inlined: the same bits on every libm
+    double skb_hypot(double x, double y) noexcept nogil
 
 ctypedef Py_ssize_t intp
 
@@ -109,7 +113,7 @@ def base_features(const double[::1] x, const double[::1] y, const double[::1] rx
         for i in range(n):
             c = cos(th[i])
             s = sin(th[i])
-            sp = hypot(vx[i], vy[i])
+            sp = skb_hypot(vx[i], vy[i])
             out[0, i] = sp
             if sp > 0:
                 h = atan2(c * vy[i] - s * vx[i], c * vx[i] + s * vy[i])
@@ -126,10 +130,10 @@ def base_features(const double[::1] x, const double[::1] y, const double[::1] rx
             lat = c * dy - s * dx
             h = atan2(lat, sag)
             out[4, i] = M_PI if h == -M_PI else h
-            out[5, i] = hypot(dx, dy)
+            out[5, i] = skb_hypot(dx, dy)
             if track_frame:
                 j = win_start[i]
-                spj = hypot(vx[j], vy[j])
+                spj = skb_hypot(vx[j], vy[j])
                 if spj > 0:
                     ch = vx[j] / spj
                     sh = vy[j] / spj

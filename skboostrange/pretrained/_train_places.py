@@ -23,7 +23,7 @@ CONFIG = dict(
     perturb=dict(share=0.5, seed=500),
     learner="trees", n_estimators=150,
     tree_params=dict(max_depth=3, learning_rate=0.3, min_samples_leaf=20,
-                     splitter="hist"),
+                     splitter="hist", random_state=0),
     check_seed=2024,
 )
 
