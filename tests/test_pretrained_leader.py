@@ -78,3 +78,17 @@ def test_missing_column_is_named(model):
     sim = make_leader_tracks(n_runs=2, random_state=0).drop(columns=["robot_theta"])
     with pytest.raises(ValueError, match="robot_theta"):
         model.predict(sim)
+
+
+def test_training_twice_gives_the_same_files(tmp_path, shared_data):
+    # the whole chain, crowd simulation to skops bytes, is deterministic (a small
+    # configuration of the shipped trainer; the full one is checked the same way
+    # by rerunning python -m skboostrange.pretrained leader)
+    small = dict(n_runs=6, n_crowd_runs=4, n_estimators=20)
+    for name in ("a", "b"):
+        _train_leader.train(tmp_path / name, data_home=shared_data, config=small)
+    for suffix in ("skops", "json"):
+        first = (tmp_path / "a" / f"leader.{suffix}").read_bytes()
+        assert first == (tmp_path / "b" / f"leader.{suffix}").read_bytes()
+    record = json.loads((tmp_path / "a" / "leader.json").read_text())
+    assert record["config"]["n_crowd_runs"] == 4
