@@ -100,6 +100,26 @@ def test_place_features_check_the_beam_geometry():
                                        angle_increment=float(np.float32(inc))))
 
 
+def test_place_features_name_the_resampling_of_other_lidars():
+    rng = np.random.RandomState(3)
+    fine = LaserScans(rng.uniform(1, 6, (2, 72)), angle_min=-np.pi,
+                      angle_increment=2 * np.pi / 72)
+    fitted = PlaceScanFeatures().fit(fine.ranges[:, ::2])
+    with pytest.raises(ValueError, match=r"fitted on scans of 36 beams; got 72\. "
+                       r"scans\.resample\(36, angle_min=-3\.14159, "
+                       r"angle_increment=0\.174533\)"):
+        fitted.transform(fine)
+    # following the advice gives the features of every other beam
+    coarse = fine.resample(36, angle_min=-np.pi, angle_increment=2 * np.pi / 36)
+    np.testing.assert_array_equal(fitted.transform(coarse),
+                                  fitted.transform(fine.ranges[:, ::2]))
+    front = PlaceScanFeatures(field_of_view=np.pi, angle_min=-np.pi / 2)
+    half = LaserScans(np.ones((1, 10)), angle_min=-np.pi / 2, angle_increment=np.pi / 20)
+    with pytest.raises(ValueError, match=r"resample\(10, angle_min=-1\.5708, "
+                       r"angle_increment=0\.314159\)"):
+        front.fit(half)
+
+
 def test_pipeline_and_splitters_take_laser_scans():
     plan = make_floor_plan(n_rooms=4, random_state=7)
     scans = plan.labelled_scans(stride=10, n_beams=60, classes=["room", "corridor"])

@@ -58,8 +58,10 @@ class PlaceScanFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
     evenly spaced over the full circle, beam ``k`` at angle
     ``angle_min + 2 pi k / n_beams``. The beams of a ``LaserScans`` must have that
     geometry (``angle_increment = 2 pi / n_beams`` and the transformer's
-    ``angle_min``, both to a thousandth of an increment), else a ``ValueError`` says
-    what differs; its ranges then give the same features as the array of its ranges,
+    ``angle_min``, both to a thousandth of an increment) and, once fitted, the number
+    of beams seen in :meth:`fit`, else a ``ValueError`` says what differs and how
+    :meth:`LaserScans.resample <skboostrange.LaserScans.resample>` brings the scans
+    of another lidar to that geometry; its ranges then give the same features as the array of its ranges,
     except that its own no-returns (see :class:`~skboostrange.LaserScans`, e.g. beams
     below ``range_min``) are no-returns here too. A no-return (NaN, inf, a value
     ``<= 0`` or ``> max_range``) is read as ``max_range``. Every feature is
@@ -311,6 +313,16 @@ class PlaceScanFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
         fov = self.field_of_view
         full = fov is None or fov >= 2.0 * np.pi
         span = 2.0 * np.pi if full else float(fov)
+        fitted = getattr(self, "n_features_in_", None)
+        # scans of another geometry: say how to bring them to the one expected
+        n = X.n_beams if fitted is None else fitted
+        hint = (f" scans.resample({n}, angle_min={self.angle_min:.6g}, angle_increment="
+                f"{span / n:.6g}) brings scans of another geometry to it (nearest beams).")
+        if fitted is not None and X.n_beams != fitted:
+            raise ValueError(
+                f"PlaceScanFeatures was fitted on scans of {fitted} beams; got "
+                f"{X.n_beams}.{hint}"
+            )
         inc = span / X.n_beams
         tol = 1e-3 * inc
         if abs(X.angle_increment - inc) * X.n_beams > tol:
@@ -320,14 +332,14 @@ class PlaceScanFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
                     " = field_of_view / n_beams")
             raise ValueError(
                 f"PlaceScanFeatures needs scans whose {X.n_beams} beams {what} = "
-                f"{inc:.6g}); got angle_increment={X.angle_increment:.6g}."
+                f"{inc:.6g}); got angle_increment={X.angle_increment:.6g}.{hint}"
             )
         offset = (X.angle_min - self.angle_min + np.pi) % (2.0 * np.pi) - np.pi
         if abs(offset) > tol:
             raise ValueError(
                 f"the scans' angle_min={X.angle_min:.6g} differs from the transformer's "
                 f"angle_min={self.angle_min:.6g}; set PlaceScanFeatures(angle_min="
-                f"{X.angle_min:.6g})."
+                f"{X.angle_min:.6g}) before fitting, or resample:{hint}"
             )
         return np.where(X.valid_mask(), X.ranges, np.nan)
 

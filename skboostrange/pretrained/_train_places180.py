@@ -37,8 +37,10 @@ def make_model(cfg=CONFIG):
 def classify_carmen(model, data_home=None, *, step=1, logs=CARMEN_LOGS):
     """Predicted class of every scan of the CARMEN logs, with the logged poses.
 
-    Logs of 180 beams (intel) are brought to 360 by repeating every beam (their
-    0.5-degree neighbours); ranges beyond the 30 m of the model read 30 m.
+    Logs of another beam geometry (intel: 180 beams over 180 degrees) are brought
+    to the model's 360 beams by :meth:`~skboostrange.LaserScans.resample`
+    (for intel: every beam repeated, as its 0.5-degree neighbours); ranges beyond
+    the 30 m of the model read 30 m.
 
     Parameters
     ----------
@@ -67,11 +69,11 @@ def classify_carmen(model, data_home=None, *, step=1, logs=CARMEN_LOGS):
     out = []
     for name in logs:
         path = home / "places" / "carmen" / f"{name}.log.gz"
-        scans = read_carmen_log(path)
-        R = np.asarray(scans.ranges, dtype=np.float64)[::step]
-        if R.shape[1] * 2 == FOV["n_beams"]:
-            R = np.repeat(R, 2, axis=1)
-        poses = np.asarray(scans.poses, dtype=np.float64)[::step]
+        scans = read_carmen_log(path)[::step]
+        scans = scans.resample(FOV["n_beams"], angle_min=FOV["angle_min"],
+                               angle_increment=math.pi / FOV["n_beams"])
+        R = np.asarray(scans.ranges, dtype=np.float64)
+        poses = np.asarray(scans.poses, dtype=np.float64)
         pred = np.asarray(model.predict(R)).astype(str)
         out.append(pd.DataFrame({"log": name, "x": poses[:, 0], "y": poses[:, 1],
                                  "theta": poses[:, 2], "label": pred}))

@@ -265,6 +265,110 @@ class LaserScans:
         r = np.where(self.valid_mask(), self.ranges, np.nan)
         return np.stack([r * np.cos(a), r * np.sin(a)], axis=-1)
 
+    def resample(self, n_beams: int, angle_min: float, angle_increment: float
+                 ) -> LaserScans:
+        """The scans as a sensor of another beam geometry would give them.
+
+        Every new beam ``j``, at ``angle_min + j * angle_increment``, takes the range
+        of the beam nearest to it in angle (of two equally near, the one of lower
+        index). A new beam outside the scans' field of view (more than half an
+        increment beyond the first or the last beam, unless the scans cover the full
+        circle) is a no-return (NaN).
+
+        Nearest-beam sampling, not interpolation: between a leg and the wall behind
+        it an interpolated range would be a point in mid-air, and a ray-cast scan,
+        which the shipped place models are trained on, samples the exact angle too.
+        Going to fewer beams drops beams; to more, repeats them (a 180-beam scan
+        over 180 degrees resampled to 360 beams repeats every beam once).
+
+        Parameters
+        ----------
+        n_beams : int
+            Number of beams of the new geometry.
+        angle_min : float
+            Angle of the new beam 0 (radians).
+        angle_increment : float
+            Angle between consecutive new beams (radians, non-zero; negative counts
+            clockwise).
+
+        Returns
+        -------
+        scans : LaserScans
+            The same scans (times, poses, sequence ids, annotations and labels
+            unchanged), with ranges, intensities and beam labels taken from the
+            nearest beams (NaN intensities and label 0 outside the field of view).
+
+        Examples
+        --------
+        A 1-degree scan over 180 degrees as the 360 beams of the front-laser place
+        model (``places180``: beam 0 at -pi/2, 0.5 degrees apart):
+
+        >>> import numpy as np
+        >>> from skboostrange.scans import LaserScans
+        >>> scans = LaserScans(np.arange(1.0, 181.0), angle_min=-np.pi / 2,
+        ...                    angle_increment=np.pi / 180)
+        >>> half = scans.resample(360, angle_min=-np.pi / 2, angle_increment=np.pi / 360)
+        >>> half.ranges[0, :5].tolist()
+        [1.0, 1.0, 2.0, 2.0, 3.0]
+        >>> full = scans.resample(4, angle_min=-np.pi, angle_increment=np.pi / 2)
+        >>> full.ranges.tolist()   # beams at -180, -90, 0 and 90 degrees
+        [[nan, 1.0, 91.0, nan]]
+        """
+        if (not isinstance(n_beams, numbers.Integral) or isinstance(n_beams, bool)
+                or n_beams < 1):
+            raise ValueError(f"n_beams must be a positive integer; got {n_beams!r}.")
+        for name, value in (("angle_min", angle_min), ("angle_increment", angle_increment)):
+            if not isinstance(value, numbers.Real) or not np.isfinite(value):
+                raise ValueError(f"{name} must be a finite real number; got {value!r}.")
+        if angle_increment == 0:
+            raise ValueError("angle_increment must be non-zero; got 0.")
+        step = abs(self.angle_increment)
+        sign = 1.0 if self.angle_increment > 0 else -1.0
+        # position of every new beam among the old ones, in old increments from beam 0
+        d = sign * (angle_min + np.arange(n_beams) * float(angle_increment)
+                    - self.angle_min)
+        d = np.mod(d + 0.5 * step, 2.0 * np.pi) - 0.5 * step
+        u = d / step
+        # nearest old beam, of two equally near (to rounding) the lower
+        idx = np.ceil(u - 0.5 - 1e-9).astype(np.int64)
+        if self.is_full_circle:
+            # past the last beam: it or beam 0 (once round), whichever is nearer (the
+            # last increment of a coarse "full" circle can be up to 1.5 increments)
+            last = self.n_beams - 1
+            past = idx > last
+            to_first = 2.0 * np.pi - d[past]
+            to_last = d[past] - last * step
+            idx[past] = np.where(to_first <= to_last + 1e-9 * step, 0, last)
+            idx = np.clip(idx, 0, last)
+            inside = np.ones(n_beams, dtype=bool)
+        else:
+            inside = (idx >= 0) & (idx < self.n_beams) & (u <= self.n_beams - 0.5 + 1e-9)
+            idx = np.clip(idx, 0, self.n_beams - 1)
+
+        def take(values, fill):
+            out = values[:, idx]
+            if not inside.all():
+                out = out.astype(np.result_type(out.dtype, type(fill)), copy=True)
+                out[:, ~inside] = fill
+            return out
+
+        def copy(values):
+            return None if values is None else values.copy()
+
+        ann = None
+        if self._ann_points is not None:
+            ann = (self._ann_points.copy(), self._ann_offsets.copy())
+        return LaserScans(
+            take(self.ranges, np.nan), angle_min=float(angle_min),
+            angle_increment=float(angle_increment), range_min=self.range_min,
+            range_max=self.range_max, timestamps=self.timestamps.copy(),
+            frame_id=self.frame_id, poses=copy(self.poses), sequence=copy(self.sequence),
+            annotations=ann,
+            beam_labels=None if self.beam_labels is None else take(self.beam_labels, 0),
+            labels=copy(self.labels),
+            intensities=None if self.intensities is None else take(self.intensities,
+                                                                   np.nan))
+
     # -- subsets and joins ----------------------------------------------------------------
     def _meta(self):
         return dict(angle_min=self.angle_min, angle_increment=self.angle_increment,
