@@ -77,6 +77,9 @@ def test_noisy_ranges_stay_in_range_and_draws_are_seeded():
     (dict(dropout_run=0.5), "dropout_run"),
     (dict(max_range=np.inf), "max_range"),
     (dict(max_range=0), "max_range"),
+    (dict(range_limit=(10.0, 5.0)), "range_limit"),
+    (dict(range_limit=(0.0, 5.0)), "range_limit"),
+    (dict(range_limit=8.0), "range_limit"),
 ])
 def test_bad_parameters_are_named(kwargs, name):
     with pytest.raises(ValueError, match=name):
@@ -112,3 +115,32 @@ def test_laser_scans_in_laser_scans_out():
     np.testing.assert_array_equal(out.poses, scans.poses)
     np.testing.assert_array_equal(out.labels, scans.labels)
     assert not np.array_equal(out.ranges, scans.ranges)
+
+
+def test_range_limit_cuts_each_scan_at_a_log_uniform_range():
+    rng = np.random.default_rng(3)
+    R = rng.uniform(0.3, 29.0, size=(3000, 200))
+    R[:, 0], R[:, 1] = np.nan, np.inf
+    plain = perturb_scans(R, random_state=4)
+    cut = perturb_scans(R, random_state=4, range_limit=(5.6, 30.0))
+    # the other draws are those of the same seed without the limit: every beam is
+    # the unlimited one or, beyond the scan's limit, a no-return
+    lost = (cut != plain) & ~np.isnan(plain)
+    # no-returns stay as they are (NaN, inf and the dropouts' 30 m)
+    np.testing.assert_array_equal(cut[:, :2], plain[:, :2])
+    assert (cut[lost] == 30.0).all()
+    kept = np.where((plain < 30.0) & ~lost, plain, -np.inf).max(axis=1)
+    gone = np.where(lost, plain, np.inf).min(axis=1)
+    assert (kept < gone).all()  # one threshold per scan
+    # the limit lies between the farthest kept and the nearest lost return;
+    # log-uniform on [5.6, 30]: its log is uniform, so a quarter of the scans lie
+    # below exp(log 5.6 + (log 30 - log 5.6) / 4) = 8.16 m
+    bounded = np.isfinite(gone)
+    assert bounded.mean() > 0.9
+    assert gone[bounded].min() >= 5.6 and kept.max() <= 30.0
+    share = np.mean(gone[bounded] < 8.16)
+    assert 0.2 < share < 0.3
+    # equal bounds: one range for every scan
+    fixed = perturb_scans(R, random_state=4, range_limit=(8.0, 8.0))
+    np.testing.assert_array_equal(fixed, np.where((plain > 8.0) & (plain < 30.0), 30.0,
+                                                  plain))

@@ -46,16 +46,19 @@ def test_dataset_and_validation_score_clean_and_perturbed_held_out_scans(shared_
     assert list(tests) == ipa and len(ipa) == 6
     assert F.shape == (len(y), 302) and len(domains) == len(y)
     name = ipa[0]
-    clean, noisy = tests[name]
+    clean, noisy, short = tests[name]
     rows = domains == name
-    assert clean.shape == noisy.shape == (rows.sum(), 302)
+    assert clean.shape == noisy.shape == short.shape == (rows.sum(), 302)
     # the clean test rows are the features of the map's clean scans; the perturbed
     # ones those of perturb_scans with the fixed test seed
     grid = common.ipa_maps(shared_data)[name]
     X, truth = common.scans_of(grid, TINY["ipa_stride"], FOV, seed=0)
     np.testing.assert_array_equal(clean, features.fit_transform(X))
-    np.testing.assert_array_equal(noisy, features.fit_transform(
-        perturb_scans(X, random_state=common.TEST_PERTURB_SEED)))
+    P = perturb_scans(X, random_state=common.TEST_PERTURB_SEED)
+    np.testing.assert_array_equal(noisy, features.fit_transform(P))
+    # the short-range copy: the perturbed one with every beam beyond 5.6 m lost
+    np.testing.assert_array_equal(short, features.fit_transform(
+        np.where(P > common.SHORT_RANGE, 30.0, P)))
     np.testing.assert_array_equal(truth, y[rows])
     # half of the training scans are perturbed: the training rows are not all clean
     assert (F[rows] != clean).any(axis=1).mean() > 0.2
@@ -65,10 +68,11 @@ def test_dataset_and_validation_score_clean_and_perturbed_held_out_scans(shared_
                             sample_weight=w)
     assert list(table.index) == [*ipa, "mean", "worst"]
     assert list(table.columns) == ["n_train", "n_test", "accuracy", "balanced_accuracy",
-                                   "accuracy_perturbed", "balanced_accuracy_perturbed"]
-    # one fold by hand: train on every other domain, score both test sets
+                                   "accuracy_perturbed", "balanced_accuracy_perturbed",
+                                   "accuracy_short_range", "balanced_accuracy_short_range"]
+    # one fold by hand: train on every other domain, score the three test sets
     model = common.make_classifier(TINY).fit(F[~rows], y[~rows], sample_weight=w[~rows])
-    for suffix, Fd in (("", clean), ("_perturbed", noisy)):
+    for suffix, Fd in (("", clean), ("_perturbed", noisy), ("_short_range", short)):
         pred = model.predict(Fd)
         assert table.loc[name, "accuracy" + suffix] == pytest.approx(
             accuracy_score(truth, pred))
@@ -92,7 +96,7 @@ def test_generated_buildings_can_be_held_out_too(shared_data):
     name = generated[1]
     plan = common.generated_maps(TINY)[name]
     X, truth = common.scans_of(plan, TINY["gen_stride"], FOV, seed=101)
-    clean, noisy = tests[name]
+    clean, noisy, _ = tests[name]
     np.testing.assert_array_equal(clean, features.fit_transform(X))
     np.testing.assert_array_equal(noisy, features.fit_transform(
         perturb_scans(X, random_state=common.TEST_PERTURB_SEED + 101)))

@@ -79,7 +79,11 @@ def test_recorded_validation_covers_perturbed_scans(record):
     assert val["worst"]["accuracy_perturbed"] >= 0.7
     for name in ("Fr52", "lab_ipa"):
         assert 0.0 < val[name]["balanced_accuracy_perturbed"] <= 1.0
-    assert record["config"]["perturb"] == _train_places.CONFIG["perturb"]
+    assert record["config"]["perturb"] == json.loads(json.dumps(
+        _train_places.CONFIG["perturb"]))  # a tuple in CONFIG, a list in json
+    # and on that copy as a 5.6 m lidar sees it
+    assert val["mean"]["accuracy_short_range"] >= 0.85
+    assert val["worst"]["accuracy_short_range"] >= 0.75
 
 
 @pytest.mark.parametrize("name", ["places", "places180"])
@@ -99,6 +103,11 @@ def test_shipped_models_keep_their_accuracy_on_perturbed_scans(name):
     noisy = np.mean(np.asarray(model.predict(perturb_scans(X, random_state=0))
                                ).astype(str) == y)
     assert noisy >= clean - 0.05
+    # and as a 5.6 m lidar sees the building, the far ends of its corridors missing:
+    # 7-9 points, where the models trained at 30 m only lost 13 and 21
+    short = np.mean(np.asarray(model.predict(perturb_scans(
+        X, random_state=0, range_limit=(5.6, 5.6)))).astype(str) == y)
+    assert short >= clean - 0.1
 
 
 def test_laser_scans_input(model, record):

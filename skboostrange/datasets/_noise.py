@@ -25,6 +25,7 @@ def perturb_scans(ranges: ArrayLike | LaserScans, *,
                   range_noise: tuple[float, float] = (0.005, 0.015),
                   dropout_rate: float = 0.05, dropout_run: float = 4.0,
                   max_range: float = 30.0,
+                  range_limit: tuple[float, float] | None = None,
                   random_state: int | np.random.RandomState | None = None
                   ) -> np.ndarray | LaserScans:
     """Ray-cast scans with the noise and the missing returns of a real laser.
@@ -36,7 +37,9 @@ def perturb_scans(ranges: ArrayLike | LaserScans, *,
     beam with a return, and draws a share of missing returns from an exponential
     distribution of mean ``dropout_rate`` (capped at 0.5), placed in runs of
     consecutive beams (cut at the last beam) whose lengths are geometric with mean
-    ``dropout_run`` beams.
+    ``dropout_run`` beams. With ``range_limit``, each scan also gets a maximum range
+    drawn log-uniformly from it, beyond which its beams are no-returns, as a lidar of
+    shorter range would see the same place.
     The defaults follow the CARMEN logs of the place experiment (SICK lasers at 0.5
     or 1 degree): noise on flat surfaces of 0.6-1.2 cm (from the second differences
     of neighbouring beams), missing returns in runs of 3.4-5 beams on average, 2-12 %
@@ -55,6 +58,12 @@ def perturb_scans(ranges: ArrayLike | LaserScans, *,
         Mean length of a run of missing returns, in beams (>= 1).
     max_range : float, default=30.0
         The range written for a missing return, and the cap of noisy ranges.
+    range_limit : (float, float) or None, default=None
+        Bounds of the per-scan maximum range of the sensor, metres (e.g. ``(5.6,
+        30)`` from a Hokuyo URG-04LX to a UTM-30LX; equal bounds for one range);
+        beams measuring more become no-returns (``max_range``). Drawn after the
+        noise and the missing returns, so the other draws of a seed do not change.
+        None: no limit.
     random_state : int, RandomState instance or None, default=None
         Seeds the draws.
 
@@ -72,6 +81,10 @@ def perturb_scans(ranges: ArrayLike | LaserScans, *,
         raise ValueError(f"dropout_run must be a float >= 1; got {dropout_run!r}.")
     if not isinstance(max_range, numbers.Real) or not 0.0 < max_range < np.inf:
         raise ValueError(f"max_range must be a positive finite float; got {max_range!r}.")
+    if range_limit is not None:
+        limit_lo, limit_hi = _check_interval("range_limit", range_limit)
+        if not 0.0 < limit_lo:
+            raise ValueError(f"range_limit must be positive; got {range_limit!r}.")
     try:
         R = np.array(np.asarray(ranges), dtype=np.float64)
     except (TypeError, ValueError) as exc:
@@ -94,6 +107,10 @@ def perturb_scans(ranges: ArrayLike | LaserScans, *,
             lengths = rng.geometric(p, size=n_runs[i])
             for s, k in zip(starts, lengths):
                 R[i, s:s + k] = max_range
+    if range_limit is not None:
+        limit = np.exp(rng.uniform(np.log(limit_lo), np.log(limit_hi), size=(n, 1)))
+        with np.errstate(invalid="ignore"):  # NaN compares False: stays as it is
+            R = np.where((R > limit) & (R < max_range), max_range, R)
     if isinstance(ranges, LaserScans):
         out = ranges[:]  # a copy with everything but the ranges
         out.ranges = R

@@ -119,7 +119,8 @@ def _recorded(name):
                          / f"{name}.json").read_text())
     table = pd.DataFrame(record["validation"]).T
     cols = [c for c in ("accuracy", "balanced_accuracy", "accuracy_perturbed",
-                        "balanced_accuracy_perturbed") if c in table]
+                        "balanced_accuracy_perturbed", "accuracy_short_range",
+                        "balanced_accuracy_short_range") if c in table]
     return table[cols].astype(float), record
 
 

@@ -70,6 +70,11 @@ def scans_of(grid, stride, fov, seed=0):
 #: defaults): one per ipa map, the same whatever the training configuration.
 TEST_PERTURB_SEED = 10_000
 
+#: The maximum range of the third copy of the held-out scans: the perturbed copy as
+#: a lidar of 5.6 m range (a Hokuyo URG-04LX) sees it, every beam beyond read as a
+#: no-return.
+SHORT_RANGE = 5.6
+
 
 def perturbed(X, cfg, seed):
     """The training scans of one map, a share of them with the range noise and the
@@ -97,9 +102,10 @@ def dataset(cfg, data_home, features, fov, verbose=0, test_generated=False):
     shipped validation holds out the real buildings only).
 
     Returns ``F, y, domains, ipa, tests``: ``tests[name]`` holds the features of the
-    map's clean scans and of a perturbed copy of them (``TEST_PERTURB_SEED`` plus the
-    map's number: 0-5 for the ipa maps, 100 on for the generated ones), the rows of
-    ``domains == name`` in the same order.
+    map's clean scans, of a perturbed copy of them (``TEST_PERTURB_SEED`` plus the
+    map's number: 0-5 for the ipa maps, 100 on for the generated ones) and of that
+    copy with a maximum range of ``SHORT_RANGE``, the rows of ``domains == name`` in
+    the same order.
     """
     from skboostrange.datasets import perturb_scans
 
@@ -120,7 +126,10 @@ def dataset(cfg, data_home, features, fov, verbose=0, test_generated=False):
         parts.append((name, train, y))
         if held_out:
             tests[name] = (clean, features.fit_transform(
-                perturb_scans(X, random_state=TEST_PERTURB_SEED + seed)))
+                perturb_scans(X, random_state=TEST_PERTURB_SEED + seed)),
+                features.fit_transform(perturb_scans(
+                    X, random_state=TEST_PERTURB_SEED + seed,
+                    range_limit=(SHORT_RANGE, SHORT_RANGE))))
     if verbose:
         log.info("features of %d scans in %.0f s", sum(len(p[2]) for p in parts),
                  time.perf_counter() - t0)
@@ -144,8 +153,8 @@ def domain_weights(domains, generated_weight):
 
 def validate(classifier, F, y, domains, tests, verbose=0, sample_weight=None):
     """Leave one ipa building out: accuracy and balanced accuracy on the held-out
-    building's clean scans and on their perturbed copy (``tests``, see
-    :func:`dataset`), per building, mean and worst."""
+    building's clean scans, on their perturbed copy and on that copy at a short
+    range (``tests``, see :func:`dataset`), per building, mean and worst."""
     from sklearn.metrics import accuracy_score, balanced_accuracy_score
 
     from skboostrange.model_selection import leave_one_domain_out
@@ -159,10 +168,10 @@ def validate(classifier, F, y, domains, tests, verbose=0, sample_weight=None):
     # the folds are scored on the clean and on the perturbed scans of the held-out
     # building (its training rows may be perturbed ones)
     rows = {}
-    for name, (clean, noisy) in tests.items():
+    for name, sets in tests.items():
         truth = y[domains == name]
         row = {"n_train": report.loc[name, "n_train"], "n_test": len(truth)}
-        for suffix, Fd in (("", clean), ("_perturbed", noisy)):
+        for suffix, Fd in zip(("", "_perturbed", "_short_range"), sets):
             pred = models[name].predict(Fd)
             row["accuracy" + suffix] = accuracy_score(truth, pred)
             row["balanced_accuracy" + suffix] = balanced_accuracy_score(truth, pred)

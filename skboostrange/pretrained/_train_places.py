@@ -17,10 +17,12 @@ from skboostrange.pretrained._common import write
 #: training scans carry the range noise and the missing returns of a real laser
 #: (perturb_scans with its defaults, measured on the CARMEN logs): ray-cast scans
 #: alone teach thresholds that noise crosses, and held-out buildings scanned with
-#: that noise lost 13 points.
+#: that noise lost 13 points. Those perturbed scans also take a maximum range drawn
+#: from 5.6-30 m (the lidars in use): trained at 30 m only, the model called most
+#: corridors rooms when a 5.6 m lidar read their far ends as no-returns.
 CONFIG = dict(
     n_plans=24, plan_seed=12345, ipa_stride=6, gen_stride=9, generated_weight=0.5,
-    perturb=dict(share=0.5, seed=500),
+    perturb=dict(share=0.5, seed=500, range_limit=(5.6, 30.0)),
     learner="trees", n_estimators=150,
     tree_params=dict(max_depth=3, learning_rate=0.3, min_samples_leaf=20,
                      splitter="hist", random_state=0),
@@ -45,7 +47,8 @@ def train(out_dir, *, data_home=None, verbose=0, config=None):
     -------
     table : DataFrame
         Accuracy and balanced accuracy per held-out ipa building, mean and worst, on
-        its clean scans and on a perturbed copy of them (``*_perturbed``).
+        its clean scans, on a perturbed copy of them (``*_perturbed``) and on that
+        copy as a 5.6 m lidar sees it (``*_short_range``).
     """
     from skboostrange.features import PlaceScanFeatures
 

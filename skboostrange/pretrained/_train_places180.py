@@ -90,7 +90,8 @@ def train(out_dir, *, data_home=None, verbose=0, config=None):
     -------
     table : DataFrame
         Accuracy and balanced accuracy per held-out ipa building, mean and worst, on
-        its clean scans and on a perturbed copy of them (``*_perturbed``).
+        its clean scans, on a perturbed copy of them (``*_perturbed``) and on that
+        copy as a 5.6 m lidar sees it (``*_short_range``).
     """
     from skboostrange.features import PlaceScanFeatures
 
