@@ -21,6 +21,13 @@ def _check_interval(name, value):
     return lo, hi
 
 
+def cut_at_range(ranges, limit, max_range):
+    """``ranges`` with every return beyond ``limit`` (a scalar or one per scan, shape
+    (n, 1)) made a no-return (``max_range``); no-returns stay as they are."""
+    with np.errstate(invalid="ignore"):  # NaN compares False: stays as it is
+        return np.where((ranges > limit) & (ranges < max_range), max_range, ranges)
+
+
 def perturb_scans(ranges: ArrayLike | LaserScans, *,
                   range_noise: tuple[float, float] = (0.005, 0.015),
                   dropout_rate: float = 0.05, dropout_run: float = 4.0,
@@ -109,8 +116,7 @@ def perturb_scans(ranges: ArrayLike | LaserScans, *,
                 R[i, s:s + k] = max_range
     if range_limit is not None:
         limit = np.exp(rng.uniform(np.log(limit_lo), np.log(limit_hi), size=(n, 1)))
-        with np.errstate(invalid="ignore"):  # NaN compares False: stays as it is
-            R = np.where((R > limit) & (R < max_range), max_range, R)
+        R = cut_at_range(R, limit, max_range)
     if isinstance(ranges, LaserScans):
         out = ranges[:]  # a copy with everything but the ranges
         out.ranges = R

@@ -108,6 +108,7 @@ def dataset(cfg, data_home, features, fov, verbose=0, test_generated=False):
     the same order.
     """
     from skboostrange.datasets import perturb_scans
+    from skboostrange.datasets._noise import cut_at_range
 
     parts = []
     tests = {}
@@ -125,11 +126,11 @@ def dataset(cfg, data_home, features, fov, verbose=0, test_generated=False):
             perturbed(X, cfg, seed))
         parts.append((name, train, y))
         if held_out:
-            tests[name] = (clean, features.fit_transform(
-                perturb_scans(X, random_state=TEST_PERTURB_SEED + seed)),
-                features.fit_transform(perturb_scans(
-                    X, random_state=TEST_PERTURB_SEED + seed,
-                    range_limit=(SHORT_RANGE, SHORT_RANGE))))
+            # the short-range copy is the perturbed one with its far returns lost,
+            # as perturb_scans(..., range_limit=(SHORT_RANGE, SHORT_RANGE)) gives it
+            noisy = perturb_scans(X, random_state=TEST_PERTURB_SEED + seed)
+            tests[name] = (clean, features.fit_transform(noisy), features.fit_transform(
+                cut_at_range(noisy, SHORT_RANGE, 30.0)))
     if verbose:
         log.info("features of %d scans in %.0f s", sum(len(p[2]) for p in parts),
                  time.perf_counter() - t0)
