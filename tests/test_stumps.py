@@ -527,3 +527,130 @@ def test_the_search_never_writes_into_x(splitter, order):
     before = X.copy()
     StumpSearch(X, np.ones(500), splitter=splitter, n_threads=2)
     np.testing.assert_array_equal(X, before)
+
+
+# -- the radix sort of the preparation ---------------------------------------------------
+
+def _awkward_rows(rng, m, n):
+    # values over the whole double range, ties, signed zeros, infinities, NaN and
+    # subnormals, in random positions
+    X = rng.normal(size=(m, n)) * 10.0 ** rng.integers(-300, 300, size=(m, n))
+    pick = rng.random((m, n))
+    X[pick < 0.2] = X[pick < 0.2].round(0)
+    X[(pick > 0.2) & (pick < 0.25)] = -0.0
+    X[(pick > 0.25) & (pick < 0.28)] = np.inf
+    X[(pick > 0.28) & (pick < 0.31)] = -np.inf
+    X[(pick > 0.31) & (pick < 0.36)] = np.nan
+    X[(pick > 0.36) & (pick < 0.38)] = 5e-324 * rng.integers(-3, 4, size=(m, n))[
+        (pick > 0.36) & (pick < 0.38)]
+    return X
+
+
+@pytest.mark.parametrize("n", [0, 1, 2, 3, 17, 2049, 30000])
+def test_radix_sort_rows_equals_numpys_sort(n):
+    from skboostrange._stumps import _presort
+
+    rng = np.random.default_rng(n)
+    X = _awkward_rows(rng, 3, n)
+    got = X.copy()
+    _presort.sort_rows(got)
+    want = np.sort(X, axis=1)
+    np.testing.assert_array_equal(got, want)  # NaN last, equal NaN
+    # -0.0 and 0.0 compare equal, so numpy may order them either way; the radix sort
+    # puts -0.0 first, and every value keeps its bits otherwise
+    assert np.array_equal(np.abs(got), np.abs(want), equal_nan=True)
+
+
+@pytest.mark.parametrize("remap", [False, True])
+def test_radix_presort_is_an_argsort_with_boundaries(remap):
+    from skboostrange._stumps import _presort
+
+    rng = np.random.default_rng(3)
+    for n in (1, 5, 700, 5000):
+        X = _awkward_rows(rng, 4, n)
+        rows = np.sort(rng.choice(3 * n, n, replace=False)).astype(np.int32)
+        xs = np.empty_like(X)
+        order = np.empty(X.shape, dtype=np.int32)
+        boundary = np.empty(X.shape, dtype=np.uint8)
+        _presort.presort_rows(X, rows, remap, xs, order, boundary)
+        np.testing.assert_array_equal(xs, np.sort(X, axis=1))
+        col = np.searchsorted(rows, order) if remap else order
+        if remap:
+            np.testing.assert_array_equal(rows[col], order)
+        # a permutation of each row that puts it in order, bit for bit
+        np.testing.assert_array_equal(np.sort(col, axis=1),
+                                      np.broadcast_to(np.arange(n), X.shape))
+        np.testing.assert_array_equal(
+            np.take_along_axis(X, col, axis=1).view(np.int64), xs.view(np.int64))
+        with np.errstate(invalid="ignore"):
+            want = np.concatenate([xs[:, 1:] != xs[:, :-1], np.zeros((4, 1), bool)], axis=1)
+        np.testing.assert_array_equal(boundary.view(bool), want)
+
+
+# -- the kept histograms of repeated single-column queries -------------------------------
+
+def test_histogram_queries_after_a_reweighting_equal_fresh_ones():
+    # a discrete boosting round multiplies its misclassified rows by one factor and
+    # the others by another: the search reuses its per-bin sums and reads only the
+    # smaller group, and must answer as a search that never saw the earlier queries
+    import skboostrange._stumps._search as search_module
+
+    rng = np.random.default_rng(21)
+    X = rng.normal(size=(3000, 9)).round(2)
+    X[rng.random(X.shape) < 0.05] = np.nan
+    sw = rng.random(3000) * (rng.random(3000) > 0.1)
+    yy = np.where(rng.random(3000) < 0.4, -1.0, 1.0)
+    kept = StumpSearch(X, sw, splitter="hist", max_bins=64)
+    w = sw / sw.sum()
+    reused = 0
+    for t in range(3 * search_module._HIST_REFRESH):
+        v = w * yy
+        got = kept.halfline(v)
+        reused += kept._hist_age > 0
+        want = StumpSearch(X, sw, splitter="hist", max_bins=64).halfline(v)
+        np.testing.assert_allclose(got.gain, want.gain, rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(got.nan_mass, want.nan_mass, rtol=1e-12, atol=1e-15)
+        np.testing.assert_array_equal(got.threshold, want.threshold)
+        np.testing.assert_array_equal(got.right, want.right)
+        # the next weights: a random "misclassified" third up by a round's factor
+        wrong = rng.random(3000) < 0.33
+        w = w * np.exp(rng.uniform(0.05, 1.0) * wrong)
+        w /= w.sum()
+        if t % 17 == 5:
+            w = rng.random(3000) * sw  # an unrelated query: built afresh
+            w /= w.sum()
+    assert reused > 2 * search_module._HIST_REFRESH  # the reuse did run
+
+
+def test_boosting_with_kept_histograms_fits_the_same_stumps(monkeypatch):
+    import skboostrange._stumps._search as search_module
+    from skboostrange import StumpAdaBoost
+
+    rng = np.random.default_rng(8)
+    X = rng.normal(size=(4000, 12))
+    X[rng.random(X.shape) < 0.02] = np.nan
+    y = (X[:, 0] + np.nan_to_num(X[:, 1]) * X[:, 2] > rng.normal(size=4000)).astype(int)
+    kept = StumpAdaBoost(n_estimators=80, splitter="hist").fit(X, y)
+    monkeypatch.setattr(search_module, "_HIST_REFRESH", 0)  # rebuild at every round
+    fresh = StumpAdaBoost(n_estimators=80, splitter="hist").fit(X, y)
+    np.testing.assert_array_equal(kept.stump_features_, fresh.stump_features_)
+    np.testing.assert_array_equal(kept.stump_thresholds_, fresh.stump_thresholds_)
+    np.testing.assert_array_equal(kept.stump_missing_right_, fresh.stump_missing_right_)
+    np.testing.assert_allclose(kept.estimator_weights_, fresh.estimator_weights_,
+                               rtol=1e-12)
+
+
+@pytest.mark.parametrize("all_weighted", [True, False])
+def test_heavier_side_of_a_binned_feature_against_masks(all_weighted):
+    rng = np.random.default_rng(2)
+    X = rng.normal(size=(500, 4)).round(1)
+    X[rng.random(X.shape) < 0.1] = np.nan
+    sw = np.ones(500) if all_weighted else rng.random(500) * (rng.random(500) > 0.3)
+    s = StumpSearch(X, sw, splitter="hist", max_bins=16)
+    mass = rng.random(500)
+    for j in range(4):
+        for thr in s.bin_edges[j, : s.n_bin_edges[j]]:
+            col = X[:, j]
+            ok = (sw > 0) & ~np.isnan(col)
+            want = mass[ok & (col > thr)].sum() > mass[ok & (col <= thr)].sum()
+            assert s.heavier_side([j], [thr], mass)[0] == want

@@ -2,7 +2,7 @@
 # bin edges below it (at most 255 bins), NaN to bin 255. Features run in OpenMP threads.
 
 from cython.parallel cimport prange
-from libc.math cimport isnan
+from libc.math cimport fabs, isfinite, isnan
 from libc.stdint cimport int32_t, uint8_t
 
 import numpy as np
@@ -87,3 +87,99 @@ def bin_rows(const double[:, ::1] X, const double[:, ::1] edges,
                 else:
                     out[j, i] = _bin(&edges[j, 0], x)
     return out_arr
+
+
+def heavier_binned(const uint8_t[::1] codes, intp b, const double[::1] mass,
+                   const int32_t[::1] rows, bint all_rows):
+    """Whether the rows of bin ``> b`` carry more ``mass`` than those of bin ``<= b``.
+
+    NaN (bin 255) counts on neither side; only ``rows`` count unless ``all_rows``.
+    One pass over the binned column, where masking copies of it cost five.
+    """
+    cdef intp n = codes.shape[0], q, i
+    cdef double above = 0.0, below = 0.0
+    cdef uint8_t c
+    with nogil:
+        if all_rows:
+            for i in range(n):
+                c = codes[i]
+                if c == 255:
+                    continue
+                if c > b:
+                    above += mass[i]
+                else:
+                    below += mass[i]
+        else:
+            for q in range(rows.shape[0]):
+                i = rows[q]
+                c = codes[i]
+                if c == 255:
+                    continue
+                if c > b:
+                    above += mass[i]
+                else:
+                    below += mass[i]
+    return above > below
+
+
+cdef inline bint _same_ratio(double b, double a, double s, double rtol) noexcept nogil:
+    # b == s * a within rtol of the factor: b / a within rtol * |s| of s (a != 0)
+    cdef double r
+    if a == 0.0:
+        return b == 0.0
+    r = b / a
+    return fabs(r - s) <= rtol * fabs(s)
+
+
+def scaled_rows(const double[::1] prev, const double[::1] v, const int32_t[::1] rows,
+                bint all_rows, double rtol, double min_share):
+    """How far ``v`` is one factor times ``prev`` on the weighted rows.
+
+    The factor is the ratio ``v / prev`` of the first weighted row, or, if fewer than
+    ``min_share`` of the rows share that one, of the first row that does not. Returns
+    ``None`` when neither factor covers ``min_share`` of the rows, else ``(factor,
+    changed, delta)``: the rows where ``v`` is not the factor times ``prev`` (within
+    ``rtol`` of the factor) and ``v - factor * prev`` there.
+    """
+    cdef intp n_act = v.shape[0] if all_rows else rows.shape[0]
+    cdef intp q, i, count, n_ch, attempt
+    cdef double s = 0.0, a, b
+    cdef bint found
+    if n_act == 0:
+        return None
+    for attempt in range(2):
+        found = False
+        with nogil:
+            for q in range(n_act):
+                i = q if all_rows else rows[q]
+                a = prev[i]
+                b = v[i]
+                if a != 0.0 and (attempt == 0 or not _same_ratio(b, a, s, rtol)):
+                    s = b / a
+                    found = True
+                    break
+        if not found or not isfinite(s):
+            return None
+        count = 0
+        with nogil:
+            for q in range(n_act):
+                i = q if all_rows else rows[q]
+                count += _same_ratio(v[i], prev[i], s, rtol)
+        if count >= min_share * n_act:
+            break
+    else:
+        return None
+    n_ch = n_act - count
+    changed_arr = np.empty(n_ch, dtype=np.int32)
+    delta_arr = np.empty(n_ch)
+    cdef int32_t[::1] changed = changed_arr
+    cdef double[::1] delta = delta_arr
+    with nogil:
+        n_ch = 0
+        for q in range(n_act):
+            i = q if all_rows else rows[q]
+            if not _same_ratio(v[i], prev[i], s, rtol):
+                changed[n_ch] = <int32_t> i
+                delta[n_ch] = v[i] - s * prev[i]
+                n_ch += 1
+    return s, changed_arr, delta_arr

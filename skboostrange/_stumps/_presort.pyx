@@ -4,30 +4,12 @@
 # a chosen split. Features are independent and run in OpenMP threads.
 
 from cython.parallel cimport prange
-from libc.stdint cimport int8_t, int32_t, uint8_t
+from libc.math cimport INFINITY, NAN, ceil, floor, isnan
+from libc.stdint cimport int8_t, int32_t, uint8_t, uint64_t
+from libc.stdlib cimport free, malloc
+from libc.string cimport memcpy, memset
 
 ctypedef Py_ssize_t intp
-
-
-def finish_presort(const double[:, ::1] Xt, const intp[:, ::1] o,
-                   const int32_t[::1] rows, bint remap, int n_threads,
-                   double[:, ::1] xs, int32_t[:, ::1] order, uint8_t[:, ::1] boundary):
-    """From ``o = argsort(Xt, axis=1)``: sorted values, row indices and boundaries.
-
-    ``order[j, p] = rows[o[j, p]]`` when ``remap`` (Xt holds only the weighted rows),
-    else ``o[j, p]``; ``boundary[j, p]`` is 1 where sorted values p and p + 1 differ.
-    """
-    cdef intp d = Xt.shape[0], n = Xt.shape[1]
-    cdef intp j, p, i
-    for j in prange(d, nogil=True, num_threads=n_threads, schedule="static"):
-        for p in range(n):
-            i = o[j, p]
-            xs[j, p] = Xt[j, i]
-            order[j, p] = rows[i] if remap else <int32_t> i
-        for p in range(n - 1):
-            boundary[j, p] = xs[j, p] != xs[j, p + 1]
-        if n > 0:
-            boundary[j, n - 1] = 0
 
 
 def interleave_presort(const int32_t[:, ::1] order, const uint8_t[:, ::1] boundary,
@@ -81,3 +63,274 @@ def presorted_sides(const double[:, ::1] xs, const int32_t[:, ::1] order,
             out[order[feature, p]] = xs[feature, p] > threshold
         for p in range(nv, n):
             out[order[feature, p]] = nan_right
+
+
+# -- radix sort -------------------------------------------------------------------------
+# numpy's sort and argsort of a float64 row of 20,000 values take about 45 and 55 ns a
+# value on the machines this engine is tuned on, which made sorting the features half
+# of a whole 100-round fit. An LSD radix sort on the order-preserving integer image of
+# each double (11-bit digits, six passes, one counting pass for all of them, a pass
+# skipped where every value shares its digit) sorts a row in 10-15 ns a value. NaN maps
+# to the largest key, so it sorts last as in numpy; -0.0 sorts before 0.0, which is
+# irrelevant here (only the sorted values and the boundaries between distinct values
+# are used, and -0.0 == 0.0).
+
+cdef enum:
+    _RADIX_BITS = 11
+    _RADIX_SIZE = 2048
+    _RADIX_PASSES = 6
+
+
+cdef inline uint64_t _key_of(double x) noexcept nogil:
+    cdef uint64_t u
+    if isnan(x):
+        return 0xFFFFFFFFFFFFFFFFULL
+    memcpy(&u, &x, 8)
+    if u >> 63:
+        return ~u
+    return u | 0x8000000000000000ULL
+
+
+cdef inline double _double_of(uint64_t k) noexcept nogil:
+    cdef uint64_t u
+    cdef double x
+    if k == 0xFFFFFFFFFFFFFFFFULL:
+        return NAN
+    if k >> 63:
+        u = k & 0x7FFFFFFFFFFFFFFFULL
+    else:
+        u = ~k
+    memcpy(&x, &u, 8)
+    return x
+
+
+cdef int _radix_sort(uint64_t* key, int32_t* idx, intp n, uint64_t* key2, int32_t* idx2,
+                     intp* counts, bint with_index) noexcept nogil:
+    """Sort ``key[:n]`` (and ``idx`` along with it when ``with_index``); the result is
+    in ``key``/``idx`` when 0 is returned, in ``key2``/``idx2`` when 1."""
+    cdef intp i, p, b, acc, c
+    cdef int shift, src = 0
+    cdef uint64_t k
+    cdef uint64_t* ka
+    cdef uint64_t* kb
+    cdef int32_t* ia
+    cdef int32_t* ib
+    cdef intp* cnt
+    memset(counts, 0, _RADIX_PASSES * _RADIX_SIZE * sizeof(intp))
+    for i in range(n):
+        k = key[i]
+        for p in range(_RADIX_PASSES):
+            counts[p * _RADIX_SIZE + <intp> ((k >> (p * _RADIX_BITS)) & (_RADIX_SIZE - 1))] += 1
+    for p in range(_RADIX_PASSES):
+        shift = p * _RADIX_BITS
+        cnt = counts + p * _RADIX_SIZE
+        if n == 0 or cnt[<intp> ((key[0] >> shift) & (_RADIX_SIZE - 1))] == n:
+            continue  # every key has the same digit here
+        acc = 0
+        for b in range(_RADIX_SIZE):
+            c = cnt[b]
+            cnt[b] = acc
+            acc = acc + c
+        if src == 0:
+            ka, kb, ia, ib = key, key2, idx, idx2
+        else:
+            ka, kb, ia, ib = key2, key, idx2, idx
+        if with_index:
+            for i in range(n):
+                k = ka[i]
+                b = cnt[<intp> ((k >> shift) & (_RADIX_SIZE - 1))]
+                cnt[<intp> ((k >> shift) & (_RADIX_SIZE - 1))] = b + 1
+                kb[b] = k
+                ib[b] = ia[i]
+        else:
+            for i in range(n):
+                k = ka[i]
+                b = cnt[<intp> ((k >> shift) & (_RADIX_SIZE - 1))]
+                cnt[<intp> ((k >> shift) & (_RADIX_SIZE - 1))] = b + 1
+                kb[b] = k
+        src = 1 - src
+    return src
+
+
+def sort_rows(double[:, ::1] X):
+    """Sort every row of ``X`` in place, NaN last (as ``X.sort(axis=1)``)."""
+    cdef intp m = X.shape[0], n = X.shape[1], j, i
+    cdef uint64_t* key
+    cdef uint64_t* key2
+    cdef uint64_t* res
+    cdef intp* counts
+    if n == 0 or m == 0:
+        return
+    with nogil:
+        key = <uint64_t*> malloc(2 * n * sizeof(uint64_t))
+        counts = <intp*> malloc(_RADIX_PASSES * _RADIX_SIZE * sizeof(intp))
+        if key == NULL or counts == NULL:
+            free(key)
+            free(counts)
+            with gil:
+                raise MemoryError()
+        key2 = key + n
+        for j in range(m):
+            for i in range(n):
+                key[i] = _key_of(X[j, i])
+            res = key2 if _radix_sort(key, NULL, n, key2, NULL, counts, False) else key
+            for i in range(n):
+                X[j, i] = _double_of(res[i])
+        free(key)
+        free(counts)
+
+
+def presort_rows(const double[:, ::1] Xt, const int32_t[::1] rows, bint remap,
+                 double[:, ::1] xs, int32_t[:, ::1] order, uint8_t[:, ::1] boundary):
+    """Per row of ``Xt``, one after another (no threads: the callers run blocks of rows
+    in threads): the sorted values ``xs``, the row indices in that order (``rows[i]``
+    for column ``i`` when ``remap``, else ``i``) and ``boundary``, 1 where sorted
+    values p and p + 1 differ."""
+    cdef intp m = Xt.shape[0], n = Xt.shape[1], j, i, p
+    cdef uint64_t* key
+    cdef uint64_t* key2
+    cdef uint64_t* rk
+    cdef int32_t* idx
+    cdef int32_t* idx2
+    cdef int32_t* ri
+    cdef intp* counts
+    if n == 0 or m == 0:
+        return
+    with nogil:
+        key = <uint64_t*> malloc(2 * n * sizeof(uint64_t))
+        idx = <int32_t*> malloc(2 * n * sizeof(int32_t))
+        counts = <intp*> malloc(_RADIX_PASSES * _RADIX_SIZE * sizeof(intp))
+        if key == NULL or idx == NULL or counts == NULL:
+            free(key)
+            free(idx)
+            free(counts)
+            with gil:
+                raise MemoryError()
+        key2 = key + n
+        idx2 = idx + n
+        for j in range(m):
+            for i in range(n):
+                key[i] = _key_of(Xt[j, i])
+                idx[i] = <int32_t> i
+            if _radix_sort(key, idx, n, key2, idx2, counts, True):
+                rk, ri = key2, idx2
+            else:
+                rk, ri = key, idx
+            for p in range(n):
+                i = ri[p]
+                xs[j, p] = Xt[j, i]
+                order[j, p] = rows[i] if remap else <int32_t> i
+            for p in range(n - 1):
+                boundary[j, p] = xs[j, p] != xs[j, p + 1]
+            boundary[j, n - 1] = 0
+        free(key)
+        free(idx)
+        free(counts)
+
+
+def bin_sorted_rows(const double[:, ::1] Xt, intp max_bins, double[:, ::1] edges,
+                    int32_t[::1] n_edges, uint8_t[:, ::1] codes):
+    """Bin edges and bin codes of every row of ``Xt`` (m, n) from one radix argsort.
+
+    Row j gets the edges of ``_search._bin_edges`` (its docstring has the rule; the
+    same doubles, from the same arithmetic) in ``edges[j, :n_edges[j]]``, +inf after
+    them, and ``codes[j, i]``, the number of edges below ``Xt[j, i]`` (255 for NaN),
+    as ``_binning.bin_columns`` gives them. Walking the sorted values against the
+    edges gives every code in one step, where a binary search per value is a chain
+    of eight dependent loads. Rows are done one after another (no threads: the
+    callers run blocks of rows in threads).
+    """
+    cdef intp m = Xt.shape[0], n = Xt.shape[1], j, i, p, k, nv, n_dist, ne, e_ptr
+    cdef intp lo, hi
+    cdef double a, b, mid, e, step, pos, top
+    cdef uint64_t* key
+    cdef uint64_t* key2
+    cdef uint64_t* rk
+    cdef int32_t* idx
+    cdef int32_t* idx2
+    cdef int32_t* ri
+    cdef double* xs
+    cdef double* ev
+    cdef intp* counts
+    if max_bins < 2 or max_bins > 255:
+        raise ValueError(f"max_bins must be in [2, 255]; got {max_bins}.")
+    if edges.shape[0] != m or edges.shape[1] != 255 or codes.shape[0] != m \
+            or codes.shape[1] != n or n_edges.shape[0] != m:
+        raise ValueError("bin_sorted_rows: output shapes do not match Xt.")
+    if m == 0:
+        return
+    with nogil:
+        key = <uint64_t*> malloc(2 * (n + 1) * sizeof(uint64_t))
+        idx = <int32_t*> malloc(2 * (n + 1) * sizeof(int32_t))
+        xs = <double*> malloc((n + 1) * sizeof(double))
+        ev = <double*> malloc(256 * sizeof(double))
+        counts = <intp*> malloc(_RADIX_PASSES * _RADIX_SIZE * sizeof(intp))
+        if key == NULL or idx == NULL or xs == NULL or ev == NULL or counts == NULL:
+            free(key)
+            free(idx)
+            free(xs)
+            free(ev)
+            free(counts)
+            with gil:
+                raise MemoryError()
+        key2 = key + n
+        idx2 = idx + n
+        step = 1.0 / <double> max_bins  # numpy's linspace(0, 1, max_bins + 1) steps
+        for j in range(m):
+            for i in range(n):
+                key[i] = _key_of(Xt[j, i])
+                idx[i] = <int32_t> i
+            if _radix_sort(key, idx, n, key2, idx2, counts, True):
+                rk, ri = key2, idx2
+            else:
+                rk, ri = key, idx
+            nv = 0
+            for p in range(n):
+                xs[p] = Xt[j, ri[p]]
+                if rk[p] != 0xFFFFFFFFFFFFFFFFULL:
+                    nv = p + 1
+            # the edges
+            ne = 0
+            if nv > 0:
+                n_dist = 1
+                for p in range(1, nv):
+                    if xs[p] != xs[p - 1]:
+                        n_dist += 1
+                if n_dist <= max_bins:
+                    # midpoints between consecutive distinct values
+                    a = xs[0]
+                    for p in range(1, nv):
+                        b = xs[p]
+                        if b != a:
+                            mid = a + (b - a) * 0.5
+                            ev[ne] = a if mid >= b else mid
+                            ne += 1
+                            a = b
+                else:
+                    # the max_bins - 1 inner quantiles (method "midpoint"), without
+                    # repeats, below the largest value
+                    top = xs[nv - 1]
+                    for k in range(1, max_bins):
+                        pos = (<double> k * step) * <double> (nv - 1)
+                        lo = <intp> floor(pos)
+                        hi = <intp> ceil(pos)
+                        e = xs[lo] + (xs[hi] - xs[lo]) * 0.5
+                        if e < top and (ne == 0 or e != ev[ne - 1]):
+                            ev[ne] = e
+                            ne += 1
+            n_edges[j] = <int32_t> ne
+            for k in range(255):
+                edges[j, k] = ev[k] if k < ne else INFINITY
+            # the codes: the number of edges below each sorted value
+            e_ptr = 0
+            for p in range(nv):
+                while e_ptr < ne and ev[e_ptr] < xs[p]:
+                    e_ptr += 1
+                codes[j, ri[p]] = <uint8_t> e_ptr
+            for p in range(nv, n):
+                codes[j, ri[p]] = 255
+        free(key)
+        free(idx)
+        free(xs)
+        free(ev)
+        free(counts)

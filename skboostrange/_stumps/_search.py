@@ -24,6 +24,12 @@ SMALL_PROBLEM = 250_000
 #: features transposed and sorted together when presorting
 _SORT_CHUNK = 16
 
+#: Histogram queries: a row of a new query counts as "the last one times the common
+#: factor" within this relative difference, and the kept sums are rebuilt from scratch
+#: every _HIST_REFRESH queries (see StumpSearch._hist_changes).
+_SAME_RATIO = 1e-13
+_HIST_REFRESH = 32
+
 
 class HalflineSplits:
     """Per feature and weight column, the best region and its summed weight.
@@ -166,8 +172,8 @@ class StumpSearch:
         remap = not self._all_active
 
         def sort_rows(rows):
-            # each thread transposes and sorts its features a few at a time (numpy's
-            # sort releases the GIL): the small buffers stay in cache, where a whole
+            # each thread transposes and sorts its features a few at a time (the
+            # radix sort releases the GIL): the small buffers stay in cache, where a whole
             # transposed copy and argsort of X would be 2 x 8 bytes per entry of fresh
             # memory. The order among equal values is irrelevant: only sums at
             # boundaries count
@@ -175,9 +181,9 @@ class StumpSearch:
                 b = min(a + _SORT_CHUNK, rows.stop)
                 Xb = np.ascontiguousarray(Xa[:, a:b].T)
                 self._n_valid[a:b] = np.count_nonzero(~np.isnan(Xb), axis=1)
-                _presort.finish_presort(Xb, np.argsort(Xb, axis=1), active, remap, 1,
-                                        self._xs[a:b], self._order[a:b],
-                                        self._boundary[a:b])  # NaN sorts last
+                # a radix sort, three times numpy's argsort here (see _presort.pyx)
+                _presort.presort_rows(Xb, active, remap, self._xs[a:b], self._order[a:b],
+                                      self._boundary[a:b])  # NaN sorts last
 
         _run_blocks(sort_rows, d, self.n_threads)
 
@@ -217,14 +223,21 @@ class StumpSearch:
         edges = np.full((d, 255), np.inf)
         n_edges = np.zeros(d, dtype=np.int32)
 
+        binned = np.empty((d, self.n_samples), dtype=np.uint8) if self._all_active else None
+
         def make_edges(rows):
             # each thread transposes and sorts its features a few at a time, in place
-            # (numpy's sort releases the GIL): no whole transposed copy of X is made,
+            # (the radix sort releases the GIL): no whole transposed copy of X is made,
             # and the small buffer stays in cache instead of faulting in fresh memory
             for a in range(rows.start, rows.stop, _SORT_CHUNK):
                 b = min(a + _SORT_CHUNK, rows.stop)
                 cols = np.array(Xa[:, a:b].T, order="C")  # a copy, even of a
-                cols.sort(axis=1)                           # column-major X
+                if binned is not None:                      # column-major X
+                    # every row is weighted: edges and codes from one argsort
+                    _presort.bin_sorted_rows(cols, max_bins, edges[a:b], n_edges[a:b],
+                                             binned[a:b])
+                    continue
+                _presort.sort_rows(cols)
                 for j, col in zip(range(a, b), cols):
                     e = _bin_edges(col[: np.searchsorted(col, np.inf, side="right")],
                                    max_bins)
@@ -234,7 +247,10 @@ class StumpSearch:
         _run_blocks(make_edges, d, self.n_threads)
         self.bin_edges = edges
         self.n_bin_edges = n_edges
-        if self.X.flags.f_contiguous and not self.X.flags.c_contiguous:
+        if binned is not None:
+            self._binned = binned
+        elif self.X.flags.f_contiguous and not self.X.flags.c_contiguous:
+            # rows without weight are binned too (the sides of every row are read)
             self._binned = _binning.bin_columns(self.X.T, edges, n_edges, self.n_threads)
         else:
             self._binned = _binning.bin_rows(np.ascontiguousarray(self.X), edges, n_edges,
@@ -248,6 +264,38 @@ class StumpSearch:
         last = np.where(value_bins.any(axis=1), 254 - np.argmax(value_bins[:, ::-1], axis=1), -1)
         self._nonempty = nonempty
         self._last_bin = last.astype(np.int32)
+        # per-bin sums of the last single-column query, updated by the next one
+        # (see _hist_changes)
+        self._hist = np.zeros((d, 256))
+        self._hist_prev = None
+        self._hist_age = 0
+
+    def _hist_changes(self, v):
+        """How the single-column histogram query ``v`` differs from the last one.
+
+        Returns ``(rebuild, scale, changed, delta)`` for ``halfline_hist_1``: the
+        kept per-bin sums are reused when at least 40 % of the weighted rows of ``v``
+        are one factor times the last query's (as after a discrete boosting round,
+        which multiplies its misclassified rows by one factor and the rest by
+        another); the other rows are added as ``delta``. Rows whose ratio is within
+        ``_SAME_RATIO`` of the factor count as scaled: their neglected difference is
+        the rounding of the weights' normalisation (a few ulps), and a rebuild every
+        ``_HIST_REFRESH`` queries keeps the sums within about 1e-14 of sums built
+        afresh, far inside the ``rtol`` (1e-10) within which the search treats gains
+        as ties: the same splits, unless two gains differ by that tolerance to 1e-14.
+        """
+        prev, self._hist_prev = self._hist_prev, v.copy()
+        none = np.empty(0, dtype=np.int32), np.empty(0)
+        if prev is None or self._hist_age >= _HIST_REFRESH:
+            self._hist_age = 0
+            return True, 1.0, *none
+        found = _binning.scaled_rows(prev, v, self._rows, self._all_active, _SAME_RATIO,
+                                     0.4)
+        if found is None:
+            self._hist_age = 0
+            return True, 1.0, *none
+        self._hist_age += 1
+        return (False, *found)
 
     def subset(self, rows, sample_weight):
         """The search over ``X[rows]`` with ``sample_weight``, without sorting again.
@@ -350,9 +398,12 @@ class StumpSearch:
         right = np.empty((d, K), dtype=np.uint8)
         if K == 1:
             g, t, r, m = gain[:, 0], thr[:, 0], right[:, 0], nan_mass[:, 0]
+            col = np.ascontiguousarray(v[:, 0])
+            rebuild, scale, changed, delta = self._hist_changes(col)
             _split_search.halfline_hist_1(self._binned, self._rows, self._all_active,
                                           self.bin_edges, self._nonempty, self._last_bin,
-                                          v[:, 0], float(tol[0]), self.n_threads, g, t, r, m)
+                                          col, float(tol[0]), self.n_threads, g, t, r, m,
+                                          self._hist, rebuild, scale, changed, delta)
             gain, thr, right, nan_mass = g[:, None], t[:, None], r[:, None], m[:, None]
         else:
             _split_search.halfline_hist(self._binned, self._rows, self.bin_edges,
@@ -549,18 +600,13 @@ class StumpSearch:
                                         np.ascontiguousarray(thresholds),
                                         np.ascontiguousarray(mass), out)
             return out.view(bool)
-        mass = np.where(self._weighted_mask(), mass, 0.0)
+        mass = np.ascontiguousarray(mass)
         out = []
         for j, t in zip(features, thresholds):
-            right = self.goes_right(j, t, False)
-            nan = self.goes_right(j, t, True) & ~right
-            out.append(mass[right].sum() > mass[~right & ~nan].sum())
+            b = np.searchsorted(self.bin_edges[j, : self.n_bin_edges[j]], t)
+            out.append(_binning.heavier_binned(self._binned[j], int(b), mass, self._rows,
+                                               self._all_active))
         return np.array(out, dtype=bool)
-
-    def _weighted_mask(self):
-        mask = np.zeros(self.n_samples, dtype=bool)
-        mask[self.active] = True
-        return mask
 
 
 def _run_blocks(func, n, n_threads):

@@ -614,35 +614,58 @@ def halfline_hist_1(const uint8_t[:, ::1] binned, const int32_t[::1] rows, bint 
                     const double[:, ::1] edges, const uint8_t[:, ::1] nonempty,
                     const int32_t[::1] last_bin, const double[::1] v, double tol,
                     int n_threads, double[::1] gain, double[::1] thr, uint8_t[::1] right,
-                    double[::1] nan_mass):
-    """halfline_hist for a single weight column.
+                    double[::1] nan_mass, double[:, ::1] hist, bint rebuild,
+                    double scale, const int32_t[::1] changed, const double[::1] delta):
+    """halfline_hist for a single weight column, keeping the per-bin sums in ``hist``.
+
+    ``rebuild``: ``hist[j]`` becomes the per-bin sums of ``v`` over the rows (all of
+    them, or ``rows``). Otherwise ``hist`` holds the sums of an earlier query ``u``
+    and this one is ``v = scale * u`` except on the rows ``changed``, where it is
+    ``scale * u + delta``: the sums are scaled and only those rows are added. A
+    boosting round reweights its misclassified rows by one factor and the others by
+    another, so after the first round only the smaller of the two groups is read
+    (the binned rows are the cost of a round).
 
     Two interleaved histograms (even and odd rows) halve the stalls of consecutive rows
     falling into the same bin.
     """
     cdef intp d = binned.shape[0], n = binned.shape[1], n_act = rows.shape[0]
+    cdef intp n_ch = changed.shape[0]
     cdef intp j, q, b, last
     cdef const uint8_t* col
     cdef double* H
+    cdef double* H2
     cdef double l, tt
     cdef _Best1 bst
     with nogil, parallel(num_threads=n_threads):
-        H = <double*> malloc(512 * sizeof(double))
+        H2 = <double*> malloc(256 * sizeof(double))
         for j in prange(d, schedule="dynamic"):
             col = &binned[j, 0]
-            for q in range(512):
-                H[q] = 0.0
-            if all_rows:
-                for q in range(0, n - 1, 2):
-                    H[col[q]] += v[q]
-                    H[256 + col[q + 1]] += v[q + 1]
-                if n % 2:
-                    H[col[n - 1]] += v[n - 1]
+            H = &hist[j, 0]
+            for q in range(256):
+                H2[q] = 0.0
+            if rebuild:
+                for q in range(256):
+                    H[q] = 0.0
+                if all_rows:
+                    for q in range(0, n - 1, 2):
+                        H[col[q]] += v[q]
+                        H2[col[q + 1]] += v[q + 1]
+                    if n % 2:
+                        H[col[n - 1]] += v[n - 1]
+                else:
+                    for q in range(n_act):
+                        H[col[rows[q]]] += v[rows[q]]
             else:
-                for q in range(n_act):
-                    H[col[rows[q]]] += v[rows[q]]
+                for q in range(256):
+                    H[q] = H[q] * scale
+                for q in range(0, n_ch - 1, 2):
+                    H[col[changed[q]]] += delta[q]
+                    H2[col[changed[q + 1]]] += delta[q + 1]
+                if n_ch % 2:
+                    H[col[changed[n_ch - 1]]] += delta[n_ch - 1]
             for b in range(256):
-                H[b] += H[256 + b]
+                H[b] += H2[b]
             last = last_bin[j]
             tt = 0.0
             for b in range(last + 1):
@@ -662,7 +685,7 @@ def halfline_hist_1(const uint8_t[:, ::1] binned, const int32_t[::1] rows, bint 
                 gain[j] = bst.gain + (H[255] if H[255] > 0 else 0.0)
                 thr[j] = edges[j, bst.pos]
                 right[j] = bst.right
-        free(H)
+        free(H2)
 
 
 cdef inline void _histogram(const uint8_t[:, ::1] binned, const int32_t[::1] rows,
