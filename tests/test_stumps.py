@@ -654,3 +654,33 @@ def test_heavier_side_of_a_binned_feature_against_masks(all_weighted):
             ok = (sw > 0) & ~np.isnan(col)
             want = mass[ok & (col > thr)].sum() > mass[ok & (col <= thr)].sum()
             assert s.heavier_side([j], [thr], mass)[0] == want
+
+
+@pytest.mark.parametrize("max_bins", [2, 3, 16, 255])
+def test_edges_and_codes_from_one_argsort_equal_sort_then_search(max_bins):
+    # the fast path of a fully weighted histogram search against the plain one:
+    # _bin_edges of the sorted column and the branch-free binary search per value
+    from skboostrange._stumps import _presort
+    from skboostrange._stumps._search import _bin_edges
+
+    rng = np.random.default_rng(max_bins)
+    for trial in range(60):
+        m, n = int(rng.integers(1, 4)), int(rng.integers(1, 3000))
+        X = rng.normal(size=(m, n)) * 10.0 ** int(rng.integers(-30, 30))
+        X = [X, X.round(1), (3 * X).round(0)][trial % 3]
+        X[rng.random(X.shape) < 0.1 * (trial % 2)] = np.nan
+        if trial % 5 == 0:
+            X[rng.random(X.shape) < 0.2] = -0.0
+        if trial % 7 == 0:
+            X[:] = 1.0
+        edges, n_edges = np.empty((m, 255)), np.empty(m, dtype=np.int32)
+        codes = np.empty((m, n), dtype=np.uint8)
+        _presort.bin_sorted_rows(X, max_bins, edges, n_edges, codes)
+        want_edges, want_n = np.full((m, 255), np.inf), np.zeros(m, dtype=np.int32)
+        for j in range(m):
+            col = np.sort(X[j])
+            e = _bin_edges(col[: np.searchsorted(col, np.inf, side="right")], max_bins)
+            want_edges[j, : e.size], want_n[j] = e, e.size
+        np.testing.assert_array_equal(n_edges, want_n)
+        np.testing.assert_array_equal(edges, want_edges)
+        np.testing.assert_array_equal(codes, _binning.bin_columns(X, want_edges, want_n, 1))
