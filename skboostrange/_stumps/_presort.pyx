@@ -5,16 +5,21 @@
 
 from cython.parallel cimport prange
 from libc.math cimport INFINITY, NAN, ceil, floor, isnan
-from libc.stdint cimport int8_t, int32_t, uint8_t, uint64_t
+from libc.stdint cimport int8_t, int32_t, uint8_t, uint16_t, uint64_t
 from libc.stdlib cimport free, malloc
 from libc.string cimport memcpy, memset
 
 ctypedef Py_ssize_t intp
 
 
+ctypedef fused order4_t:
+    int32_t
+    uint16_t
+
+
 def interleave_presort(const int32_t[:, ::1] order, const uint8_t[:, ::1] boundary,
                        const int32_t[:, ::1] group_features, int n_threads,
-                       int32_t[:, :, ::1] order4, int8_t[:, :, ::1] bd4):
+                       order4_t[:, :, ::1] order4, int8_t[:, :, ::1] bd4):
     """The presorted order of groups of four features side by side, for AVX2 passes.
 
     ``order4[g, p, q] = order[group_features[g, q], p]`` and ``bd4[g, p, q]`` is -1
@@ -26,7 +31,7 @@ def interleave_presort(const int32_t[:, ::1] order, const uint8_t[:, ::1] bounda
         for q in range(4):
             j = group_features[g, q]
             for p in range(n):
-                order4[g, p, q] = order[j, p]
+                order4[g, p, q] = <order4_t> order[j, p]
                 bd4[g, p, q] = -1 if boundary[j, p] else 0
 
 

@@ -195,7 +195,8 @@ class StumpSearch:
         Features are grouped by valid count, since a group runs one loop, and within
         a count by their number of ties, so that the groups of features without ties
         skip the boundary masks at every step; a short last group repeats its first
-        feature. Costs a second copy of the order (int32) and of the boundaries.
+        feature. Costs a second copy of the order (16-bit row numbers up to 65,536
+        rows, else 32-bit) and of the boundaries.
         """
         if self._groups is None:
             nv = self._n_valid
@@ -211,7 +212,10 @@ class StumpSearch:
                     counts.append(k)
             group_features = np.array(groups, dtype=np.int32).reshape(-1, 4)
             n = self._order.shape[1]
-            order4 = np.empty((len(groups), n, 4), dtype=np.int32)
+            # row numbers fit 16 bits below 65,537 rows: the pass then reads 8 bytes of
+            # order a step instead of 16
+            index = np.uint16 if self.n_samples <= 65536 else np.int32
+            order4 = np.empty((len(groups), n, 4), dtype=index)
             bd4 = np.empty((len(groups), n, 4), dtype=np.int8)
             _presort.interleave_presort(self._order, self._boundary, group_features,
                                         self.n_threads, order4, bd4)

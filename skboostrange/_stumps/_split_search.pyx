@@ -11,7 +11,7 @@
 
 from cython.parallel cimport parallel, prange
 from libc.math cimport INFINITY, NAN, fabs, isfinite
-from libc.stdint cimport int8_t, int32_t, uint8_t
+from libc.stdint cimport int8_t, int32_t, uint8_t, uint16_t
 from libc.stdlib cimport free, malloc
 
 ctypedef Py_ssize_t intp
@@ -223,33 +223,44 @@ cdef extern from *:
        are the same bit for bit. A step whose four positions are all boundaries (every
        step of a feature without ties) skips the masks; grouping features of similar tie
        counts keeps that branch predictable. */
-    __attribute__((target("avx2")))
-    static void skb_gains_1x4_avx2(const int32_t* o4, const int8_t* b4, ptrdiff_t nv,
-                                   const double* pv, double* lo, double* hi) {
-        const __m256d pinf = _mm256_set1_pd(INFINITY), ninf = _mm256_set1_pd(-INFINITY);
-        __m256d l = _mm256_setzero_pd(), mn = pinf, mx = ninf;
-        for (ptrdiff_t p = 0; p < nv - 1; p++) {
-            const __m128i idx = _mm_loadu_si128((const __m128i*)(o4 + 4 * p));
-            l = _mm256_add_pd(l, _mm256_i32gather_pd(pv, idx, 8));
-            int32_t bb;
-            memcpy(&bb, b4 + 4 * p, 4);
-            if (bb == -1) {
-                mn = _mm256_min_pd(l, mn);
-                mx = _mm256_max_pd(l, mx);
-            } else {
-                const __m256d m = _mm256_castsi256_pd(
-                    _mm256_cvtepi8_epi64(_mm_cvtsi32_si128(bb)));
-                mn = _mm256_min_pd(_mm256_blendv_pd(pinf, l, m), mn);
-                mx = _mm256_max_pd(_mm256_blendv_pd(ninf, l, m), mx);
-            }
-        }
-        _mm256_storeu_pd(lo, mn);
-        _mm256_storeu_pd(hi, mx);
+    #define SKB_LOAD_I32(P) _mm_loadu_si128((const __m128i*)(P))
+    #define SKB_LOAD_U16(P) _mm_cvtepu16_epi32(_mm_loadl_epi64((const __m128i*)(P)))
+    /* the same pass for indices of 32 and of 16 bits (rows < 65,536: the order of a
+       group then takes 8 bytes a step instead of 16, and the pass reads 40 % less) */
+    #define SKB_DEFINE_GAINS_1X4(NAME, T, LOAD)                                  \
+    __attribute__((target("avx2")))                                              \
+    static void NAME(const T* o4, const int8_t* b4, ptrdiff_t nv,               \
+                     const double* pv, double* lo, double* hi) {                 \
+        const __m256d pinf = _mm256_set1_pd(INFINITY);                           \
+        const __m256d ninf = _mm256_set1_pd(-INFINITY);                          \
+        __m256d l = _mm256_setzero_pd(), mn = pinf, mx = ninf;                   \
+        for (ptrdiff_t p = 0; p < nv - 1; p++) {                                 \
+            const __m128i idx = LOAD(o4 + 4 * p);                                \
+            l = _mm256_add_pd(l, _mm256_i32gather_pd(pv, idx, 8));               \
+            int32_t bb;                                                          \
+            memcpy(&bb, b4 + 4 * p, 4);                                          \
+            if (bb == -1) {                                                      \
+                mn = _mm256_min_pd(l, mn);                                       \
+                mx = _mm256_max_pd(l, mx);                                       \
+            } else {                                                             \
+                const __m256d m = _mm256_castsi256_pd(                           \
+                    _mm256_cvtepi8_epi64(_mm_cvtsi32_si128(bb)));                \
+                mn = _mm256_min_pd(_mm256_blendv_pd(pinf, l, m), mn);            \
+                mx = _mm256_max_pd(_mm256_blendv_pd(ninf, l, m), mx);            \
+            }                                                                    \
+        }                                                                        \
+        _mm256_storeu_pd(lo, mn);                                                \
+        _mm256_storeu_pd(hi, mx);                                                \
     }
+    SKB_DEFINE_GAINS_1X4(skb_gains_1x4_avx2, int32_t, SKB_LOAD_I32)
+    SKB_DEFINE_GAINS_1X4(skb_gains_1x4_u16_avx2, uint16_t, SKB_LOAD_U16)
     #else
     static int skb_have_avx2(void) { return 0; }
     static void skb_gains_1x4_avx2(const int32_t* o4, const int8_t* b4, ptrdiff_t nv,
                                    const double* pv, double* lo, double* hi) {}
+    static void skb_gains_1x4_u16_avx2(const uint16_t* o4, const int8_t* b4,
+                                       ptrdiff_t nv, const double* pv, double* lo,
+                                       double* hi) {}
     static void skb_gains_4x4_avx2(const int32_t* const* o, const uint8_t* const* bd,
                                    ptrdiff_t nv, const double* pv, double* lo, double* hi) {}
     static void skb_gains_4x1_avx2(const int32_t* const* o, const uint8_t* const* bd,
@@ -284,6 +295,8 @@ cdef extern from *:
                             const double* pv, double* lo, double* hi) noexcept nogil
     void skb_gains_1x4_avx2(const int32_t* o4, const int8_t* b4, intp nv,
                             const double* pv, double* lo, double* hi) noexcept nogil
+    void skb_gains_1x4_u16_avx2(const uint16_t* o4, const int8_t* b4, intp nv,
+                                const double* pv, double* lo, double* hi) noexcept nogil
 
 
 #: whether the four-column pass can run in AVX2 (decided once, at import)
@@ -360,7 +373,12 @@ cdef void _gains_4_pass(const int32_t[:, ::1] order, const uint8_t[:, ::1] bound
             _gains_4_group(order, boundary, n_valid, pv, 4 * g, low, high, nan_mass)
 
 
-cdef void _gains_1_grouped_one(const int32_t[:, :, ::1] order4,
+ctypedef fused order4_t:
+    int32_t
+    uint16_t
+
+
+cdef void _gains_1_grouped_one(const order4_t[:, :, ::1] order4,
                                const int8_t[:, :, ::1] bd4,
                                const int32_t[:, ::1] group_features,
                                const int32_t[::1] group_nv, const int32_t[:, ::1] order,
@@ -370,14 +388,17 @@ cdef void _gains_1_grouped_one(const int32_t[:, :, ::1] order4,
     cdef double lo[4]
     cdef double hi[4]
     cdef intp q, j, nv = group_nv[g], n_act = order.shape[1]
-    skb_gains_1x4_avx2(&order4[g, 0, 0], &bd4[g, 0, 0], nv, pv, lo, hi)
+    if order4_t is uint16_t:
+        skb_gains_1x4_u16_avx2(&order4[g, 0, 0], &bd4[g, 0, 0], nv, pv, lo, hi)
+    else:
+        skb_gains_1x4_avx2(&order4[g, 0, 0], &bd4[g, 0, 0], nv, pv, lo, hi)
     for q in range(4):
         j = group_features[g, q]
         _gains_out(j, _nan_mass(&order[j, 0], nv, n_act, pv), lo[q], hi[q], total,
                    gain_right, gain_left, nan_mass)
 
 
-def halfline_gains_1_grouped(const int32_t[:, :, ::1] order4, const int8_t[:, :, ::1] bd4,
+def halfline_gains_1_grouped(const order4_t[:, :, ::1] order4, const int8_t[:, :, ::1] bd4,
                              const int32_t[:, ::1] group_features,
                              const int32_t[::1] group_nv, const int32_t[:, ::1] order,
                              const double[::1] v, double total, int n_threads,
