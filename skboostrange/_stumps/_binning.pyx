@@ -96,29 +96,19 @@ def heavier_binned(const uint8_t[::1] codes, intp b, const double[::1] mass,
     NaN (bin 255) counts on neither side; only ``rows`` count unless ``all_rows``.
     One pass over the binned column, where masking copies of it cost five.
     """
-    cdef intp n = codes.shape[0], q, i
+    cdef intp n = codes.shape[0] if all_rows else rows.shape[0], q, i
     cdef double above = 0.0, below = 0.0
     cdef uint8_t c
     with nogil:
-        if all_rows:
-            for i in range(n):
-                c = codes[i]
-                if c == 255:
-                    continue
-                if c > b:
-                    above += mass[i]
-                else:
-                    below += mass[i]
-        else:
-            for q in range(rows.shape[0]):
-                i = rows[q]
-                c = codes[i]
-                if c == 255:
-                    continue
-                if c > b:
-                    above += mass[i]
-                else:
-                    below += mass[i]
+        for q in range(n):
+            i = q if all_rows else rows[q]
+            c = codes[i]
+            if c == 255:
+                continue
+            if c > b:
+                above += mass[i]
+            else:
+                below += mass[i]
     return above > below
 
 

@@ -157,32 +157,69 @@ cdef int _radix_sort(uint64_t* key, int32_t* idx, intp n, uint64_t* key2, int32_
     return src
 
 
+cdef struct _Radix:
+    # the buffers of radix sorts of rows of n values: keys and row numbers, twice
+    intp n
+    uint64_t* key
+    int32_t* idx
+    intp* counts
+
+
+cdef int _radix_open(_Radix* r, intp n) noexcept nogil:
+    r.n = n
+    r.key = <uint64_t*> malloc(2 * (n + 1) * sizeof(uint64_t))
+    r.idx = <int32_t*> malloc(2 * (n + 1) * sizeof(int32_t))
+    r.counts = <intp*> malloc(_RADIX_PASSES * _RADIX_SIZE * sizeof(intp))
+    if r.key == NULL or r.idx == NULL or r.counts == NULL:
+        _radix_close(r)
+        return -1
+    return 0
+
+
+cdef void _radix_close(_Radix* r) noexcept nogil:
+    free(r.key)
+    free(r.idx)
+    free(r.counts)
+    r.key, r.idx, r.counts = NULL, NULL, NULL
+
+
+cdef void _argsort_row(_Radix* r, const double* x, uint64_t** keys,
+                       int32_t** order) noexcept nogil:
+    # a stable argsort of x[:n], NaN last: the sorted keys and the positions in x
+    cdef intp i, n = r.n
+    for i in range(n):
+        r.key[i] = _key_of(x[i])
+        r.idx[i] = <int32_t> i
+    if _radix_sort(r.key, r.idx, n, r.key + n, r.idx + n, r.counts, True):
+        keys[0], order[0] = r.key + n, r.idx + n
+    else:
+        keys[0], order[0] = r.key, r.idx
+
+
+cdef int _open_or_raise(_Radix* r, intp n) except -1 nogil:
+    if _radix_open(r, n) < 0:
+        with gil:
+            raise MemoryError()
+    return 0
+
+
 def sort_rows(double[:, ::1] X):
     """Sort every row of ``X`` in place, NaN last (as ``X.sort(axis=1)``)."""
     cdef intp m = X.shape[0], n = X.shape[1], j, i
-    cdef uint64_t* key
-    cdef uint64_t* key2
+    cdef _Radix r
     cdef uint64_t* res
-    cdef intp* counts
     if n == 0 or m == 0:
         return
     with nogil:
-        key = <uint64_t*> malloc(2 * n * sizeof(uint64_t))
-        counts = <intp*> malloc(_RADIX_PASSES * _RADIX_SIZE * sizeof(intp))
-        if key == NULL or counts == NULL:
-            free(key)
-            free(counts)
-            with gil:
-                raise MemoryError()
-        key2 = key + n
+        _open_or_raise(&r, n)
         for j in range(m):
             for i in range(n):
-                key[i] = _key_of(X[j, i])
-            res = key2 if _radix_sort(key, NULL, n, key2, NULL, counts, False) else key
+                r.key[i] = _key_of(X[j, i])
+            res = (r.key + n if _radix_sort(r.key, NULL, n, r.key + n, NULL, r.counts,
+                                            False) else r.key)
             for i in range(n):
                 X[j, i] = _double_of(res[i])
-        free(key)
-        free(counts)
+        _radix_close(&r)
 
 
 def presort_rows(const double[:, ::1] Xt, const int32_t[::1] rows, bint remap,
@@ -190,37 +227,17 @@ def presort_rows(const double[:, ::1] Xt, const int32_t[::1] rows, bint remap,
     """Per row of ``Xt``, one after another (no threads: the callers run blocks of rows
     in threads): the sorted values ``xs``, the row indices in that order (``rows[i]``
     for column ``i`` when ``remap``, else ``i``) and ``boundary``, 1 where sorted
-    values p and p + 1 differ."""
+    values p and p + 1 differ. Values that tie keep the order of their columns."""
     cdef intp m = Xt.shape[0], n = Xt.shape[1], j, i, p
-    cdef uint64_t* key
-    cdef uint64_t* key2
+    cdef _Radix r
     cdef uint64_t* rk
-    cdef int32_t* idx
-    cdef int32_t* idx2
     cdef int32_t* ri
-    cdef intp* counts
     if n == 0 or m == 0:
         return
     with nogil:
-        key = <uint64_t*> malloc(2 * n * sizeof(uint64_t))
-        idx = <int32_t*> malloc(2 * n * sizeof(int32_t))
-        counts = <intp*> malloc(_RADIX_PASSES * _RADIX_SIZE * sizeof(intp))
-        if key == NULL or idx == NULL or counts == NULL:
-            free(key)
-            free(idx)
-            free(counts)
-            with gil:
-                raise MemoryError()
-        key2 = key + n
-        idx2 = idx + n
+        _open_or_raise(&r, n)
         for j in range(m):
-            for i in range(n):
-                key[i] = _key_of(Xt[j, i])
-                idx[i] = <int32_t> i
-            if _radix_sort(key, idx, n, key2, idx2, counts, True):
-                rk, ri = key2, idx2
-            else:
-                rk, ri = key, idx
+            _argsort_row(&r, &Xt[j, 0], &rk, &ri)
             for p in range(n):
                 i = ri[p]
                 xs[j, p] = Xt[j, i]
@@ -228,9 +245,7 @@ def presort_rows(const double[:, ::1] Xt, const int32_t[::1] rows, bint remap,
             for p in range(n - 1):
                 boundary[j, p] = xs[j, p] != xs[j, p + 1]
             boundary[j, n - 1] = 0
-        free(key)
-        free(idx)
-        free(counts)
+        _radix_close(&r)
 
 
 def bin_sorted_rows(const double[:, ::1] Xt, intp max_bins, double[:, ::1] edges,
@@ -248,15 +263,11 @@ def bin_sorted_rows(const double[:, ::1] Xt, intp max_bins, double[:, ::1] edges
     cdef intp m = Xt.shape[0], n = Xt.shape[1], j, i, p, k, nv, n_dist, ne, e_ptr
     cdef intp lo, hi
     cdef double a, b, mid, e, step, pos, top
-    cdef uint64_t* key
-    cdef uint64_t* key2
+    cdef _Radix r
     cdef uint64_t* rk
-    cdef int32_t* idx
-    cdef int32_t* idx2
     cdef int32_t* ri
     cdef double* xs
-    cdef double* ev
-    cdef intp* counts
+    cdef double ev[256]
     if max_bins < 2 or max_bins > 255:
         raise ValueError(f"max_bins must be in [2, 255]; got {max_bins}.")
     if edges.shape[0] != m or edges.shape[1] != 255 or codes.shape[0] != m \
@@ -265,30 +276,15 @@ def bin_sorted_rows(const double[:, ::1] Xt, intp max_bins, double[:, ::1] edges
     if m == 0:
         return
     with nogil:
-        key = <uint64_t*> malloc(2 * (n + 1) * sizeof(uint64_t))
-        idx = <int32_t*> malloc(2 * (n + 1) * sizeof(int32_t))
+        _open_or_raise(&r, n)
         xs = <double*> malloc((n + 1) * sizeof(double))
-        ev = <double*> malloc(256 * sizeof(double))
-        counts = <intp*> malloc(_RADIX_PASSES * _RADIX_SIZE * sizeof(intp))
-        if key == NULL or idx == NULL or xs == NULL or ev == NULL or counts == NULL:
-            free(key)
-            free(idx)
-            free(xs)
-            free(ev)
-            free(counts)
+        if xs == NULL:
+            _radix_close(&r)
             with gil:
                 raise MemoryError()
-        key2 = key + n
-        idx2 = idx + n
         step = 1.0 / <double> max_bins  # numpy's linspace(0, 1, max_bins + 1) steps
         for j in range(m):
-            for i in range(n):
-                key[i] = _key_of(Xt[j, i])
-                idx[i] = <int32_t> i
-            if _radix_sort(key, idx, n, key2, idx2, counts, True):
-                rk, ri = key2, idx2
-            else:
-                rk, ri = key, idx
+            _argsort_row(&r, &Xt[j, 0], &rk, &ri)
             nv = 0
             for p in range(n):
                 xs[p] = Xt[j, ri[p]]
@@ -334,8 +330,5 @@ def bin_sorted_rows(const double[:, ::1] Xt, intp max_bins, double[:, ::1] edges
                 codes[j, ri[p]] = <uint8_t> e_ptr
             for p in range(nv, n):
                 codes[j, ri[p]] = 255
-        free(key)
-        free(idx)
         free(xs)
-        free(ev)
-        free(counts)
+        _radix_close(&r)
