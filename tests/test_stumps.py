@@ -606,7 +606,7 @@ def test_histogram_queries_after_a_reweighting_equal_fresh_ones():
     for t in range(3 * search_module._HIST_REFRESH):
         v = w * yy
         got = kept.halfline(v)
-        reused += kept._hist_age > 0
+        reused += kept._hist_age.get("halfline", 0) > 0
         want = StumpSearch(X, sw, splitter="hist", max_bins=64).halfline(v)
         np.testing.assert_allclose(got.gain, want.gain, rtol=1e-12, atol=1e-15)
         np.testing.assert_allclose(got.nan_mass, want.nan_mass, rtol=1e-12, atol=1e-15)
@@ -684,3 +684,37 @@ def test_edges_and_codes_from_one_argsort_equal_sort_then_search(max_bins):
         np.testing.assert_array_equal(n_edges, want_n)
         np.testing.assert_array_equal(edges, want_edges)
         np.testing.assert_array_equal(codes, _binning.bin_columns(X, want_edges, want_n, 1))
+
+
+@pytest.mark.parametrize("algorithm", ["real", "gentle"])
+def test_confidence_boosting_with_kept_histograms_fits_the_same_stumps(algorithm,
+                                                                       monkeypatch):
+    # a Real or Gentle round multiplies each row by one of four factors (leaf and
+    # class): the class sums per bin are kept, scaled, and the other leaf's rows added
+    import skboostrange._stumps._search as search_module
+    from skboostrange import StumpAdaBoost
+
+    rng = np.random.default_rng(9)
+    X = rng.normal(size=(3000, 10)).round(2)
+    X[rng.random(X.shape) < 0.03] = np.nan
+    y = (X[:, 0] - np.nan_to_num(X[:, 3]) ** 2 > rng.normal(size=3000) - 1).astype(int)
+    sw = rng.random(3000) * (rng.random(3000) > 0.1)
+    reused = []
+    original = search_module.StumpSearch._kept_sums
+
+    def spy(self, kind, V):
+        out = original(self, kind, V)
+        reused.append(not out[0])
+        return out
+
+    monkeypatch.setattr(search_module.StumpSearch, "_kept_sums", spy)
+    kept = StumpAdaBoost(n_estimators=60, algorithm=algorithm, splitter="hist").fit(
+        X, y, sample_weight=sw)
+    assert np.mean(reused) > 0.8
+    monkeypatch.setattr(search_module, "_HIST_REFRESH", 0)  # rebuild at every round
+    fresh = StumpAdaBoost(n_estimators=60, algorithm=algorithm, splitter="hist").fit(
+        X, y, sample_weight=sw)
+    np.testing.assert_array_equal(kept.stump_features_, fresh.stump_features_)
+    np.testing.assert_array_equal(kept.stump_thresholds_, fresh.stump_thresholds_)
+    np.testing.assert_array_equal(kept.stump_missing_right_, fresh.stump_missing_right_)
+    np.testing.assert_allclose(kept.stump_outputs_, fresh.stump_outputs_, rtol=1e-12)

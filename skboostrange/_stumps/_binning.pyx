@@ -121,55 +121,98 @@ cdef inline bint _same_ratio(double b, double a, double s, double rtol) noexcept
     return fabs(r - s) <= rtol * fabs(s)
 
 
-def scaled_rows(const double[::1] prev, const double[::1] v, const int32_t[::1] rows,
-                bint all_rows, double rtol, double min_share):
-    """How far ``v`` is one factor times ``prev`` on the weighted rows.
-
-    The factor is the ratio ``v / prev`` of the first weighted row, or, if fewer than
-    ``min_share`` of the rows share that one, of the first row that does not. Returns
-    ``None`` when neither factor covers ``min_share`` of the rows, else ``(factor,
-    changed, delta)``: the rows where ``v`` is not the factor times ``prev`` (within
-    ``rtol`` of the factor) and ``v - factor * prev`` there.
-    """
-    cdef intp n_act = v.shape[0] if all_rows else rows.shape[0]
-    cdef intp q, i, count, n_ch, attempt
-    cdef double s = 0.0, a, b
+cdef bint _common_factor(const double* prev, const double* v, intp stride, intp n_act,
+                         const int32_t* rows, bint all_rows, double rtol,
+                         double min_share, double* factor) noexcept nogil:
+    # The factor s with v[i] == s prev[i] on at least min_share of the rows where
+    # either is nonzero (element i at [i * stride]): the ratio of the first such row,
+    # else of the first row without it. False when neither covers min_share.
+    cdef intp q, i, count, relevant, attempt
+    cdef double s = 1.0, a, b
     cdef bint found
-    if n_act == 0:
-        return None
     for attempt in range(2):
         found = False
-        with nogil:
+        for q in range(n_act):
+            i = (q if all_rows else rows[q]) * stride
+            a = prev[i]
+            b = v[i]
+            if a != 0.0 and (attempt == 0 or not _same_ratio(b, a, s, rtol)):
+                s = b / a
+                found = True
+                break
+        if not found:
+            # every weighted row is 0 in prev: a common factor only if v is 0 there too
             for q in range(n_act):
-                i = q if all_rows else rows[q]
-                a = prev[i]
-                b = v[i]
-                if a != 0.0 and (attempt == 0 or not _same_ratio(b, a, s, rtol)):
-                    s = b / a
-                    found = True
-                    break
-        if not found or not isfinite(s):
-            return None
+                i = (q if all_rows else rows[q]) * stride
+                if v[i] != 0.0:
+                    return False
+            factor[0] = 1.0
+            return True
+        if not isfinite(s):
+            return False
         count = 0
-        with nogil:
+        relevant = 0
+        for q in range(n_act):
+            i = (q if all_rows else rows[q]) * stride
+            if prev[i] != 0.0 or v[i] != 0.0:
+                relevant += 1
+                count += _same_ratio(v[i], prev[i], s, rtol)
+        if count >= min_share * relevant:
+            factor[0] = s
+            return True
+    return False
+
+
+def scaled_rows(const double[:, ::1] prev, const double[:, ::1] v, const int32_t[::1] rows,
+                bint all_rows, double rtol, double min_share):
+    """How far each column of ``v`` (n, K) is one factor times that of ``prev``.
+
+    Per column, the factor is the ratio ``v / prev`` of the first weighted row where
+    ``prev`` is nonzero, or, if fewer than ``min_share`` of the rows where either is
+    nonzero share that one, of the first row that does not. Returns ``None`` when in
+    some column neither factor covers ``min_share`` of those rows, else ``(factors,
+    changed, delta)``: the weighted rows where some column of ``v`` is not its factor
+    times ``prev`` (within ``rtol`` of the factor), and ``v - factors * prev`` there.
+    """
+    cdef intp n_act = v.shape[0] if all_rows else rows.shape[0], K = v.shape[1]
+    cdef intp q, i, k, n_ch
+    cdef bint ok = True, same
+    factors_arr = np.ones(K)
+    cdef double[::1] factors = factors_arr
+    if prev.shape[0] != v.shape[0] or prev.shape[1] != K:
+        raise ValueError("scaled_rows: prev and v differ in shape.")
+    if n_act == 0:
+        return None
+    with nogil:
+        for k in range(K):
+            if not _common_factor(&prev[0, k], &v[0, k], K, n_act, &rows[0] if not all_rows
+                                  else NULL, all_rows, rtol, min_share, &factors[k]):
+                ok = False
+                break
+        n_ch = 0
+        if ok:
             for q in range(n_act):
                 i = q if all_rows else rows[q]
-                count += _same_ratio(v[i], prev[i], s, rtol)
-        if count >= min_share * n_act:
-            break
-    else:
+                for k in range(K):
+                    if not _same_ratio(v[i, k], prev[i, k], factors[k], rtol):
+                        n_ch += 1
+                        break
+    if not ok:
         return None
-    n_ch = n_act - count
     changed_arr = np.empty(n_ch, dtype=np.int32)
-    delta_arr = np.empty(n_ch)
+    delta_arr = np.empty((n_ch, K))
     cdef int32_t[::1] changed = changed_arr
-    cdef double[::1] delta = delta_arr
+    cdef double[:, ::1] delta = delta_arr
     with nogil:
         n_ch = 0
         for q in range(n_act):
             i = q if all_rows else rows[q]
-            if not _same_ratio(v[i], prev[i], s, rtol):
+            same = True
+            for k in range(K):
+                same = same and _same_ratio(v[i, k], prev[i, k], factors[k], rtol)
+            if not same:
                 changed[n_ch] = <int32_t> i
-                delta[n_ch] = v[i] - s * prev[i]
+                for k in range(K):
+                    delta[n_ch, k] = v[i, k] - factors[k] * prev[i, k]
                 n_ch += 1
-    return s, changed_arr, delta_arr
+    return factors_arr, changed_arr, delta_arr

@@ -336,14 +336,20 @@ def confidence_hist(const uint8_t[:, ::1] binned, const int32_t[::1] rows, bint 
                     const double[:, ::1] edges, const uint8_t[:, ::1] nonempty,
                     const int32_t[::1] last_bin, const double[:, ::1] w2, bint gentle,
                     double tol, int n_threads, double[::1] loss, double[::1] thr,
-                    uint8_t[::1] nan_right, double[:, ::1] sums):
+                    uint8_t[::1] nan_right, double[:, ::1] sums, double[:, ::1] hist,
+                    bint rebuild, double scale_pos, double scale_neg,
+                    const int32_t[::1] changed, const double[:, ::1] delta):
     """confidence_exact over the bins: thresholds are bin edges, bin 255 holds NaN.
 
-    The per-bin class weights are summed in row order (as ``np.bincount`` does), the
-    positions are the nonempty bins below the feature's last one.
+    ``hist[j]`` keeps feature j's per-bin class weights (``hist[j, 2 b]`` W+ and
+    ``hist[j, 2 b + 1]`` W- of bin b) between queries. ``rebuild``: they are summed
+    afresh over the rows in row order (as ``np.bincount`` does). Otherwise they are
+    those of an earlier query whose weights times ``scale_pos`` and ``scale_neg`` are
+    this one's except on the rows ``changed``, where ``delta`` (one column per class)
+    is added. The positions are the nonempty bins below the feature's last one.
     """
     cdef intp d = binned.shape[0], n = binned.shape[1], n_act = rows.shape[0]
-    cdef intp j, q, b, last, pos, nrow
+    cdef intp j, q, b, last, pos, nrow, n_ch = changed.shape[0]
     cdef int32_t i
     cdef const uint8_t* col
     cdef const double* pw = &w2[0, 0]
@@ -353,23 +359,32 @@ def confidence_hist(const uint8_t[:, ::1] binned, const int32_t[::1] rows, bint 
     cdef bint has_nan
     nrow = n if all_rows else n_act
     with nogil, parallel(num_threads=n_threads):
-        H = <double*> malloc((512 + 256) * sizeof(double))
-        buf = H + 512
+        buf = <double*> malloc(256 * sizeof(double))
         for j in prange(d, schedule="dynamic"):
             col = &binned[j, 0]
-            for q in range(512):
-                H[q] = 0.0
-            if all_rows:
-                for q in range(n):
-                    b = 2 * col[q]
-                    H[b] += pw[2 * q]
-                    H[b + 1] += pw[2 * q + 1]
+            H = &hist[j, 0]
+            if rebuild:
+                for q in range(512):
+                    H[q] = 0.0
+                if all_rows:
+                    for q in range(n):
+                        b = 2 * col[q]
+                        H[b] += pw[2 * q]
+                        H[b + 1] += pw[2 * q + 1]
+                else:
+                    for q in range(n_act):
+                        i = rows[q]
+                        b = 2 * col[i]
+                        H[b] += pw[2 * i]
+                        H[b + 1] += pw[2 * i + 1]
             else:
-                for q in range(n_act):
-                    i = rows[q]
-                    b = 2 * col[i]
-                    H[b] += pw[2 * i]
-                    H[b + 1] += pw[2 * i + 1]
+                for q in range(256):
+                    H[2 * q] = H[2 * q] * scale_pos
+                    H[2 * q + 1] = H[2 * q + 1] * scale_neg
+                for q in range(n_ch):
+                    b = 2 * col[changed[q]]
+                    H[b] += delta[q, 0]
+                    H[b + 1] += delta[q, 1]
             # H[2 b] holds W+ and H[2 b + 1] W- of bin b
             vp = 0.0
             vn = 0.0
@@ -411,4 +426,4 @@ def confidence_hist(const uint8_t[:, ::1] binned, const int32_t[::1] rows, bint 
                 _store(j, best, edges[j, pos],
                        _nan_right(lp, ln, vp, vn, np_, nn, gentle) if has_nan else 0,
                        lp, ln, vp, vn, np_, nn, loss, thr, nan_right, sums)
-        free(H)
+        free(buf)

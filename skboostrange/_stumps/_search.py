@@ -271,8 +271,9 @@ class StumpSearch:
         # per-bin sums of the last single-column query, updated by the next one
         # (see _hist_changes)
         self._hist = np.zeros((d, 256))
-        self._hist_prev = None
-        self._hist_age = 0
+        self._conf_hist = np.zeros((d, 512))
+        self._hist_prev = {}  # the last query of each kind
+        self._hist_age = {}   # queries since each kind's sums were built afresh
 
     def _hist_changes(self, v):
         """How the single-column histogram query ``v`` differs from the last one.
@@ -288,17 +289,26 @@ class StumpSearch:
         afresh, far inside the ``rtol`` (1e-10) within which the search treats gains
         as ties: the same splits, unless two gains differ by that tolerance to 1e-14.
         """
-        prev, self._hist_prev = self._hist_prev, v.copy()
-        none = np.empty(0, dtype=np.int32), np.empty(0)
-        if prev is None or self._hist_age >= _HIST_REFRESH:
-            self._hist_age = 0
-            return True, 1.0, *none
-        found = _binning.scaled_rows(prev, v, self._rows, self._all_active, _SAME_RATIO,
-                                     0.4)
+        rebuild, factors, changed, delta = self._kept_sums("halfline", v[:, None])
+        return rebuild, float(factors[0]), changed, delta[:, 0]
+
+    def _kept_sums(self, kind, V):
+        """:meth:`_hist_changes` for the ``kind`` of query (its own kept sums) with
+        ``V`` of shape (n, K): one factor per column. Returns ``(rebuild, factors,
+        changed, delta)``, ``delta`` of shape (len(changed), K)."""
+        prev = self._hist_prev.get(kind)
+        self._hist_prev[kind] = np.array(V, dtype=np.float64, order="C")
+        K = V.shape[1]
+        none = np.ones(K), np.empty(0, dtype=np.int32), np.empty((0, K))
+        age = self._hist_age.get(kind, 0)
+        found = None
+        if prev is not None and age < _HIST_REFRESH:
+            found = _binning.scaled_rows(prev, self._hist_prev[kind], self._rows,
+                                         self._all_active, _SAME_RATIO, 0.4)
         if found is None:
-            self._hist_age = 0
-            return True, 1.0, *none
-        self._hist_age += 1
+            self._hist_age[kind] = 0
+            return (True, *none)
+        self._hist_age[kind] = age + 1
         return (False, *found)
 
     def subset(self, rows, sample_weight):
@@ -562,10 +572,15 @@ class StumpSearch:
                     self._xs, self._order, self._boundary, self._n_valid, w2, gentle, tol,
                     self.n_threads, loss, thr, nan_right, sums)
         else:
+            # a round multiplies each row by one of four factors (its leaf and class):
+            # the kept per-bin sums of each class are scaled and the rows of the
+            # other leaf added (see _hist_changes)
+            rebuild, factors, changed, delta = self._kept_sums("confidence", w2)
             _confidence_search.confidence_hist(
                 self._binned, self._rows, self._all_active, self.bin_edges,
                 self._nonempty, self._last_bin, w2, gentle, tol, self.n_threads, loss, thr,
-                nan_right, sums)
+                nan_right, sums, self._conf_hist, rebuild, float(factors[0]),
+                float(factors[1]), changed, delta)
         return ConfidenceSplits(loss, thr, nan_right.astype(bool),
                                 (sums[:, 4] > 0) | (sums[:, 5] > 0), sums, tol)
 
