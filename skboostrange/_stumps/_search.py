@@ -173,10 +173,10 @@ class StumpSearch:
 
         def sort_rows(rows):
             # each thread transposes and sorts its features a few at a time (the
-            # radix sort releases the GIL): the small buffers stay in cache, where a whole
-            # transposed copy and argsort of X would be 2 x 8 bytes per entry of fresh
-            # memory. The order among equal values is irrelevant: only sums at
-            # boundaries count
+            # radix sort releases the GIL): the small buffers stay in cache, where a
+            # whole transposed copy and argsort of X would be 2 x 8 bytes per entry of
+            # fresh memory. The sort is stable: tied values keep their row order, so
+            # the running sums at boundaries are the same on every processor
             for a in range(rows.start, rows.stop, _SORT_CHUNK):
                 b = min(a + _SORT_CHUNK, rows.stop)
                 Xb = np.ascontiguousarray(Xa[:, a:b].T)
