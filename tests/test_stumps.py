@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from skboostrange._stumps import (StumpSearch, _binning, best_index, stumps_decision,
-                                  stumps_sides)
+from skboostrange._stumps import (StumpSearch, _binning, _split_search, best_index,
+                                  stumps_decision, stumps_sides)
 
 
 def _thresholds(col, active, splitter, edges=None):
@@ -718,3 +718,24 @@ def test_confidence_boosting_with_kept_histograms_fits_the_same_stumps(algorithm
     np.testing.assert_array_equal(kept.stump_thresholds_, fresh.stump_thresholds_)
     np.testing.assert_array_equal(kept.stump_missing_right_, fresh.stump_missing_right_)
     np.testing.assert_allclose(kept.stump_outputs_, fresh.stump_outputs_, rtol=1e-12)
+
+
+@pytest.mark.skipif(not _split_search.HAVE_AVX2, reason="the grouped pass needs AVX2")
+@pytest.mark.parametrize("n, index", [(65536, np.uint16), (65537, np.int32)])
+def test_grouped_pass_with_16_and_32_bit_row_numbers(n, index):
+    # row numbers fit 16 bits up to 65,536 rows; one more row takes the 32-bit layout,
+    # and both give the gains of the plain pass bit for bit
+    rng = np.random.default_rng(n)
+    X = rng.normal(size=(n, 5)).round(2)
+    X[rng.random(X.shape) < 0.01] = np.nan
+    v = rng.normal(size=n)
+    s = StumpSearch(X, np.ones(n))
+    layout = s._grouped_layout()
+    assert layout[0].dtype == index
+    total = float(v.sum())
+    want = [np.empty(5) for _ in range(3)]
+    _split_search.halfline_gains_1(s._order, s._boundary, s._n_valid, v, total, 1, *want)
+    got = [np.full(5, 7.0) for _ in range(3)]
+    _split_search.halfline_gains_1_grouped(*layout, s._order, v, total, 1, *got)
+    for a, b in zip(want, got):
+        np.testing.assert_array_equal(a, b)
