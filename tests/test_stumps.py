@@ -739,3 +739,22 @@ def test_grouped_pass_with_16_and_32_bit_row_numbers(n, index):
     _split_search.halfline_gains_1_grouped(*layout, s._order, v, total, 1, *got)
     for a, b in zip(want, got):
         np.testing.assert_array_equal(a, b)
+
+
+def test_kept_sums_take_the_factor_of_the_larger_group():
+    # the first row is in the smaller group (45 %): the factor of the other 55 % is
+    # taken, so only the 45 % are added as changed rows, whichever group row 0 is in
+    rng = np.random.default_rng(4)
+    n = 1000
+    prev = rng.random((n, 1)) + 0.1
+    small = rng.permutation(n) < 450
+    small[0] = True
+    v = prev * np.where(small, 2.5, 0.8)[:, None]
+    rows = np.arange(n, dtype=np.int32)
+    factors, changed, delta = _binning.scaled_rows(prev, v, rows, True, 1e-13, 0.4)
+    assert factors[0] == pytest.approx(0.8, rel=1e-12)
+    np.testing.assert_array_equal(changed, np.flatnonzero(small))
+    np.testing.assert_allclose(delta[:, 0], (v - 0.8 * prev)[small, 0], rtol=1e-12)
+    # neither group reaching min_share: no common factor
+    thirds = prev * rng.choice([0.5, 1.5, 3.0], size=(n, 1))
+    assert _binning.scaled_rows(prev, thirds, rows, True, 1e-13, 0.4) is None

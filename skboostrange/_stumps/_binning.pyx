@@ -121,14 +121,31 @@ cdef inline bint _same_ratio(double b, double a, double s, double rtol) noexcept
     return fabs(r - s) <= rtol * fabs(s)
 
 
+cdef intp _count_same(const double* prev, const double* v, intp stride, intp n_act,
+                      const int32_t* rows, bint all_rows, double s, double rtol,
+                      intp* relevant) noexcept nogil:
+    # the rows where either is nonzero (into relevant) and, of those, the ones with
+    # v == s prev within rtol of s
+    cdef intp q, i, count = 0
+    relevant[0] = 0
+    for q in range(n_act):
+        i = (q if all_rows else rows[q]) * stride
+        if prev[i] != 0.0 or v[i] != 0.0:
+            relevant[0] += 1
+            count += _same_ratio(v[i], prev[i], s, rtol)
+    return count
+
+
 cdef bint _common_factor(const double* prev, const double* v, intp stride, intp n_act,
                          const int32_t* rows, bint all_rows, double rtol,
                          double min_share, double* factor) noexcept nogil:
-    # The factor s with v[i] == s prev[i] on at least min_share of the rows where
-    # either is nonzero (element i at [i * stride]): the ratio of the first such row,
-    # else of the first row without it. False when neither covers min_share.
-    cdef intp q, i, count, relevant, attempt
-    cdef double s = 1.0, a, b
+    # The factor s with v[i] == s prev[i] on the most of the rows where either is
+    # nonzero (element i at [i * stride]), among two candidates: the ratio of the first
+    # such row and, when that covers fewer than half of them, the ratio of the first
+    # row without it (a boosting round has two groups of rows). False when the better
+    # one covers fewer than min_share of those rows.
+    cdef intp q, i, count, best_count = -1, relevant, attempt
+    cdef double s = 1.0, best = 1.0, a, b
     cdef bint found
     for attempt in range(2):
         found = False
@@ -141,6 +158,8 @@ cdef bint _common_factor(const double* prev, const double* v, intp stride, intp 
                 found = True
                 break
         if not found:
+            if attempt == 1:
+                break  # the rows off the first factor are all 0 in prev
             # every weighted row is 0 in prev: a common factor only if v is 0 there too
             for q in range(n_act):
                 i = (q if all_rows else rows[q]) * stride
@@ -149,33 +168,32 @@ cdef bint _common_factor(const double* prev, const double* v, intp stride, intp 
             factor[0] = 1.0
             return True
         if not isfinite(s):
-            return False
-        count = 0
-        relevant = 0
-        for q in range(n_act):
-            i = (q if all_rows else rows[q]) * stride
-            if prev[i] != 0.0 or v[i] != 0.0:
-                relevant += 1
-                count += _same_ratio(v[i], prev[i], s, rtol)
-        if count >= min_share * relevant:
-            factor[0] = s
-            return True
-    return False
+            break
+        count = _count_same(prev, v, stride, n_act, rows, all_rows, s, rtol, &relevant)
+        if count > best_count:
+            best, best_count = s, count
+        if 2 * count >= relevant:
+            break
+    if best_count < 0 or best_count < min_share * relevant:
+        return False
+    factor[0] = best
+    return True
 
 
 def scaled_rows(const double[:, ::1] prev, const double[:, ::1] v, const int32_t[::1] rows,
                 bint all_rows, double rtol, double min_share):
     """How far each column of ``v`` (n, K) is one factor times that of ``prev``.
 
-    Per column, the factor is the ratio ``v / prev`` of the first weighted row where
-    ``prev`` is nonzero, or, if fewer than ``min_share`` of the rows where either is
-    nonzero share that one, of the first row that does not. Returns ``None`` when in
-    some column neither factor covers ``min_share`` of those rows, else ``(factors,
-    changed, delta)``: the weighted rows where some column of ``v`` is not its factor
-    times ``prev`` (within ``rtol`` of the factor), and ``v - factors * prev`` there.
+    Per column, the factor is the ratio ``v / prev`` that most of the rows where either
+    is nonzero share, of two candidates: that of the first weighted row where ``prev``
+    is nonzero and, if fewer than half share it, that of the first row that does not.
+    Returns ``None`` when in some column the factor covers fewer than ``min_share`` of
+    those rows, else ``(factors, changed, delta)``: the weighted rows where some
+    column of ``v`` is not its factor times ``prev`` (within ``rtol`` of the factor),
+    and ``v - factors * prev`` there.
     """
     cdef intp n_act = v.shape[0] if all_rows else rows.shape[0], K = v.shape[1]
-    cdef intp q, i, k, n_ch
+    cdef intp q, i, k, n_ch = 0
     cdef bint ok = True, same
     factors_arr = np.ones(K)
     cdef double[::1] factors = factors_arr
@@ -183,36 +201,27 @@ def scaled_rows(const double[:, ::1] prev, const double[:, ::1] v, const int32_t
         raise ValueError("scaled_rows: prev and v differ in shape.")
     if n_act == 0:
         return None
+    changed_arr = np.empty(n_act, dtype=np.int32)
+    delta_arr = np.empty((n_act, K))
+    cdef int32_t[::1] changed = changed_arr
+    cdef double[:, ::1] delta = delta_arr
     with nogil:
         for k in range(K):
             if not _common_factor(&prev[0, k], &v[0, k], K, n_act, &rows[0] if not all_rows
                                   else NULL, all_rows, rtol, min_share, &factors[k]):
                 ok = False
                 break
-        n_ch = 0
         if ok:
             for q in range(n_act):
                 i = q if all_rows else rows[q]
+                same = True
                 for k in range(K):
-                    if not _same_ratio(v[i, k], prev[i, k], factors[k], rtol):
-                        n_ch += 1
-                        break
+                    same = same and _same_ratio(v[i, k], prev[i, k], factors[k], rtol)
+                if not same:
+                    changed[n_ch] = <int32_t> i
+                    for k in range(K):
+                        delta[n_ch, k] = v[i, k] - factors[k] * prev[i, k]
+                    n_ch += 1
     if not ok:
         return None
-    changed_arr = np.empty(n_ch, dtype=np.int32)
-    delta_arr = np.empty((n_ch, K))
-    cdef int32_t[::1] changed = changed_arr
-    cdef double[:, ::1] delta = delta_arr
-    with nogil:
-        n_ch = 0
-        for q in range(n_act):
-            i = q if all_rows else rows[q]
-            same = True
-            for k in range(K):
-                same = same and _same_ratio(v[i, k], prev[i, k], factors[k], rtol)
-            if not same:
-                changed[n_ch] = <int32_t> i
-                for k in range(K):
-                    delta[n_ch, k] = v[i, k] - factors[k] * prev[i, k]
-                n_ch += 1
-    return factors_arr, changed_arr, delta_arr
+    return factors_arr, changed_arr[:n_ch].copy(), delta_arr[:n_ch].copy()

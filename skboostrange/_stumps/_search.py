@@ -282,7 +282,8 @@ class StumpSearch:
         kept per-bin sums are reused when at least 40 % of the weighted rows of ``v``
         are one factor times the last query's (as after a discrete boosting round,
         which multiplies its misclassified rows by one factor and the rest by
-        another); the other rows are added as ``delta``. Rows whose ratio is within
+        another: the factor of the larger group is taken); the other rows are added
+        as ``delta``. Rows whose ratio is within
         ``_SAME_RATIO`` of the factor count as scaled: their neglected difference is
         the rounding of the weights' normalisation (a few ulps), and a rebuild every
         ``_HIST_REFRESH`` queries keeps the sums within about 1e-14 of sums built

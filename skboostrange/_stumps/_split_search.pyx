@@ -645,7 +645,8 @@ def halfline_hist_1(const uint8_t[:, ::1] binned, const int32_t[::1] rows, bint 
     ``scale * u + delta``: the sums are scaled and only those rows are added. A
     boosting round reweights its misclassified rows by one factor and the others by
     another, so after the first round only the smaller of the two groups is read
-    (the binned rows are the cost of a round).
+    (``_binning.scaled_rows`` takes the factor of the larger one; the binned rows are
+    the cost of a round).
 
     Two interleaved histograms (even and odd rows) halve the stalls of consecutive rows
     falling into the same bin.
