@@ -19,6 +19,10 @@ log = logging.getLogger("skboostrange.pretrained")
 
 CLASSES = ("room", "corridor", "doorway")
 
+#: The range of the ray-cast scans (the place models' ``max_range``), which is also
+#: what ``perturb_scans`` reads a no-return as.
+CAST_RANGE = 30.0
+
 
 def make_classifier(cfg):
     """The classifier of a configuration: ``learner="trees"`` gives
@@ -59,7 +63,7 @@ def scans_of(grid, stride, fov, seed=0):
     if fov["n_beams"] < fov["n_cast"]:
         rng = np.random.RandomState(seed)
         poses[:, 2] = rng.uniform(-np.pi, np.pi, len(poses))
-    X = grid.simulate_scans(poses, n_beams=fov["n_cast"], max_range=30.0,
+    X = grid.simulate_scans(poses, n_beams=fov["n_cast"], max_range=CAST_RANGE,
                             angle_min=fov["angle_min"])
     X = np.asarray(getattr(X, "ranges", X), dtype=np.float64)
     y = grid.labels_at(poses)
@@ -130,7 +134,7 @@ def dataset(cfg, data_home, features, fov, verbose=0, test_generated=False):
             # as perturb_scans(..., range_limit=(SHORT_RANGE, SHORT_RANGE)) gives it
             noisy = perturb_scans(X, random_state=TEST_PERTURB_SEED + seed)
             tests[name] = (clean, features.fit_transform(noisy), features.fit_transform(
-                cut_at_range(noisy, SHORT_RANGE, 30.0)))
+                cut_at_range(noisy, SHORT_RANGE, CAST_RANGE)))
     if verbose:
         log.info("features of %d scans in %.0f s", sum(len(p[2]) for p in parts),
                  time.perf_counter() - t0)
