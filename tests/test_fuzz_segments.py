@@ -137,6 +137,7 @@ seg_params = st.fixed_dictionaries({
     "max_gap_beams": rarely(st.integers(0, 5), st.integers(0, 2**62)),
     "min_points": rarely(st.integers(1, 5), st.integers(1, 2000)),
     "max_points": rarely(st.none(), st.integers(5, 2000), odds=3),
+    "far_reach": rarely(st.integers(1, 60), st.integers(1, 2**62)),
 })
 
 
@@ -191,6 +192,12 @@ def test_segments_are_runs_of_valid_beams_with_finite_neighbour_ranges(scans, pa
     else:
         limit = far[segs.scan_index]
     assert (segs.prev_range <= limit).all() and (segs.next_range <= limit).all()
+    # the far neighbours follow the same rules, and are the near ones where those exist
+    for far, near in ((segs.prev_far_range, segs.prev_range),
+                      (segs.next_far_range, segs.next_range)):
+        assert np.isfinite(far).all() and (far <= limit).all()
+        has_near = near != limit
+        np.testing.assert_array_equal(far[has_near], near[has_near])
     assert np.array_equal(segs.first_beam, segs.beams[segs.offsets[:-1]])
     assert np.array_equal(segs.last_beam, segs.beams[segs.offsets[1:] - 1])
     # ordered by scan then beam

@@ -112,6 +112,67 @@ def test_small_segments_still_separate_and_gaps_are_bridged():
     assert segment_scans(scans, min_points=2, max_points=4).n_points.tolist() == [3]
 
 
+def test_far_ranges_look_across_runs_of_no_returns():
+    # a wall at 3 m (0.5-degree beams) broken by 10 no-returns, then a piece of it,
+    # 12 more no-returns, and its end at 2.5 m; range_max 8 m
+    r = np.r_[np.full(6, 3.0), np.full(10, np.nan), np.full(5, 3.0), np.full(12, np.nan),
+              np.full(4, 2.5)][None]
+    scans = LaserScans(r, 0.0, np.radians(0.5), range_max=8.0)
+    segs = segment_scans(scans)
+    assert segs.n_points.tolist() == [6, 5, 4]
+    # the near neighbours: none (more than 3 no-returns), so range_max
+    np.testing.assert_array_equal(segs.prev_range, [8.0, 8.0, 8.0])
+    np.testing.assert_array_equal(segs.next_range, [8.0, 8.0, 8.0])
+    # across the gaps (11 and 13 beams away): the wall, then range_max at the scan edges
+    np.testing.assert_array_equal(segs.prev_far_range, [8.0, 3.0, 3.0])
+    np.testing.assert_array_equal(segs.next_far_range, [3.0, 2.5, 8.0])
+    # a reach of 12 beams sees across the first gap only, of 10 across none; a reach
+    # below max_gap_beams + 1 is raised to it
+    short = segment_scans(scans, far_reach=12)
+    np.testing.assert_array_equal(short.prev_far_range, [8.0, 3.0, 8.0])
+    np.testing.assert_array_equal(short.next_far_range, [3.0, 8.0, 8.0])
+    none = segment_scans(scans, far_reach=10)
+    np.testing.assert_array_equal(none.prev_far_range, none.prev_range)
+    bridged = np.r_[np.full(6, 3.0), [np.nan, np.nan], np.full(5, 2.0)][None]
+    one = segment_scans(LaserScans(bridged, 0.0, np.radians(0.5), range_max=8.0),
+                        max_gap_beams=2, far_reach=1)
+    np.testing.assert_array_equal(one.next_far_range, [2.0, 8.0])
+    # an unknown range_max: the farthest return of the scan, as for the near ones
+    inf = segment_scans(LaserScans(r, 0.0, np.radians(0.5)))
+    np.testing.assert_array_equal(inf.prev_far_range, [3.0, 3.0, 3.0])
+    with pytest.raises(ValueError, match="far_reach"):
+        segment_scans(scans, far_reach=0)
+
+
+@pytest.mark.parametrize("full", [False, True])
+def test_far_ranges_are_the_first_valid_beam_within_reach(full):
+    # a plain loop over each segment's next far_reach beams, wrapping on a full circle
+    rng = np.random.RandomState(5)
+    r = _random_scans(rng, 6, 360, full).ranges.copy()
+    r[:, 100:150] = np.nan  # runs of no-returns longer than the reach
+    r[:, 200:215] = np.nan
+    scans = LaserScans(r, -np.pi, (2 * np.pi if full else 3.0) / 360, range_max=10.0)
+    assert scans.is_full_circle == full
+    valid = scans.valid_mask()
+    for reach in (4, 25, 40):
+        segs = segment_scans(scans, far_reach=reach)
+        for k in range(len(segs)):
+            s = segs.scan_index[k]
+            for end, step, got in ((segs.first_beam[k], -1, segs.prev_far_range[k]),
+                                   (segs.last_beam[k], 1, segs.next_far_range[k])):
+                want = 10.0
+                for j in range(1, reach + 1):
+                    b = end + step * j
+                    if full:
+                        b %= 360
+                    elif not 0 <= b < 360:
+                        break
+                    if valid[s, b]:
+                        want = r[s, b]
+                        break
+                assert got == want, (k, step, reach)
+
+
 def test_full_circle_seam_joins_one_segment():
     B = 36
     r = np.full((1, B), 3.0)

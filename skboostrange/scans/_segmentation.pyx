@@ -46,12 +46,14 @@ def segment_kernel(const double[:, ::1] R, const double[::1] cosa, const double[
                    double range_min, double range_max, double jump_distance,
                    Py_ssize_t max_gap, Py_ssize_t min_points, Py_ssize_t max_points,
                    bint full, const unsigned char[::1] has_prev,
-                   const double[::1] first_prev):
+                   const double[::1] first_prev, Py_ssize_t far_reach):
     """Segment every scan.
 
     ``has_prev[s]``: scan ``s - 1`` is the predecessor of scan ``s``; ``first_prev``
-    (empty or one row of valid-or-NaN ranges) precedes scan 0. Returns (points,
-    ranges, beams, prev_scan_ranges, offsets, scan_index, first, last, prev_r, next_r).
+    (empty or one row of valid-or-NaN ranges) precedes scan 0; ``far_reach`` (>= 1):
+    how many beams beyond each end the far neighbour may lie. Returns (points,
+    ranges, beams, prev_scan_ranges, offsets, scan_index, first, last, prev_r, next_r,
+    prev_far_r, next_far_r).
     """
     cdef Py_ssize_t S = R.shape[0], B = R.shape[1]
     cdef Py_ssize_t s, i, nv, k, q, start, cnt, m = 0, npt = 0, nbrk, pstart, pos, nb
@@ -76,8 +78,11 @@ def segment_kernel(const double[:, ::1] R, const double[::1] cosa, const double[
     last_a = np.empty(n_valid, dtype=np.int64)
     prev_a = np.empty(n_valid)
     next_a = np.empty(n_valid)
+    prev_far_a = np.empty(n_valid)
+    next_far_a = np.empty(n_valid)
     cdef double[:, ::1] pts = pts_a
     cdef double[::1] ran = ran_a, prv = prev_a, nxt = next_a, pscan = pscan_a
+    cdef double[::1] prv_far = prev_far_a, nxt_far = next_far_a
     cdef long long[::1] beam = beam_a, off = off_a, scan = scan_a, first = first_a
     cdef long long[::1] last = last_a
     with nogil:
@@ -153,10 +158,14 @@ def segment_kernel(const double[:, ::1] R, const double[::1] cosa, const double[
                 # the valid beams before the first point and after the last (-1: none)
                 q = pos - 1 if pos > 0 else (nv - 1 if full else -1)
                 prv[m] = _neighbour_range(idx, rr, pos, q, B, full, max_gap, range_max)
+                prv_far[m] = _neighbour_range(idx, rr, pos, q, B, full, far_reach - 1,
+                                              range_max)
                 pos = _wrap(pstart + start + cnt - 1, nv)
                 last[m] = idx[pos]
                 q = pos + 1 if pos < nv - 1 else (0 if full else -1)
                 nxt[m] = _neighbour_range(idx, rr, pos, q, B, full, max_gap, range_max)
+                nxt_far[m] = _neighbour_range(idx, rr, pos, q, B, full, far_reach - 1,
+                                              range_max)
                 m += 1
         off[m] = npt
     # the per-segment arrays are copied out: a few segments per scan against room for
@@ -164,4 +173,4 @@ def segment_kernel(const double[:, ::1] R, const double[::1] cosa, const double[
     # Segments live; the per-point views keep at most the batch's beams
     return (pts_a[:npt], ran_a[:npt], beam_a[:npt], pscan_a[:npt], off_a[:m + 1].copy(),
             scan_a[:m].copy(), first_a[:m].copy(), last_a[:m].copy(), prev_a[:m].copy(),
-            next_a[:m].copy())
+            next_a[:m].copy(), prev_far_a[:m].copy(), next_far_a[:m].copy())

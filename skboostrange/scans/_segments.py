@@ -84,6 +84,13 @@ class Segments:
         Whether each segment's scan covers the full circle (its last beam neighbours
         its first); None: False for all. Kept per segment so that it survives
         indexing and joining scans of different geometries.
+    prev_far_range, next_far_range : ndarray of shape (n_segments,), default=None
+        Range of the nearest valid beam before the first / after the last point
+        within ``far_reach`` beams (see :func:`segment_scans`), whatever lies between:
+        the same beam as ``prev_range`` / ``next_range`` when that one exists, and
+        across a run of no-returns the surface behind it. When there is none, the
+        value ``prev_range`` / ``next_range`` take then. None: copies of
+        ``prev_range`` / ``next_range`` (no look across runs of no-returns).
 
     Attributes
     ----------
@@ -110,7 +117,7 @@ class Segments:
     """
 
     _per_segment = ("scan_index", "first_beam", "last_beam", "prev_range", "next_range",
-                    "dt", "full_circle")
+                    "dt", "full_circle", "prev_far_range", "next_far_range")
     _per_point = ("points", "ranges", "beams", "prev_scan_ranges")
 
     def __init__(self, points: np.ndarray, offsets: np.ndarray, scan_index: np.ndarray,
@@ -118,7 +125,9 @@ class Segments:
                  beams: np.ndarray, prev_scan_ranges: np.ndarray,
                  prev_range: np.ndarray, next_range: np.ndarray, dt: np.ndarray,
                  scans: LaserScans | None = None,
-                 full_circle: np.ndarray | None = None) -> None:
+                 full_circle: np.ndarray | None = None,
+                 prev_far_range: np.ndarray | None = None,
+                 next_far_range: np.ndarray | None = None) -> None:
         self.points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
         self.offsets = np.asarray(offsets, dtype=np.int64)
         if (self.offsets.ndim != 1 or len(self.offsets) < 1 or self.offsets[0] != 0
@@ -131,6 +140,10 @@ class Segments:
         n_seg = len(self.offsets) - 1
         full_circle = (np.zeros(n_seg, dtype=bool) if full_circle is None
                        else np.asarray(full_circle, dtype=bool))
+        if prev_far_range is None:
+            prev_far_range = np.array(prev_range, dtype=np.float64)
+        if next_far_range is None:
+            next_far_range = np.array(next_range, dtype=np.float64)
         for name in self._per_segment:
             value = np.asarray(locals()[name])
             if value.shape != (n_seg,):
@@ -309,7 +322,8 @@ def _predecessors(scans, previous):
 def segment_scans(scans: LaserScans, *, jump_distance: float = 0.15,
                   max_gap_beams: int = 3, min_points: int = 3,
                   max_points: int | None = None,
-                  previous: LaserScans | None = None) -> Segments:
+                  previous: LaserScans | None = None,
+                  far_reach: int = 40) -> Segments:
     """Split every scan of a batch into segments by jump distance.
 
     Valid beams are walked in index order; a new segment starts when more than
@@ -327,6 +341,14 @@ def segment_scans(scans: LaserScans, *, jump_distance: float = 0.15,
     infinite (unknown, the default of :class:`LaserScans` and ``read_scan_csv``), the
     largest valid range of its scan: the farthest surface the sensor saw stands in for
     its reach, so the jump is finite and never positive.
+
+    Next to a run of no-returns (a dark or far surface, glass, a dropped edge) that
+    rule makes a piece of wall look like an object standing in front of open space.
+    Every segment therefore also records the range of the nearest valid beam within
+    ``far_reach`` beams beyond each end, whatever lies between (``prev_far_range``,
+    ``next_far_range``): the wall the piece belongs to, seen across the gap. It is the
+    same beam as ``prev_range`` / ``next_range`` when that one exists, and takes the
+    same value as they do when no valid beam lies within reach.
 
     The batch is segmented by a compiled walk over each scan's beams (the tests
     compare it with an independent implementation in whole-batch numpy operations).
@@ -347,6 +369,11 @@ def segment_scans(scans: LaserScans, *, jump_distance: float = 0.15,
         The batch read just before ``scans`` (its last scan is the predecessor of
         ``scans[0]`` for the motion feature when streaming in batches). Ignored when
         the sequence ids differ.
+    far_reach : int, default=40
+        How many beams beyond each end of a segment ``prev_far_range`` and
+        ``next_far_range`` look for a valid beam (at least 1, and never less than
+        ``max_gap_beams + 1``, the reach of ``prev_range`` / ``next_range``; at 0.25-1
+        degree per beam, 10-40 degrees).
 
     Returns
     -------
@@ -376,6 +403,7 @@ def segment_scans(scans: LaserScans, *, jump_distance: float = 0.15,
     if not isinstance(jump_distance, numbers.Real) or not jump_distance > 0:
         raise ValueError(f"jump_distance must be a positive number; got {jump_distance!r}.")
     max_gap_beams = _check_int("max_gap_beams", max_gap_beams, 0)
+    far_reach = _check_int("far_reach", far_reach, 1)
     min_points = _check_int("min_points", min_points, 1)
     if max_points is not None:
         max_points = _check_int("max_points", max_points, min_points)
@@ -392,17 +420,20 @@ def segment_scans(scans: LaserScans, *, jump_distance: float = 0.15,
     # no segment has more than B points and no gap is longer than B beams: the kernel
     # gets the same limits clipped to B + 1, which keeps its integer arithmetic exact
     (points, ranges, beams, prev_scan_ranges, offsets, seg_scan, first_beam, last_beam,
-     prev_range, next_range) = segment_kernel(
+     prev_range, next_range, prev_far_range, next_far_range) = segment_kernel(
         np.ascontiguousarray(scans.ranges, dtype=np.float64), np.cos(a), np.sin(a),
         scans.range_min, scans.range_max, float(jump_distance), min(max_gap_beams, B + 1),
         min(min_points, B + 1), 0 if max_points is None else min(max_points, B + 1),
         full, has_prev.view(np.uint8),
-        np.zeros(0) if first_prev is None else np.ascontiguousarray(first_prev))
+        np.zeros(0) if first_prev is None else np.ascontiguousarray(first_prev),
+        min(max(far_reach, max_gap_beams + 1), B + 1))
     if not np.isfinite(scans.range_max):
         # the kernel marks a missing neighbour with range_max (infinite here)
         fill = _no_neighbour_range(scans)[seg_scan]
         prev_range = np.where(np.isinf(prev_range), fill, prev_range)
         next_range = np.where(np.isinf(next_range), fill, next_range)
+        prev_far_range = np.where(np.isinf(prev_far_range), fill, prev_far_range)
+        next_far_range = np.where(np.isinf(next_far_range), fill, next_far_range)
 
     return Segments(
         points=points,
@@ -418,6 +449,8 @@ def segment_scans(scans: LaserScans, *, jump_distance: float = 0.15,
         dt=dt_scan[seg_scan],
         scans=scans,
         full_circle=np.full(len(seg_scan), full, dtype=bool),
+        prev_far_range=prev_far_range,
+        next_far_range=next_far_range,
     )
 
 

@@ -12,7 +12,7 @@ from skboostrange.scans._segments import _check_int, _predecessors
 
 
 def _walk(scans, valid, full, jump_distance, max_gap_beams, min_points,
-                   max_points):
+                   max_points, far_reach):
     """The segmentation with whole-batch array operations (no loop)."""
     S, B = scans.ranges.shape
     R = scans.ranges
@@ -99,26 +99,30 @@ def _walk(scans, valid, full, jump_distance, max_gap_beams, min_points,
     pv_first = prev_v[pos_first]
     nv_last = next_v[pos_last]
 
-    def neighbour_range(nb, ref):
+    def neighbour_range(nb, ref, reach):
         ok = nb >= 0
         nb0 = np.where(ok, nb, 0)
         d = np.abs(b[ref] - b[nb0]) if len(ref) else b[ref]
         if full:
             d = np.minimum(d, B - d)
-        ok &= d <= max_gap_beams + 1
+        ok &= d <= reach
         return np.where(ok, r[nb0] if n else 0.0, scans.range_max)
 
-    prev_range = neighbour_range(pv_first, pos_first)
-    next_range = neighbour_range(nv_last, pos_last)
+    prev_range = neighbour_range(pv_first, pos_first, max_gap_beams + 1)
+    next_range = neighbour_range(nv_last, pos_last, max_gap_beams + 1)
+    far = max(far_reach, max_gap_beams + 1)
+    prev_far = neighbour_range(pv_first, pos_first, far)
+    next_far = neighbour_range(nv_last, pos_last, far)
 
     return (np.column_stack([px[pos], py[pos]]), r[pos], b[pos], offsets, s[pos_first],
-            b[pos_first], b[pos_last], prev_range, next_range)
+            b[pos_first], b[pos_last], prev_range, next_range, prev_far, next_far)
 
 
 def segment_scans_numpy(scans, *, jump_distance=0.15, max_gap_beams=3, min_points=3,
-                        max_points=None, previous=None):
+                        max_points=None, previous=None, far_reach=40):
     """What ``segment_scans`` returns, computed in numpy (same parameters)."""
     max_gap_beams = _check_int("max_gap_beams", max_gap_beams, 0)
+    far_reach = _check_int("far_reach", far_reach, 1)
     min_points = _check_int("min_points", min_points, 1)
     if max_points is not None:
         max_points = _check_int("max_points", max_points, min_points)
@@ -127,14 +131,17 @@ def segment_scans_numpy(scans, *, jump_distance=0.15, max_gap_beams=3, min_point
     full = scans.is_full_circle and B > 1
     has_prev, first_prev, dt_scan = _predecessors(scans, previous)
     (points, ranges, beams, offsets, seg_scan, first_beam, last_beam, prev_range,
-     next_range) = _walk(scans, scans.valid_mask(), full, jump_distance, max_gap_beams,
-                         min_points, max_points)
+     next_range, prev_far, next_far) = _walk(scans, scans.valid_mask(), full, jump_distance,
+                                             max_gap_beams, min_points, max_points,
+                                             far_reach)
     if not np.isfinite(scans.range_max):
         # no neighbouring beam and no known maximum range: the scan's farthest return
         far = np.max(R, axis=1, where=scans.valid_mask(), initial=0.0) if B else \
             np.zeros(S)
         prev_range = np.where(np.isinf(prev_range), far[seg_scan], prev_range)
         next_range = np.where(np.isinf(next_range), far[seg_scan], next_range)
+        prev_far = np.where(np.isinf(prev_far), far[seg_scan], prev_far)
+        next_far = np.where(np.isinf(next_far), far[seg_scan], next_far)
     point_scan = np.repeat(seg_scan, np.diff(offsets))
     prev_scan_ranges = np.full(len(beams), np.nan)
     use = has_prev[point_scan]
@@ -152,4 +159,5 @@ def segment_scans_numpy(scans, *, jump_distance=0.15, max_gap_beams=3, min_point
                     first_beam=first_beam, last_beam=last_beam, ranges=ranges, beams=beams,
                     prev_scan_ranges=prev_scan_ranges, prev_range=prev_range,
                     next_range=next_range, dt=dt_scan[seg_scan], scans=scans,
-                    full_circle=np.full(len(seg_scan), full, dtype=bool))
+                    full_circle=np.full(len(seg_scan), full, dtype=bool),
+                    prev_far_range=prev_far, next_far_range=next_far)
