@@ -13,7 +13,7 @@ from skboostrange.scans import LaserScans, Segments, segment_scans
 
 def _reference(segs):
     """Plain per-segment loops over the segments of the same scan."""
-    out = np.zeros((len(segs), 9))
+    out = np.zeros((len(segs), 11))
     pts = [segs.points_of(i) for i in range(len(segs))]
     c = [p.mean(axis=0) for p in pts]
     w = [float(np.linalg.norm(p[-1] - p[0])) for p in pts]
@@ -50,6 +50,8 @@ def _reference(segs):
         r = segs.ranges[segs.offsets[i]:segs.offsets[i + 1]]
         jumps = (r[0] - segs.prev_range[i], r[-1] - segs.next_range[i])
         out[i, 7], out[i, 8] = max(jumps), min(jumps)
+        far = (r[0] - segs.prev_far_range[i], r[-1] - segs.next_far_range[i])
+        out[i, 9], out[i, 10] = max(far), min(far)
         k = same.index(i)
         # on a full circle the first and the last segment are neighbours
         ring = bool(segs.full_circle[i]) and len(same) > 1
@@ -118,7 +120,9 @@ def test_closed_form_on_a_hand_made_scan():
     assert F[0, 4] == 2.0 and F[3, 4] == 2.0 and F[4, 4] == 2.0
     assert F[4, :7].tolist() == [3.0, 0.0, 0.0, 0.0, 2.0, 2.0, 0.0]
     # its jumps: both ends 10 m in front of the (made-up) neighbours' ranges
-    assert F[4, 7:] == pytest.approx([np.hypot(3.05, 0.2) - 10.0, 3.0 - 10.0])
+    assert F[4, 7:9] == pytest.approx([np.hypot(3.05, 0.2) - 10.0, 3.0 - 10.0])
+    # hand-made Segments without far ranges: the far jumps are the jumps
+    np.testing.assert_array_equal(F[:, 9:], F[:, 7:9])
     # the wall piece stands behind both legs: both jumps positive
     assert F[1, 7] == F[1, 8] == pytest.approx(np.hypot(0.1, 2.0) - np.hypot(0.45, 1.5))
     # n_near (0.6 m): leg1 - wall distance
@@ -164,7 +168,7 @@ def test_transformer_default_unchanged_and_context_appended():
     X = ctx.transform(segs)
     assert list(ctx.get_feature_names_out()) == ["width", "n_points",
                                                  *CONTEXT_FEATURE_NAMES]
-    assert X.shape == (len(segs), 2 + 9) == (len(segs), ctx.n_features_out_)
+    assert X.shape == (len(segs), 2 + 11) == (len(segs), ctx.n_features_out_)
     np.testing.assert_array_equal(X[:, :2], segment_features(segs, ["width", "n_points"]))
     np.testing.assert_array_equal(X[:, 2:], segment_context_features(segs))
     assert np.isfinite(X).all()
@@ -175,7 +179,7 @@ def test_bad_input():
         segment_context_features(np.zeros((3, 2)))
     with pytest.raises(ValueError, match="context"):
         SegmentFeatures(context="yes").fit(segment_scans(_sim(2)))
-    assert segment_context_features(segment_scans(_sim(2))[:0]).shape == (0, 9)
+    assert segment_context_features(segment_scans(_sim(2))[:0]).shape == (0, 11)
 
 
 def test_max_and_min_jump_are_the_paper_jumps_sorted():
@@ -185,6 +189,50 @@ def test_max_and_min_jump_are_the_paper_jumps_sorted():
     k = [CONTEXT_FEATURE_NAMES.index(n) for n in ("max_jump", "min_jump")]
     np.testing.assert_array_equal(ctx[:, k], np.sort(own, axis=1)[:, ::-1])
     assert np.any(own[:, 0] > own[:, 1]) and np.any(own[:, 0] < own[:, 1])
+
+
+def test_far_jumps_see_the_wall_across_runs_of_no_returns():
+    # a straight wall at x = 2 m (0.5-degree beams, range_max 10 m) with two runs of
+    # 8 no-returns, and a leg (5 cm round) 1 m in front of it at bearing 0
+    a = np.radians(np.arange(-30.0, 30.0, 0.5))
+    r = 2.0 / np.cos(a)
+    r[10:18] = np.nan
+    r[26:34] = np.nan
+    leg = np.abs(a) < 0.03
+    r[leg] = 1.0 - 0.05 * np.cos(np.arcsin(np.clip(np.sin(a[leg]) / 0.05, -1, 1)))
+    scans = LaserScans(r[None], a[0], np.radians(0.5), range_max=10.0)
+    segs = segment_scans(scans)
+    ctx = segment_context_features(segs)
+    jmax, jmin, fmax, fmin = (ctx[:, CONTEXT_FEATURE_NAMES.index(n)] for n in
+                              ("max_jump", "min_jump", "max_far_jump", "min_far_jump"))
+    first, last = segs.first_beam, segs.last_beam
+    piece = np.flatnonzero((first == 18) & (last == 25))[0]
+    # the piece between the runs: 8 m in front of range_max on both sides ...
+    np.testing.assert_allclose([jmax[piece], jmin[piece]],
+                               np.sort([r[18] - 10.0, r[25] - 10.0])[::-1])
+    # ... but level with its wall across them (ranges 9 beams away on either side)
+    np.testing.assert_allclose([fmax[piece], fmin[piece]],
+                               np.sort([r[18] - r[9], r[25] - r[34]])[::-1])
+    assert abs(fmax[piece]) < 0.1 and abs(fmin[piece]) < 0.1
+    # the leg has its wall right beside it: far jumps and jumps are one and the same
+    k = np.flatnonzero(segs.first_beam == np.flatnonzero(leg)[0])[0]
+    assert jmax[k] < -0.9 and fmax[k] == jmax[k] and fmin[k] == jmin[k]
+
+
+def test_a_model_fitted_with_the_first_nine_context_features_keeps_its_columns():
+    # SegmentFeatures fitted before the far jumps existed (a saved model) names nine
+    # context features: transform gives those columns, by name
+    segs = segment_scans(_rough_scans(3, 30.0), min_points=1)
+    model = SegmentFeatures(context=True).fit(segs)
+    full = model.transform(segs)
+    old = SegmentFeatures(context=True).fit(segs)
+    old.feature_names_ = old.feature_names_[:-2]
+    old.n_features_out_ = len(old.feature_names_)
+    X = old.transform(segs)
+    assert X.shape == (len(segs), 14 + 9)
+    np.testing.assert_array_equal(X, full[:, :-2])
+    assert list(old.get_feature_names_out()) == list(SEGMENT_FEATURE_NAMES) + list(
+        CONTEXT_FEATURE_NAMES[:9])
 
 
 def _rough_scans(seed, range_max, clockwise=False):
@@ -271,7 +319,7 @@ def test_kernels_refuse_outputs_of_the_wrong_shape():
         _features_compiled(segs, 100.0, out=np.empty((n, 13)))
     with pytest.raises(ValueError, match=r"geometry must have shape \(%d, 6\)" % n):
         _features_compiled(segs, 100.0, geometry=np.empty((n - 1, 6)))
-    with pytest.raises(ValueError, match=r"out must have shape \(%d, 9\)" % n):
+    with pytest.raises(ValueError, match=r"out must have shape \(%d, 11\)" % n):
         _context_features(segs, _segment_geometry(segs), out=np.empty((n, 7)))
     with pytest.raises(ValueError, match=r"geometry must have shape \(%d, 6\)" % n):
         _context_features(segs, np.empty((n, 5)))

@@ -52,6 +52,8 @@ CONTEXT_FEATURE_NAMES = (
     "n_legs_near",
     "max_jump",
     "min_jump",
+    "max_far_jump",
+    "min_far_jump",
 )
 
 # constants of the context features (metres)
@@ -269,12 +271,22 @@ def segment_context_features(segments: Segments) -> np.ndarray:
     8. ``max_jump``: the larger of the segment's own ``jump_prev`` and ``jump_next``
        (negative: nearer than both neighbours, as a leg in front of a wall).
     9. ``min_jump``: the smaller of them.
+    10. ``max_far_jump``: the larger of the two *far jumps*, the range of an end point
+        minus ``Segments.prev_far_range`` / ``next_far_range``: the nearest valid beam
+        within ``far_reach`` (40) beams beyond that end, whatever lies between
+        (see :func:`~skboostrange.scans.segment_scans`).
+    11. ``min_far_jump``: the smaller of them.
 
-    The last two depend on no other segment, only on the segment's two neighbouring
-    beams; they are here because the stumps of a boosted classifier cannot combine
-    the two jumps, and "in front on both sides" or "behind on one side" is what tells
-    a leg from a wall piece beside it. Unlike the jumps themselves they do not depend
-    on the direction in which the beams are counted.
+    Features 8-11 depend on no other segment, only on the beams beside the segment;
+    they are here because the stumps of a boosted classifier cannot combine the two
+    jumps, and "in front on both sides" or "behind on one side" is what tells a leg
+    from a wall piece beside it. Unlike the jumps themselves they do not depend on the
+    direction in which the beams are counted. The far jumps differ from the jumps only
+    next to a run of more than ``max_gap_beams`` no-returns (a dark surface, glass, a
+    dropped edge), where the jump compares the end point with ``range_max``: a piece
+    of wall cut out by such runs then looks like an object in front of open space,
+    as a leg does, while its far jumps, to the same wall across the gaps, are near 0.
+    A leg's far jumps stay negative: what lies behind it is farther away.
 
     Parameters
     ----------
@@ -283,7 +295,7 @@ def segment_context_features(segments: Segments) -> np.ndarray:
 
     Returns
     -------
-    features : ndarray of shape (n_segments, 9)
+    features : ndarray of shape (n_segments, 11)
         Columns in the order of ``CONTEXT_FEATURE_NAMES``.
     """
     if not isinstance(segments, Segments):
@@ -331,7 +343,7 @@ def _scan_order(segments):
 
 def _context_features(segments, geometry, out=None):
     """The context features from the segments and their geometry, into ``out``
-    (n_segments, 9; possibly columns of a wider array) when given."""
+    (n_segments, 11; possibly columns of a wider array) when given."""
     n = len(segments)
     if out is None:
         out = np.empty((n, len(CONTEXT_FEATURE_NAMES)))
@@ -355,6 +367,11 @@ def _context_features(segments, geometry, out=None):
     jump_next = geometry[:, GEOMETRY_COLUMNS.index("jump_next")]
     np.maximum(jump_prev, jump_next, out=out[:, 7])
     np.minimum(jump_prev, jump_next, out=out[:, 8])
+    # the far jumps, from the end points in the stored (index or angular) order
+    far_prev = segments.ranges[segments.offsets[:-1]] - segments.prev_far_range
+    far_next = segments.ranges[segments.offsets[1:] - 1] - segments.next_far_range
+    np.maximum(far_prev, far_next, out=out[:, 9])
+    np.minimum(far_prev, far_next, out=out[:, 10])
     return out
 
 
@@ -417,7 +434,7 @@ class SegmentFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
         Cap on the circle radius in metres (feature 9) for near-collinear or
         coincident points.
     context : bool, default=False
-        Append the nine context features of :func:`segment_context_features`
+        Append the eleven context features of :func:`segment_context_features`
         (``CONTEXT_FEATURE_NAMES``), computed from the other segments of each
         segment's scan, after the selected ones. Not part of the paper: they are
         for the few-point legs of coarse or distant scans, where the shape features
@@ -561,12 +578,19 @@ class SegmentFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
         # the same columns as np.hstack([segment_features(X, own names),
         # segment_context_features(X)]), written in place into one array, the context
         # features reusing the centroids, widths and jumps of the segment features
-        n_own = len(self.feature_names_) - len(CONTEXT_FEATURE_NAMES)
+        context = [n for n in self.feature_names_ if n in CONTEXT_FEATURE_NAMES]
+        n_own = len(self.feature_names_) - len(context)
         out = np.empty((len(X), len(self.feature_names_)))
         geometry = np.empty((len(X), len(GEOMETRY_COLUMNS)))
         _selected_features(X, self.feature_names_[:n_own], self.max_radius, order,
                            out=out[:, :n_own], geometry=geometry)
-        _context_features(X, geometry, out=out[:, n_own:])
+        if context == list(CONTEXT_FEATURE_NAMES):
+            _context_features(X, geometry, out=out[:, n_own:])
+        else:
+            # fitted by a version with fewer context features (a saved model): its
+            # columns, by name, so that it sees what it was trained on
+            every = _context_features(X, geometry)
+            out[:, n_own:] = every[:, [CONTEXT_FEATURE_NAMES.index(n) for n in context]]
         return out
 
     def get_feature_names_out(self, input_features=None):

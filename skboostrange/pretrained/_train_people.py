@@ -37,10 +37,11 @@ log = logging.getLogger(__name__)
 #: model card): all 14 of the paper (with the jump features 4, 5 both the mean and the
 #: worst held-out average precision are higher than without them) ...
 PEOPLE_FEATURES = list(SEGMENT_FEATURE_NAMES)
-#: ... followed by the nine context features (``SegmentFeatures(context=True)``): the
-#: leg pairing and wall-line cues lift the held-out average precision, mean and worst
-#: domain, by more than a simulator redraw moves them, and so do the larger and the
-#: smaller of the two jumps, on two simulator draws (see the model card).
+#: ... followed by the eleven context features (``SegmentFeatures(context=True)``):
+#: the leg pairing and wall-line cues lift the held-out average precision, mean and
+#: worst domain, by more than a simulator redraw moves them, and so do the larger and
+#: the smaller of the two jumps, on two simulator draws, and of the two far jumps
+#: across runs of no-returns, on three (see the model card).
 PEOPLE_CONTEXT = True
 #: Domain suffix of the segments of a positive bag that are neither legs nor used
 #: negatives: kept only so that the context features see whole scans.
