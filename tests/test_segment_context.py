@@ -219,6 +219,19 @@ def test_far_jumps_see_the_wall_across_runs_of_no_returns():
     assert jmax[k] < -0.9 and fmax[k] == jmax[k] and fmin[k] == jmin[k]
 
 
+def test_infinite_neighbour_ranges_are_refused_by_name():
+    segs = segment_scans(_sim(2))
+    for name in ("prev_range", "next_far_range"):
+        parts = {k: getattr(segs, k) for k in Segments._per_segment + Segments._per_point}
+        parts[name] = parts[name].copy()
+        parts[name][0] = np.inf
+        broken = Segments(offsets=segs.offsets, scans=segs.scans, **parts)
+        with pytest.raises(ValueError, match="prev_far_range and next_far_range"):
+            segment_context_features(broken)
+        with pytest.raises(ValueError, match="non-finite"):
+            SegmentFeatures(features=["width"], context=True).fit_transform(broken)
+
+
 def test_a_model_fitted_with_the_first_nine_context_features_keeps_its_columns():
     # SegmentFeatures fitted before the far jumps existed (a saved model) names nine
     # context features: transform gives those columns, by name

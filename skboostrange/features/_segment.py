@@ -372,6 +372,13 @@ def _context_features(segments, geometry, out=None):
     far_next = segments.ranges[segments.offsets[1:] - 1] - segments.next_far_range
     np.maximum(far_prev, far_next, out=out[:, 9])
     np.minimum(far_prev, far_next, out=out[:, 10])
+    # segment_scans keeps every neighbour range finite; Segments built by hand might
+    # not, and an infinite jump would pass unseen into a model
+    if not np.isfinite(out[:, 7:]).all():
+        raise ValueError(
+            "non-finite context features from the neighbour ranges: Segments.prev_range, "
+            "next_range, prev_far_range and next_far_range must be finite (segment_scans "
+            "gives range_max or, when that is infinite, the scan's largest valid range).")
     return out
 
 
