@@ -213,7 +213,7 @@ hostile_values = st.one_of(
 @SETTINGS
 @given(scans=scan_batches(max_beams=200, hostile=False), value=hostile_values,
        name=st.sampled_from(["jump_distance", "max_gap_beams", "min_points",
-                             "max_points"]))
+                             "max_points", "far_reach"]))
 def test_hostile_parameters_raise_errors_naming_them(scans, value, name):
     try:
         segs = segment_scans(scans, **{name: value})
@@ -221,7 +221,7 @@ def test_hostile_parameters_raise_errors_naming_them(scans, value, name):
         assert name in str(exc), str(exc)
         return
     assert np.isfinite(segs.prev_range).all() and np.isfinite(segs.next_range).all()
-    X = SegmentFeatures().fit_transform(segs)
+    X = SegmentFeatures(context=True).fit_transform(segs)
     assert np.isfinite(X).all()
 
 
