@@ -373,6 +373,20 @@ def test_segments_pickle_round_trip(segs):
     np.testing.assert_array_equal(back.scans.ranges, segs.scans.ranges)
 
 
+def test_segments_pickled_without_far_ranges_load_with_the_near_ones(segs):
+    import pickle
+
+    from skboostrange.features import segment_context_features
+
+    old = pickle.loads(pickle.dumps(segs))
+    del old.prev_far_range, old.next_far_range  # as pickled before they existed
+    back = pickle.loads(pickle.dumps(old))
+    np.testing.assert_array_equal(back.prev_far_range, segs.prev_range)
+    np.testing.assert_array_equal(back.next_far_range, segs.next_range)
+    ctx = segment_context_features(back[:5])
+    np.testing.assert_array_equal(ctx[:, 9:], ctx[:, 7:9])
+
+
 def test_full_circle_simulation_compiled_and_numpy_agree():
     scans = make_people_scans(n_scans=8, n_beams=720, fov=2 * np.pi, n_sequences=2,
                               random_state=11)

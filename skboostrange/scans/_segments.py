@@ -157,6 +157,14 @@ class Segments:
             setattr(self, name, value)
         self.scans = scans
 
+    def __setstate__(self, state):
+        # Segments pickled before the far neighbours existed: those are the near ones
+        state = dict(state)
+        for far, near in (("prev_far_range", "prev_range"), ("next_far_range", "next_range")):
+            if far not in state:
+                state[far] = np.array(state[near], dtype=np.float64)
+        self.__dict__.update(state)
+
     # -- sequence protocol ----------------------------------------------------------------
     def __len__(self):
         return len(self.offsets) - 1
