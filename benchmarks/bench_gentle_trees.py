@@ -1,7 +1,7 @@
 """GentleTreeBoost against scikit-learn's boosted trees: fit and prediction time.
 
 Run ``python benchmarks/bench_gentle_trees.py [--rounds 150] [--depth 3]``. Data: the
-people detector's 23 segment features of simulated scans from every sensor model of
+people detector's 25 segment features of simulated scans from every sensor model of
 ``PEOPLE_SENSORS`` (about 50,000 segments, the detector's problem), and
 ``make_classification`` with 20,000 x 50. Every library runs on one core (threadpoolctl
 limits OpenMP and BLAS to one thread), in CPU seconds, same rounds, depth and learning
