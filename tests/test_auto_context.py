@@ -7,10 +7,10 @@ from sklearn.model_selection import GroupKFold
 
 from skboostrange.datasets import make_people_scans
 from skboostrange.ensemble import (AutoContextClassifier, GentleTreeBoost, scan_blocks,
-                                   score_context)
+                                   score_context, temporal_score_context)
 from skboostrange.features import SegmentFeatures
 from skboostrange.pretrained import load_model
-from skboostrange.scans import Segments, label_segments, segment_scans
+from skboostrange.scans import LaserScans, Segments, label_segments, segment_scans
 
 
 def _people(sensor="hokuyo_utm30", n_scans=60, seed=0):
@@ -209,3 +209,141 @@ def test_errors_name_the_problem(data):
     with pytest.raises(NotFittedError):
         AutoContextClassifier().predict_proba(segs)
     assert isinstance(segs, Segments)
+
+
+def _reference_temporal(segs, s, lags, radius):
+    """temporal_score_context by loops: walk back scan by scan, then compare pairs."""
+    c = segs.centroids
+    present = set(segs.scan_index.tolist())
+    seq = None if segs.scans is None else segs.scans.sequence
+
+    def follows(scan):
+        mine = np.flatnonzero(segs.scan_index == scan)
+        if scan - 1 not in present or not np.isfinite(segs.dt[mine[0]]):
+            return False
+        return seq is None or seq[scan] == seq[scan - 1]
+
+    out = np.empty((len(segs), len(lags)))
+    for i in range(len(segs)):
+        for k, lag in enumerate(lags):
+            scan, ok = segs.scan_index[i], True
+            for _ in range(lag):
+                if not follows(scan):
+                    ok = False
+                    break
+                scan -= 1
+            if not ok:
+                out[i, k] = -1.0
+                continue
+            near = [s[j] for j in np.flatnonzero(segs.scan_index == scan)
+                    if np.hypot(*(c[j] - c[i])) <= radius]
+            out[i, k] = max(near, default=0.0)
+    return out
+
+
+@pytest.mark.parametrize("sensor", ["sick_270_05deg", "lidar360_1deg"])
+@pytest.mark.parametrize("lags,radius", [((1,), 0.5), ((1, 3), 0.5), ((2, 5), 1.5)])
+def test_temporal_context_matches_loops(sensor, lags, radius):
+    scans, segs, _ = _people(sensor, n_scans=24, seed=5)  # 6 sequences of 4 scans
+    s = np.random.RandomState(2).rand(len(segs))
+    got = temporal_score_context(segs, s, lags, radius)
+    np.testing.assert_array_equal(got, _reference_temporal(segs, s, lags, radius))
+    # each sequence starts afresh: its first scan has no earlier scan at any lag
+    starts = np.r_[True, scans.sequence[1:] != scans.sequence[:-1]]
+    assert np.all(got[starts[segs.scan_index]] == -1.0)
+    assert (got[:, 0] >= 0).any()
+    # a subset of the segments: scans without segments break the chain
+    keep = segs.scan_index % 4 != 1
+    sub = segs[keep]
+    np.testing.assert_array_equal(temporal_score_context(sub, s[keep], lags, radius),
+                                  _reference_temporal(sub, s[keep], lags, radius))
+    # the order the segments come in does not matter
+    perm = np.random.RandomState(3).permutation(len(segs))
+    np.testing.assert_array_equal(temporal_score_context(segs[perm], s[perm], lags, radius),
+                                  got[perm])
+
+
+def test_temporal_context_closed_form():
+    # one post at (2, 0) in three scans of one sequence, then a fourth scan that
+    # starts another sequence; a second post 1 m further in the second scan only
+    angles = -0.1 + 0.01 * np.arange(21)
+    r = np.full((4, 21), np.nan)
+    r[:, 8:13] = 2.0
+    r[1, 16:20] = 3.0 / np.cos(angles[16:20] - 0.08)  # away from the first post
+    scans = LaserScans(r, angle_min=-0.1, angle_increment=0.01, range_max=10.0,
+                       timestamps=[0.0, 0.1, 0.2, 0.3], sequence=[0, 0, 0, 1])
+    segs = segment_scans(scans)
+    np.testing.assert_array_equal(segs.scan_index, [0, 1, 1, 2, 3])
+    s = np.array([0.2, 0.9, 0.7, 0.4, 0.6])
+    got = temporal_score_context(segs, s, lags=(1, 2), radius=0.5)
+    np.testing.assert_array_equal(got, [[-1, -1],      # first scan
+                                        [0.2, -1],     # the post, one back
+                                        [0.0, -1],     # the far post: none near
+                                        [0.9, 0.2],    # the post, one and two back
+                                        [-1, -1]])     # another sequence
+    # a batch segmented after its predecessor: the predecessor is not in it
+    later = segment_scans(scans[2:3], previous=scans[1:2])
+    assert np.isfinite(later.dt).all()
+    np.testing.assert_array_equal(temporal_score_context(later, [0.5]), [[-1.0]])
+    # joined Segments are separate sequences, even where a part's first scan had a
+    # predecessor when it was segmented
+    joined = Segments.concatenate([segment_scans(scans[:2]), later])
+    assert np.isfinite(joined.dt[-1])
+    np.testing.assert_array_equal(
+        temporal_score_context(joined, [0.2, 0.9, 0.7, 0.5])[:, 0], [-1, 0.2, 0.0, -1])
+    assert temporal_score_context(segs[np.zeros(5, bool)], np.empty(0), (1, 3)).shape == (0, 2)
+
+
+def test_temporal_context_errors(data):
+    _, segs, _ = data
+    s = np.zeros(len(segs))
+    for lags in ([0], [3, 1], [1, 1], [], "ab", 2, [1.5], [True]):
+        with pytest.raises(ValueError, match="lags must be"):
+            temporal_score_context(segs, s, lags)
+    for radius in (0.0, -1.0, "x"):
+        with pytest.raises(ValueError, match="radius must be a positive number"):
+            temporal_score_context(segs, s, (1,), radius)
+    with pytest.raises(ValueError, match="scores must have shape"):
+        temporal_score_context(segs, s[:-1])
+    with pytest.raises(TypeError, match="takes a Segments"):
+        temporal_score_context(np.zeros((3, 2)), np.zeros(3))
+    with pytest.raises(ValueError, match="temporal_lags must be"):
+        AutoContextClassifier(estimator=GentleTreeBoost(n_estimators=2),
+                              temporal_lags=[2, 1]).fit(segs, data[2])
+
+
+def test_temporal_fit_is_the_documented_fit(data):
+    scans, segs, y = data
+    est = GentleTreeBoost(n_estimators=10, class_weight="balanced", random_state=0)
+    groups = scans.sequence[segs.scan_index]
+    w = np.ones(len(y))
+    model = AutoContextClassifier(estimator=est, cv=3, temporal_lags=(1, 3),
+                                  temporal_radius=0.4).fit(segs, y, groups=groups)
+    # the by-hand fit with the temporal columns of the cross-fitted scores
+    from sklearn.base import clone
+    feats = SegmentFeatures(context=True).fit(segs)
+    Z = feats.transform(segs)
+    sc = np.empty(len(y))
+    for tr, te in GroupKFold(3).split(Z, y, groups):
+        sc[te] = clone(est).fit(Z[tr], y[tr], sample_weight=w[tr]).predict_proba(Z[te])[:, 1]
+    A = np.hstack([Z, score_context(segs, sc), temporal_score_context(segs, sc, (1, 3), 0.4)])
+    second = clone(est).fit(A, y, sample_weight=w)
+    first = model.first_estimator_.predict_proba(Z)[:, 1]
+    B = np.hstack([Z, score_context(segs, first), temporal_score_context(segs, first, (1, 3), 0.4)])
+    np.testing.assert_array_equal(model.predict_proba(segs), second.predict_proba(B))
+    assert model.feature_names_[-6:] == ["score", "max_score_near", "max_score_neighbour",
+                                         "min_score_neighbour", "max_score_1_back",
+                                         "max_score_3_back"]
+    assert model.estimator_.n_features_in_ == Z.shape[1] + 6
+
+
+def test_models_saved_before_the_temporal_context_load(data):
+    _, segs, y = data
+    model = AutoContextClassifier(estimator=GentleTreeBoost(n_estimators=5,
+                                                            random_state=0)).fit(segs, y)
+    state = model.__getstate__()
+    del state["temporal_lags"], state["temporal_radius"]
+    old = AutoContextClassifier.__new__(AutoContextClassifier)
+    old.__setstate__(state)
+    assert old.temporal_lags is None and old.temporal_radius == 0.5
+    np.testing.assert_array_equal(old.predict_proba(segs), model.predict_proba(segs))

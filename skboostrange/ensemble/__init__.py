@@ -3,7 +3,7 @@
 from skboostrange.ensemble._stump_adaboost import StumpAdaBoost
 from skboostrange.ensemble._adaboost_m2 import AdaBoostM2
 from skboostrange.ensemble._auto_context import (AutoContextClassifier, scan_blocks,
-                                                 score_context)
+                                                 score_context, temporal_score_context)
 from skboostrange.ensemble._decision_list import SequentialDecisionList
 from skboostrange.ensemble._gentle_trees import GentleTreeBoost
 from skboostrange.ensemble._importance import contribution_ratio
@@ -16,6 +16,7 @@ __all__ = [
     "GentleTreeBoost",
     "AutoContextClassifier",
     "score_context",
+    "temporal_score_context",
     "scan_blocks",
     "ViolaJonesBoost",
     "contribution_ratio",

@@ -16,10 +16,12 @@ from skboostrange._doc_link import DocLinkMixin
 from skboostrange.ensemble._base import check_binary_target, check_two_classes
 from skboostrange.ensemble._gentle_trees import GentleTreeBoost
 from skboostrange.features._segment import SegmentFeatures, _scan_order
-from skboostrange.features._segment_kernels import score_context_kernel
+from skboostrange.features._segment_kernels import (score_context_kernel,
+                                                    temporal_score_kernel)
 from skboostrange.scans._segments import Segments
 
-__all__ = ["AutoContextClassifier", "SCORE_CONTEXT_NAMES", "score_context", "scan_blocks"]
+__all__ = ["AutoContextClassifier", "SCORE_CONTEXT_NAMES", "score_context", "scan_blocks",
+           "temporal_score_context", "temporal_context_names"]
 
 #: The columns the second stage adds to the features, in this order.
 SCORE_CONTEXT_NAMES = ("score", "max_score_near", "max_score_neighbour",
@@ -68,6 +70,107 @@ def score_context(segments: Segments, scores: ArrayLike, radius: float = 0.6) ->
                          order, starts, wrap, scores, float(radius), NO_NEIGHBOUR,
                          out[:, 1:])
     return out
+
+
+def temporal_context_names(lags) -> list[str]:
+    """The names of the columns of :func:`temporal_score_context` for ``lags``."""
+    return [f"max_score_{int(lag)}_back" for lag in lags]
+
+
+def _check_lags(lags, name="lags"):
+    """``lags`` as a tuple of increasing ints >= 1 (a ValueError naming ``name``)."""
+    try:
+        out = tuple(lags)
+    except TypeError:
+        raise ValueError(f"{name} must be a sequence of ints >= 1; got {lags!r}.") from None
+    if not out or not all(isinstance(v, Integral) and not isinstance(v, bool) and v >= 1
+                          for v in out) or any(b <= a for a, b in zip(out, out[1:])):
+        raise ValueError(f"{name} must be a non-empty sequence of increasing ints >= 1; "
+                         f"got {lags!r}.")
+    return tuple(int(v) for v in out)
+
+
+def _earlier_scans(segments, order, starts, lags):
+    """Per lag, the scan (index into ``starts``) ``lag`` scans before each scan, or -1.
+
+    Scan ``g`` follows scan ``g - 1`` when their ``scan_index`` values are
+    consecutive, the segments of ``g`` have a finite ``dt`` (``segment_scans`` found
+    a predecessor) and, when ``segments.scans`` has sequence ids, both scans are of
+    one sequence. ``lag`` scans back is that step taken ``lag`` times, so a scan
+    without segments breaks the chain.
+    """
+    first = order[starts[:-1]]
+    scan = np.asarray(segments.scan_index, dtype=np.int64)[first]
+    follows = np.isfinite(np.asarray(segments.dt, dtype=np.float64)[first])
+    follows[0] = False
+    follows[1:] &= scan[1:] == scan[:-1] + 1
+    scans = segments.scans
+    if scans is not None and scans.sequence is not None and len(scan):
+        seq = np.asarray(scans.sequence)
+        if scan.max() < len(seq):
+            follows[1:] &= seq[scan[1:]] == seq[scan[:-1]]
+    link = np.where(follows, np.arange(len(scan)) - 1, -1)
+    out, back, done = [], np.arange(len(scan)), 0
+    for lag in lags:
+        for _ in range(lag - done):
+            back = np.where(back >= 0, link[np.maximum(back, 0)], -1)
+        done = lag
+        out.append(back.astype(np.int64))
+    return out
+
+
+def temporal_score_context(segments: Segments, scores: ArrayLike, lags=(1,),
+                           radius: float = 0.5) -> np.ndarray:
+    """The scores of the earlier scans near every segment.
+
+    A leg is a leg in the scans before too: where the two legs of a walking person
+    merge into one wide segment for a moment, or a leg is half hidden, the scans a
+    fraction of a second earlier saw it plainly. For each lag, the column holds the
+    largest score of a segment of the scan ``lag`` scans earlier whose centroid lies
+    within ``radius`` of the segment's (in the sensor frame: the radius allows for
+    the person's and the robot's motion in between), 0 without one, and -1 when the
+    batch does not hold that earlier scan (the start of a recording or of a batch,
+    a break in the sequence).
+
+    Parameters
+    ----------
+    segments : Segments
+        The segments of consecutive scans (``segment_scans`` of a batch; scan ``s``
+        follows scan ``s - 1`` when its segments have a finite ``dt`` and, when
+        known, both scans are of one sequence).
+    scores : array-like of shape (n_segments,)
+        A score per segment in [0, 1].
+    lags : sequence of int, default=(1,)
+        How many scans back each column looks (increasing, >= 1).
+    radius : float, default=0.5
+        Centroid distance in metres within which an earlier segment counts.
+
+    Returns
+    -------
+    context : ndarray of shape (n_segments, len(lags))
+        Columns :func:`temporal_context_names` of ``lags``.
+    """
+    if not isinstance(segments, Segments):
+        raise TypeError(f"temporal_score_context takes a Segments (see segment_scans); "
+                        f"got {type(segments).__name__}.")
+    lags = _check_lags(lags)
+    if not isinstance(radius, Real) or not radius > 0:
+        raise ValueError(f"radius must be a positive number; got {radius!r}.")
+    scores = np.ascontiguousarray(scores, dtype=np.float64)
+    n = len(segments)
+    if scores.shape != (n,):
+        raise ValueError(f"scores must have shape ({n},), one per segment; got "
+                         f"{scores.shape}.")
+    out = np.empty((len(lags), n))
+    if n == 0:
+        return out.T.copy()
+    order, starts, _ = _scan_order(segments)
+    c = segments.centroids
+    cx, cy = np.ascontiguousarray(c[:, 0]), np.ascontiguousarray(c[:, 1])
+    for k, earlier in enumerate(_earlier_scans(segments, order, starts, lags)):
+        temporal_score_kernel(cx, cy, order, starts, earlier, scores, float(radius),
+                              NO_NEIGHBOUR, out[k])
+    return out.T.copy()
 
 
 def _positive_proba(estimator, X, positive):
@@ -137,6 +240,13 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
         groups).
     radius : float, default=0.6
         Centroid distance within which a segment's neighbours count as near, metres.
+    temporal_lags : sequence of int, default=None
+        Also give the second stage :func:`temporal_score_context` of the first
+        stage's scores: for each lag, the best score near the segment ``lag`` scans
+        earlier. None: the scan alone. The earlier scans must be in the batch passed
+        (:class:`~skboostrange.PeopleDetector` carries them across batches).
+    temporal_radius : float, default=0.5
+        The ``radius`` of :func:`temporal_score_context`, metres.
 
     Attributes
     ----------
@@ -150,7 +260,8 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
         The class labels; ``predict_proba[:, 1]`` is the score of ``classes_[1]``.
     feature_names_ : list of str
         The second stage's columns: the feature names (when ``features`` has
-        ``get_feature_names_out``), then ``SCORE_CONTEXT_NAMES``.
+        ``get_feature_names_out``), then ``SCORE_CONTEXT_NAMES``, then
+        :func:`temporal_context_names` of ``temporal_lags``.
 
     See Also
     --------
@@ -161,7 +272,8 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
     Notes
     -----
     A scan's segments must be passed together, in fitting and in prediction, since
-    the score context of a segment comes from the other segments of its scan.
+    the score context of a segment comes from the other segments of its scan (and,
+    with ``temporal_lags``, from the scans before it).
     Segments of zero ``sample_weight`` are not fitted on, but they do take part in
     the context of their scans: that is how whole scans are passed when only some of
     their segments are labelled. The input is not a 2-D array, so sklearn's generic
@@ -191,15 +303,39 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
         "estimator": [HasMethods(["fit", "predict_proba"]), None],
         "cv": [Interval(Integral, 2, None, closed="left")],
         "radius": [Interval(Real, 0, None, closed="neither")],
+        "temporal_lags": ["array-like", None],
+        "temporal_radius": [Interval(Real, 0, None, closed="neither")],
     }
 
     def __init__(self, features: TransformerMixin | None = None,
                  estimator: ClassifierMixin | None = None, cv: int = 4,
-                 radius: float = 0.6) -> None:
+                 radius: float = 0.6, temporal_lags=None,
+                 temporal_radius: float = 0.5) -> None:
         self.features = features
         self.estimator = estimator
         self.cv = cv
         self.radius = radius
+        self.temporal_lags = temporal_lags
+        self.temporal_radius = temporal_radius
+
+    def __setstate__(self, state):
+        # models saved before the temporal context have neither parameter
+        state = dict(state)
+        state.setdefault("temporal_lags", None)
+        state.setdefault("temporal_radius", 0.5)
+        super().__setstate__(state)
+
+    def _lags(self):
+        lags = getattr(self, "temporal_lags", None)
+        return () if lags is None else _check_lags(lags, "temporal_lags")
+
+    def _context(self, X, scores):
+        # the score context, then the temporal one, of the first-stage scores
+        parts = [score_context(X, scores, self.radius)]
+        lags = self._lags()
+        if lags:
+            parts.append(temporal_score_context(X, scores, lags, self.temporal_radius))
+        return np.hstack(parts)
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()
@@ -262,6 +398,7 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
         if n_groups < 2:
             raise ValueError("groups: the weighted segments hold one group only; the "
                              "cross-fitted first stage needs at least two.")
+        lags = self._lags()
         features = SegmentFeatures(context=True) if self.features is None else self.features
         estimator = GentleTreeBoost() if self.estimator is None else self.estimator
         self.features_ = clone(features).fit(X, y)
@@ -286,13 +423,13 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
                     "class only; give groups that mix both classes, or fewer folds (cv).")
             scores[test] = _positive_proba(fit_on(mask, Z), Z[test], positive)
         self.first_estimator_ = fit_on(fitted, Z)
-        self.estimator_ = fit_on(fitted, np.hstack([Z, score_context(X, scores,
-                                                                     self.radius)]))
+        self.estimator_ = fit_on(fitted, np.hstack([Z, self._context(X, scores)]))
         if hasattr(self.features_, "get_feature_names_out"):
             names = [str(f) for f in self.features_.get_feature_names_out()]
         else:
             names = [f"x{i}" for i in range(Z.shape[1])]
-        self.feature_names_ = names + list(SCORE_CONTEXT_NAMES)
+        self.feature_names_ = (names + list(SCORE_CONTEXT_NAMES)
+                               + temporal_context_names(lags))
         return self
 
     def _second_stage_input(self, X, Z=None):
@@ -303,9 +440,9 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
             Z = self.features_.transform(X)
         Z = np.asarray(Z, dtype=np.float64)
         if len(X) == 0:
-            return np.empty((0, Z.shape[1] + len(SCORE_CONTEXT_NAMES)))
+            return np.empty((0, Z.shape[1] + len(SCORE_CONTEXT_NAMES) + len(self._lags())))
         s = _positive_proba(self.first_estimator_, Z, self.classes_[1])
-        return np.hstack([Z, score_context(X, s, self.radius)])
+        return np.hstack([Z, self._context(X, s)])
 
     def predict_proba(self, X: Segments) -> np.ndarray:
         """Class probabilities of the second stage.

@@ -588,3 +588,51 @@ def score_context_kernel(const double[::1] cx, const double[::1] cy,
                 sn = score[nxt] if nxt >= 0 else no_neighbour
                 out[i, 1] = sp if sp > sn else sn
                 out[i, 2] = sn if sp > sn else sp
+
+
+def temporal_score_kernel(const double[::1] cx, const double[::1] cy,
+                          const cnp.int64_t[::1] order, const cnp.int64_t[::1] starts,
+                          const cnp.int64_t[::1] earlier, const double[::1] score,
+                          double radius, double no_scan, double[::1] out):
+    """One column of the temporal score context of AutoContextClassifier.
+
+    ``order[starts[g]:starts[g + 1]]`` are the segments of scan ``g`` (as for
+    ``score_context_kernel``) and ``earlier[g]`` is the scan (an index into
+    ``starts``) whose scores the segments of scan ``g`` look back to, or -1. Each
+    segment of scan ``g`` gets the largest ``score`` of a segment of scan
+    ``earlier[g]`` whose centroid lies within ``radius`` of its own (0 without one),
+    or ``no_scan`` when ``earlier[g]`` is -1. Pairwise, as in the score context: a
+    scan holds tens of segments.
+    """
+    cdef Py_ssize_t n = cx.shape[0]
+    cdef Py_ssize_t n_scans = starts.shape[0] - 1
+    cdef Py_ssize_t g, e, a, b, i, j
+    cdef double r2 = radius * radius, best, dx, dy
+    if cy.shape[0] != n or score.shape[0] != n or order.shape[0] != n or out.shape[0] != n:
+        raise ValueError(f"cx, cy, score, order and out must have one entry per segment "
+                         f"({n}); got {cy.shape[0]}, {score.shape[0]}, {order.shape[0]} "
+                         f"and {out.shape[0]}.")
+    if n_scans < 0 or starts[0] != 0 or starts[n_scans] != n:
+        raise ValueError(f"starts must run from 0 to {n}.")
+    if earlier.shape[0] != n_scans:
+        raise ValueError(f"earlier must have {n_scans} entries (one per scan); got "
+                         f"{earlier.shape[0]}.")
+    for g in range(n_scans):
+        if not -1 <= earlier[g] < n_scans:
+            raise ValueError(f"earlier[{g}] = {earlier[g]} is not a scan index or -1.")
+    with nogil:
+        for g in range(n_scans):
+            e = earlier[g]
+            for a in range(starts[g], starts[g + 1]):
+                i = order[a]
+                if e < 0:
+                    out[i] = no_scan
+                    continue
+                best = 0.0
+                for b in range(starts[e], starts[e + 1]):
+                    j = order[b]
+                    dx = cx[j] - cx[i]
+                    dy = cy[j] - cy[i]
+                    if dx * dx + dy * dy <= r2 and score[j] > best:
+                        best = score[j]
+                out[i] = best
