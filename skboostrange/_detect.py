@@ -62,6 +62,13 @@ def _scores(model, segments):
     return model.decision_function(segments)
 
 
+def _scans_back(model):
+    """How many earlier scans the model's temporal context reads (0: none)."""
+    est = model.steps[-1][1] if hasattr(model, "steps") else model
+    lags = getattr(est, "temporal_lags", None)
+    return max(lags) if lags is not None and len(lags) else 0
+
+
 def _empty():
     return pd.DataFrame({c: np.empty(0, dtype=t) for c, t in _DTYPES.items()})
 
@@ -72,7 +79,12 @@ class PeopleDetector:
     Each batch is segmented with :func:`~skboostrange.scans.segment_scans` (default
     parameters), the last scan of the previous batch serving as the predecessor of
     the first one for the motion feature, and every segment is scored by the model;
-    segments scoring at least ``threshold`` are detections.
+    segments scoring at least ``threshold`` are detections. A model that reads
+    earlier scans (an :class:`~skboostrange.AutoContextClassifier` with
+    ``temporal_lags``, such as the shipped ``"people"``) is given the last
+    ``max(temporal_lags)`` scans of the stream in front of each batch, so that a
+    stream cut into batches of any size gets the scores of one batch. The history is
+    dropped when the beam geometry or range limits change (another sensor).
 
     Parameters
     ----------
@@ -130,13 +142,33 @@ class PeopleDetector:
             raise ValueError(f"threshold must be a real number; got {threshold!r}.")
         self.threshold_ = float(threshold)
         self.n_scans_seen_ = 0
-        self._previous = None
+        # the last scans of the stream: the earlier scans the model looks back to
+        # (n_back of them, see _scans_back), then the predecessor of the first of
+        # those for the motion feature
+        self._n_back = _scans_back(self.model_)
+        self._history = None
 
     def reset(self):
-        """Forget the previous scan and restart the scan count."""
+        """Forget the earlier scans and restart the scan count."""
         self.n_scans_seen_ = 0
-        self._previous = None
+        self._history = None
         return self
+
+    def _remember(self, scans):
+        keep = self._n_back + 1
+        hist = self._usable_history(scans)
+        joined = scans if hist is None else LaserScans.concatenate([hist, scans])
+        self._history = joined[max(joined.n_scans - keep, 0):]
+
+    def _usable_history(self, scans):
+        hist = self._history
+        if hist is None or hist.n_scans == 0:
+            return None
+        if (hist.n_beams != scans.n_beams or hist.angle_min != scans.angle_min
+                or hist.angle_increment != scans.angle_increment
+                or hist.range_min != scans.range_min or hist.range_max != scans.range_max):
+            return None  # another sensor: no earlier scans
+        return hist
 
     def update(self, scans: LaserScans) -> pd.DataFrame:
         """Detect people in the next batch of scans.
@@ -160,27 +192,36 @@ class PeopleDetector:
         start = self.n_scans_seen_
         if scans.n_scans == 0:
             return _empty()
-        prev = self._previous
-        if prev is not None and (prev.n_beams != scans.n_beams
-                                 or prev.angle_increment != scans.angle_increment):
-            prev = None  # another sensor: no predecessor
-        segs = segment_scans(scans, previous=prev)
-        self._previous = scans[scans.n_scans - 1:]
+        hist = self._usable_history(scans)
+        prev, batch, n_pre = None, scans, 0
+        if hist is not None:
+            # the scans the model looks back to go in front of the batch, so that
+            # their segments are scored as they were in their own batch (with their
+            # own predecessor, the scan before them); their rows are dropped below
+            # (a history shorter than n_back + 1 scans is the whole stream so far)
+            n_pre = min(self._n_back, hist.n_scans)
+            if hist.n_scans > n_pre:
+                prev = hist[hist.n_scans - n_pre - 1:hist.n_scans - n_pre]
+            if n_pre:
+                batch = LaserScans.concatenate([hist[hist.n_scans - n_pre:], scans])
+        segs = segment_scans(batch, previous=prev)
+        self._remember(scans)
         self.n_scans_seen_ += scans.n_scans
         if len(segs) == 0:
             return _empty()
         score = np.asarray(_scores(self.model_, segs), dtype=np.float64)
-        hit = np.flatnonzero(score >= self.threshold_)
+        first = int(np.searchsorted(segs.scan_index, n_pre)) if n_pre else 0
+        hit = first + np.flatnonzero(score[first:] >= self.threshold_)
         if len(hit) == 0:
             return _empty()
         c = _centroids_of(segs, hit)
-        si = segs.scan_index[hit]
+        si = segs.scan_index[hit] - n_pre
         return pd.DataFrame({
             "scan": (si + start).astype(np.int64),
             "time": scans.timestamps[si],
             "x": c[:, 0], "y": c[:, 1],
             "score": score[hit],
-            "segment": hit.astype(np.int64),
+            "segment": (hit - first).astype(np.int64),
         })
 
 
@@ -213,8 +254,10 @@ def detect_people(scans: LaserScans,
         probabilities.
     previous : LaserScans, default=None
         The batch just before ``scans`` in the same stream: its last scan is the
-        predecessor of ``scans[0]`` for the motion feature. For a stream, prefer
-        :func:`iter_detect_people` or :class:`PeopleDetector`, which carry it.
+        predecessor of ``scans[0]`` for the motion feature, and the model's
+        temporal context (the shipped ``"people"``: 1 and 3 scans back) reads its
+        last scans. For a stream, prefer :func:`iter_detect_people` or
+        :class:`PeopleDetector`, which carry them.
 
     Returns
     -------
@@ -244,7 +287,7 @@ def detect_people(scans: LaserScans,
             raise TypeError(
                 f"previous must be a LaserScans; got {type(previous).__name__}.")
         if previous.n_scans:
-            det._previous = previous[previous.n_scans - 1:]
+            det._history = previous[max(previous.n_scans - det._n_back - 1, 0):]
     return det.update(scans)
 
 

@@ -74,6 +74,48 @@ def test_stream_equals_one_batch(scans, model):
     assert not np.allclose(alone["score"], carried["score"])
 
 
+@pytest.fixture(scope="module")
+def temporal_model():
+    from skboostrange.ensemble import AutoContextClassifier, GentleTreeBoost
+    train = make_people_scans(n_scans=60, n_sequences=3, sensor="leg_tracker",
+                              random_state=1)
+    segs = segment_scans(train)
+    y = label_segments(segs, beam_labels=train.beam_labels)
+    return AutoContextClassifier(estimator=GentleTreeBoost(n_estimators=10, random_state=0),
+                                 cv=2, temporal_lags=(1, 3)).fit(segs, y)
+
+
+def test_stream_equals_one_batch_with_temporal_context(scans, temporal_model):
+    # the model reads the scores of the scans 1 and 3 back: the detector carries
+    # those scans (and the predecessor of the first of them) across batches
+    whole = detect_people(scans, model=temporal_model, threshold=0.0)
+    np.testing.assert_array_equal(whole["score"],
+                                  temporal_model.predict_proba(segment_scans(scans))[:, 1])
+    for cuts in ([0, 1, 2, 3, 4, 5, 30], [0, 7, 8, 20, 30], list(range(31))):
+        frames = list(iter_detect_people([scans[a:b] for a, b in zip(cuts, cuts[1:])],
+                                         model=temporal_model, threshold=0.0))
+        joined = pd.concat(frames, ignore_index=True)
+        np.testing.assert_array_equal(joined["scan"], whole["scan"])
+        np.testing.assert_array_equal(joined["score"], whole["score"])
+        np.testing.assert_array_equal(joined[["x", "y"]], whole[["x", "y"]])
+        # "segment" indexes each batch's own segments
+        for f, a, b in zip(frames, cuts, cuts[1:]):
+            segs = segment_scans(scans[a:b])
+            np.testing.assert_allclose(f[["x", "y"]], segs.centroids[f["segment"]])
+    carried = detect_people(scans[9:12], model=temporal_model, threshold=0.0,
+                            previous=scans[:9])
+    np.testing.assert_array_equal(carried["score"], whole["score"][whole["scan"].between(9, 11)])
+    # another sequence in the next batch: nothing is carried over
+    other = make_people_scans(n_scans=5, n_sequences=1, sensor="leg_tracker",
+                              random_state=4)
+    other.sequence[:] = 7
+    det = PeopleDetector(temporal_model, threshold=0.0)
+    det.update(scans)
+    np.testing.assert_array_equal(det.update(other)["score"],
+                                  detect_people(other, model=temporal_model,
+                                                threshold=0.0)["score"])
+
+
 def test_detector_object(scans, model):
     det = PeopleDetector(model)
     a = det.update(scans[:10])

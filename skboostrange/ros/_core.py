@@ -480,8 +480,9 @@ class PeopleNodeCore:
 
     The ROS 2 node (``python -m skboostrange.ros``) is this class plus the rclpy
     plumbing: one :class:`~skboostrange._detect.PeopleDetector` sees the scans one
-    message at a time, carrying the previous scan for the motion feature, so the
-    detections of a stream of messages are those of ``PeopleDetector.update`` (or
+    message at a time, carrying the earlier scans (the previous one for the motion
+    feature, and those the model's temporal context reads), so the detections of a
+    stream of messages are those of ``PeopleDetector.update`` (or
     ``detect_people``) over the same scans in one batch.
 
     Parameters
@@ -511,7 +512,7 @@ class PeopleNodeCore:
 
     Notes
     -----
-    The motion history (the previous scan) is dropped, as if the stream started
+    The history (the earlier scans) is dropped, as if the stream started
     anew, when the ``frame_id`` changes or the stamp goes backwards (a bag played
     again from its start, ``ros2 bag play --loop``). A message that
     :func:`laserscan_to_scans` rejects raises its ``ValueError`` and leaves the
@@ -557,7 +558,7 @@ class PeopleNodeCore:
         self._last_stamp = None
 
     def reset(self):
-        """Forget the previous scan (the motion history)."""
+        """Forget the earlier scans (the motion and temporal history)."""
         self.detector_.reset()
         self._last_frame = None
         self._last_stamp = None
