@@ -666,8 +666,10 @@ def train_from_bags(bags, *, negatives=(), out=None, topic=None, annotation_topi
     the segments whose centroid lies within ``radius`` of a
     ``geometry_msgs/PoseArray`` annotation of their scan; the other segments of those
     scans are negatives, and so is every segment of every ``sensor_msgs/LaserScan``
-    topic of the ``negatives`` bags. The figures are out of fold: ``cv`` folds grouped
-    by scan (a scan's segments are never split between training and test), the
+    topic of the ``negatives`` bags. The figures are out of fold: ``cv`` folds of blocks
+    of consecutive scans of every bag (``scan_blocks``: a scan's segments are never
+    split between training and test, nearly identical neighbouring scans seldom are,
+    and the model's temporal context sees the scans before each one), the
     detection threshold is the one with the best out-of-fold F1 and travels with the
     model as ``detection_threshold_`` (what :func:`~skboostrange.detect_people` uses).
 
@@ -732,8 +734,12 @@ def train_from_bags(bags, *, negatives=(), out=None, topic=None, annotation_topi
     if y.sum() == 0 or y.sum() == len(y):
         raise ValueError("the bags give segments of one class only: check radius and "
                          "the annotation topic, or add negatives.")
-    # a group per scan of each source
-    group = source * (int(segs.scan_index.max()) + 1) + segs.scan_index
+    # the out-of-fold folds: blocks of consecutive scans of every source, dealt to the
+    # folds in turn (one group per scan would score scans whose neighbours, nearly the
+    # same, were trained on, and without the scans before them)
+    group = np.zeros(len(y), dtype=np.int64)
+    for i in range(len(parts)):
+        group[source == i] = scan_blocks(segs.scan_index[source == i], cv)
     if verbose:
         log.info("%d segments (%d legs) from %d sources", len(y), int(y.sum()),
                  len(parts))
