@@ -12,7 +12,8 @@ pytest.importorskip("skops")
 
 from skboostrange.datasets import make_people_scans  # noqa: E402
 from skboostrange.ensemble import AutoContextClassifier  # noqa: E402
-from skboostrange.ensemble._auto_context import SCORE_CONTEXT_NAMES  # noqa: E402
+from skboostrange.ensemble._auto_context import (SCORE_CONTEXT_NAMES,  # noqa: E402
+                                                 temporal_context_names)
 from skboostrange.features import CONTEXT_FEATURE_NAMES, SegmentFeatures  # noqa: E402
 from skboostrange.pretrained import available_pretrained, load_pretrained  # noqa: E402
 from skboostrange.pretrained import _train_people as tp  # noqa: E402
@@ -66,9 +67,12 @@ def test_model_is_the_documented_auto_context_model(model):
     assert feats.beam_order == "counter-clockwise"
     own = list(tp.PEOPLE_FEATURES) + (list(CONTEXT_FEATURE_NAMES) if tp.PEOPLE_CONTEXT else [])
     assert RECORD["features"] == own
-    assert model.feature_names_ == own + list(SCORE_CONTEXT_NAMES)
+    assert model.temporal_lags == tp.TEMPORAL_LAGS == (1, 3)
+    assert model.temporal_radius == tp.TEMPORAL_RADIUS
+    second = list(SCORE_CONTEXT_NAMES) + temporal_context_names(tp.TEMPORAL_LAGS)
+    assert model.feature_names_ == own + second
     for stage, n_in in ((model.first_estimator_, len(own)),
-                        (model.estimator_, len(own) + len(SCORE_CONTEXT_NAMES))):
+                        (model.estimator_, len(own) + len(second))):
         assert stage.n_estimators == RECORD["n_estimators"]
         assert type(stage).__name__ == RECORD["learner"]
         assert {k: stage.get_params()[k] for k in RECORD["learner_params"]} == \
@@ -77,7 +81,8 @@ def test_model_is_the_documented_auto_context_model(model):
     assert list(model.classes_) == [0, 1]
     # the training function builds the same configuration
     fresh = tp.make_people_model()
-    assert fresh.get_params(deep=False)["cv"] == model.cv
+    for key in ("cv", "temporal_lags", "temporal_radius"):
+        assert fresh.get_params(deep=False)[key] == getattr(model, key)
     assert fresh.estimator.get_params() == model.estimator.get_params()
 
 

@@ -71,6 +71,13 @@ PEOPLE_LEARNER = "auto-context"
 FAST_LEARNER = "trees"
 #: Folds of the auto-context model's cross-fitted first stage, grouped by domain.
 AUTO_CONTEXT_CV = 4
+#: Its second stage also reads the first stage's best score near the segment 1 and 3
+#: scans earlier (``temporal_score_context``, within ``TEMPORAL_RADIUS`` metres): a
+#: leg merged with the other leg for a moment, or half hidden, was seen plainly a
+#: fraction of a second before. Chosen by leave-one-domain-out validation on three
+#: simulator draws (see the model card).
+TEMPORAL_LAGS = (1, 3)
+TEMPORAL_RADIUS = 0.5
 #: Its settings: shrinkage 0.3 over 150 rounds, and at least 20 segments per leaf so
 #: that no leaf follows a handful of heavily weighted segments.
 TREE_PARAMS = {"max_depth": 3, "learning_rate": 0.3, "min_samples_leaf": 20}
@@ -107,7 +114,7 @@ def make_people_model(features=None, n_estimators=150, context=None, learner=Non
     learner : {"auto-context", "trees", "stumps"}, default=None
         ``"trees"``: ``GentleTreeBoost(**TREE_PARAMS)``; ``"auto-context"``: those
         trees in the two stages of an :class:`~skboostrange.ensemble.AutoContextClassifier`
-        (``cv=AUTO_CONTEXT_CV``); ``"stumps"``: discrete ``StumpAdaBoost`` (the
+        (``cv=AUTO_CONTEXT_CV``, ``temporal_lags=TEMPORAL_LAGS``); ``"stumps"``: discrete ``StumpAdaBoost`` (the
         shipped learner before trees); None: ``PEOPLE_LEARNER``.
 
     Returns
@@ -134,7 +141,8 @@ def make_people_model(features=None, n_estimators=150, context=None, learner=Non
                                    beam_order="counter-clockwise")
     if learner == "auto-context":
         return AutoContextClassifier(features=feature_step, estimator=boost,
-                                     cv=AUTO_CONTEXT_CV)
+                                     cv=AUTO_CONTEXT_CV, temporal_lags=TEMPORAL_LAGS,
+                                     temporal_radius=TEMPORAL_RADIUS)
     return Pipeline([("features", feature_step), ("boost", boost)])
 
 
