@@ -238,9 +238,14 @@ def test_model_and_threshold_parameters(tmp_path, messages, types):
 
 
 def test_marker_count_ids_and_alpha(messages, types):
+    import dataclasses
     core = PeopleNodeCore(types)
     seen_empty = seen_many = False
-    for msg in messages:
+    # the recording ends with a scan of no returns: nothing to detect (every scan of
+    # the bag has a person in it)
+    blank = dataclasses.replace(messages[-1], ranges=np.full(len(messages[-1].ranges),
+                                                             np.inf, dtype=np.float32))
+    for msg in [*messages, blank]:
         _, markers = core.process(msg)
         det = core.last_detections_
         n = len(det)

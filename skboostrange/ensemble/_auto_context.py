@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from numbers import Integral, Real
 
 import numpy as np
@@ -72,7 +73,7 @@ def score_context(segments: Segments, scores: ArrayLike, radius: float = 0.6) ->
     return out
 
 
-def temporal_context_names(lags) -> list[str]:
+def temporal_context_names(lags: Sequence[int]) -> list[str]:
     """The names of the columns of :func:`temporal_score_context` for ``lags``."""
     return [f"max_score_{int(lag)}_back" for lag in lags]
 
@@ -119,8 +120,8 @@ def _earlier_scans(segments, order, starts, lags):
     return out
 
 
-def temporal_score_context(segments: Segments, scores: ArrayLike, lags=(1,),
-                           radius: float = 0.5) -> np.ndarray:
+def temporal_score_context(segments: Segments, scores: ArrayLike,
+                           lags: Sequence[int] = (1,), radius: float = 0.5) -> np.ndarray:
     """The scores of the earlier scans near every segment.
 
     A leg is a leg in the scans before too: where the two legs of a walking person
@@ -309,7 +310,7 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
 
     def __init__(self, features: TransformerMixin | None = None,
                  estimator: ClassifierMixin | None = None, cv: int = 4,
-                 radius: float = 0.6, temporal_lags=None,
+                 radius: float = 0.6, temporal_lags: Sequence[int] | None = None,
                  temporal_radius: float = 0.5) -> None:
         self.features = features
         self.estimator = estimator
