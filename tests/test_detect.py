@@ -21,11 +21,16 @@ def scans():
 
 
 @pytest.fixture(scope="module")
-def model():
+def training():
     train = make_people_scans(n_scans=60, n_sequences=3, sensor="leg_tracker",
                               random_state=1)
     segs = segment_scans(train)
-    y = label_segments(segs, beam_labels=train.beam_labels)
+    return segs, label_segments(segs, beam_labels=train.beam_labels)
+
+
+@pytest.fixture(scope="module")
+def model(training):
+    segs, y = training
     return Pipeline([("f", SegmentFeatures(features=["n_points", "width", "radius",
                                                      "std", "mean_speed"])),
                      ("b", StumpAdaBoost(n_estimators=20, random_state=0))]).fit(segs, y)
@@ -57,13 +62,17 @@ def test_threshold(scans, model):
         detect_people(scans, model=model, threshold="high")
 
 
+def _streamed(scans, model, cuts):
+    """The frames of iter_detect_people over ``scans`` cut at ``cuts``, and joined."""
+    frames = list(iter_detect_people([scans[a:b] for a, b in zip(cuts, cuts[1:])],
+                                     model=model, threshold=0.0))
+    return frames, pd.concat(frames, ignore_index=True)
+
+
 def test_stream_equals_one_batch(scans, model):
     # the previous scan is carried across batches: same scores as one batch
     whole = detect_people(scans, model=model, threshold=0.0)
-    cuts = [0, 7, 8, 20, 30]
-    frames = list(iter_detect_people([scans[a:b] for a, b in zip(cuts, cuts[1:])],
-                                     model=model, threshold=0.0))
-    joined = pd.concat(frames, ignore_index=True)
+    frames, joined = _streamed(scans, model, [0, 7, 8, 20, 30])
     np.testing.assert_array_equal(joined["scan"], whole["scan"])
     np.testing.assert_allclose(joined["score"], whole["score"])
     np.testing.assert_allclose(joined[["x", "y"]], whole[["x", "y"]])
@@ -75,12 +84,9 @@ def test_stream_equals_one_batch(scans, model):
 
 
 @pytest.fixture(scope="module")
-def temporal_model():
+def temporal_model(training):
     from skboostrange.ensemble import AutoContextClassifier, GentleTreeBoost
-    train = make_people_scans(n_scans=60, n_sequences=3, sensor="leg_tracker",
-                              random_state=1)
-    segs = segment_scans(train)
-    y = label_segments(segs, beam_labels=train.beam_labels)
+    segs, y = training
     return AutoContextClassifier(estimator=GentleTreeBoost(n_estimators=10, random_state=0),
                                  cv=2, temporal_lags=(1, 3)).fit(segs, y)
 
@@ -92,9 +98,7 @@ def test_stream_equals_one_batch_with_temporal_context(scans, temporal_model):
     np.testing.assert_array_equal(whole["score"],
                                   temporal_model.predict_proba(segment_scans(scans))[:, 1])
     for cuts in ([0, 1, 2, 3, 4, 5, 30], [0, 7, 8, 20, 30], list(range(31))):
-        frames = list(iter_detect_people([scans[a:b] for a, b in zip(cuts, cuts[1:])],
-                                         model=temporal_model, threshold=0.0))
-        joined = pd.concat(frames, ignore_index=True)
+        frames, joined = _streamed(scans, temporal_model, cuts)
         np.testing.assert_array_equal(joined["scan"], whole["scan"])
         np.testing.assert_array_equal(joined["score"], whole["score"])
         np.testing.assert_array_equal(joined[["x", "y"]], whole[["x", "y"]])
