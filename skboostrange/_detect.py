@@ -154,9 +154,9 @@ class PeopleDetector:
         self._history = None
         return self
 
-    def _remember(self, scans):
+    def _remember(self, hist, scans):
+        # hist: the usable history the batch ``scans`` was scored with (or None)
         keep = self._n_back + 1
-        hist = self._usable_history(scans)
         joined = scans if hist is None else LaserScans.concatenate([hist, scans])
         self._history = joined[max(joined.n_scans - keep, 0):]
 
@@ -205,7 +205,7 @@ class PeopleDetector:
             if n_pre:
                 batch = LaserScans.concatenate([hist[hist.n_scans - n_pre:], scans])
         segs = segment_scans(batch, previous=prev)
-        self._remember(scans)
+        self._remember(hist, scans)
         self.n_scans_seen_ += scans.n_scans
         if len(segs) == 0:
             return _empty()

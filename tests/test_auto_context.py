@@ -341,7 +341,7 @@ def test_models_saved_before_the_temporal_context_load(data):
     _, segs, y = data
     model = AutoContextClassifier(estimator=GentleTreeBoost(n_estimators=5,
                                                             random_state=0)).fit(segs, y)
-    state = model.__getstate__()
+    state = dict(model.__getstate__())  # a copy: the state may be the model's own dict
     del state["temporal_lags"], state["temporal_radius"]
     old = AutoContextClassifier.__new__(AutoContextClassifier)
     old.__setstate__(state)

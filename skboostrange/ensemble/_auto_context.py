@@ -327,7 +327,8 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
         super().__setstate__(state)
 
     def _lags(self):
-        lags = getattr(self, "temporal_lags", None)
+        # (models saved before the temporal context get None from __setstate__)
+        lags = self.temporal_lags
         return () if lags is None else _check_lags(lags, "temporal_lags")
 
     def _context(self, X, scores):
