@@ -114,8 +114,9 @@ def make_people_model(features=None, n_estimators=150, context=None, learner=Non
     learner : {"auto-context", "trees", "stumps"}, default=None
         ``"trees"``: ``GentleTreeBoost(**TREE_PARAMS)``; ``"auto-context"``: those
         trees in the two stages of an :class:`~skboostrange.ensemble.AutoContextClassifier`
-        (``cv=AUTO_CONTEXT_CV``, ``temporal_lags=TEMPORAL_LAGS``); ``"stumps"``: discrete ``StumpAdaBoost`` (the
-        shipped learner before trees); None: ``PEOPLE_LEARNER``.
+        (``cv=AUTO_CONTEXT_CV``, ``temporal_lags=TEMPORAL_LAGS``); ``"stumps"``:
+        discrete ``StumpAdaBoost`` (the shipped learner before trees); None:
+        ``PEOPLE_LEARNER``.
 
     Returns
     -------
@@ -745,9 +746,14 @@ def train_from_bags(bags, *, negatives=(), out=None, topic=None, annotation_topi
     # the out-of-fold folds: blocks of consecutive scans of every source, dealt to the
     # folds in turn (one group per scan would score scans whose neighbours, nearly the
     # same, were trained on, and without the scans before them)
-    group = np.zeros(len(y), dtype=np.int64)
-    for i in range(len(parts)):
-        group[source == i] = scan_blocks(segs.scan_index[source == i], cv)
+    def blocks(n_folds):
+        # scan_blocks of every source: each fold holds blocks of every bag
+        folds = np.zeros(len(y), dtype=np.int64)
+        for i in range(len(parts)):
+            folds[source == i] = scan_blocks(segs.scan_index[source == i], n_folds)
+        return folds
+
+    group = blocks(cv)
     if verbose:
         log.info("%d segments (%d legs) from %d sources", len(y), int(y.sum()),
                  len(parts))
@@ -757,10 +763,7 @@ def train_from_bags(bags, *, negatives=(), out=None, topic=None, annotation_topi
         model.set_params(estimator__random_state=random_state)
         # the first stage's folds: blocks of every source, so that each fold sees
         # every bag (a bag of negatives alone must not make a fold of one class)
-        inner = np.zeros(len(y), dtype=np.int64)
-        for i in range(len(parts)):
-            inner[source == i] = scan_blocks(segs.scan_index[source == i], model.cv)
-        fit_params["groups"] = inner
+        fit_params["groups"] = blocks(model.cv)
     else:
         model.set_params(boost__random_state=random_state)
     folds = GroupKFold(n_splits=min(cv, len(np.unique(group))))
