@@ -13,7 +13,8 @@ imported only when used, so ``import skboostrange`` loads neither them nor matpl
 import importlib
 
 from skboostrange import datasets, ensemble, features, maps, model_selection, pretrained, scans
-from skboostrange._detect import PeopleDetector, detect_people, iter_detect_people
+from skboostrange._detect import (PeopleDetector, beam_step_for, detect_people,
+                                  iter_detect_people, thin_beams)
 from skboostrange.datasets import (
     get_data_home,
     load_ipa_map,
@@ -92,6 +93,8 @@ __all__ = [
     "detect_people",
     "iter_detect_people",
     "PeopleDetector",
+    "beam_step_for",
+    "thin_beams",
     "label_map",
     # validation across domains and the shipped models
     "leave_one_domain_out",

@@ -14,7 +14,8 @@ from sklearn.base import BaseEstimator
 from skboostrange.scans._scan import LaserScans
 from skboostrange.scans._segments import _centroids_of, segment_scans
 
-__all__ = ["detect_people", "iter_detect_people", "PeopleDetector"]
+__all__ = ["detect_people", "iter_detect_people", "PeopleDetector", "beam_step_for",
+           "thin_beams"]
 
 COLUMNS = ["scan", "time", "x", "y", "score", "segment"]
 _DTYPES = {"scan": np.int64, "time": np.float64, "x": np.float64, "y": np.float64,
@@ -26,6 +27,63 @@ _shipped = {}
 
 #: The shipped people models a ``model`` string may name (when no such file exists).
 PEOPLE_MODELS = ("people", "people_fast")
+
+#: The finest beam spacing of the shipped models' simulated training sensors (0.25
+#: degrees). Scans of finer lidars score lower (a 0.1-degree scan: average precision
+#: 0.82 against 0.88 with every third beam, on simulated scans; see the model card),
+#: so by default the detector takes every k-th beam, the smallest k that brings the
+#: spacing to at least this.
+MIN_BEAM_SPACING = float(np.radians(0.25))
+
+
+def beam_step_for(angle_increment: float) -> int:
+    """The ``beam_step="auto"`` of scans with this beam spacing (radians).
+
+    The smallest ``k`` with ``k * |angle_increment| >= MIN_BEAM_SPACING`` (0.25
+    degrees): 1 for a spacing of 0.25 degrees or more, 2 for 0.125-0.25, 3 for
+    0.1 and so on.
+
+    >>> import numpy as np
+    >>> [beam_step_for(np.radians(d)) for d in (0.5, 0.25, 0.17, 0.125, 0.1)]
+    [1, 1, 2, 2, 3]
+    """
+    inc = abs(float(angle_increment))
+    if not np.isfinite(inc) or inc <= 0:
+        raise ValueError(f"angle_increment must be a finite non-zero number; got "
+                         f"{angle_increment!r}.")
+    # the tolerance keeps a spacing of 0.25 degrees given to rounding at one step
+    return max(int(np.ceil(MIN_BEAM_SPACING / inc - 1e-6)), 1)
+
+
+def _check_beam_step(beam_step):
+    if isinstance(beam_step, str) and beam_step == "auto":
+        return beam_step
+    if (isinstance(beam_step, numbers.Integral) and not isinstance(beam_step, bool)
+            and beam_step >= 1):
+        return int(beam_step)
+    raise ValueError(f"beam_step must be 'auto' or a positive integer; got "
+                     f"{beam_step!r}.")
+
+
+def thin_beams(scans: LaserScans, step: int) -> LaserScans:
+    """Every ``step``-th beam of ``scans``, from beam 0 (the scans themselves for 1).
+
+    A partial scan keeps beams ``0, step, 2 step, ...`` (its last beam when
+    ``n_beams - 1`` is a multiple of ``step``). A full circle stays a full circle:
+    ``round(n_beams / step)`` beams spread evenly over the same span, each the
+    nearest old beam (beams ``0, step, ...`` exactly when ``step`` divides
+    ``n_beams``). Times, poses, sequence ids, annotations and beam labels are kept
+    (see :meth:`~skboostrange.LaserScans.resample`).
+    """
+    if step == 1 or scans.n_beams <= 1:
+        return scans
+    n, inc = scans.n_beams, scans.angle_increment
+    if scans.is_full_circle:
+        n_new = max(int(round(n / step)), 1)
+        new_inc = inc * step if n % step == 0 else inc * n / n_new
+    else:
+        n_new, new_inc = -(-n // step), inc * step
+    return scans.resample(n_new, angle_min=scans.angle_min, angle_increment=new_inc)
 
 
 def _shipped_model(name):
@@ -86,6 +144,11 @@ class PeopleDetector:
     stream cut into batches of any size gets the scores of one batch. The history is
     dropped when the beam geometry or range limits change (another sensor).
 
+    Scans of a lidar finer than the shipped models' training sensors (beams less
+    than 0.25 degrees apart) are thinned to every k-th beam first (``beam_step``):
+    on simulated 0.1-0.17 degree lidars that raises the average precision of
+    ``people`` by 0.02-0.09 and of ``people_fast`` by 0.04-0.12 (see the model card).
+
     Parameters
     ----------
     model : estimator, str or path-like, default=None
@@ -101,6 +164,11 @@ class PeopleDetector:
         leave-one-domain-out validation, see the model card), else 0.5 for
         ``predict_proba`` scores (the model's ``predict``) and 0 for
         ``decision_function`` scores.
+    beam_step : "auto" or int, default="auto"
+        Take every ``beam_step``-th beam of each batch (from beam 0) before
+        segmenting it; ``"auto"``: :func:`~skboostrange.beam_step_for` of the batch's spacing (1,
+        every beam, for spacings of 0.25 degrees and more); 1: every beam. The
+        detections' ``x``, ``y`` and ``segment`` are those of the thinned scans.
 
     Attributes
     ----------
@@ -110,6 +178,8 @@ class PeopleDetector:
         The threshold used.
     n_scans_seen_ : int
         Scans processed so far (the ``scan`` numbers continue across batches).
+    beam_step_ : int
+        The beam step of the last batch (1 before the first).
 
     See Also
     --------
@@ -131,7 +201,9 @@ class PeopleDetector:
     """
 
     def __init__(self, model: BaseEstimator | str | PathLike[str] | None = None,
-                 threshold: float | None = None) -> None:
+                 threshold: float | None = None, *,
+                 beam_step: str | int = "auto") -> None:
+        self.beam_step = _check_beam_step(beam_step)
         self.model_ = _resolve_model(model)
         use_proba = hasattr(self.model_, "predict_proba")
         if threshold is None:
@@ -142,6 +214,7 @@ class PeopleDetector:
             raise ValueError(f"threshold must be a real number; got {threshold!r}.")
         self.threshold_ = float(threshold)
         self.n_scans_seen_ = 0
+        self.beam_step_ = 1
         # the last scans of the stream: the earlier scans the model looks back to
         # (n_back of them, see _scans_back), then the predecessor of the first of
         # those for the motion feature
@@ -153,6 +226,13 @@ class PeopleDetector:
         self.n_scans_seen_ = 0
         self._history = None
         return self
+
+    def _thin(self, scans):
+        """The scans as the model sees them (every ``beam_step``-th beam)."""
+        step = (beam_step_for(scans.angle_increment) if self.beam_step == "auto"
+                else self.beam_step)
+        self.beam_step_ = step
+        return thin_beams(scans, step)
 
     def _remember(self, hist, scans):
         # hist: the usable history the batch ``scans`` was scored with (or None)
@@ -184,14 +264,15 @@ class PeopleDetector:
             One row per detected segment: ``scan`` (number since the start of the
             stream), ``time`` (the scan's timestamp), ``x``, ``y`` (the segment's
             centroid in the sensor frame, metres), ``score`` and ``segment`` (the
-            segment's index in ``segment_scans(scans)``). Empty (with these columns)
-            when nothing is detected.
+            segment's index in ``segment_scans(scans)``, of the thinned scans when
+            ``beam_step_ > 1``). Empty (with these columns) when nothing is detected.
         """
         if not isinstance(scans, LaserScans):
             raise TypeError(f"scans must be a LaserScans; got {type(scans).__name__}.")
         start = self.n_scans_seen_
         if scans.n_scans == 0:
             return _empty()
+        scans = self._thin(scans)
         hist = self._usable_history(scans)
         prev, batch, n_pre = None, scans, 0
         if hist is not None:
@@ -228,7 +309,8 @@ class PeopleDetector:
 def detect_people(scans: LaserScans,
                   model: BaseEstimator | str | PathLike[str] | None = None,
                   threshold: float | None = None, *,
-                  previous: LaserScans | None = None) -> pd.DataFrame:
+                  previous: LaserScans | None = None,
+                  beam_step: str | int = "auto") -> pd.DataFrame:
     """Detect people in a batch of 2D laser scans.
 
     The scans are split into segments by :func:`~skboostrange.scans.segment_scans`
@@ -258,13 +340,17 @@ def detect_people(scans: LaserScans,
         temporal context (the shipped ``"people"``: 1 and 3 scans back) reads its
         last scans. For a stream, prefer :func:`iter_detect_people` or
         :class:`PeopleDetector`, which carry them.
+    beam_step : "auto" or int, default="auto"
+        Every ``beam_step``-th beam only; ``"auto"`` thins the scans of lidars finer
+        than 0.25 degrees (see :class:`PeopleDetector`), 1 keeps every beam.
 
     Returns
     -------
     detections : DataFrame
         Columns ``scan`` (index in ``scans``), ``time``, ``x``, ``y`` (segment
         centroid in the sensor frame), ``score``, ``segment`` (index in
-        ``segment_scans(scans)``); one row per detection, empty for an empty batch.
+        ``segment_scans(scans)``, of the thinned scans when the beams were thinned);
+        one row per detection, empty for an empty batch.
 
     See Also
     --------
@@ -281,26 +367,28 @@ def detect_people(scans: LaserScans,
     >>> len(detect_people(scans[:0]))
     0
     """
-    det = PeopleDetector(model, threshold)
+    det = PeopleDetector(model, threshold, beam_step=beam_step)
     if previous is not None:
         if not isinstance(previous, LaserScans):
             raise TypeError(
                 f"previous must be a LaserScans; got {type(previous).__name__}.")
         if previous.n_scans:
-            det._history = previous[max(previous.n_scans - det._n_back - 1, 0):]
+            previous = previous[max(previous.n_scans - det._n_back - 1, 0):]
+            det._history = det._thin(previous)
     return det.update(scans)
 
 
 def iter_detect_people(scan_batches: Iterable[LaserScans],
                        model: BaseEstimator | str | PathLike[str] | None = None,
-                       threshold: float | None = None) -> Iterator[pd.DataFrame]:
+                       threshold: float | None = None, *,
+                       beam_step: str | int = "auto") -> Iterator[pd.DataFrame]:
     """Detect people in a stream of scan batches, one DataFrame per batch.
 
     Parameters
     ----------
     scan_batches : iterable of LaserScans
         Consecutive batches of one stream (e.g. from a reader in chunks).
-    model, threshold
+    model, threshold, beam_step
         As for :func:`detect_people`.
 
     Yields
@@ -318,6 +406,6 @@ def iter_detect_people(scan_batches: Iterable[LaserScans],
     >>> len(frames)
     3
     """
-    det = PeopleDetector(model, threshold)
+    det = PeopleDetector(model, threshold, beam_step=beam_step)
     for batch in scan_batches:
         yield det.update(batch)

@@ -18,6 +18,7 @@ from skboostrange import (
     write_scan_csv,
 )
 from skboostrange.cli import main
+from skboostrange.cli._main import iter_input_scans
 
 pytest.importorskip("rosbags")
 
@@ -103,6 +104,26 @@ def test_detect_on_csv_and_empty_input(tmp_path, capsys):
     assert out.read_text() == "scan,time,x,y,score\n"
 
 
+def test_detect_thins_a_fine_lidar_as_the_detector_does(tmp_path, capsys):
+    # 2160 beams over 270 degrees (0.125 degrees): auto takes every 2nd beam
+    scans = make_people_scans(n_scans=6, n_sequences=1, n_beams=2160,
+                              fov=np.radians(270.0), range_max=12.0, random_state=3)
+    path = tmp_path / "fine.csv"
+    with pytest.warns(UserWarning, match="annotations are not written"):
+        write_scan_csv(scans, path)
+    read = next(iter_input_scans(path))
+    for extra, step in (([], "auto"), (["--beam-step", "1"], 1), (["--beam-step", "3"], 3)):
+        out = tmp_path / "det.csv"
+        assert _run(["detect", str(path), "--out", str(out), "-q", "--threshold", "0.3"]
+                    + extra, capsys)[0] == 0
+        got = pd.read_csv(out)
+        ref = PeopleDetector(threshold=0.3, beam_step=step).update(read)
+        assert len(got) == len(ref) > 0
+        np.testing.assert_allclose(got[["x", "y", "score"]], ref[["x", "y", "score"]])
+    assert len(pd.read_csv(tmp_path / "det.csv")) != len(
+        PeopleDetector(threshold=0.3, beam_step=1).update(read))
+
+
 @pytest.mark.parametrize("args, match", [
     (["detect", "{tmp}/missing.bag", "--out", "{tmp}/o.csv"], "missing.bag"),
     (["detect", "{tmp}/garbage.bag", "--out", "{tmp}/o.csv"], "garbage.bag"),
@@ -135,6 +156,8 @@ def test_bad_input_is_one_line_with_exit_code_2(args, match, tmp_path, capsys):
 def test_bad_argument_values_exit_2(capsys):
     for argv in (["detect", "x.bag", "--out", "o.csv", "--threshold", "nan"],
                  ["detect", "x.bag", "--out", "o.csv", "--batch-size", "0"],
+                 ["detect", "x.bag", "--out", "o.csv", "--beam-step", "0"],
+                 ["detect", "x.bag", "--out", "o.csv", "--beam-step", "every"],
                  ["label-map", "m.yaml", "--out", "o.png", "--stride", "-1"],
                  ["no-such-command"]):
         with pytest.raises(SystemExit) as exc:

@@ -196,3 +196,112 @@ def test_a_shipped_model_by_name():
     with pytest.raises(ValueError, match="'places' is neither a model file nor a "
                                          "shipped people model .people, people_fast."):
         detect_people(scans, model="places")
+
+
+# -- lidars finer than the training sensors: every k-th beam --------------------------
+
+
+def test_beam_step_for_closed_form():
+    from skboostrange._detect import beam_step_for
+
+    deg = np.radians
+    # the smallest k with k * spacing >= 0.25 degrees, whichever way the beams count
+    for spacing, k in ((1.0, 1), (0.25, 1), (0.2499999999, 1), (0.24, 2), (0.17, 2),
+                       (0.125, 2), (0.1, 3), (0.05, 5), (0.01, 25)):
+        assert beam_step_for(deg(spacing)) == k
+        assert beam_step_for(-deg(spacing)) == k
+    # the 2160 beams of a 270-degree lidar, as LaserScans stores them
+    assert beam_step_for(np.radians(270.0) / 2160) == 2
+    for bad in (0.0, np.nan, np.inf):
+        with pytest.raises(ValueError, match="angle_increment"):
+            beam_step_for(bad)
+
+
+def _fine_scans(n_beams, fov_deg, n_scans=12, seed=5):
+    return make_people_scans(n_scans=n_scans, n_sequences=1, n_beams=n_beams,
+                             fov=np.radians(fov_deg), range_max=12.0, randomize=True,
+                             random_state=seed)
+
+
+def test_thin_beams_partial_and_full_circle():
+    from skboostrange._detect import thin_beams
+
+    s = _fine_scans(2701, 270.0, n_scans=3)
+    t = thin_beams(s, 3)
+    # a partial scan: beams 0, 3, 6, ... with their labels, the rest unchanged
+    assert t.n_beams == 901
+    np.testing.assert_array_equal(t.ranges, s.ranges[:, ::3])
+    np.testing.assert_array_equal(t.beam_labels, s.beam_labels[:, ::3])
+    assert t.angle_min == s.angle_min
+    assert t.angle_increment == pytest.approx(3 * s.angle_increment)
+    np.testing.assert_array_equal(t.timestamps, s.timestamps)
+    assert thin_beams(s, 1) is s
+    # a full circle stays one, whether or not the step divides the beams
+    c = _fine_scans(3600, 360.0, n_scans=2)
+    assert c.is_full_circle
+    t = thin_beams(c, 3)
+    assert t.n_beams == 1200 and t.is_full_circle
+    np.testing.assert_array_equal(t.ranges, c.ranges[:, ::3])
+    c = _fine_scans(1001, 360.0, n_scans=2)
+    t = thin_beams(c, 2)
+    assert t.n_beams == round(1001 / 2) and t.is_full_circle
+    assert t.n_beams * abs(t.angle_increment) == pytest.approx(
+        c.n_beams * abs(c.angle_increment))
+    # every new beam is the old beam nearest in angle
+    old = c.angle_min + c.angle_increment * np.arange(c.n_beams)
+    new = t.angle_min + t.angle_increment * np.arange(t.n_beams)
+    nearest = np.abs(new[:, None] - old[None, :]).argmin(axis=1)
+    np.testing.assert_array_equal(t.ranges, c.ranges[:, nearest])
+
+
+def test_fine_lidar_is_thinned_by_default(model):
+    from skboostrange._detect import thin_beams
+
+    fine = _fine_scans(2700, 270.0)                 # 0.1 degrees: every 3rd beam
+    det = PeopleDetector(model, threshold=0.0)
+    got = det.update(fine)
+    assert det.beam_step_ == 3
+    thinned = thin_beams(fine, 3)
+    ref = detect_people(thinned, model=model, threshold=0.0, beam_step=1)
+    pd.testing.assert_frame_equal(got, ref)
+    segs = segment_scans(thinned)
+    np.testing.assert_array_equal(got["score"], model.predict_proba(segs)[:, 1])
+    # beam_step=1: every beam, as the model scores them itself
+    every = detect_people(fine, model=model, threshold=0.0, beam_step=1)
+    np.testing.assert_array_equal(every["score"],
+                                  model.predict_proba(segment_scans(fine))[:, 1])
+    assert len(every) > len(got)
+    # an explicit step is used as given
+    two = PeopleDetector(model, threshold=0.0, beam_step=2)
+    pd.testing.assert_frame_equal(two.update(fine),
+                                  detect_people(thin_beams(fine, 2), model=model,
+                                                threshold=0.0, beam_step=1))
+    assert two.beam_step_ == 2
+
+
+def test_coarse_lidar_is_not_thinned(scans, model):
+    # the 768-beam, 0.35-degree leg_tracker geometry: auto keeps every beam
+    det = PeopleDetector(model, threshold=0.0)
+    pd.testing.assert_frame_equal(det.update(scans),
+                                  detect_people(scans, model=model, threshold=0.0,
+                                                beam_step=1))
+    assert det.beam_step_ == 1
+
+
+def test_thinned_stream_equals_one_batch(temporal_model):
+    fine = _fine_scans(2160, 270.0, n_scans=10)     # 0.125 degrees: every 2nd beam
+    whole = detect_people(fine, model=temporal_model, threshold=0.0)
+    frames, joined = _streamed(fine, temporal_model, [0, 1, 4, 5, 10])
+    np.testing.assert_array_equal(joined["scan"], whole["scan"])
+    np.testing.assert_array_equal(joined["score"], whole["score"])
+    carried = detect_people(fine[5:], model=temporal_model, threshold=0.0,
+                            previous=fine[:5])
+    np.testing.assert_array_equal(carried["score"], whole["score"][whole["scan"] >= 5])
+
+
+@pytest.mark.parametrize("bad", [0, -1, 1.5, True, "none", None])
+def test_bad_beam_step_is_named(model, bad):
+    with pytest.raises(ValueError, match="beam_step"):
+        PeopleDetector(model, beam_step=bad)
+    with pytest.raises(ValueError, match="beam_step"):
+        detect_people(_fine_scans(100, 90.0, n_scans=1), model=model, beam_step=bad)

@@ -234,6 +234,15 @@ def test_model_and_threshold_parameters(tmp_path, messages, types):
         PeopleNodeCore(types, colour=(1, 0, 0))
 
 
+def test_beam_step_parameter(types):
+    # the node's integer parameter: 0 is "auto"; the detector thins as it is told
+    assert PeopleNodeCore(types).detector_.beam_step == "auto"
+    assert PeopleNodeCore(types, beam_step=0).detector_.beam_step == "auto"
+    assert PeopleNodeCore(types, beam_step=2).detector_.beam_step == 2
+    with pytest.raises(ValueError, match="beam_step"):
+        PeopleNodeCore(types, beam_step=-1)
+
+
 # -- markers ----------------------------------------------------------------------------
 
 

@@ -229,7 +229,7 @@ def _cmd_detect(args):
 
     batches = iter_input_scans(args.input, topic=args.topic, batch_size=args.batch_size,
                                errors=args.errors)
-    detector = PeopleDetector(args.model, args.threshold)
+    detector = PeopleDetector(args.model, args.threshold, beam_step=args.beam_step)
     writer = DetectionWriter(args.out, args.format)
     progress = Progress("detect", unit="scans", quiet=args.quiet)
     try:
@@ -302,6 +302,19 @@ def _positive_int(text):
     return value
 
 
+def _beam_step(text):
+    if text == "auto":
+        return text
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected 'auto' or a positive integer; got "
+                                         f"{text!r}")
+    return value
+
+
 def _finite_float(text):
     import math
 
@@ -367,6 +380,9 @@ def build_parser():
                    "the shipped single-stage model (default: the shipped people model)")
     p.add_argument("--threshold", type=_finite_float,
                    help="smallest score of a detection (default: the model's own)")
+    p.add_argument("--beam-step", type=_beam_step, default="auto", metavar="K",
+                   help="use every K-th beam (default auto: every beam, or every K-th "
+                   "of a lidar finer than 0.25 degrees, which the models score better)")
     p.add_argument("--out", required=True, metavar="FILE",
                    help="output .csv or .parquet")
     p.add_argument("--format", choices=("csv", "parquet"),

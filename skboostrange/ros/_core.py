@@ -495,6 +495,9 @@ class PeopleNodeCore:
     threshold : float, default=None
         Smallest score of a detection; None or NaN: the model's (see
         :class:`~skboostrange._detect.PeopleDetector`).
+    beam_step : "auto" or int, default="auto"
+        Every ``beam_step``-th beam (see :class:`~skboostrange._detect.PeopleDetector`);
+        0, the node's parameter default, means ``"auto"``.
     **marker_options
         Passed to :func:`detections_to_marker_array` (``ns``, ``diameter``,
         ``height``, ``color``, ``text``, ``min_alpha``).
@@ -538,14 +541,18 @@ class PeopleNodeCore:
     ('laser', True, 3)
     """
 
-    def __init__(self, types=None, model=None, threshold=None, **marker_options):
+    def __init__(self, types=None, model=None, threshold=None, beam_step="auto",
+                 **marker_options):
         if isinstance(model, str) and model == "":
             model = None
+        if (isinstance(beam_step, numbers.Integral) and not isinstance(beam_step, bool)
+                and beam_step == 0):
+            beam_step = "auto"  # the node's integer parameter: 0 for "auto"
         if threshold is not None and isinstance(threshold, numbers.Real) \
                 and math.isnan(threshold):
             threshold = None
         self.types_ = _as_types(types)
-        self.detector_ = PeopleDetector(model, threshold)
+        self.detector_ = PeopleDetector(model, threshold, beam_step=beam_step)
         allowed = {"ns", "diameter", "height", "color", "text", "min_alpha"}
         unknown = sorted(set(marker_options) - allowed)
         if unknown:

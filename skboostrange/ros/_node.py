@@ -18,6 +18,8 @@ PARAMETERS = {
     "model": ("", "path of a .skops model file, or people_fast (the shipped "
               "single-stage model); empty: the shipped people model"),
     "threshold": (math.nan, "smallest score of a detection; NaN: the model's"),
+    "beam_step": (0, "use every k-th beam; 0: every beam, or every k-th of a lidar "
+                     "finer than 0.25 degrees (see PeopleDetector)"),
     "poses_topic": ("people/poses", "geometry_msgs/msg/PoseArray output topic"),
     "markers_topic": ("people/markers", "visualization_msgs/msg/MarkerArray output "
                                         "topic; empty: no markers"),
@@ -96,7 +98,7 @@ def make_node(node_name="people_detector"):
             p = {name: self.get_parameter(name).value for name in PARAMETERS}
             self.core = PeopleNodeCore(
                 MessageTypes.from_ros(), model=p["model"] or None,
-                threshold=float(p["threshold"]),
+                threshold=float(p["threshold"]), beam_step=int(p["beam_step"]),
                 diameter=float(p["marker_diameter"]), height=float(p["marker_height"]),
                 text=bool(p["marker_text"]))
             depth = int(p["qos_depth"])
