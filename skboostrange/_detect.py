@@ -166,9 +166,10 @@ class PeopleDetector:
         ``decision_function`` scores.
     beam_step : "auto" or int, default="auto"
         Take every ``beam_step``-th beam of each batch (from beam 0) before
-        segmenting it; ``"auto"``: :func:`~skboostrange.beam_step_for` of the batch's spacing (1,
-        every beam, for spacings of 0.25 degrees and more); 1: every beam. The
-        detections' ``x``, ``y`` and ``segment`` are those of the thinned scans.
+        segmenting it; ``"auto"``: :func:`~skboostrange.beam_step_for` of the
+        batch's spacing (1, every beam, for spacings of 0.25 degrees and more); 1:
+        every beam. The detections' ``x``, ``y`` and ``segment`` are those of the
+        thinned scans.
 
     Attributes
     ----------
