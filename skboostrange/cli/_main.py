@@ -306,13 +306,10 @@ def _beam_step(text):
     if text == "auto":
         return text
     try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
+        return _positive_int(text)
+    except argparse.ArgumentTypeError:
         raise argparse.ArgumentTypeError(f"expected 'auto' or a positive integer; got "
-                                         f"{text!r}")
-    return value
+                                         f"{text!r}") from None
 
 
 def _finite_float(text):
