@@ -86,6 +86,15 @@ def thin_beams(scans: LaserScans, step: int) -> LaserScans:
     return scans.resample(n_new, angle_min=scans.angle_min, angle_increment=new_inc)
 
 
+def _thin_for_model(scans, beam_step):
+    """``scans`` thinned as ``beam_step`` (checked: "auto" or an int) asks, and the
+    step used. The detector and ``skboostrange train-people`` share it, so a model
+    trained on a lidar's own bags sees that lidar's scans thinned the same way when
+    it detects."""
+    step = beam_step_for(scans.angle_increment) if beam_step == "auto" else beam_step
+    return thin_beams(scans, step), step
+
+
 def _shipped_model(name):
     if name not in _shipped:
         from skboostrange.pretrained import load_pretrained
@@ -230,10 +239,8 @@ class PeopleDetector:
 
     def _thin(self, scans):
         """The scans as the model sees them (every ``beam_step``-th beam)."""
-        step = (beam_step_for(scans.angle_increment) if self.beam_step == "auto"
-                else self.beam_step)
-        self.beam_step_ = step
-        return thin_beams(scans, step)
+        scans, self.beam_step_ = _thin_for_model(scans, self.beam_step)
+        return scans
 
     def _remember(self, hist, scans):
         # hist: the usable history the batch ``scans`` was scored with (or None)

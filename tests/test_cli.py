@@ -158,6 +158,7 @@ def test_bad_argument_values_exit_2(capsys):
                  ["detect", "x.bag", "--out", "o.csv", "--batch-size", "0"],
                  ["detect", "x.bag", "--out", "o.csv", "--beam-step", "0"],
                  ["detect", "x.bag", "--out", "o.csv", "--beam-step", "every"],
+                 ["train-people", "x.bag", "--out", "m.skops", "--beam-step", "0"],
                  ["label-map", "m.yaml", "--out", "o.png", "--stride", "-1"],
                  ["no-such-command"]):
         with pytest.raises(SystemExit) as exc:
@@ -194,6 +195,24 @@ def test_train_people_writes_a_model_detect_takes(shared_data, tmp_path, capsys)
     assert _run(["detect", str(bags / "positive_2_extracted.bag"), "--model", str(model),
                  "--out", str(det), "-q"], capsys)[0] == 0
     assert len(pd.read_csv(det)) > 0
+
+
+def test_train_people_passes_beam_step(shared_data, tmp_path, capsys, monkeypatch):
+    import skboostrange.pretrained._train_people as trainer
+
+    seen = []
+
+    def record(bags, **kwargs):
+        seen.append(kwargs["beam_step"])
+        return pd.DataFrame({"average_precision": [1.0]}, index=["all"])
+
+    monkeypatch.setattr(trainer, "train_from_bags", record)
+    bag = str(shared_data / "people" / "leg_tracker" / "positive_1_extracted.bag")
+    for extra in ([], ["--beam-step", "3"], ["--beam-step", "auto"]):
+        code, _, err = _run(["train-people", bag, "--out", str(tmp_path / "m.skops"),
+                             "-q", *extra], capsys)
+        assert code == 0, err
+    assert seen == ["auto", 3, "auto"]
 
 
 def test_module_entry_point_has_no_traceback(tmp_path):

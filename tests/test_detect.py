@@ -305,3 +305,34 @@ def test_bad_beam_step_is_named(model, bad):
         PeopleDetector(model, beam_step=bad)
     with pytest.raises(ValueError, match="beam_step"):
         detect_people(_fine_scans(100, 90.0, n_scans=1), model=model, beam_step=bad)
+
+
+@pytest.mark.needs_rosbags
+def test_train_from_bags_thins_as_the_detector(shared_data, monkeypatch):
+    # A bag's scans upsampled three times (nearest beams, 0.117 degrees) and thinned
+    # by the detector's rule (auto: every 3rd beam) are the bag's own scans again, so
+    # training on them must give the model trained on the original bag; with every
+    # beam kept (beam_step=1) it must not.
+    import skboostrange.scans as scans_module
+    from skboostrange._detect import beam_step_for
+    from skboostrange.pretrained._train_people import train_from_bags
+
+    bags = shared_data / "people" / "leg_tracker"
+    read = scans_module.read_rosbag
+
+    def upsampled(path, *args, **kwargs):
+        s = read(path, *args, **kwargs)
+        return s.resample(3 * s.n_beams - 2, angle_min=s.angle_min,
+                          angle_increment=s.angle_increment / 3)
+
+    kw = dict(negatives=[bags / "negative_2.bag"], n_estimators=10, cv=2)
+    bag = bags / "positive_2_extracted.bag"
+    plain = train_from_bags([bag], **kw)
+    monkeypatch.setattr(scans_module, "read_rosbag", upsampled)
+    assert beam_step_for(read(bag).angle_increment / 3) == 3
+    auto = train_from_bags([bag], **kw)
+    every = train_from_bags([bag], beam_step=1, **kw)
+    pd.testing.assert_frame_equal(auto, plain)
+    assert every.loc["all", "segments"] > plain.loc["all", "segments"]
+    with pytest.raises(ValueError, match="beam_step"):
+        train_from_bags([bag], beam_step=0, **kw)

@@ -259,7 +259,7 @@ def _cmd_train_people(args):
         args.bags, negatives=args.negatives, out=out, topic=args.topic,
         annotation_topic=args.annotation_topic, radius=args.radius,
         n_estimators=args.n_estimators, cv=args.cv, random_state=args.seed,
-        verbose=0 if args.quiet else 1)
+        beam_step=args.beam_step, verbose=0 if args.quiet else 1)
     print(table.to_markdown(floatfmt=".3f"))
     if not args.quiet:
         print(f"train-people: model written to {out}", file=sys.stderr)
@@ -406,6 +406,10 @@ def build_parser():
     p.add_argument("--n-estimators", type=_positive_int, default=150)
     p.add_argument("--cv", type=_positive_int, default=5, help="folds (grouped by scan)")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--beam-step", type=_beam_step, default="auto", metavar="K",
+                   help="train on every K-th beam, as `detect --beam-step K` reads "
+                   "the scans (default auto: lidars finer than 0.25 degrees are "
+                   "thinned); detect with the same value")
     p.add_argument("--out", required=True, metavar="FILE", help="output .skops file")
 
     p = add("label-map", _cmd_label_map, "label a map room / corridor / doorway",

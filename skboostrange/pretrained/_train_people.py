@@ -667,7 +667,7 @@ def train(out_dir, *, data_home=None, n_jobs=-1, verbose=0, name="people",
 
 def train_from_bags(bags, *, negatives=(), out=None, topic=None, annotation_topic="auto",
                     radius=LABEL_RADIUS, n_estimators=N_ESTIMATORS, cv=5,
-                    random_state=SEED, verbose=0):
+                    random_state=SEED, beam_step="auto", verbose=0):
     """Train the shipped detector's model on a user's own annotated bags.
 
     The model is ``make_people_model()`` (the shipped configuration; its first
@@ -702,6 +702,12 @@ def train_from_bags(bags, *, negatives=(), out=None, topic=None, annotation_topi
         Folds of the cross-validated figures.
     random_state : int, default=0
         Seed of the fold assignment.
+    beam_step : "auto" or int, default="auto"
+        Every ``beam_step``-th beam of each bag only, as
+        :class:`~skboostrange.PeopleDetector` takes them (``"auto"``: lidars finer
+        than 0.25 degrees are thinned, :func:`~skboostrange.beam_step_for`). Detect
+        with the same ``beam_step`` as in training: the model learns segments of the
+        thinned scans.
     verbose : int, default=0
         Log progress.
 
@@ -714,6 +720,7 @@ def train_from_bags(bags, *, negatives=(), out=None, topic=None, annotation_topi
     from sklearn.metrics import average_precision_score
     from sklearn.model_selection import GroupKFold, cross_val_predict
 
+    from skboostrange._detect import _check_beam_step, _thin_for_model
     from skboostrange.pretrained._common import dump_reproducible
     from skboostrange.scans import read_rosbag, rosbag_topics
 
@@ -721,13 +728,21 @@ def train_from_bags(bags, *, negatives=(), out=None, topic=None, annotation_topi
         raise ValueError("bags must name at least one annotated bag.")
     if not (isinstance(cv, (int, np.integer)) and cv >= 2):
         raise ValueError(f"cv must be an int >= 2; got {cv!r}.")
+    beam_step = _check_beam_step(beam_step)
+
+    def thinned(scans, name):
+        scans, step = _thin_for_model(scans, beam_step)
+        if verbose and step > 1:
+            log.info("%s: every %d-th beam (%d left)", name, step, scans.n_beams)
+        return scans
+
     parts = []
     for bag in bags:
         scans = read_rosbag(bag, topic, annotation_topic=annotation_topic)
         if scans.annotations is None:
             raise ValueError(f"{bag}: no PoseArray annotations found (annotation_topic="
                              f"{annotation_topic!r}); positives come from them.")
-        segs = segment_scans(scans)
+        segs = segment_scans(thinned(scans, Path(bag).name))
         parts.append((Path(bag).name, segs, label_segments(segs, radius=radius)))
     for bag in negatives:
         laser = [t for t, (msgtype, _) in rosbag_topics(bag).items()
@@ -735,7 +750,8 @@ def train_from_bags(bags, *, negatives=(), out=None, topic=None, annotation_topi
         if not laser:
             raise ValueError(f"{bag}: no sensor_msgs/LaserScan topic.")
         for t in laser:
-            segs = segment_scans(read_rosbag(bag, t, annotation_topic=None))
+            segs = segment_scans(thinned(read_rosbag(bag, t, annotation_topic=None),
+                                         f"{Path(bag).name}:{t}"))
             parts.append((f"{Path(bag).name}:{t}", segs, np.zeros(len(segs), dtype=np.int64)))
     segs = Segments.concatenate([p[1] for p in parts])
     y = np.concatenate([p[2] for p in parts])
