@@ -404,3 +404,92 @@ def test_centroid_distances_are_numpys_hypot():
     assert_matches_libm_hypot(got, np.hypot(x - cx[:, None], y - cy[:, None]))
     with pytest.raises(ValueError, match="same shape"):
         centroid_distances(x, np.ascontiguousarray(y[:, :5]), cx, cy)
+
+
+# ------------------------------------------------------------- fill_dropouts
+def _filled_by_loop(d, max_run, max_range, cyclic):
+    """Short runs of no-returns filled, one run at a time (the reference)."""
+    d = np.where(np.isfinite(d) & (d > 0) & (d < max_range), d, max_range).astype(float)
+    out = d.copy()
+    m = d.size
+    ret = [i for i in range(m) if d[i] < max_range]
+    if not ret:
+        return out
+    start = ret[0] if cyclic else 0
+    order = [(start + k) % m for k in range(m)] if cyclic else list(range(m))
+    run = []
+    for k, i in enumerate(order + ([order[0]] if cyclic else [])):
+        if d[i] >= max_range:
+            run.append(i)
+            continue
+        if run and len(run) <= max_run and (cyclic or run[0] > 0):
+            a, b = (run[0] - 1) % m, i
+            for j, beam in enumerate(run, start=1):
+                t = j / (len(run) + 1)
+                out[beam] = d[a] * (1 - t) + d[b] * t
+        run = []
+    return out
+
+
+@pytest.mark.parametrize("fov", [None, np.pi])
+def test_fill_dropouts_against_a_loop(room_scans, fov):
+    rng = np.random.RandomState(1)
+    X = np.array(room_scans[:20])
+    for row in X:  # runs of 1-12 beams, some at the ends
+        for start in rng.randint(0, N, rng.randint(1, 8)):
+            row[start:start + rng.randint(1, 13)] = np.nan
+    X[0, :5] = X[0, -4:] = 8.0  # across the ends of the scan, and read as max_range
+    X[1, :] = np.inf  # nothing to fill from
+    X[2, :] = 8.0
+    X[2, 100] = 3.0  # one return: a full scan fills a run of 359 only if allowed
+    for max_run in (1, 4, 8, 400):
+        ref = np.array([_filled_by_loop(row, max_run, 8.0, fov is None) for row in X])
+        got = features(X, max_range=8.0, field_of_view=fov, fill_dropouts=max_run)
+        want = features(ref, max_range=8.0, field_of_view=fov)
+        pd.testing.assert_frame_equal(got, want, rtol=1e-12, atol=1e-12)
+    assert not np.array_equal(features(X, max_range=8.0, fill_dropouts=4),
+                              features(X, max_range=8.0))
+
+
+def test_fill_dropouts_closed_forms():
+    r = 4.0
+    circle = features(np.full(N, r))
+    holes = np.full(N, r)
+    holes[10:13] = holes[200:208] = holes[-3:] = holes[:2] = np.nan  # 5 across the ends
+    pd.testing.assert_frame_equal(features(holes, fill_dropouts=8), circle,
+                                  rtol=1e-12, atol=1e-12)
+    # a run of 9 stays: the scan keeps its 30 m spike there and nowhere else
+    nine = np.full(N, r)
+    nine[50:59] = np.nan
+    spike = nine.copy()
+    spike[50:59] = 30.0
+    pd.testing.assert_frame_equal(features(nine, fill_dropouts=8), features(spike))
+    # a front scan: runs at its first or last beam are not filled
+    front = np.full(N, r)
+    front[:3] = front[-3:] = front[100:103] = np.nan
+    want = np.full(N, r)
+    want[:3] = want[-3:] = 30.0
+    pd.testing.assert_frame_equal(features(front, field_of_view=np.pi, fill_dropouts=8),
+                                  features(want, field_of_view=np.pi))
+    # interpolation between the two returns: 1 m then 3 m with a run of 3 between
+    line = np.full(N, 2.0)
+    line[20], line[21:24], line[24] = 1.0, np.nan, 3.0
+    filled = line.copy()
+    filled[21:24] = [1.5, 2.0, 2.5]
+    pd.testing.assert_frame_equal(features(line, fill_dropouts=3), features(filled))
+
+
+@pytest.mark.parametrize("shift", [1, 180, 359])
+def test_fill_dropouts_keeps_the_cyclic_shift_invariance(room_scans, shift):
+    X = np.array(room_scans[:10])
+    X[:, 355:] = X[:, :3] = np.nan  # a run across beam 0
+    X[:, 90:96] = 0.0
+    a = features(X, max_range=8.0, fill_dropouts=8)
+    b = features(np.roll(X, shift, axis=1), max_range=8.0, fill_dropouts=8)
+    pd.testing.assert_frame_equal(a, b, rtol=1e-9, atol=1e-9)
+
+
+def test_fill_dropouts_must_be_a_non_negative_int():
+    for bad in (-1, 2.5, "8"):
+        with pytest.raises(InvalidParameterError, match="fill_dropouts"):
+            PlaceScanFeatures(fill_dropouts=bad).fit(np.ones((2, 8)))

@@ -110,6 +110,20 @@ class PlaceScanFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
         ``angle_min + field_of_view * k / n_beams``. None (or ``2 pi``) is a full
         scan. A partial scan (e.g. ``pi`` for a 180-degree front laser) changes the
         features as listed in the Notes.
+    fill_dropouts : int, default=0
+        Runs of at most this many consecutive no-returns with a return on either side
+        are filled before the features are computed, each beam with the range
+        interpolated linearly (in beam index) between those two returns; longer runs,
+        and for a partial scan runs that reach its first or last beam, stay
+        no-returns. 0 keeps every beam as measured (the paper's features). A real
+        laser returns nothing on glass, black or specular surfaces in short runs
+        (3-5 beams on average on the CARMEN logs), and each such run reads as a
+        ``max_range`` spike that changes the differences, the mean range and the
+        polygon; filling the short runs makes such a scan look like the place
+        without them (the shipped place models use 8, chosen by validation, see the
+        model card). A beam that reads exactly ``max_range`` counts as a no-return
+        here, since a missing return is written as ``max_range`` by many drivers
+        and simulators.
 
     Attributes
     ----------
@@ -218,13 +232,15 @@ class PlaceScanFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
         "line_tolerance": [Interval(numbers.Real, 0, None, closed="left")],
         "n_fourier": [Interval(numbers.Integral, 0, 100_000, closed="both")],
         "field_of_view": [Interval(numbers.Real, 0, 2 * np.pi, closed="right"), None],
+        "fill_dropouts": [Interval(numbers.Integral, 0, None, closed="left")],
     }
 
     def __init__(self, *, max_range: float = 30.0, angle_min: float = -np.pi,
                  max_range_values: Sequence[float] | None = None,
                  gap_thresholds: Sequence[float] | None = None,
                  line_min_points: int = 10, line_tolerance: float = 0.05,
-                 n_fourier: int = 200, field_of_view: float | None = None) -> None:
+                 n_fourier: int = 200, field_of_view: float | None = None,
+                 fill_dropouts: int = 0) -> None:
         self.max_range = max_range
         self.angle_min = angle_min
         self.max_range_values = max_range_values
@@ -233,6 +249,7 @@ class PlaceScanFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
         self.line_tolerance = line_tolerance
         self.n_fourier = n_fourier
         self.field_of_view = field_of_view
+        self.fill_dropouts = fill_dropouts
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()
@@ -378,6 +395,10 @@ class PlaceScanFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
         cols = []
         fov = self.field_of_view
         full = fov is None or fov >= 2.0 * np.pi
+        # a transformer saved before fill_dropouts existed has no such attribute
+        fill = int(getattr(self, "fill_dropouts", 0))
+        if fill > 0:
+            _fill_dropouts(d, fill, max_range, cyclic=full)
         # ---- set B
         if full:
             diff = np.abs(d - np.roll(d, -1, axis=1))
@@ -492,3 +513,36 @@ def _ellipse(c):
     minor = np.abs(a1 - am1)
     ratio = np.where(major > 0, minor / np.where(major > 0, major, 1.0), 0.0)
     return np.column_stack([major, minor, ratio])
+
+
+def _fill_dropouts(d, max_run, max_range, cyclic):
+    """Fill, in place, runs of at most ``max_run`` beams ``>= max_range`` that have a
+    return on either side (across the ends too when ``cyclic``) by linear
+    interpolation between those two returns.
+
+    Vectorised over the scans that have a no-return at all (ray-cast scans seldom
+    do, so a map's scans cost one comparison each); the previous and the next
+    return of every beam come from running maxima and minima of the returns'
+    indices, over three copies of the scan when it is cyclic.
+    """
+    gap = d >= max_range
+    rows = np.flatnonzero(gap.any(axis=1) & ~gap.all(axis=1))
+    if rows.size == 0:
+        return d
+    D, G = d[rows], gap[rows]
+    n, m = D.shape
+    if cyclic:
+        D, G, offset = np.tile(D, 3), np.tile(G, 3), m
+    else:
+        offset = 0
+    width = D.shape[1]
+    idx = np.arange(width)
+    prev = np.maximum.accumulate(np.where(G, -1, idx), axis=1)
+    nxt = np.minimum.accumulate(np.where(G, width, idx)[:, ::-1], axis=1)[:, ::-1]
+    prev, nxt = prev[:, offset:offset + m], nxt[:, offset:offset + m]
+    fill = G[:, offset:offset + m] & (prev >= 0) & (nxt < width) & (nxt - prev - 1 <= max_run)
+    r, c = np.nonzero(fill)
+    p, q = prev[r, c], nxt[r, c]
+    t = (c + offset - p) / (q - p)
+    d[rows[r], c] = D[r, p] * (1.0 - t) + D[r, q] * t
+    return d
