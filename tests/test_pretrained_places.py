@@ -73,10 +73,11 @@ def test_recorded_validation_stays_above_a_floor(record):
 def test_recorded_validation_covers_perturbed_scans(record):
     # every held-out building is also scored on a perturbed copy of its scans (range
     # noise and missing returns of a real laser); the model trained on clean scans
-    # only had 0.780 / 0.632 there
+    # only had 0.780 / 0.632 there, the one trained on perturbed scans without
+    # filling their short runs of missing returns 0.863 / 0.741
     val = record["validation"]
-    assert val["mean"]["accuracy_perturbed"] >= 0.85
-    assert val["worst"]["accuracy_perturbed"] >= 0.7
+    assert val["mean"]["accuracy_perturbed"] >= 0.9
+    assert val["worst"]["accuracy_perturbed"] >= 0.84
     for name in ("Fr52", "lab_ipa"):
         assert 0.0 < val[name]["balanced_accuracy_perturbed"] <= 1.0
     assert record["config"]["perturb"] == json.loads(json.dumps(
@@ -89,8 +90,10 @@ def test_recorded_validation_covers_perturbed_scans(record):
 @pytest.mark.parametrize("name", ["places", "places180"])
 def test_shipped_models_keep_their_accuracy_on_perturbed_scans(name):
     # on the fixed generated building, a perturbed copy of the scans (noise and
-    # missing returns as perturb_scans draws them) costs the shipped models little:
-    # 2-3 points, where the models trained on clean scans only lost 8-9
+    # missing returns as perturb_scans draws them) costs the shipped models at most
+    # a point: their features fill the short runs of missing returns. The models
+    # shipped before that filling lost 2 points here (and those trained on clean
+    # scans only 8-9)
     from skboostrange.datasets import perturb_scans
     from skboostrange.pretrained import _places_common, _train_places180
 
@@ -99,15 +102,20 @@ def test_shipped_models_keep_their_accuracy_on_perturbed_scans(name):
     plan = make_floor_plans(1, random_state=cfg["check_seed"], building_length=(20, 30))[0]
     X, y = _places_common.scans_of(plan, 25, fov)
     model = load_pretrained(name)
-    clean = np.mean(np.asarray(model.predict(X)).astype(str) == y)
-    noisy = np.mean(np.asarray(model.predict(perturb_scans(X, random_state=0))
-                               ).astype(str) == y)
-    assert noisy >= clean - 0.05
+    assert model.named_steps["features"].fill_dropouts == cfg["fill_dropouts"] > 0
+
+    def accuracy(scans):
+        return np.mean(np.asarray(model.predict(scans)).astype(str) == y)
+
+    clean = accuracy(X)
+    assert accuracy(perturb_scans(X, random_state=0)) >= clean - 0.015
+    # three times the missing returns: 1 point (before the filling 4-5)
+    assert np.mean([accuracy(perturb_scans(X, random_state=s, dropout_rate=0.15))
+                    for s in range(3)]) >= clean - 0.02
     # and as a 5.6 m lidar sees the building, the far ends of its corridors missing:
-    # 7-9 points, where the models trained at 30 m only lost 13 and 21
-    short = np.mean(np.asarray(model.predict(perturb_scans(
-        X, random_state=0, range_limit=(5.6, 5.6)))).astype(str) == y)
-    assert short >= clean - 0.1
+    # at most 1.5 points, where the models before the filling lost 6-9 and those
+    # trained at 30 m only 13 and 21
+    assert accuracy(perturb_scans(X, random_state=0, range_limit=(5.6, 5.6))) >= clean - 0.03
 
 
 def test_laser_scans_input(model, record):

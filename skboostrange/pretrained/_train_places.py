@@ -19,10 +19,13 @@ from skboostrange.pretrained._common import write
 #: alone teach thresholds that noise crosses, and held-out buildings scanned with
 #: that noise lost 13 points. Those perturbed scans also take a maximum range drawn
 #: from 5.6-30 m (the lidars in use): trained at 30 m only, the model called most
-#: corridors rooms when a 5.6 m lidar read their far ends as no-returns.
+#: corridors rooms when a 5.6 m lidar read their far ends as no-returns. The
+#: features fill runs of up to ``fill_dropouts`` missing returns between two returns
+#: (PlaceScanFeatures(fill_dropouts=...)): the perturbed scans of the held-out
+#: buildings then score nearly as well as the clean ones.
 CONFIG = dict(
     n_plans=24, plan_seed=12345, ipa_stride=6, gen_stride=9, generated_weight=0.5,
-    perturb=dict(share=0.5, seed=500, range_limit=(5.6, 30.0)),
+    perturb=dict(share=0.5, seed=500, range_limit=(5.6, 30.0)), fill_dropouts=24,
     learner="trees", n_estimators=150,
     tree_params=dict(max_depth=3, learning_rate=0.3, min_samples_leaf=20,
                      splitter="hist", random_state=0),
@@ -53,7 +56,8 @@ def train(out_dir, *, data_home=None, verbose=0, config=None):
     from skboostrange.features import PlaceScanFeatures
 
     cfg = {**CONFIG, **(config or {})}
-    features = PlaceScanFeatures(max_range=30.0, angle_min=FOV["angle_min"])
+    features = PlaceScanFeatures(max_range=30.0, angle_min=FOV["angle_min"],
+                                 fill_dropouts=cfg["fill_dropouts"])
     table, model, subset, n_train = common.validate_and_fit(cfg, data_home, features, FOV,
                                                             make_model, verbose)
     write(out_dir, "places", model, table, subset, dict(config=cfg, n_train=n_train),

@@ -97,7 +97,7 @@ def train(out_dir, *, data_home=None, verbose=0, config=None):
 
     cfg = {**CONFIG, **(config or {})}
     features = PlaceScanFeatures(max_range=30.0, angle_min=FOV["angle_min"],
-                                 field_of_view=math.pi)
+                                 field_of_view=math.pi, fill_dropouts=cfg["fill_dropouts"])
     table, model, subset, n_train = common.validate_and_fit(cfg, data_home, features, FOV,
                                                             make_model, verbose)
     carmen = classify_carmen(model, data_home)
