@@ -120,8 +120,8 @@ class PlaceScanFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
         (3-5 beams on average on the CARMEN logs), and each such run reads as a
         ``max_range`` spike that changes the differences, the mean range and the
         polygon; filling the short runs makes such a scan look like the place
-        without them (the shipped place models use 8, chosen by validation, see the
-        model card). A beam that reads exactly ``max_range`` counts as a no-return
+        without them (the shipped place models use 24, chosen by validation, see
+        the model card). A beam that reads exactly ``max_range`` counts as a no-return
         here, since a missing return is written as ``max_range`` by many drivers
         and simulators.
 
@@ -530,7 +530,7 @@ def _fill_dropouts(d, max_run, max_range, cyclic):
     if rows.size == 0:
         return d
     D, G = d[rows], gap[rows]
-    n, m = D.shape
+    m = D.shape[1]
     if cyclic:
         D, G, offset = np.tile(D, 3), np.tile(G, 3), m
     else:
