@@ -16,6 +16,7 @@ from skboostrange import datasets, ensemble, features, maps, model_selection, pr
 from skboostrange._detect import (PeopleDetector, beam_step_for, detect_people,
                                   iter_detect_people, thin_beams)
 from skboostrange.datasets import (
+    add_people_to_scans,
     get_data_home,
     load_ipa_map,
     load_leg_tracker,
@@ -88,6 +89,7 @@ __all__ = [
     "make_floor_plan",
     "make_floor_plans",
     "perturb_scans",
+    "add_people_to_scans",
     "make_leader_tracks",
     # robot output: detections and place labels
     "detect_people",

@@ -144,3 +144,102 @@ def test_range_limit_cuts_each_scan_at_a_log_uniform_range():
     fixed = perturb_scans(R, random_state=4, range_limit=(8.0, 8.0))
     np.testing.assert_array_equal(fixed, np.where((plain > 8.0) & (plain < 30.0), 30.0,
                                                   plain))
+
+
+# ------------------------------------------------------------ add_people_to_scans
+def _legs_by_brute_force(ranges, rng_seed, **kw):
+    """The same draws as add_people_to_scans, each beam intersected with each leg by
+    solving |t u - c|^2 = r^2 for the smaller root t > 0 (the reference)."""
+    from sklearn.utils import check_random_state
+
+    n_people = kw.get("n_people", (0, 4))
+    rng = check_random_state(rng_seed)
+    R = np.array(ranges, dtype=float)
+    n, m = R.shape
+    angles = kw.get("angle_min", -np.pi) + kw.get("field_of_view", 2 * np.pi) * np.arange(m) / m
+    count = rng.randint(n_people[0], n_people[1] + 1, size=n)
+    people = []
+    for _ in range(n_people[1]):
+        d = rng.uniform(*kw.get("distance", (0.6, 4.0)), size=n)
+        b = rng.uniform(-np.pi, np.pi, size=n)
+        sep = rng.uniform(*kw.get("leg_spacing", (0.1, 0.35)), size=n)
+        turn = rng.uniform(-np.pi, np.pi, size=n)
+        radii = rng.uniform(*kw.get("leg_radius", (0.05, 0.08)), size=(2, n))
+        people.append((d, b, sep, turn, radii))
+    for i in range(n):
+        for k in range(count[i]):
+            d, b, sep, turn, radii = (p[i] if np.ndim(p) == 1 else p[:, i] for p in people[k])
+            for j, side in enumerate((-0.5, 0.5)):
+                c = np.array([d * np.cos(b) + side * sep * np.cos(turn),
+                              d * np.sin(b) + side * sep * np.sin(turn)])
+                for beam in range(m):
+                    u = np.array([np.cos(angles[beam]), np.sin(angles[beam])])
+                    # t^2 - 2 t (u.c) + |c|^2 - r^2 = 0
+                    bq, cq = -2 * u @ c, c @ c - radii[j] ** 2
+                    disc = bq * bq - 4 * cq
+                    if disc <= 0:
+                        continue
+                    t = (-bq - np.sqrt(disc)) / 2
+                    if u @ c > 0 and (not (np.isfinite(R[i, beam]) and R[i, beam] > 0)
+                                      or t < R[i, beam]):
+                        R[i, beam] = t
+    return R
+
+
+def test_add_people_against_brute_force():
+    from skboostrange.datasets import add_people_to_scans
+
+    rng = np.random.RandomState(0)
+    X = rng.uniform(0.5, 6.0, (12, 90))
+    X[:, ::7] = np.nan
+    X[3] = 30.0
+    for kw in ({}, {"n_people": (1, 2), "distance": (0.3, 1.5)},
+               {"angle_min": -np.pi / 2, "field_of_view": np.pi, "leg_radius": (0.1, 0.2)}):
+        got = add_people_to_scans(X, random_state=5, **kw)
+        want = _legs_by_brute_force(X, 5, **kw)
+        np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-12)
+        assert np.all((got <= X) | ~np.isfinite(X))  # a leg never pushes a wall away
+    assert (add_people_to_scans(X, random_state=5) < X).any()
+
+
+def test_add_people_closed_forms():
+    from skboostrange.datasets import add_people_to_scans
+
+    # one person at 2 m, legs of radius 0.1 whose centres are 0.2 m apart: the leg
+    # centres lie at sqrt(4.01 +- 0.4 cos(phi)) m, 1.9-2.1, so the nearest return is
+    # the nearer leg's front, 1.8-1.9025 m, and each leg hides 2 asin(0.1 / its
+    # distance) of the scan, 5.5-6.0 degrees (the two together up to 12.1)
+    m = 3600
+    X = np.full((400, m), 10.0)
+    out = add_people_to_scans(X, n_people=(1, 1), distance=(2.0, 2.0),
+                              leg_radius=(0.1, 0.1), leg_spacing=(0.2, 0.2),
+                              random_state=0)
+    width = (out < 10.0).sum(axis=1) * 360 / m
+    assert np.all((width >= 5.4) & (width <= 12.2))
+    nearest = out.min(axis=1)
+    assert np.all((nearest >= 1.8 - 1e-9) & (nearest <= np.sqrt(4.01) - 0.1 + 1e-3))
+    # behind a wall at 1 m nothing shows; with no people nothing changes
+    wall = np.full((50, m), 1.0)
+    np.testing.assert_array_equal(add_people_to_scans(wall, distance=(2, 3), random_state=1),
+                                  wall)
+    np.testing.assert_array_equal(add_people_to_scans(X, n_people=(0, 0)), X)
+    # 0, 1, 2 or 3 people per scan, equally likely: a quarter of the scans see none
+    many = add_people_to_scans(np.full((2000, 360), 30.0), n_people=(0, 3),
+                               distance=(3, 3.5), random_state=2)
+    assert abs(np.mean((many < 30).sum(axis=1) == 0) - 0.25) < 0.04
+
+
+def test_add_people_is_seeded_and_checks_its_arguments():
+    from skboostrange.datasets import add_people_to_scans
+
+    X = np.full((5, 36), 3.0)
+    np.testing.assert_array_equal(add_people_to_scans(X, random_state=3),
+                                  add_people_to_scans(X, random_state=3))
+    for kw, match in (({"n_people": (3, 1)}, "n_people"), ({"n_people": "two"}, "n_people"),
+                      ({"distance": (0, 2)}, "distance"), ({"leg_radius": (-1, 1)}, "leg_radius"),
+                      ({"leg_spacing": (0.3, 0.1)}, "leg_spacing"),
+                      ({"field_of_view": np.inf}, "field_of_view")):
+        with pytest.raises(ValueError, match=match):
+            add_people_to_scans(X, **kw)
+    with pytest.raises(ValueError, match="2-D"):
+        add_people_to_scans(np.ones(5))

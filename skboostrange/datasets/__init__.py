@@ -15,7 +15,7 @@ from skboostrange.datasets._people import (
     load_leg_tracker,
     make_people_scans,
 )
-from skboostrange.datasets._noise import perturb_scans
+from skboostrange.datasets._noise import add_people_to_scans, perturb_scans
 from skboostrange.datasets._places import IPA_MAPS, load_ipa_map
 
 __all__ = [
@@ -29,6 +29,7 @@ __all__ = [
     "load_leg_tracker",
     "make_people_scans",
     "perturb_scans",
+    "add_people_to_scans",
     "LEADER_SITUATIONS",
     "LEADER_SITUATION_NAMES",
     "load_pedestrian_tracks",

@@ -8,7 +8,7 @@ from sklearn.utils import check_random_state
 
 from skboostrange.scans import LaserScans
 
-__all__ = ["perturb_scans"]
+__all__ = ["perturb_scans", "add_people_to_scans"]
 
 
 def _check_interval(name, value):
@@ -121,4 +121,99 @@ def perturb_scans(ranges: ArrayLike | LaserScans, *,
         out = ranges[:]  # a copy with everything but the ranges
         out.ranges = R
         return out
+    return R
+
+
+def add_people_to_scans(ranges: ArrayLike, *, n_people: tuple[int, int] = (0, 4),
+                        distance: tuple[float, float] = (0.6, 4.0),
+                        leg_radius: tuple[float, float] = (0.05, 0.08),
+                        leg_spacing: tuple[float, float] = (0.1, 0.35),
+                        angle_min: float = -np.pi, field_of_view: float = 2 * np.pi,
+                        random_state: int | np.random.RandomState | None = None
+                        ) -> np.ndarray:
+    """Ray-cast scans with people standing around the robot, seen at leg height.
+
+    A map holds the walls and the furniture, not the people a robot meets. Per scan
+    this draws a number of people uniformly from ``n_people`` (both ends included),
+    each at a distance drawn uniformly from ``distance`` in a uniformly drawn
+    direction, as two legs (circles of radii drawn from ``leg_radius``, their centres
+    ``leg_spacing`` apart, at a random orientation). A beam that meets a leg reads
+    the distance to it when that is nearer than what it read; a leg behind a wall
+    is hidden by the wall. Beam ``k`` looks along ``angle_min + field_of_view * k /
+    n_beams`` from the sensor at the origin.
+
+    Parameters
+    ----------
+    ranges : array-like of shape (n_scans, n_beams)
+        Ranges in metres; no-returns (NaN, inf, ``<= 0`` or the simulator's maximum
+        range) are replaced where a leg is hit and stay as they are elsewhere.
+    n_people : (int, int), default=(0, 4)
+        Bounds of the number of people per scan.
+    distance : (float, float), default=(0.6, 4.0)
+        Bounds of a person's distance from the sensor (the middle between the legs),
+        metres.
+    leg_radius : (float, float), default=(0.05, 0.08)
+        Bounds of a leg's radius at the height of the beams, metres.
+    leg_spacing : (float, float), default=(0.1, 0.35)
+        Bounds of the distance between the centres of a person's legs, metres.
+    angle_min : float, default=-pi
+        Angle of beam 0.
+    field_of_view : float, default=2 pi
+        Angle covered by the beams (``2 pi``: a full scan).
+    random_state : int, RandomState instance or None, default=None
+        Seeds the draws.
+
+    Returns
+    -------
+    ranges : ndarray of shape (n_scans, n_beams)
+        A copy (float64) with the legs in it.
+    """
+    try:
+        lo_n, hi_n = (int(v) for v in n_people)
+    except (TypeError, ValueError):
+        raise ValueError(f"n_people must be a pair (low, high) of ints; got {n_people!r}.")
+    if not 0 <= lo_n <= hi_n:
+        raise ValueError(f"n_people must satisfy 0 <= low <= high; got {n_people!r}.")
+    dist = _check_interval("distance", distance)
+    radius = _check_interval("leg_radius", leg_radius)
+    spacing = _check_interval("leg_spacing", leg_spacing)
+    if not dist[0] > 0 or not radius[0] > 0:
+        raise ValueError(f"distance and leg_radius must be positive; got {distance!r} "
+                         f"and {leg_radius!r}.")
+    for name, value in (("angle_min", angle_min), ("field_of_view", field_of_view)):
+        if not (isinstance(value, numbers.Real) and np.isfinite(value)):
+            raise ValueError(f"{name} must be a finite float; got {value!r}.")
+    try:
+        R = np.array(np.asarray(ranges), dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"ranges must be numeric (metres); got {exc}") from None
+    if R.ndim != 2:
+        raise ValueError(f"ranges must be 2-D (n_scans, n_beams); got shape {R.shape}.")
+    rng = check_random_state(random_state)
+    n, m = R.shape
+    angles = angle_min + field_of_view * np.arange(m) / max(m, 1)
+    ux, uy = np.cos(angles), np.sin(angles)
+    count = rng.randint(lo_n, hi_n + 1, size=n)
+    # every scan draws hi_n people, of which the first ``count`` stand there: the
+    # draws of a scan do not depend on how many people the others have
+    for k in range(hi_n):
+        d = rng.uniform(*dist, size=n)
+        bearing = rng.uniform(-np.pi, np.pi, size=n)
+        sep = rng.uniform(*spacing, size=n)
+        turn = rng.uniform(-np.pi, np.pi, size=n)
+        radii = rng.uniform(*radius, size=(2, n))
+        rows = np.flatnonzero(count > k)
+        if rows.size == 0:
+            continue
+        for j, side in enumerate((-0.5, 0.5)):
+            cx = d * np.cos(bearing) + side * sep * np.cos(turn)
+            cy = d * np.sin(bearing) + side * sep * np.sin(turn)
+            cx, cy, r = cx[rows, None], cy[rows, None], radii[j, rows, None]
+            along = cx * ux + cy * uy  # distance along the beam to the closest point
+            off2 = cx * cx + cy * cy - along * along  # squared distance of the beam
+            hit = (along > 0) & (off2 < r * r)
+            near = np.where(hit, along - np.sqrt(np.maximum(r * r - off2, 0.0)), np.inf)
+            block = R[rows]
+            valid = np.isfinite(block) & (block > 0)
+            R[rows] = np.where(hit & (~valid | (near < block)), near, block)
     return R
