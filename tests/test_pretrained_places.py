@@ -85,6 +85,10 @@ def test_recorded_validation_covers_perturbed_scans(record):
     # and on that copy as a 5.6 m lidar sees it
     assert val["mean"]["accuracy_short_range"] >= 0.85
     assert val["worst"]["accuracy_short_range"] >= 0.75
+    # and on the clean scans with 0-4 people around the robot: a few points lost
+    for name in ("Fr52", "lab_ipa", "mean", "worst"):
+        assert val[name]["accuracy"] - 0.06 <= val[name]["accuracy_people"] < \
+            val[name]["accuracy"]
 
 
 @pytest.mark.parametrize("name", ["places", "places180"])

@@ -120,7 +120,8 @@ def _recorded(name):
     table = pd.DataFrame(record["validation"]).T
     cols = [c for c in ("accuracy", "balanced_accuracy", "accuracy_perturbed",
                         "balanced_accuracy_perturbed", "accuracy_short_range",
-                        "balanced_accuracy_short_range") if c in table]
+                        "balanced_accuracy_short_range", "accuracy_people",
+                        "balanced_accuracy_people") if c in table]
     return table[cols].astype(float), record
 
 

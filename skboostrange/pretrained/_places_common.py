@@ -79,23 +79,45 @@ TEST_PERTURB_SEED = 10_000
 #: no-return.
 SHORT_RANGE = 5.6
 
+#: Seeds of the fourth copy of the held-out scans, the clean scans with people
+#: standing around (add_people_to_scans with its defaults), one per map.
+TEST_PEOPLE_SEED = 20_000
 
-def perturbed(X, cfg, seed):
+
+def _fov_of(fov):
+    """``angle_min`` and ``field_of_view`` of the scans that :func:`scans_of` casts."""
+    return dict(angle_min=fov["angle_min"],
+                field_of_view=2 * np.pi * fov["n_beams"] / fov["n_cast"])
+
+
+def perturbed(X, cfg, seed, fov=None):
     """The training scans of one map, a share of them with the range noise and the
     missing returns of a real laser (``cfg["perturb"]``: ``share``, ``seed`` and
     keyword arguments of :func:`~skboostrange.datasets.perturb_scans`; None or
-    absent: the clean scans)."""
-    from skboostrange.datasets import perturb_scans
+    absent: the clean scans), and then a share of them with people standing around
+    (``cfg["people"]``: ``share``, ``seed`` and keyword arguments of
+    :func:`~skboostrange.datasets.add_people_to_scans`; ``fov`` as
+    :func:`scans_of` takes it)."""
+    from skboostrange.datasets import add_people_to_scans, perturb_scans
 
-    spec = dict(cfg.get("perturb") or {})
-    if not spec:
+    if not (cfg.get("perturb") or cfg.get("people")):
         return X
-    share = spec.pop("share", 1.0)
-    rng = np.random.RandomState(spec.pop("seed", 0) + seed)
-    rows = rng.random_sample(len(X)) < share
     out = np.array(X, dtype=np.float64)
-    if rows.any():
-        out[rows] = perturb_scans(out[rows], random_state=rng, **spec)
+    spec = dict(cfg.get("perturb") or {})
+    if spec:
+        share = spec.pop("share", 1.0)
+        rng = np.random.RandomState(spec.pop("seed", 0) + seed)
+        rows = rng.random_sample(len(X)) < share
+        if rows.any():
+            out[rows] = perturb_scans(out[rows], random_state=rng, **spec)
+    spec = dict(cfg.get("people") or {})
+    if spec:
+        share = spec.pop("share", 1.0)
+        rng = np.random.RandomState(spec.pop("seed", 0) + seed)
+        rows = rng.random_sample(len(X)) < share
+        if rows.any():
+            out[rows] = add_people_to_scans(out[rows], random_state=rng,
+                                            **_fov_of(fov), **spec)
     return out
 
 
@@ -107,11 +129,12 @@ def dataset(cfg, data_home, features, fov, verbose=0, test_generated=False):
 
     Returns ``F, y, domains, ipa, tests``: ``tests[name]`` holds the features of the
     map's clean scans, of a perturbed copy of them (``TEST_PERTURB_SEED`` plus the
-    map's number: 0-5 for the ipa maps, 100 on for the generated ones) and of that
-    copy with a maximum range of ``SHORT_RANGE``, the rows of ``domains == name`` in
-    the same order.
+    map's number: 0-5 for the ipa maps, 100 on for the generated ones), of that
+    copy with a maximum range of ``SHORT_RANGE`` and of the clean scans with people
+    around (``TEST_PEOPLE_SEED`` plus the map's number), the rows of
+    ``domains == name`` in the same order.
     """
-    from skboostrange.datasets import perturb_scans
+    from skboostrange.datasets import add_people_to_scans, perturb_scans
     from skboostrange.datasets._noise import cut_at_range
 
     parts = []
@@ -125,16 +148,19 @@ def dataset(cfg, data_home, features, fov, verbose=0, test_generated=False):
     t0 = time.perf_counter()
     for name, grid, stride, seed, held_out in buildings:
         X, y = scans_of(grid, stride, fov, seed=seed)
-        clean = features.fit_transform(X) if held_out or not cfg.get("perturb") else None
-        train = clean if not cfg.get("perturb") else features.fit_transform(
-            perturbed(X, cfg, seed))
+        plain = not (cfg.get("perturb") or cfg.get("people"))
+        clean = features.fit_transform(X) if held_out or plain else None
+        train = clean if plain else features.fit_transform(perturbed(X, cfg, seed, fov))
         parts.append((name, train, y))
         if held_out:
             # the short-range copy is the perturbed one with its far returns lost,
             # as perturb_scans(..., range_limit=(SHORT_RANGE, SHORT_RANGE)) gives it
             noisy = perturb_scans(X, random_state=TEST_PERTURB_SEED + seed)
+            people = add_people_to_scans(X, random_state=TEST_PEOPLE_SEED + seed,
+                                         **_fov_of(fov))
             tests[name] = (clean, features.fit_transform(noisy), features.fit_transform(
-                cut_at_range(noisy, SHORT_RANGE, CAST_RANGE)))
+                cut_at_range(noisy, SHORT_RANGE, CAST_RANGE)),
+                features.fit_transform(people))
     if verbose:
         log.info("features of %d scans in %.0f s", sum(len(p[2]) for p in parts),
                  time.perf_counter() - t0)
@@ -158,8 +184,9 @@ def domain_weights(domains, generated_weight):
 
 def validate(classifier, F, y, domains, tests, verbose=0, sample_weight=None):
     """Leave one ipa building out: accuracy and balanced accuracy on the held-out
-    building's clean scans, on their perturbed copy and on that copy at a short
-    range (``tests``, see :func:`dataset`), per building, mean and worst."""
+    building's clean scans, on their perturbed copy, on that copy at a short range
+    and on the clean scans with people around (``tests``, see :func:`dataset`), per
+    building, mean and worst."""
     from sklearn.metrics import accuracy_score, balanced_accuracy_score
 
     from skboostrange.model_selection import leave_one_domain_out
@@ -176,7 +203,7 @@ def validate(classifier, F, y, domains, tests, verbose=0, sample_weight=None):
     for name, sets in tests.items():
         truth = y[domains == name]
         row = {"n_train": report.loc[name, "n_train"], "n_test": len(truth)}
-        for suffix, Fd in zip(("", "_perturbed", "_short_range"), sets):
+        for suffix, Fd in zip(("", "_perturbed", "_short_range", "_people"), sets):
             pred = models[name].predict(Fd)
             row["accuracy" + suffix] = accuracy_score(truth, pred)
             row["balanced_accuracy" + suffix] = balanced_accuracy_score(truth, pred)
