@@ -21,6 +21,17 @@ def _check_interval(name, value):
     return lo, hi
 
 
+def _as_ranges(ranges):
+    """A float64 copy of ``ranges``, checked to be a 2-D numeric array."""
+    try:
+        R = np.array(np.asarray(ranges), dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"ranges must be numeric (metres); got {exc}") from None
+    if R.ndim != 2:
+        raise ValueError(f"ranges must be 2-D (n_scans, n_beams); got shape {R.shape}.")
+    return R
+
+
 def cut_at_range(ranges, limit, max_range):
     """``ranges`` with every return beyond ``limit`` (a scalar or one per scan, shape
     (n, 1)) made a no-return (``max_range``); no-returns stay as they are."""
@@ -92,12 +103,7 @@ def perturb_scans(ranges: ArrayLike | LaserScans, *,
         limit_lo, limit_hi = _check_interval("range_limit", range_limit)
         if not 0.0 < limit_lo:
             raise ValueError(f"range_limit must be positive; got {range_limit!r}.")
-    try:
-        R = np.array(np.asarray(ranges), dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"ranges must be numeric (metres); got {exc}") from None
-    if R.ndim != 2:
-        raise ValueError(f"ranges must be 2-D (n_scans, n_beams); got shape {R.shape}.")
+    R = _as_ranges(ranges)
     rng = check_random_state(random_state)
     n, m = R.shape
     valid = np.isfinite(R) & (R > 0) & (R < max_range)
@@ -183,12 +189,7 @@ def add_people_to_scans(ranges: ArrayLike, *, n_people: tuple[int, int] = (0, 4)
     for name, value in (("angle_min", angle_min), ("field_of_view", field_of_view)):
         if not (isinstance(value, numbers.Real) and np.isfinite(value)):
             raise ValueError(f"{name} must be a finite float; got {value!r}.")
-    try:
-        R = np.array(np.asarray(ranges), dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"ranges must be numeric (metres); got {exc}") from None
-    if R.ndim != 2:
-        raise ValueError(f"ranges must be 2-D (n_scans, n_beams); got shape {R.shape}.")
+    R = _as_ranges(ranges)
     rng = check_random_state(random_state)
     n, m = R.shape
     angles = angle_min + field_of_view * np.arange(m) / max(m, 1)

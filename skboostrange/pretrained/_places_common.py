@@ -103,21 +103,17 @@ def perturbed(X, cfg, seed, fov=None):
     if not (cfg.get("perturb") or cfg.get("people")):
         return X
     out = np.array(X, dtype=np.float64)
-    spec = dict(cfg.get("perturb") or {})
-    if spec:
+    # each step draws its share of the scans, then their changes, from its own seed
+    for key, step, geometry in (("perturb", perturb_scans, {}),
+                                ("people", add_people_to_scans, _fov_of(fov) if fov else {})):
+        spec = dict(cfg.get(key) or {})
+        if not spec:
+            continue
         share = spec.pop("share", 1.0)
         rng = np.random.RandomState(spec.pop("seed", 0) + seed)
         rows = rng.random_sample(len(X)) < share
         if rows.any():
-            out[rows] = perturb_scans(out[rows], random_state=rng, **spec)
-    spec = dict(cfg.get("people") or {})
-    if spec:
-        share = spec.pop("share", 1.0)
-        rng = np.random.RandomState(spec.pop("seed", 0) + seed)
-        rows = rng.random_sample(len(X)) < share
-        if rows.any():
-            out[rows] = add_people_to_scans(out[rows], random_state=rng,
-                                            **_fov_of(fov), **spec)
+            out[rows] = step(out[rows], random_state=rng, **geometry, **spec)
     return out
 
 
