@@ -5,8 +5,10 @@ buildings of :func:`~skboostrange.datasets.make_floor_plans`, a share of them wi
 the noise and missing returns of a real laser
 (:func:`~skboostrange.datasets.perturb_scans`). Validation: leave one ipa building out
 (the generated buildings are always in the training set), so every figure is
-measured on a real building the model has not seen, once on its clean ray-cast scans
-and once on a perturbed copy of them, as a real laser would see it.
+measured on a real building the model has not seen: on its clean ray-cast scans, on
+a perturbed copy of them as a real laser would see it, on that copy as a lidar of
+5.6 m range sees it, and on the clean scans with people standing around the robot
+(:func:`~skboostrange.datasets.add_people_to_scans`).
 """
 
 import logging
