@@ -236,6 +236,8 @@ def test_add_people_is_seeded_and_checks_its_arguments():
     np.testing.assert_array_equal(add_people_to_scans(X, random_state=3),
                                   add_people_to_scans(X, random_state=3))
     for kw, match in (({"n_people": (3, 1)}, "n_people"), ({"n_people": "two"}, "n_people"),
+                      ({"n_people": (0.5, 2)}, "n_people"), ({"n_people": (True, 2)}, "n_people"),
+                      ({"n_people": (0, 10**9)}, "1000"),
                       ({"distance": (0, 2)}, "distance"), ({"leg_radius": (-1, 1)}, "leg_radius"),
                       ({"leg_spacing": (0.3, 0.1)}, "leg_spacing"),
                       ({"field_of_view": np.inf}, "field_of_view")):

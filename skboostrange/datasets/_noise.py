@@ -21,6 +21,10 @@ def _check_interval(name, value):
     return lo, hi
 
 
+#: The largest number of people per scan that add_people_to_scans accepts.
+_MAX_PEOPLE = 1000
+
+
 def _as_ranges(ranges):
     """A float64 copy of ``ranges``, checked to be a 2-D numeric array."""
     try:
@@ -175,11 +179,19 @@ def add_people_to_scans(ranges: ArrayLike, *, n_people: tuple[int, int] = (0, 4)
         A copy (float64) with the legs in it.
     """
     try:
-        lo_n, hi_n = (int(v) for v in n_people)
+        lo_n, hi_n = n_people
+        ints = all(isinstance(v, numbers.Integral) and not isinstance(v, bool)
+                   for v in (lo_n, hi_n))
     except (TypeError, ValueError):
+        ints = False
+    if not ints:
         raise ValueError(f"n_people must be a pair (low, high) of ints; got {n_people!r}.")
-    if not 0 <= lo_n <= hi_n:
-        raise ValueError(f"n_people must satisfy 0 <= low <= high; got {n_people!r}.")
+    lo_n, hi_n = int(lo_n), int(hi_n)
+    # each person is a pass over the scans: a bound keeps a typo from running for
+    # hours (a thousand people within a few metres hide every beam many times over)
+    if not 0 <= lo_n <= hi_n <= _MAX_PEOPLE:
+        raise ValueError(f"n_people must satisfy 0 <= low <= high <= {_MAX_PEOPLE}; got "
+                         f"{n_people!r}.")
     dist = _check_interval("distance", distance)
     radius = _check_interval("leg_radius", leg_radius)
     spacing = _check_interval("leg_spacing", leg_spacing)
@@ -197,7 +209,7 @@ def add_people_to_scans(ranges: ArrayLike, *, n_people: tuple[int, int] = (0, 4)
     count = rng.randint(lo_n, hi_n + 1, size=n)
     # every scan draws hi_n people, of which the first ``count`` stand there: the
     # draws of a scan do not depend on how many people the others have
-    for k in range(hi_n):
+    for k in range(hi_n if n else 0):
         d = rng.uniform(*dist, size=n)
         bearing = rng.uniform(-np.pi, np.pi, size=n)
         sep = rng.uniform(*spacing, size=n)
