@@ -54,6 +54,8 @@ def test_perturbed_adds_people_at_the_scans_angles():
                                angle_min=-math.pi / 2, field_of_view=math.pi)
     np.testing.assert_array_equal(got, want)
     assert (got <= X).all() and (got < X).any(axis=1).mean() > 0.5
+    with pytest.raises(ValueError, match="fov"):
+        common.perturbed(X, cfg, 4)
 
 
 def test_dataset_and_validation_score_clean_and_perturbed_held_out_scans(shared_data):

@@ -104,13 +104,16 @@ def perturbed(X, cfg, seed, fov=None):
 
     if not (cfg.get("perturb") or cfg.get("people")):
         return X
+    if cfg.get("people") and fov is None:
+        raise ValueError("cfg['people'] needs the scans' fov to place the legs at "
+                         "their beams' angles.")
     out = np.array(X, dtype=np.float64)
     # each step draws its share of the scans, then their changes, from its own seed
-    for key, step, geometry in (("perturb", perturb_scans, {}),
-                                ("people", add_people_to_scans, _fov_of(fov) if fov else {})):
+    for key, step in (("perturb", perturb_scans), ("people", add_people_to_scans)):
         spec = dict(cfg.get(key) or {})
         if not spec:
             continue
+        geometry = _fov_of(fov) if key == "people" else {}
         share = spec.pop("share", 1.0)
         rng = np.random.RandomState(spec.pop("seed", 0) + seed)
         rows = rng.random_sample(len(X)) < share
