@@ -69,7 +69,8 @@ SECTIONS = [
     ("scans", "Scans, readers and segmentation", "The scan data model and its I/O."),
     ("maps", "Maps and simulated scans", "Labelled occupancy grids and ray casting."),
     ("datasets", "Datasets and generators", "Loaders for recorded data and generators."),
-    ("labelling", "Map labelling", "Place labels for every free cell of a map."),
+    ("labelling", "Place labelling",
+     "Place labels for every free cell of a map and for every scan of a recording."),
     ("ros", "ROS 2 node", "The people detector as a ROS 2 node; its message core runs "
      "without ROS."),
     ("model_selection", "Validation across domains",

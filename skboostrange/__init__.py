@@ -37,7 +37,7 @@ from skboostrange.ensemble import (
     contribution_ratio,
 )
 from skboostrange.features import LeaderTrackFeatures, PlaceScanFeatures, SegmentFeatures
-from skboostrange.labelling import label_map
+from skboostrange.labelling import classify_places, iter_classify_places, label_map
 from skboostrange.maps import LabelledMap, load_labelled_map
 from skboostrange.model_selection import leave_one_domain_out
 from skboostrange.pretrained import load_model, load_pretrained
@@ -98,6 +98,8 @@ __all__ = [
     "beam_step_for",
     "thin_beams",
     "label_map",
+    "classify_places",
+    "iter_classify_places",
     # validation across domains and the shipped models
     "leave_one_domain_out",
     "load_pretrained",

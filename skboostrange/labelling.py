@@ -1,10 +1,10 @@
-"""Label every free cell of an occupancy grid with a place classifier."""
+"""Place labels: every free cell of an occupancy grid, or every scan of a recording."""
 
 from __future__ import annotations
 
 import logging
 import numbers
-from collections.abc import Mapping
+from collections.abc import Iterable, Iterator, Mapping
 
 import numpy as np
 import pandas as pd
@@ -14,8 +14,10 @@ from sklearn.base import BaseEstimator
 
 from skboostrange._stumps._search import _run_blocks
 from skboostrange.maps import LabelledMap
+from skboostrange.scans import LaserScans
 
-__all__ = ["IPA_LABEL_VALUES", "label_map"]
+__all__ = ["IPA_LABEL_VALUES", "PLACE_MODELS", "label_map", "classify_places",
+           "iter_classify_places"]
 
 #: The label encoding of ipa_room_segmentation: class name -> grey value (0 obstacle).
 IPA_LABEL_VALUES = {"room": 77, "corridor": 115, "doorway": 179}
@@ -208,3 +210,239 @@ def label_map(
         return image, pd.DataFrame({"row": rows, "col": cols,
                                     "label": labels.astype(str)})
     return image
+
+
+# ---------------------------------------------------------------- recorded scans
+
+#: The shipped place models a ``model`` string of classify_places may name.
+PLACE_MODELS = ("places", "places180")
+
+#: The shipped place models loaded so far: a stream is classified batch by batch.
+_shipped = {}
+
+_PLACE_COLUMNS = ["scan", "time", "label"]
+
+
+def _shipped_place_model(name):
+    if name not in _shipped:
+        from skboostrange.pretrained import load_pretrained
+        _shipped[name] = load_pretrained(name)
+    return _shipped[name]
+
+
+def _resolve_place_model(model, scans):
+    """The estimator: ``None`` picks ``places`` for full-circle scans and
+    ``places180`` for the others; a shipped name, a file or an estimator."""
+    from pathlib import Path
+
+    if model is None:
+        return _shipped_place_model("places" if scans.is_full_circle else "places180")
+    if isinstance(model, str) and not Path(model).exists():
+        if model in PLACE_MODELS:
+            return _shipped_place_model(model)
+        if not Path(model).suffix:  # a misspelt name rather than a missing file
+            raise ValueError(f"model {model!r} is neither a model file nor a shipped "
+                             f"place model ({', '.join(PLACE_MODELS)}).")
+    if isinstance(model, (str, Path)):
+        from skboostrange.pretrained import load_model
+        return load_model(model)  # its errors name the file
+    if not hasattr(model, "predict"):
+        raise TypeError(f"model must be None, a shipped place model's name, a model "
+                        f"file or a fitted estimator; got {type(model).__name__}.")
+    return model
+
+
+def _place_geometry(model):
+    """``(n_beams, angle_min, angle_increment)`` of the scans the model takes, read
+    from its first step, a fitted :class:`~skboostrange.PlaceScanFeatures`."""
+    from skboostrange.features import PlaceScanFeatures
+
+    first = model.steps[0][1] if hasattr(model, "steps") else model
+    n = getattr(first, "n_features_in_", None)
+    if not isinstance(first, PlaceScanFeatures) or n is None:
+        raise ValueError(
+            "model must be a fitted pipeline whose first step is PlaceScanFeatures "
+            "(as the shipped place models): its beam geometry tells how to resample "
+            f"the scans; got a {type(first).__name__} first.")
+    fov = first.field_of_view
+    span = 2.0 * np.pi if fov is None or fov >= 2.0 * np.pi else float(fov)
+    return int(n), float(first.angle_min), span / int(n)
+
+
+def _deg(a):
+    return f"{np.degrees(a):.1f}"
+
+
+def _model_scans(scans, model):
+    """The scans resampled to the model's beams; a ValueError when they do not
+    cover the model's field of view."""
+    n, angle_min, inc = _place_geometry(model)
+    if (scans.n_beams == n and abs(scans.angle_increment - inc) * n <= 1e-3 * inc
+            and abs((scans.angle_min - angle_min + np.pi) % (2 * np.pi) - np.pi)
+            <= 1e-3 * inc):
+        return scans
+    probe = LaserScans(np.ones(scans.n_beams), angle_min=scans.angle_min,
+                       angle_increment=scans.angle_increment)
+    outside = np.isnan(probe.resample(n, angle_min, inc).ranges[0])
+    if outside.any():
+        lo = scans.angle_min
+        hi = lo + (scans.n_beams - 1) * scans.angle_increment
+        lo, hi = min(lo, hi), max(lo, hi)
+        raise ValueError(
+            f"the scans' beams span {_deg(lo)} to {_deg(hi)} degrees, which leaves "
+            f"{int(outside.sum())} of the model's {n} beams ({_deg(angle_min)} to "
+            f"{_deg(angle_min + (n - 1) * inc)} degrees) unseen; the shipped "
+            f"'places180' needs the front half (-90 to 90 degrees), 'places' the full "
+            f"circle.")
+    return scans.resample(n, angle_min, inc)
+
+
+def classify_places(
+    scans: LaserScans,
+    model: BaseEstimator | str | None = None,
+    *,
+    min_returns: float = 0.1,
+    first_scan: int = 0,
+) -> pd.DataFrame:
+    """The place (room, corridor or doorway) of every scan of a recording.
+
+    Each scan is brought to the beams of the model by
+    :meth:`~skboostrange.LaserScans.resample` (nearest beams) and classified on its
+    own. The sensor's no-returns (NaN, inf, 0, beyond ``range_max`` or below
+    ``range_min``) stay no-returns, which the features read as the model's maximum
+    range (30 m for the shipped models); returns beyond that range read as it.
+
+    Parameters
+    ----------
+    scans : LaserScans
+        The scans, x forward (the robot's heading) and counter-clockwise as a ROS
+        ``LaserScan`` (a negative ``angle_increment`` counts clockwise).
+    model : estimator, str or path-like, default=None
+        A fitted pipeline whose first step is
+        :class:`~skboostrange.PlaceScanFeatures` (its beam geometry tells how to
+        resample), a ``.skops`` file of one, or a shipped model's name: ``"places"``
+        (full-circle scans) or ``"places180"`` (the front half, -90 to 90 degrees).
+        ``None`` picks ``places`` for scans that cover the full circle and
+        ``places180`` for all others.
+    min_returns : float in [0, 1], default=0.1
+        Smallest share of the model's beams that must hold a return. A scan with
+        fewer (a blinded or covered laser, or an empty hall beyond a short-range
+        lidar) gets the label ``"unknown"`` and NaN probabilities instead of the
+        class its few beams would suggest.
+    first_scan : int, default=0
+        Number of the first scan in the ``scan`` column (for a stream in batches).
+
+    Returns
+    -------
+    places : DataFrame
+        One row per scan, in input order: ``scan`` (its number), ``time`` (its
+        stamp, NaN when unknown), ``label``, ``returns`` (the share of the model's
+        beams with a return), ``proba_<class>`` for each of the model's classes
+        when it has ``predict_proba``, and ``x``, ``y``, ``theta`` when the scans
+        carry poses (e.g. a CARMEN log's odometry).
+
+    Raises
+    ------
+    ValueError
+        When the scans do not cover the model's field of view (a 90-degree lidar
+        for ``places180``; any partial scan for ``places``).
+
+    See Also
+    --------
+    iter_classify_places : The same over a stream of scan batches.
+    label_map : Places of every free cell of a map.
+    skboostrange.plotting.plot_trajectory_classes : The labels along the poses.
+
+    Notes
+    -----
+    Every scan is classified alone: no smoothing along the trajectory. On the
+    CARMEN logs the label changes between consecutive scans on about 4 % of the
+    scans (model card, ``places180``); smooth the probabilities over a few scans
+    where a steadier label is wanted.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skboostrange import LaserScans
+    >>> from skboostrange.labelling import classify_places
+    >>> angles = np.linspace(-np.pi, np.pi, 720, endpoint=False)
+    >>> wall = 1.0 / np.maximum(np.abs(np.sin(angles)), 1e-9)   # walls 1 m either side
+    >>> scans = LaserScans(np.minimum(wall, 20.0)[None], angle_min=-np.pi,
+    ...                    angle_increment=np.pi / 360, range_max=20.0)
+    >>> classify_places(scans)[["scan", "label"]].to_dict("records")
+    [{'scan': 0, 'label': 'corridor'}]
+    """
+    if not isinstance(scans, LaserScans):
+        raise TypeError(f"scans must be LaserScans; got {type(scans).__name__}.")
+    if (not isinstance(min_returns, numbers.Real) or isinstance(min_returns, bool)
+            or not 0.0 <= min_returns <= 1.0):
+        raise ValueError(f"min_returns must be a number in [0, 1]; got {min_returns!r}.")
+    if (not isinstance(first_scan, numbers.Integral) or isinstance(first_scan, bool)
+            or first_scan < 0):
+        raise ValueError(f"first_scan must be a non-negative integer; got "
+                         f"{first_scan!r}.")
+    model = _resolve_place_model(model, scans)
+    classes = getattr(model, "classes_", None)
+    proba = hasattr(model, "predict_proba") and classes is not None
+    frame = pd.DataFrame({"scan": np.arange(first_scan, first_scan + len(scans),
+                                            dtype=np.int64),
+                          "time": np.asarray(scans.timestamps, dtype=np.float64)})
+    if len(scans):
+        resampled = _model_scans(scans, model)
+        returns = resampled.valid_mask().mean(axis=1)
+        known = returns >= min_returns if min_returns > 0 else np.ones(len(scans), bool)
+    else:
+        returns = np.empty(0)
+        known = np.zeros(0, bool)
+    labels = np.full(len(scans), "unknown", dtype=object)
+    p = np.full((len(scans), len(classes) if proba else 0), np.nan)
+    if known.any():
+        part = resampled[np.flatnonzero(known)]
+        if proba:
+            p[known] = model.predict_proba(part)
+            labels[known] = np.asarray(classes, dtype=object)[p[known].argmax(axis=1)]
+        else:
+            labels[known] = np.asarray(model.predict(part), dtype=object)
+    frame["label"] = labels.astype(str) if len(labels) else np.empty(0, dtype=object)
+    frame["returns"] = returns
+    for j, c in enumerate(classes if proba else ()):
+        frame[f"proba_{c}"] = p[:, j]
+    if scans.poses is not None:
+        frame[["x", "y", "theta"]] = np.asarray(scans.poses, dtype=np.float64)
+    return frame
+
+
+def iter_classify_places(
+    scan_batches: Iterable[LaserScans],
+    model: BaseEstimator | str | None = None,
+    *,
+    min_returns: float = 0.1,
+) -> Iterator[pd.DataFrame]:
+    """:func:`classify_places` over a stream of scan batches.
+
+    The model is resolved on the first batch (``None``: by its field of view) and
+    kept; the ``scan`` column counts on across the batches.
+
+    Parameters
+    ----------
+    scan_batches : iterable of LaserScans
+        E.g. :func:`~skboostrange.scans.iter_rosbag` or
+        :func:`~skboostrange.scans.iter_carmen_log`.
+    model : estimator, str or path-like, default=None
+        As in :func:`classify_places`.
+    min_returns : float in [0, 1], default=0.1
+        As in :func:`classify_places`.
+
+    Yields
+    ------
+    places : DataFrame
+        The table of :func:`classify_places` of each batch.
+    """
+    n = 0
+    resolved = None
+    for batch in scan_batches:
+        if resolved is None:
+            resolved = _resolve_place_model(model, batch)
+        frame = classify_places(batch, resolved, min_returns=min_returns, first_scan=n)
+        n += len(batch)
+        yield frame

@@ -13,8 +13,6 @@ import logging
 import math
 import numbers
 
-import numpy as np
-
 from skboostrange.pretrained import _places_common as common
 from skboostrange.pretrained._common import write
 from skboostrange.pretrained._train_places import CONFIG as _PLACES_CONFIG
@@ -37,10 +35,11 @@ def make_model(cfg=CONFIG):
 def classify_carmen(model, data_home=None, *, step=1, logs=CARMEN_LOGS):
     """Predicted class of every scan of the CARMEN logs, with the logged poses.
 
-    Logs of another beam geometry (intel: 180 beams over 180 degrees) are brought
-    to the model's 360 beams by :meth:`~skboostrange.LaserScans.resample`
-    (for intel: every beam repeated, as its 0.5-degree neighbours); ranges beyond
-    the 30 m of the model read 30 m.
+    :func:`~skboostrange.labelling.classify_places` on every log: logs of another
+    beam geometry (intel: 180 beams over 180 degrees) are brought to the model's 360
+    beams by :meth:`~skboostrange.LaserScans.resample` (for intel: every beam
+    repeated, as its 0.5-degree neighbours); ranges beyond the 30 m of the model
+    read 30 m.
 
     Parameters
     ----------
@@ -61,6 +60,7 @@ def classify_carmen(model, data_home=None, *, step=1, logs=CARMEN_LOGS):
     import pandas as pd
 
     from skboostrange.datasets import get_data_home
+    from skboostrange.labelling import classify_places
     from skboostrange.scans import read_carmen_log
 
     if not isinstance(step, numbers.Integral) or isinstance(step, bool) or step < 1:
@@ -69,14 +69,9 @@ def classify_carmen(model, data_home=None, *, step=1, logs=CARMEN_LOGS):
     out = []
     for name in logs:
         path = home / "places" / "carmen" / f"{name}.log.gz"
-        scans = read_carmen_log(path)[::step]
-        scans = scans.resample(FOV["n_beams"], angle_min=FOV["angle_min"],
-                               angle_increment=math.pi / FOV["n_beams"])
-        R = np.asarray(scans.ranges, dtype=np.float64)
-        poses = np.asarray(scans.poses, dtype=np.float64)
-        pred = np.asarray(model.predict(R)).astype(str)
-        out.append(pd.DataFrame({"log": name, "x": poses[:, 0], "y": poses[:, 1],
-                                 "theta": poses[:, 2], "label": pred}))
+        frame = classify_places(read_carmen_log(path)[::step], model)
+        frame.insert(0, "log", name)
+        out.append(frame[["log", "x", "y", "theta", "label"]])
     return pd.concat(out, ignore_index=True)
 
 
