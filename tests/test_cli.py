@@ -34,8 +34,8 @@ def demo_bag(shared_data):
     return shared_data / "people" / "leg_tracker" / "demo_stationary_simple_environment.bag"
 
 
-@pytest.mark.parametrize("cmd", [[], ["experiments"], ["detect"], ["train-people"],
-                                 ["label-map"]])
+@pytest.mark.parametrize("cmd", [[], ["experiments"], ["detect"], ["places"],
+                                 ["train-people"], ["label-map"]])
 def test_help_of_every_subcommand(cmd, capsys):
     with pytest.raises(SystemExit) as exc:
         main([*cmd, "--help"])
@@ -134,6 +134,18 @@ def test_detect_thins_a_fine_lidar_as_the_detector_does(tmp_path, capsys):
       "{tmp}/o.csv"], "bad.skops"),
     (["detect", "{tmp}/scans.csv", "--out", "{tmp}/no/such/dir/o.csv"], "--out"),
     (["label-map", "{tmp}/missing.yaml", "--out", "{tmp}/l.png"], "missing.yaml"),
+    (["places", "{tmp}/garbage.bag", "--out", "{tmp}/o.csv"], "garbage.bag"),
+    (["places", "{tmp}/scans.csv", "--model", "{tmp}/bad.skops", "--out", "{tmp}/o.csv"],
+     "bad.skops"),
+    (["places", "{tmp}/scans.csv", "--model", "place", "--out", "{tmp}/o.csv"],
+     "neither a model file nor a shipped place model"),
+    # the simulated lidar sees 270 degrees: not the full circle places needs
+    (["places", "{tmp}/scans.csv", "--model", "places", "--out", "{tmp}/o.csv"],
+     "unseen"),
+    (["places", "{tmp}/scans.csv", "--plot", "{tmp}/p.png", "--out", "{tmp}/o.csv"],
+     "has none"),
+    (["places", "{tmp}/scans.csv", "--plot", "{tmp}/no/dir/p.png", "--out",
+      "{tmp}/o.csv"], "--plot"),
 ])
 def test_bad_input_is_one_line_with_exit_code_2(args, match, tmp_path, capsys):
     (tmp_path / "garbage.bag").write_bytes(b"#ROSBAG V2.0\n" + bytes(range(256)) * 4)
@@ -160,6 +172,8 @@ def test_bad_argument_values_exit_2(capsys):
                  ["detect", "x.bag", "--out", "o.csv", "--beam-step", "every"],
                  ["train-people", "x.bag", "--out", "m.skops", "--beam-step", "0"],
                  ["label-map", "m.yaml", "--out", "o.png", "--stride", "-1"],
+                 ["places", "x.bag", "--out", "o.csv", "--min-returns", "1.5"],
+                 ["places", "x.bag", "--out", "o.csv", "--min-returns", "some"],
                  ["no-such-command"]):
         with pytest.raises(SystemExit) as exc:
             main(argv)
@@ -181,6 +195,40 @@ def test_label_map_writes_the_ipa_encoding(tmp_path, capsys):
     assert image.shape == plan.shape
     assert set(np.unique(image)) <= {0, 77, 115, 179}
     np.testing.assert_array_equal(image == 0, ~plan.free)
+
+
+def test_places_on_a_carmen_log_equals_classify_places(shared_data, tmp_path, capsys):
+    from skboostrange import classify_places, read_carmen_log
+
+    log = shared_data / "places" / "carmen" / "intel-corrected.log.gz"
+    out, png = tmp_path / "places.csv", tmp_path / "places.png"
+    code, _, err = _run(["places", str(log), "--out", str(out), "--plot", str(png),
+                         "--batch-size", "300"], capsys)
+    assert code == 0, err
+    got = pd.read_csv(out)
+    ref = classify_places(read_carmen_log(log))
+    assert list(got.columns) == list(ref.columns)
+    assert "x" in got.columns and len(got) == len(ref) > 900
+    np.testing.assert_array_equal(got["scan"], np.arange(len(ref)))
+    np.testing.assert_array_equal(got["label"], ref["label"])
+    num = ref.columns.drop("label")
+    np.testing.assert_allclose(got[num], ref[num])
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    share = (ref["label"] == "corridor").mean() * 100
+    assert f"corridor {share:.1f} %" in err
+
+
+def test_places_on_a_bag_to_parquet(demo_bag, tmp_path, capsys):
+    pytest.importorskip("pyarrow")
+    from skboostrange import classify_places
+
+    out = tmp_path / "places.parquet"
+    assert _run(["places", str(demo_bag), "--out", str(out), "-q"], capsys)[0] == 0
+    got = pd.read_parquet(out)
+    ref = classify_places(read_rosbag(demo_bag), "places180")
+    np.testing.assert_array_equal(got["label"], ref["label"])
+    np.testing.assert_allclose(got.filter(like="proba_"), ref.filter(like="proba_"))
+    assert "x" not in got.columns   # a bag has no poses
 
 
 def test_train_people_writes_a_model_detect_takes(shared_data, tmp_path, capsys):

@@ -4,6 +4,7 @@ Subcommands:
 
 - ``experiments``: the papers' experiments (as ``python -m skboostrange.experiments``);
 - ``detect``: people detections from a bag, a CARMEN log or a scan CSV;
+- ``places``: the place (room, corridor, doorway) of every scan of a recording;
 - ``train-people``: a people detector from annotated bags;
 - ``label-map``: a map_server map labelled room / corridor / doorway.
 
@@ -130,14 +131,14 @@ def iter_input_scans(path, *, topic=None, batch_size=1000, errors="raise"):
     return iter_scan_csv(path, batch_size=batch_size, errors=errors)
 
 
-class DetectionWriter:
-    """Append detection tables to a CSV or Parquet file, written under a temporary
-    name and moved into place only when complete (a failed run leaves no partial
-    file behind)."""
+class TableWriter:
+    """Append tables to a CSV or Parquet file, written under a temporary name and
+    moved into place only when complete (a failed run leaves no partial file behind).
 
-    COLUMNS = ["scan", "time", "x", "y", "score"]
+    ``columns`` fixes the columns; ``None`` takes those of the first table written
+    (``empty`` is then the table of a run without any)."""
 
-    def __init__(self, path, fmt=None):
+    def __init__(self, path, fmt=None, *, columns=None, empty=None):
         self.path = Path(path)
         if fmt is None:
             fmt = "parquet" if self.path.suffix.lower() in (".parquet", ".pq") else "csv"
@@ -146,6 +147,8 @@ class DetectionWriter:
         if not self.path.parent.is_dir():
             raise BadInput(f"the folder of --out {str(self.path)!r} does not exist.")
         self.fmt = fmt
+        self.columns = None if columns is None else list(columns)
+        self._empty = empty
         self.tmp = self.path.with_name(f".{self.path.name}.partial")
         self.n_rows = 0
         self._file = None
@@ -159,10 +162,15 @@ class DetectionWriter:
                                "write CSV (--out FILE.csv).") from exc
         else:
             self._file = open(self.tmp, "w", newline="")
-            self._file.write(",".join(self.COLUMNS) + "\n")
+            if self.columns is not None:
+                self._file.write(",".join(self.columns) + "\n")
 
     def write(self, frame):
-        frame = frame[self.COLUMNS]
+        if self.columns is None:
+            self.columns = list(frame.columns)
+            if self.fmt == "csv":
+                self._file.write(",".join(self.columns) + "\n")
+        frame = frame[self.columns]
         self.n_rows += len(frame)
         if self.fmt == "csv":
             if len(frame):
@@ -178,13 +186,12 @@ class DetectionWriter:
         self._parquet.write_table(table)
 
     def close(self):
+        if self.columns is None or (self.fmt == "parquet" and self._parquet is None):
+            # nothing written: the header, or an empty table with the schema
+            self.write(self._empty())
         if self.fmt == "csv":
             self._file.close()
         else:
-            if self._parquet is None:  # no batch: an empty table with the schema
-                from skboostrange._detect import _empty
-
-                self.write(_empty())
             self._parquet.close()
         os.replace(self.tmp, self.path)
 
@@ -196,6 +203,18 @@ class DetectionWriter:
                 self._parquet.close()
         finally:
             self.tmp.unlink(missing_ok=True)
+
+
+class DetectionWriter(TableWriter):
+    """The detections of ``detect``: columns ``scan``, ``time``, ``x``, ``y``,
+    ``score``."""
+
+    COLUMNS = ["scan", "time", "x", "y", "score"]
+
+    def __init__(self, path, fmt=None):
+        from skboostrange._detect import _empty
+
+        super().__init__(path, fmt, columns=self.COLUMNS, empty=_empty)
 
 
 
@@ -245,6 +264,77 @@ def _cmd_detect(args):
     progress.close(f"detect: {n} scans, {writer.n_rows} detections in "
                    f"{progress.elapsed:.2f} s ({rate:,.0f} scans/s) -> {args.out}")
     return 0
+
+
+def _places_empty(model):
+    """The table of ``places`` for an input without scans."""
+    import pandas as pd
+
+    classes = getattr(model, "classes_", ()) if hasattr(model, "predict_proba") else ()
+    columns = ["scan", "time", "label", "returns", *(f"proba_{c}" for c in classes)]
+    return pd.DataFrame({c: pd.Series(dtype=object if c == "label" else
+                                      "int64" if c == "scan" else "float64")
+                         for c in columns})
+
+
+def _cmd_places(args):
+    import numpy as np
+
+    from skboostrange.labelling import _resolve_place_model, classify_places
+
+    if args.plot is not None:
+        plot = Path(args.plot)
+        if not plot.parent.is_dir():
+            raise BadInput(f"the folder of --plot {str(plot)!r} does not exist.")
+    batches = iter_input_scans(args.input, topic=args.topic, batch_size=args.batch_size,
+                               errors=args.errors)
+    # a model named: loaded (and its errors given) before any scan is read; None:
+    # chosen by the first batch's field of view
+    model = None if args.model is None else _resolve_place_model(args.model, None)
+    writer = TableWriter(args.out, args.format, empty=lambda: _places_empty(model))
+    progress = Progress("places", unit="scans", quiet=args.quiet)
+    poses, labels, counts = [], [], {}
+    try:
+        for batch in batches:
+            if model is None:
+                model = _resolve_place_model(args.model, batch)
+            if args.plot is not None and batch.poses is None:
+                raise BadInput(f"--plot draws the scans' poses, and {args.input!r} has "
+                               f"none (a CARMEN log has its odometry; bags do not).")
+            frame = classify_places(batch, model, min_returns=args.min_returns,
+                                    first_scan=writer.n_rows)
+            writer.write(frame)
+            for name, n in frame["label"].value_counts().items():
+                counts[name] = counts.get(name, 0) + int(n)
+            if args.plot is not None:
+                poses.append(frame[["x", "y"]].to_numpy())
+                labels.append(frame["label"].to_numpy())
+            progress.update(batch.n_scans)
+        writer.close()
+    except BaseException:
+        writer.abort()
+        raise
+    if args.plot is not None and poses:
+        _plot_places(np.concatenate(poses), np.concatenate(labels), args)
+    n = writer.n_rows
+    shares = ", ".join(f"{name} {100 * c / n:.1f} %" for name, c in
+                       sorted(counts.items(), key=lambda kv: -kv[1]))
+    progress.close(f"places: {n} scans in {progress.elapsed:.2f} s"
+                   + (f": {shares}" if n else "") + f" -> {args.out}")
+    return 0
+
+
+def _plot_places(poses, labels, args):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from skboostrange.plotting import plot_trajectory_classes
+
+    ax = plot_trajectory_classes(poses, labels, title=Path(args.input).name)
+    ax.figure.savefig(args.plot, dpi=110, bbox_inches="tight")
+    plt.close(ax.figure)
 
 
 def _cmd_train_people(args):
@@ -324,6 +414,13 @@ def _finite_float(text):
     return value
 
 
+def _share(text):
+    value = _finite_float(text)
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"expected a share in [0, 1]; got {text!r}")
+    return value
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with exit code 2 and one line (not the whole usage) for bad input."""
 
@@ -337,7 +434,8 @@ def build_parser():
     parser = _Parser(
         prog="skboostrange",
         description="AdaBoost for 2D laser range data: the papers' experiments, people "
-        "detection on recordings, training and map labelling.")
+        "detection and place classification on recordings, training and map "
+        "labelling.")
     parser.add_argument("--version", action="version", version=f"skboostrange {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
@@ -384,6 +482,34 @@ def build_parser():
                    help="output .csv or .parquet")
     p.add_argument("--format", choices=("csv", "parquet"),
                    help="output format (default: from the --out suffix)")
+    p.add_argument("--batch-size", type=_positive_int, default=1000,
+                   help="scans read at a time (default 1000)")
+    p.add_argument("--errors", choices=("raise", "skip"), default="raise",
+                   help="on a damaged record: stop (raise, default) or skip it and go on")
+
+    p = add("places", _cmd_places, "classify the place of every scan of a recording",
+            "The place (room, corridor or doorway) of every scan of a ROS 1/ROS 2 bag, a "
+            "CARMEN log or a scan CSV, streamed. Each scan is resampled to the model's "
+            "beams and classified on its own. Output columns: scan, time, label, "
+            "returns (share of the model's beams with a return), proba_<class>, and "
+            "x, y, theta when the input has poses.")
+    p.add_argument("input", help="a .bag, .db3/.mcap or ROS 2 bag folder, CARMEN .log[.gz] "
+                   "or scan .csv")
+    p.add_argument("--topic", help="the sensor_msgs/LaserScan topic of a bag (default: "
+                   "the only one)")
+    p.add_argument("--model", metavar="FILE",
+                   help="a .skops place model, or places / places180 for a shipped one "
+                   "(default: places for full-circle scans, places180 for the others, "
+                   "which must cover -90 to 90 degrees)")
+    p.add_argument("--min-returns", type=_share, default=0.1, metavar="SHARE",
+                   help="scans with a smaller share of beams returning are labelled "
+                   "unknown (default 0.1)")
+    p.add_argument("--out", required=True, metavar="FILE",
+                   help="output .csv or .parquet")
+    p.add_argument("--format", choices=("csv", "parquet"),
+                   help="output format (default: from the --out suffix)")
+    p.add_argument("--plot", metavar="PNG",
+                   help="also draw the trajectory coloured by place (inputs with poses)")
     p.add_argument("--batch-size", type=_positive_int, default=1000,
                    help="scans read at a time (default 1000)")
     p.add_argument("--errors", choices=("raise", "skip"), default="raise",
