@@ -297,6 +297,13 @@ def _model_scans(scans, model):
     return scans.resample(n, angle_min, inc)
 
 
+def _check_min_returns(min_returns):
+    if (not isinstance(min_returns, numbers.Real) or isinstance(min_returns, bool)
+            or not 0.0 <= min_returns <= 1.0):
+        raise ValueError(f"min_returns must be a number in [0, 1]; got {min_returns!r}.")
+    return float(min_returns)
+
+
 def classify_places(
     scans: LaserScans,
     model: BaseEstimator | str | None = None,
@@ -374,9 +381,7 @@ def classify_places(
     """
     if not isinstance(scans, LaserScans):
         raise TypeError(f"scans must be LaserScans; got {type(scans).__name__}.")
-    if (not isinstance(min_returns, numbers.Real) or isinstance(min_returns, bool)
-            or not 0.0 <= min_returns <= 1.0):
-        raise ValueError(f"min_returns must be a number in [0, 1]; got {min_returns!r}.")
+    _check_min_returns(min_returns)
     if (not isinstance(first_scan, numbers.Integral) or isinstance(first_scan, bool)
             or first_scan < 0):
         raise ValueError(f"first_scan must be a non-negative integer; got "

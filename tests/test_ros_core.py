@@ -426,3 +426,45 @@ def test_types_argument_is_checked():
         detections_to_pose_array(pd.DataFrame({"x": [], "y": []}), None, types=42)
     with pytest.raises(ValueError, match="lacks the message classes"):
         MessageTypes({"Header": object})
+
+
+# -- the place of every scan --------------------------------------------------------------
+
+
+def test_place_core_equals_classify_places(messages, scans, types):
+    from skboostrange import classify_places
+    from skboostrange.ros import PlaceNodeCore
+
+    core = PlaceNodeCore(types)
+    labels = [core.process(msg).data for msg in messages[:80]]
+    # the bag's 270-degree lidar is not a full circle: places180, as in one batch
+    ref = classify_places(scans[:80], "places180")
+    assert labels == ref["label"].tolist()
+    assert core.model_ is classify_places.__globals__["_shipped"]["places180"]
+    assert core.n_messages_ == 80 and core.last_place_["scan"].item() == 79
+    np.testing.assert_allclose(core.last_place_.filter(like="proba_").to_numpy(),
+                               ref.filter(like="proba_").to_numpy()[-1:])
+    assert set(labels) <= {"room", "corridor", "doorway"}
+    raw = STORE.serialize_cdr(core.process(messages[0]), "std_msgs/msg/String")
+    assert STORE.deserialize_cdr(raw, "std_msgs/msg/String").data == labels[0]
+
+
+def test_place_core_parameters_and_bad_messages(messages, types):
+    from skboostrange.ros import PlaceNodeCore
+
+    assert PlaceNodeCore(types, model="").model_ is None        # the node's default
+    assert PlaceNodeCore(types, model="places180").model_ is not None
+    with pytest.raises(ValueError, match="neither a model file nor a shipped place"):
+        PlaceNodeCore(types, model="place")
+    with pytest.raises(ValueError, match="min_returns"):
+        PlaceNodeCore(types, min_returns=2)
+    msg = messages[0]
+    # the first 100 beams alone (35 degrees): the front half is not in view
+    narrow = _with(msg, angle_max=msg.angle_min + 99 * msg.angle_increment,
+                   ranges=msg.ranges[:100])
+    core = PlaceNodeCore(types)
+    with pytest.raises(ValueError, match="unseen"):
+        core.process(narrow)
+    assert core.n_messages_ == 0
+    blind = _with(msg, ranges=np.full_like(msg.ranges, np.inf))
+    assert core.process(blind).data == "unknown"

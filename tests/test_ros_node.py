@@ -121,3 +121,44 @@ def test_node_publishes_and_drops_bad_messages(rclpy_context):
             [p.position.x for p in poses.poses], node.core.last_detections_["x"])
     finally:
         node.destroy_node()
+
+
+@pytest.fixture
+def rclpy_places_context():
+    rclpy = pytest.importorskip("rclpy")
+    pytest.importorskip("sensor_msgs.msg")
+    pytest.importorskip("std_msgs.msg")
+    rclpy.init(args=["test", "--ros-args", "-p", "topic:=test_scan",
+                     "-p", "place_topic:=place"])
+    yield rclpy
+    rclpy.shutdown()
+
+
+def test_node_publishes_the_place_of_every_scan(rclpy_places_context):
+    from sensor_msgs.msg import LaserScan
+
+    from skboostrange import classify_places
+    from skboostrange.datasets import make_floor_plan
+    from skboostrange.ros._node import make_node
+
+    node = make_node()
+    try:
+        assert node.place_pub.topic_name.endswith("/place")
+        sent = []
+        node.poses_pub.publish = lambda m: None
+        node.markers_pub.publish = lambda m: None
+        node.place_pub.publish = lambda m: sent.append(m.data)
+        scans = make_floor_plan(n_rooms=3, random_state=0).labelled_scans(stride=40)
+        for k in range(3):
+            msg = LaserScan()
+            msg.header.frame_id = "laser"
+            msg.header.stamp.sec = 5 + k
+            msg.angle_min = float(scans.angle_min)
+            msg.angle_increment = float(scans.angle_increment)
+            msg.angle_max = float(scans.angles[-1])
+            msg.range_max = 30.0
+            msg.ranges = [float(r) for r in scans.ranges[k]]
+            node.on_scan(msg)
+        assert sent == classify_places(scans[:3])["label"].tolist()
+    finally:
+        node.destroy_node()

@@ -18,6 +18,7 @@ import re
 import numpy as np
 
 from skboostrange._detect import PeopleDetector
+from skboostrange.labelling import _check_min_returns, _resolve_place_model, classify_places
 from skboostrange.scans._scan import LaserScans
 
 __all__ = [
@@ -26,6 +27,7 @@ __all__ = [
     "detections_to_pose_array",
     "detections_to_marker_array",
     "PeopleNodeCore",
+    "PlaceNodeCore",
 ]
 
 # short name -> ROS 2 interface name
@@ -41,6 +43,7 @@ _INTERFACES = {
     "Vector3": "geometry_msgs/msg/Vector3",
     "Marker": "visualization_msgs/msg/Marker",
     "MarkerArray": "visualization_msgs/msg/MarkerArray",
+    "String": "std_msgs/msg/String",
 }
 
 # Marker constants (visualization_msgs/msg/Marker), the same in every ROS 2 release
@@ -59,7 +62,8 @@ class MessageTypes:
     classes : dict of str to type
         Short name (``"Header"``, ``"Time"``, ``"Duration"``, ``"Pose"``,
         ``"PoseArray"``, ``"Point"``, ``"Quaternion"``, ``"Vector3"``,
-        ``"ColorRGBA"``, ``"Marker"``, ``"MarkerArray"``) to message class.
+        ``"ColorRGBA"``, ``"Marker"``, ``"MarkerArray"``, ``"String"``) to message
+        class.
     lookup : callable, default=None
         ``lookup("pkg/msg/Name")`` gives the class of any interface; used to fill
         the nested fields of dataclass messages that the builders leave out (e.g.
@@ -623,3 +627,106 @@ class PeopleNodeCore:
         return (detections_to_pose_array(detections, msg.header, self.types_),
                 detections_to_marker_array(detections, msg.header, self.types_,
                                            **self.marker_options))
+
+
+class PlaceNodeCore:
+    """Turn LaserScan messages into the place (room, corridor, doorway) they show.
+
+    The node publishes the label of every scan as a ``std_msgs/msg/String`` when its
+    ``place_topic`` parameter is set; this class is that part without rclpy. Each
+    message is classified on its own by :func:`~skboostrange.classify_places`.
+
+    Parameters
+    ----------
+    types : MessageTypes, rosbags typestore or None, default=None
+        The output message classes; None: the sourced ROS 2 classes.
+    model : estimator, str or path-like, default=None
+        A place pipeline, a ``.skops`` file or a shipped model's name (``places``,
+        ``places180``); None or ``""``: chosen by the first message's field of
+        view (``places`` for a full circle, ``places180`` for any other lidar).
+    min_returns : float, default=0.1
+        Scans with a smaller share of the model's beams returning are ``unknown``
+        (see :func:`~skboostrange.classify_places`).
+
+    Attributes
+    ----------
+    model_ : estimator or None
+        The place model, once resolved (at the first message when chosen by the
+        field of view).
+    n_messages_ : int
+        Messages classified so far.
+    last_place_ : DataFrame or None
+        The row of :func:`~skboostrange.classify_places` of the last message.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rosbags.typesys import Stores, get_typestore
+    >>> from skboostrange.ros import PlaceNodeCore
+    >>> store = get_typestore(Stores.ROS2_HUMBLE)
+    >>> T = store.types
+    >>> angles = np.linspace(-np.pi, np.pi, 720, endpoint=False)
+    >>> ranges = np.minimum(1.0 / np.maximum(np.abs(np.sin(angles)), 1e-9), 20.0)
+    >>> msg = T["sensor_msgs/msg/LaserScan"](
+    ...     header=T["std_msgs/msg/Header"](
+    ...         stamp=T["builtin_interfaces/msg/Time"](sec=1, nanosec=0), frame_id="laser"),
+    ...     angle_min=-np.pi, angle_max=np.pi - np.pi / 360, angle_increment=np.pi / 360,
+    ...     time_increment=0.0, scan_time=0.1, range_min=0.05, range_max=20.0,
+    ...     ranges=ranges.astype(np.float32), intensities=np.array([], np.float32))
+    >>> PlaceNodeCore(store).process(msg).data    # walls 1 m either side
+    'corridor'
+    """
+
+    def __init__(self, types=None, model=None, min_returns=0.1):
+        if isinstance(model, str) and model == "":
+            model = None
+        self.types_ = _as_types(types)
+        # a named model loads now, so that a bad file stops the node at its start
+        self.model_ = None if model is None else _resolve_place_model(model, None)
+        self.min_returns = _check_min_returns(min_returns)
+        self.n_messages_ = 0
+        self.last_place_ = None
+
+    def classify(self, msg):
+        """The place of one LaserScan message.
+
+        Parameters
+        ----------
+        msg : sensor_msgs/msg/LaserScan
+
+        Returns
+        -------
+        place : DataFrame
+            The one row of :func:`~skboostrange.classify_places` (``scan`` counts
+            the messages).
+
+        Raises
+        ------
+        ValueError
+            For a message :func:`laserscan_to_scans` rejects, or whose field of
+            view the model cannot see.
+        """
+        scans = laserscan_to_scans(msg)
+        model = self.model_ if self.model_ is not None else _resolve_place_model(None,
+                                                                                 scans)
+        place = classify_places(scans, model, min_returns=self.min_returns,
+                                first_scan=self.n_messages_)
+        self.model_ = model
+        self.n_messages_ += 1
+        self.last_place_ = place
+        return place
+
+    def process(self, msg):
+        """The place of one LaserScan message as a ``std_msgs/msg/String``.
+
+        Parameters
+        ----------
+        msg : sensor_msgs/msg/LaserScan
+
+        Returns
+        -------
+        label : std_msgs/msg/String
+            ``room``, ``corridor``, ``doorway`` (the shipped models' classes) or
+            ``unknown``.
+        """
+        return self.types_.new("String", data=str(self.classify(msg)["label"].iloc[0]))

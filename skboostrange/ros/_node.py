@@ -27,6 +27,10 @@ PARAMETERS = {
     "marker_height": (0.5, "cylinder height (m)"),
     "marker_text": (True, "a text with the score above each cylinder"),
     "qos_depth": (5, "queue depth of the best-effort input subscription"),
+    "place_topic": ("", "std_msgs/msg/String output topic of the place (room, corridor, "
+                        "doorway, unknown) of every scan; empty: no place"),
+    "place_model": ("", "path of a .skops place model, or places / places180; empty: "
+                        "places for a full-circle lidar, places180 for any other"),
 }
 
 _NO_ROS = (
@@ -42,7 +46,8 @@ def _usage():
         "",
         "Detect people in sensor_msgs/msg/LaserScan messages and publish their",
         "positions (geometry_msgs/msg/PoseArray) and RViz markers",
-        "(visualization_msgs/msg/MarkerArray) in the scan's frame and at its stamp.",
+        "(visualization_msgs/msg/MarkerArray) in the scan's frame and at its stamp;",
+        "with place_topic set, also the place of every scan (std_msgs/msg/String).",
         "Needs a sourced ROS 2 environment.",
         "",
         "parameters (default):",
@@ -84,7 +89,7 @@ def make_node(node_name="people_detector"):
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, DurabilityPolicy
     from sensor_msgs.msg import LaserScan
 
-    from skboostrange.ros._core import MessageTypes, PeopleNodeCore
+    from skboostrange.ros._core import MessageTypes, PeopleNodeCore, PlaceNodeCore
 
     class PeopleDetectorNode(Node):
         """LaserScan in, PoseArray and MarkerArray out (see PeopleNodeCore)."""
@@ -115,6 +120,11 @@ def make_node(node_name="people_detector"):
             self.markers_pub = (self.create_publisher(types.MarkerArray,
                                                       p["markers_topic"], out_qos)
                                 if p["markers_topic"] else None)
+            self.places = (PlaceNodeCore(types, model=p["place_model"] or None)
+                           if p["place_topic"] else None)
+            self.place_pub = (self.create_publisher(types.String, p["place_topic"],
+                                                    out_qos)
+                              if self.places is not None else None)
             self.subscription = self.create_subscription(
                 LaserScan, p["topic"], self.on_scan, sensor_qos)
             det = self.core.detector_
@@ -123,7 +133,9 @@ def make_node(node_name="people_detector"):
                 f"{self.poses_pub.topic_name}"
                 + (f", {self.markers_pub.topic_name}" if self.markers_pub else "")
                 + f"; model {p['model'] or 'shipped people'}, "
-                  f"threshold {det.threshold_:.3g}")
+                  f"threshold {det.threshold_:.3g}"
+                + (f"; places -> {self.place_pub.topic_name}, model "
+                   f"{p['place_model'] or 'by field of view'}" if self.place_pub else ""))
 
         def on_scan(self, msg):
             try:
@@ -135,6 +147,14 @@ def make_node(node_name="people_detector"):
             self.poses_pub.publish(poses)
             if self.markers_pub is not None:
                 self.markers_pub.publish(markers)
+            if self.places is not None:
+                try:
+                    place = self.places.process(msg)
+                except ValueError as exc:  # e.g. a field of view the model cannot see
+                    self.get_logger().warning(f"no place for a LaserScan: {exc}",
+                                              throttle_duration_sec=5.0)
+                    return
+                self.place_pub.publish(place)
 
     return PeopleDetectorNode()
 
@@ -163,6 +183,7 @@ def main(argv=None):
     try:
         import geometry_msgs.msg  # noqa: F401
         import sensor_msgs.msg  # noqa: F401
+        import std_msgs.msg  # noqa: F401
         import visualization_msgs.msg  # noqa: F401
     except ImportError as exc:
         print(_NO_ROS.format(prog=PROG, what=f"the {exc.name} messages", exc=exc),
