@@ -5,7 +5,6 @@ from __future__ import annotations
 import numbers
 from collections.abc import Iterable, Iterator
 from os import PathLike
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -20,10 +19,6 @@ __all__ = ["detect_people", "iter_detect_people", "PeopleDetector", "beam_step_f
 COLUMNS = ["scan", "time", "x", "y", "score", "segment"]
 _DTYPES = {"scan": np.int64, "time": np.float64, "x": np.float64, "y": np.float64,
            "score": np.float64, "segment": np.int64}
-
-#: The shipped people models loaded so far, by name: detect_people is called once per
-#: batch of a stream, and a file's load (5-10 ms) would cost more than the batch.
-_shipped = {}
 
 #: The shipped people models a ``model`` string may name (when no such file exists).
 PEOPLE_MODELS = ("people", "people_fast")
@@ -95,32 +90,13 @@ def _thin_for_model(scans, beam_step):
     return thin_beams(scans, step), step
 
 
-def _shipped_model(name):
-    if name not in _shipped:
-        from skboostrange.pretrained import load_pretrained
-        _shipped[name] = load_pretrained(name)
-    return _shipped[name]
-
-
 def _resolve_model(model):
     """The estimator: a shipped model (None: "people"; loaded once per process), a
     shipped model's name, a model file, or an estimator."""
-    if model is None:
-        return _shipped_model("people")
-    if isinstance(model, str) and not Path(model).exists():
-        if model in PEOPLE_MODELS:
-            return _shipped_model(model)
-        if not Path(model).suffix:  # a misspelt name rather than a missing file
-            raise ValueError(f"model {model!r} is neither a model file nor a shipped "
-                             f"people model ({', '.join(PEOPLE_MODELS)}).")
-    if isinstance(model, (str, Path)):
-        from skboostrange.pretrained import load_model
-        return load_model(model)  # its errors name the file
-    if not hasattr(model, "predict_proba") and not hasattr(model, "decision_function"):
-        raise TypeError(
-            f"model must be None, a model file or an estimator with predict_proba or "
-            f"decision_function; got {type(model).__name__}.")
-    return model
+    from skboostrange.pretrained._load import resolve_model
+
+    return resolve_model("people" if model is None else model, PEOPLE_MODELS, "people",
+                         methods=("predict_proba", "decision_function"))
 
 
 def _scores(model, segments):

@@ -217,39 +217,14 @@ def label_map(
 #: The shipped place models a ``model`` string of classify_places may name.
 PLACE_MODELS = ("places", "places180")
 
-#: The shipped place models loaded so far: a stream is classified batch by batch.
-_shipped = {}
-
-_PLACE_COLUMNS = ["scan", "time", "label"]
-
-
-def _shipped_place_model(name):
-    if name not in _shipped:
-        from skboostrange.pretrained import load_pretrained
-        _shipped[name] = load_pretrained(name)
-    return _shipped[name]
-
-
 def _resolve_place_model(model, scans):
     """The estimator: ``None`` picks ``places`` for full-circle scans and
     ``places180`` for the others; a shipped name, a file or an estimator."""
-    from pathlib import Path
+    from skboostrange.pretrained._load import resolve_model
 
     if model is None:
-        return _shipped_place_model("places" if scans.is_full_circle else "places180")
-    if isinstance(model, str) and not Path(model).exists():
-        if model in PLACE_MODELS:
-            return _shipped_place_model(model)
-        if not Path(model).suffix:  # a misspelt name rather than a missing file
-            raise ValueError(f"model {model!r} is neither a model file nor a shipped "
-                             f"place model ({', '.join(PLACE_MODELS)}).")
-    if isinstance(model, (str, Path)):
-        from skboostrange.pretrained import load_model
-        return load_model(model)  # its errors name the file
-    if not hasattr(model, "predict"):
-        raise TypeError(f"model must be None, a shipped place model's name, a model "
-                        f"file or a fitted estimator; got {type(model).__name__}.")
-    return model
+        model = "places" if scans.is_full_circle else "places180"
+    return resolve_model(model, PLACE_MODELS, "place")
 
 
 def _place_geometry(model):

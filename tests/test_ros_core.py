@@ -433,6 +433,7 @@ def test_types_argument_is_checked():
 
 def test_place_core_equals_classify_places(messages, scans, types):
     from skboostrange import classify_places
+    from skboostrange.labelling import _resolve_place_model
     from skboostrange.ros import PlaceNodeCore
 
     core = PlaceNodeCore(types)
@@ -440,7 +441,7 @@ def test_place_core_equals_classify_places(messages, scans, types):
     # the bag's 270-degree lidar is not a full circle: places180, as in one batch
     ref = classify_places(scans[:80], "places180")
     assert labels == ref["label"].tolist()
-    assert core.model_ is classify_places.__globals__["_shipped"]["places180"]
+    assert core.model_ is _resolve_place_model("places180", None)   # loaded once
     assert core.n_messages_ == 80 and core.last_place_["scan"].item() == 79
     np.testing.assert_allclose(core.last_place_.filter(like="proba_").to_numpy(),
                                ref.filter(like="proba_").to_numpy()[-1:])

@@ -73,20 +73,47 @@ def test_help_lists_the_parameters_without_ros():
 # -- with rclpy (a sourced ROS 2 environment) -------------------------------------------
 
 
+def _rclpy_with(*params):
+    rclpy = pytest.importorskip("rclpy")
+    for pkg in ("sensor_msgs.msg", "std_msgs.msg", "visualization_msgs.msg"):
+        pytest.importorskip(pkg)
+    rclpy.init(args=["test", "--ros-args", "-p", "topic:=test_scan",
+                     *[a for p in params for a in ("-p", p)]])
+    return rclpy
+
+
 @pytest.fixture
 def rclpy_context():
-    rclpy = pytest.importorskip("rclpy")
-    pytest.importorskip("sensor_msgs.msg")
-    pytest.importorskip("visualization_msgs.msg")
-    rclpy.init(args=["test", "--ros-args", "-p", "topic:=test_scan",
-                     "-p", "threshold:=0", "-p", "marker_text:=false"])
+    rclpy = _rclpy_with("threshold:=0", "marker_text:=false")
     yield rclpy
     rclpy.shutdown()
 
 
+@pytest.fixture
+def rclpy_places_context():
+    rclpy = _rclpy_with("place_topic:=place")
+    yield rclpy
+    rclpy.shutdown()
+
+
+def _laserscan(scans, k, stamp):
+    """Scan ``k`` of ``scans`` as a sensor_msgs/msg/LaserScan of rclpy."""
+    from sensor_msgs.msg import LaserScan
+
+    msg = LaserScan()
+    msg.header.frame_id = "laser"
+    msg.header.stamp.sec = stamp
+    msg.angle_min = float(scans.angle_min)
+    msg.angle_increment = float(scans.angle_increment)
+    msg.angle_max = float(scans.angles[-1])
+    msg.range_min = float(scans.range_min)
+    msg.range_max = float(min(scans.range_max, 1e30))
+    msg.ranges = [float(r) if math.isfinite(r) else math.inf for r in scans.ranges[k]]
+    return msg
+
+
 def test_node_publishes_and_drops_bad_messages(rclpy_context):
     import numpy as np
-    from sensor_msgs.msg import LaserScan
 
     from skboostrange.datasets import make_people_scans
     from skboostrange.ros._node import make_node
@@ -99,15 +126,7 @@ def test_node_publishes_and_drops_bad_messages(rclpy_context):
         node.poses_pub.publish = lambda m: sent.append(("poses", m))
         node.markers_pub.publish = lambda m: sent.append(("markers", m))
         scans = make_people_scans(n_scans=2, n_sequences=1, random_state=0)
-        msg = LaserScan()
-        msg.header.frame_id = "laser"
-        msg.header.stamp.sec = 5
-        msg.angle_min = float(scans.angle_min)
-        msg.angle_increment = float(scans.angle_increment)
-        msg.angle_max = float(scans.angles[-1])
-        msg.range_min = float(scans.range_min)
-        msg.range_max = float(min(scans.range_max, 1e30))
-        msg.ranges = [float(r) if math.isfinite(r) else math.inf for r in scans.ranges[0]]
+        msg = _laserscan(scans, 0, stamp=5)
         node.on_scan(msg)
         assert [k for k, _ in sent] == ["poses", "markers"]
         poses, markers = sent[0][1], sent[1][1]
@@ -123,20 +142,7 @@ def test_node_publishes_and_drops_bad_messages(rclpy_context):
         node.destroy_node()
 
 
-@pytest.fixture
-def rclpy_places_context():
-    rclpy = pytest.importorskip("rclpy")
-    pytest.importorskip("sensor_msgs.msg")
-    pytest.importorskip("std_msgs.msg")
-    rclpy.init(args=["test", "--ros-args", "-p", "topic:=test_scan",
-                     "-p", "place_topic:=place"])
-    yield rclpy
-    rclpy.shutdown()
-
-
 def test_node_publishes_the_place_of_every_scan(rclpy_places_context):
-    from sensor_msgs.msg import LaserScan
-
     from skboostrange import classify_places
     from skboostrange.datasets import make_floor_plan
     from skboostrange.ros._node import make_node
@@ -150,15 +156,7 @@ def test_node_publishes_the_place_of_every_scan(rclpy_places_context):
         node.place_pub.publish = lambda m: sent.append(m.data)
         scans = make_floor_plan(n_rooms=3, random_state=0).labelled_scans(stride=40)
         for k in range(3):
-            msg = LaserScan()
-            msg.header.frame_id = "laser"
-            msg.header.stamp.sec = 5 + k
-            msg.angle_min = float(scans.angle_min)
-            msg.angle_increment = float(scans.angle_increment)
-            msg.angle_max = float(scans.angles[-1])
-            msg.range_max = 30.0
-            msg.ranges = [float(r) for r in scans.ranges[k]]
-            node.on_scan(msg)
+            node.on_scan(_laserscan(scans, k, stamp=5 + k))
         assert sent == classify_places(scans[:3])["label"].tolist()
     finally:
         node.destroy_node()

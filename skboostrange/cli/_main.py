@@ -446,6 +446,26 @@ def build_parser():
         p.set_defaults(func=func)
         return p
 
+    # the arguments of the commands that stream a recording (detect, places)
+    def add_input(p):
+        p.add_argument("input", help="a .bag, .db3/.mcap or ROS 2 bag folder, CARMEN "
+                       ".log[.gz] or scan .csv")
+        p.add_argument("--topic", help="the sensor_msgs/LaserScan topic of a bag "
+                       "(default: the only one)")
+
+    def add_table_output(p):
+        p.add_argument("--out", required=True, metavar="FILE",
+                       help="output .csv or .parquet")
+        p.add_argument("--format", choices=("csv", "parquet"),
+                       help="output format (default: from the --out suffix)")
+
+    def add_reading(p):
+        p.add_argument("--batch-size", type=_positive_int, default=1000,
+                       help="scans read at a time (default 1000)")
+        p.add_argument("--errors", choices=("raise", "skip"), default="raise",
+                       help="on a damaged record: stop (raise, default) or skip it and "
+                       "go on")
+
     p = add("experiments", _cmd_experiments, "run the papers' experiments",
             "Reproduce the experiments of Arras et al. 2007 (people), Martinez Mozos et "
             "al. 2005 (places) and Stein et al. 2014 (leader) on the recorded data when "
@@ -467,10 +487,7 @@ def build_parser():
             "scan CSV, streamed (memory does not grow with the input). Output columns: "
             "scan (index in the input's order), time (the scan's stamp, s), x, y "
             "(sensor frame, m), score.")
-    p.add_argument("input", help="a .bag, .db3/.mcap or ROS 2 bag folder, CARMEN .log[.gz] "
-                   "or scan .csv")
-    p.add_argument("--topic", help="the sensor_msgs/LaserScan topic of a bag (default: "
-                   "the only one)")
+    add_input(p)
     p.add_argument("--model", metavar="FILE", help="a .skops model, or people_fast for "
                    "the shipped single-stage model (default: the shipped people model)")
     p.add_argument("--threshold", type=_finite_float,
@@ -478,14 +495,8 @@ def build_parser():
     p.add_argument("--beam-step", type=_beam_step, default="auto", metavar="K",
                    help="use every K-th beam (default auto: every beam, or every K-th "
                    "of a lidar finer than 0.25 degrees, which the models score better)")
-    p.add_argument("--out", required=True, metavar="FILE",
-                   help="output .csv or .parquet")
-    p.add_argument("--format", choices=("csv", "parquet"),
-                   help="output format (default: from the --out suffix)")
-    p.add_argument("--batch-size", type=_positive_int, default=1000,
-                   help="scans read at a time (default 1000)")
-    p.add_argument("--errors", choices=("raise", "skip"), default="raise",
-                   help="on a damaged record: stop (raise, default) or skip it and go on")
+    add_table_output(p)
+    add_reading(p)
 
     p = add("places", _cmd_places, "classify the place of every scan of a recording",
             "The place (room, corridor or doorway) of every scan of a ROS 1/ROS 2 bag, a "
@@ -493,10 +504,7 @@ def build_parser():
             "beams and classified on its own. Output columns: scan, time, label, "
             "returns (share of the model's beams with a return), proba_<class>, and "
             "x, y, theta when the input has poses.")
-    p.add_argument("input", help="a .bag, .db3/.mcap or ROS 2 bag folder, CARMEN .log[.gz] "
-                   "or scan .csv")
-    p.add_argument("--topic", help="the sensor_msgs/LaserScan topic of a bag (default: "
-                   "the only one)")
+    add_input(p)
     p.add_argument("--model", metavar="FILE",
                    help="a .skops place model, or places / places180 for a shipped one "
                    "(default: places for full-circle scans, places180 for the others, "
@@ -504,16 +512,10 @@ def build_parser():
     p.add_argument("--min-returns", type=_share, default=0.1, metavar="SHARE",
                    help="scans with a smaller share of beams returning are labelled "
                    "unknown (default 0.1)")
-    p.add_argument("--out", required=True, metavar="FILE",
-                   help="output .csv or .parquet")
-    p.add_argument("--format", choices=("csv", "parquet"),
-                   help="output format (default: from the --out suffix)")
+    add_table_output(p)
     p.add_argument("--plot", metavar="PNG",
                    help="also draw the trajectory coloured by place (inputs with poses)")
-    p.add_argument("--batch-size", type=_positive_int, default=1000,
-                   help="scans read at a time (default 1000)")
-    p.add_argument("--errors", choices=("raise", "skip"), default="raise",
-                   help="on a damaged record: stop (raise, default) or skip it and go on")
+    add_reading(p)
 
     p = add("train-people", _cmd_train_people, "train a people detector on bags",
             "Train the people detector of the shipped model on your own recordings: "

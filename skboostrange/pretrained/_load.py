@@ -93,3 +93,46 @@ def load_pretrained(name: str) -> BaseEstimator:
         raise ValueError(f"unknown pretrained model {name!r}; available: {names}.")
     with resources.as_file(resources.files(__package__) / f"{name}.skops") as path:
         return load_model(path)
+
+
+#: The shipped models loaded so far by :func:`resolve_model`: a stream is handled
+#: batch by batch (or message by message), and a file's load (2-13 ms) would cost
+#: more than a batch.
+_loaded = {}
+
+
+def resolve_model(model, names, kind, methods=("predict",)):
+    """The estimator a ``model`` argument of the robot-side functions names.
+
+    Parameters
+    ----------
+    model : str, path-like or estimator
+        The name of a shipped model among ``names`` (loaded once per process), a
+        ``.skops`` file (:func:`load_model`, whose errors name the file), or a
+        fitted estimator, returned as it is.
+    names : tuple of str
+        The shipped models the caller takes.
+    kind : str
+        What they are, for the messages ("people", "place").
+    methods : tuple of str, default=("predict",)
+        An estimator must have one of these.
+
+    Returns
+    -------
+    estimator : object
+    """
+    if isinstance(model, str) and not Path(model).exists():
+        if model in names:
+            if model not in _loaded:
+                _loaded[model] = load_pretrained(model)
+            return _loaded[model]
+        if not Path(model).suffix:  # a misspelt name rather than a missing file
+            raise ValueError(f"model {model!r} is neither a model file nor a shipped "
+                             f"{kind} model ({', '.join(names)}).")
+    if isinstance(model, (str, PathLike)):
+        return load_model(model)
+    if not any(hasattr(model, m) for m in methods):
+        raise TypeError(
+            f"model must be None, a shipped {kind} model's name, a model file or an "
+            f"estimator with {' or '.join(methods)}; got {type(model).__name__}.")
+    return model
