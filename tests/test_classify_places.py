@@ -45,13 +45,17 @@ def test_full_circle_is_every_second_beam_for_places(plan_scans, places):
     assert np.mean(got["label"].to_numpy() == labels) > 0.8
 
 
-def test_a_clockwise_scan_is_the_same_scan(plan_scans):
+def test_a_clockwise_or_rotated_scan_is_the_same_scan(plan_scans):
     scans, _ = plan_scans
     inc = scans.angle_increment
     cw = LaserScans(scans.ranges[:, ::-1], angle_min=scans.angle_min + 719 * inc,
                     angle_increment=-inc, range_max=30.0)
     a, b = classify_places(scans), classify_places(cw)
     pd.testing.assert_frame_equal(a.drop(columns=["x", "y", "theta"]), b)
+    # a lidar whose beam 0 looks forward (angle_min 0, as many 360-degree ones)
+    ahead = LaserScans(np.roll(scans.ranges, -360, axis=1), angle_min=0.0,
+                       angle_increment=inc, range_max=30.0)
+    pd.testing.assert_frame_equal(classify_places(ahead), b)
 
 
 def test_a_270_degree_lidar_goes_to_places180(plan_scans, places180):
