@@ -6,6 +6,7 @@ Subcommands:
 - ``detect``: people detections from a bag, a CARMEN log or a scan CSV;
 - ``places``: the place (room, corridor, doorway) of every scan of a recording;
 - ``train-people``: a people detector from annotated bags;
+- ``train-places``: a place classifier with one's own labelled maps;
 - ``label-map``: a map_server map labelled room / corridor / doorway.
 
 Reports go to stdout, progress to stderr (a bar on a terminal, plain lines otherwise,
@@ -14,6 +15,8 @@ naming the file, topic or argument, and exit code 2.
 """
 
 import argparse
+import contextlib
+import logging
 import os
 import sys
 import time
@@ -337,6 +340,26 @@ def _plot_places(poses, labels, args):
     plt.close(ax.figure)
 
 
+@contextlib.contextmanager
+def _trainer_progress(command, quiet):
+    """The trainers' progress messages (the ``skboostrange.pretrained`` logger) as
+    lines on stderr, unless quiet."""
+    logger = logging.getLogger("skboostrange.pretrained")
+    if quiet:
+        yield
+        return
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter(f"{command}: %(message)s"))
+    old_level = logger.level
+    logger.addHandler(handler)
+    logger.setLevel(logging.INFO)
+    try:
+        yield
+    finally:
+        logger.removeHandler(handler)
+        logger.setLevel(old_level)
+
+
 def _cmd_train_people(args):
     from skboostrange.pretrained._train_people import train_from_bags
 
@@ -345,14 +368,43 @@ def _cmd_train_people(args):
         raise BadInput(f"the folder of --out {str(out)!r} does not exist.")
     for bag in [*args.bags, *args.negatives]:
         input_kind(bag)
-    table = train_from_bags(
-        args.bags, negatives=args.negatives, out=out, topic=args.topic,
-        annotation_topic=args.annotation_topic, radius=args.radius,
-        n_estimators=args.n_estimators, cv=args.cv, random_state=args.seed,
-        beam_step=args.beam_step, verbose=0 if args.quiet else 1)
+    with _trainer_progress("train-people", args.quiet):
+        table = train_from_bags(
+            args.bags, negatives=args.negatives, out=out, topic=args.topic,
+            annotation_topic=args.annotation_topic, radius=args.radius,
+            n_estimators=args.n_estimators, cv=args.cv, random_state=args.seed,
+            beam_step=args.beam_step, verbose=0 if args.quiet else 1)
     print(table.to_markdown(floatfmt=".3f"))
     if not args.quiet:
         print(f"train-people: model written to {out}", file=sys.stderr)
+    return 0
+
+
+def _cmd_train_places(args):
+    from skboostrange.maps import load_labelled_map
+    from skboostrange.pretrained._train_places import train_from_maps
+
+    out = Path(args.out)
+    if not out.parent.is_dir():
+        raise BadInput(f"the folder of --out {str(out)!r} does not exist.")
+    maps = {}
+    for files in args.map:
+        if len(files) > 2:
+            raise BadInput(f"--map takes a map and its label image; got {len(files)} "
+                           f"files: {' '.join(files)}.")
+        yaml_path, labels = files[0], (files[1] if len(files) == 2 else None)
+        name = Path(yaml_path).stem
+        if name in maps:
+            name = f"{name}_{len(maps) + 1}"
+        maps[name] = load_labelled_map(yaml_path, labels)  # its errors name the file
+    with _trainer_progress("train-places", args.quiet):
+        table, _ = train_from_maps(maps, field_of_view=args.fov,
+                                   data_home=args.ipa_data, out=out,
+                                   n_plans=args.n_plans, n_estimators=args.n_estimators,
+                                   verbose=0 if args.quiet else 1)
+    print(table.to_markdown(floatfmt=".3f"))
+    if not args.quiet:
+        print(f"train-places: model written to {out}", file=sys.stderr)
     return 0
 
 
@@ -389,6 +441,16 @@ def _positive_int(text):
         raise argparse.ArgumentTypeError(f"expected a positive integer; got {text!r}")
     if value < 1:
         raise argparse.ArgumentTypeError(f"expected a positive integer; got {text!r}")
+    return value
+
+
+def _non_negative_int(text):
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer; got {text!r}")
     return value
 
 
@@ -538,6 +600,28 @@ def build_parser():
                    help="train on every K-th beam, as `detect --beam-step K` reads "
                    "the scans (default auto: lidars finer than 0.25 degrees are "
                    "thinned); detect with the same value")
+    p.add_argument("--out", required=True, metavar="FILE", help="output .skops file")
+
+    p = add("train-places", _cmd_train_places, "train a place classifier with your maps",
+            "Train the shipped place model's configuration with your own labelled maps "
+            "(occupancy YAML and a label image in the ipa encoding: 77 room, 115 "
+            "corridor, 179 doorway) beside generated buildings. Each map is held out in "
+            "turn first; the table of those figures goes to stdout. The .skops model "
+            "works with `places --model` and `label-map --model`.")
+    p.add_argument("--map", nargs="+", action="append", required=True,
+                   metavar="MAP [LABELS]",
+                   help="a map_server YAML (or a map image of 0.05 m per pixel) and "
+                   "its label image, which a YAML written by LabelledMap.save names "
+                   "itself; repeat for more maps")
+    p.add_argument("--fov", choices=("full", "front"), default="full",
+                   help="the model's scans: the full circle (as places, default) or "
+                   "the front half (as places180)")
+    p.add_argument("--ipa-data", metavar="DIR",
+                   help="a folder with places/ipa_maps: the six ipa maps join the "
+                   "training set")
+    p.add_argument("--n-plans", type=_non_negative_int, default=24,
+                   help="generated buildings (default 24)")
+    p.add_argument("--n-estimators", type=_positive_int, default=150)
     p.add_argument("--out", required=True, metavar="FILE", help="output .skops file")
 
     p = add("label-map", _cmd_label_map, "label a map room / corridor / doorway",

@@ -13,6 +13,10 @@ user's own study can rerun it: :func:`people_domains` and
 :func:`validate_people_model` (leave one recording or simulated sensor out),
 :func:`people_simulator_ceiling` (what a learner reaches inside one simulated sensor), and
 :func:`classify_carmen` (the front-laser place model along the CARMEN logs).
+
+The shipped configurations also train on a user's own data: :func:`train_from_bags`
+(people, from annotated bags; ``skboostrange train-people``) and
+:func:`train_from_maps` (places, from labelled maps; ``skboostrange train-places``).
 """
 
 import importlib
@@ -28,6 +32,8 @@ _LAZY = {
     "people_simulator_ceiling": "_train_people",
     "CARMEN_LOGS": "_train_places180",
     "classify_carmen": "_train_places180",
+    "train_from_bags": "_train_people",
+    "train_from_maps": "_train_places",
 }
 
 __all__ = ["available_pretrained", "load_model", "load_pretrained", *_LAZY]

@@ -49,6 +49,8 @@ def ipa_maps(data_home):
 def generated_maps(cfg):
     from skboostrange.datasets import make_floor_plans
 
+    if cfg["n_plans"] == 0:
+        return {}
     plans = make_floor_plans(cfg["n_plans"], random_state=cfg["plan_seed"],
                              **cfg.get("plan_params", {}))
     return {f"generated{i:02d}": p for i, p in enumerate(plans)}
@@ -122,11 +124,21 @@ def perturbed(X, cfg, seed, fov=None):
     return out
 
 
-def dataset(cfg, data_home, features, fov, verbose=0, test_generated=False):
+def real_stride(cfg, grid):
+    """The pose stride of a real map, in its cells: ``cfg["ipa_stride"]`` cells of
+    the ipa maps' 0.05 m (0.3 m) on a map of any resolution."""
+    return max(1, int(round(cfg["ipa_stride"] * 0.05 / float(grid.resolution))))
+
+
+def dataset(cfg, data_home, features, fov, verbose=0, test_generated=False,
+            real_maps=None, held_out=None):
     """Feature rows, labels and building names of every training scan, and the test
     features of every ipa map (and of every generated building with
     ``test_generated``, so that :func:`validate` holds each of them out too; the
     shipped validation holds out the real buildings only).
+
+    ``real_maps`` (name -> LabelledMap) replaces the ipa maps of ``data_home`` as the
+    real buildings, and ``held_out`` (names) limits the ones tested (default: all).
 
     Returns ``F, y, domains, ipa, tests``: ``tests[name]`` holds the features of the
     map's clean scans, of a perturbed copy of them (``TEST_PERTURB_SEED`` plus the
@@ -140,9 +152,10 @@ def dataset(cfg, data_home, features, fov, verbose=0, test_generated=False):
 
     parts = []
     tests = {}
-    maps = dict(ipa_maps(data_home))
+    maps = dict(ipa_maps(data_home)) if real_maps is None else dict(real_maps)
     # (name, grid, pose stride, seed of its headings and noise, held out?)
-    buildings = ([(name, grid, cfg["ipa_stride"], i, True)
+    buildings = ([(name, grid, real_stride(cfg, grid), i,
+                   held_out is None or name in held_out)
                   for i, (name, grid) in enumerate(maps.items())]
                  + [(name, grid, cfg["gen_stride"], 100 + i, test_generated)
                     for i, (name, grid) in enumerate(generated_maps(cfg).items())])
@@ -218,15 +231,18 @@ def validate(classifier, F, y, domains, tests, verbose=0, sample_weight=None):
     return table
 
 
-def validate_and_fit(cfg, data_home, features, fov, make_model, verbose=0):
+def validate_and_fit(cfg, data_home, features, fov, make_model, verbose=0,
+                     real_maps=None, held_out=None):
     """What both place trainers do: validate one building out, then fit on all.
 
     Returns the leave-one-building-out table, the fitted pipeline (``features`` then
     ``make_model(cfg)``), its predictions on the check subset and the training size.
+    ``real_maps`` and ``held_out`` as :func:`dataset` takes them.
     """
     from sklearn.pipeline import Pipeline
 
-    F, y, domains, _, tests = dataset(cfg, data_home, features, fov, verbose)
+    F, y, domains, _, tests = dataset(cfg, data_home, features, fov, verbose,
+                                      real_maps=real_maps, held_out=held_out)
     w = domain_weights(domains, cfg["generated_weight"])
     table = validate(make_model(cfg), F, y, domains, tests, verbose, sample_weight=w)
     classifier = make_model(cfg).fit(F, y, sample_weight=w)

@@ -63,3 +63,123 @@ def train(out_dir, *, data_home=None, verbose=0, config=None):
     write(out_dir, "places", model, table, subset, dict(config=cfg, n_train=n_train),
           verbose)
     return table
+
+
+#: The fields of view train_from_maps takes: "full" is the geometry of ``places``,
+#: "front" that of ``places180``.
+FIELDS_OF_VIEW = ("full", "front")
+
+
+def train_from_maps(maps, *, field_of_view="full", data_home=None, out=None,
+                    n_plans=None, n_estimators=None, verbose=0):
+    """Train the shipped place model's configuration with a user's own labelled maps.
+
+    Buildings label rooms, corridors and doorways by different conventions (a lobby
+    is corridor in one, a hall room in another; see the model card): a robot's own
+    building, labelled as its users see it, is the best training data it can have.
+    The training set is that of the shipped model with these maps as its real
+    buildings: scans ray-cast every 0.3 m of every labelled free cell of each map
+    (whatever its resolution) and every 0.45 m of ``n_plans`` generated buildings,
+    which together weigh half as much as the maps; half of every building's scans
+    carry a real laser's noise, missing returns and a range of 5.6-30 m. With
+    ``data_home``, the six ipa maps join the real buildings. The model is that of
+    ``places`` or ``places180`` (features filling runs of up to 24 missing returns,
+    Gentle AdaBoost with depth-3 trees), deterministic.
+
+    Before the final fit, each given map is held out in turn: the model trained on
+    everything else is tested on its scans, clean, with a real laser's noise and
+    missing returns, as a 5.6 m lidar sees them and with people around.
+
+    Parameters
+    ----------
+    maps : dict of str to LabelledMap, or list of LabelledMap
+        The labelled maps (each with labels, e.g.
+        ``load_labelled_map("map.yaml", "labels.png")`` in the ipa encoding); a list
+        names them ``map1``, ``map2``, ... Any class names are learned, but the
+        generated buildings teach ``room``, ``corridor`` and ``doorway`` only.
+    field_of_view : {"full", "front"}, default="full"
+        The scans of the model: 360 beams over the full circle from -pi (as
+        ``places``), or over the front half from -pi/2 (as ``places180``, each pose
+        facing a random heading).
+    data_home : path-like, default=None
+        A folder with ``places/ipa_maps``: its six maps join the training set (they
+        are not held out).
+    out : path-like, default=None
+        Write the fitted pipeline there (skops), which
+        :func:`~skboostrange.classify_places`, :func:`~skboostrange.label_map` and
+        ``skboostrange places --model`` take.
+    n_plans : int, default=None
+        Generated buildings (None: the shipped model's 24).
+    n_estimators : int, default=None
+        Boosting rounds (None: the shipped model's 150).
+    verbose : int, default=0
+        Log progress (the ``skboostrange.pretrained`` logger).
+
+    Returns
+    -------
+    table : DataFrame
+        Per held-out map, mean and worst: the training and test sizes, accuracy and
+        balanced accuracy on the clean scans and on the ``_perturbed``,
+        ``_short_range`` and ``_people`` copies.
+    model : Pipeline
+        Fitted on every map, the generated buildings (and the ipa maps).
+    """
+    import numbers
+
+    from skboostrange.features import PlaceScanFeatures
+    from skboostrange.maps import LabelledMap
+    from skboostrange.pretrained import _train_places180 as front
+    from skboostrange.pretrained._common import dump_reproducible
+
+    if isinstance(maps, LabelledMap):
+        maps = [maps]
+    if not isinstance(maps, dict):
+        maps = {f"map{i + 1}": m for i, m in enumerate(maps)}
+    if not maps:
+        raise ValueError("maps must hold at least one labelled map.")
+    for name, grid in maps.items():
+        if not isinstance(grid, LabelledMap):
+            raise TypeError(f"maps[{name!r}] must be a LabelledMap; got "
+                            f"{type(grid).__name__}.")
+        if grid.labels is None or not (grid.labels[grid.free] >= 0).any():
+            raise ValueError(f"maps[{name!r}] has no labelled free cell: its label "
+                             f"image must mark the free cells with class values (the "
+                             f"ipa encoding: 77 room, 115 corridor, 179 doorway), read "
+                             f"by load_labelled_map(yaml, labels).")
+        if str(name).startswith("generated"):
+            raise ValueError(f"map name {name!r} is taken by the generated buildings.")
+    if field_of_view not in FIELDS_OF_VIEW:
+        raise ValueError(f"field_of_view must be one of {FIELDS_OF_VIEW}; got "
+                         f"{field_of_view!r}.")
+    cfg = dict(front.CONFIG if field_of_view == "front" else CONFIG)
+    for key, value, least in (("n_plans", n_plans, 0), ("n_estimators", n_estimators, 1)):
+        if value is None:
+            continue
+        if (not isinstance(value, numbers.Integral) or isinstance(value, bool)
+                or value < least):
+            raise ValueError(f"{key} must be an integer >= {least}; got {value!r}.")
+        cfg[key] = int(value)
+    real = {}
+    if data_home is not None:
+        real.update(common.ipa_maps(data_home))
+        clash = sorted(set(real) & set(maps))
+        if clash:
+            raise ValueError(f"map names {clash} are taken by the ipa maps.")
+    real.update(maps)
+    if len(real) + cfg["n_plans"] < 2:
+        raise ValueError("one map and nothing else (n_plans=0, no data_home) leaves no "
+                         "building to train on while the map is held out: give more "
+                         "maps, n_plans >= 1 or data_home.")
+    fov = front.FOV if field_of_view == "front" else FOV
+    features = PlaceScanFeatures(
+        max_range=common.CAST_RANGE, angle_min=fov["angle_min"],
+        field_of_view=math.pi if field_of_view == "front" else None,
+        fill_dropouts=cfg["fill_dropouts"])
+    table, model, _, _ = common.validate_and_fit(cfg, None, features, fov, make_model,
+                                                 verbose, real_maps=real,
+                                                 held_out=set(maps))
+    if out is not None:
+        dump_reproducible(model, out)
+        if verbose:
+            common.log.info("wrote %s", out)
+    return table, model
