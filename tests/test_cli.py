@@ -34,7 +34,7 @@ def demo_bag(shared_data):
     return shared_data / "people" / "leg_tracker" / "demo_stationary_simple_environment.bag"
 
 
-@pytest.mark.parametrize("cmd", [[], ["experiments"], ["detect"], ["places"],
+@pytest.mark.parametrize("cmd", [[], ["experiments"], ["detect"], ["places"], ["train-places"],
                                  ["train-people"], ["label-map"]])
 def test_help_of_every_subcommand(cmd, capsys):
     with pytest.raises(SystemExit) as exc:
@@ -174,6 +174,8 @@ def test_bad_argument_values_exit_2(capsys):
                  ["label-map", "m.yaml", "--out", "o.png", "--stride", "-1"],
                  ["places", "x.bag", "--out", "o.csv", "--min-returns", "1.5"],
                  ["places", "x.bag", "--out", "o.csv", "--min-returns", "some"],
+                 ["train-places", "--map", "m.yaml", "--out", "o.skops", "--n-plans", "-1"],
+                 ["train-places", "--out", "o.skops"],
                  ["no-such-command"]):
         with pytest.raises(SystemExit) as exc:
             main(argv)
