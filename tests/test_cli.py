@@ -8,7 +8,6 @@ import pandas as pd
 import pytest
 
 from skboostrange import (
-    LabelledMap,
     LaserScans,
     PeopleDetector,
     detect_people,
