@@ -217,6 +217,7 @@ def label_map(
 #: The shipped place models a ``model`` string of classify_places may name.
 PLACE_MODELS = ("places", "places180")
 
+
 def _resolve_place_model(model, scans):
     """The estimator: ``None`` picks ``places`` for full-circle scans and
     ``places180`` for the others; a shipped name, a file or an estimator."""
