@@ -95,7 +95,7 @@ def _resolve_model(model):
     shipped model's name, a model file, or an estimator."""
     from skboostrange.pretrained._load import resolve_model
 
-    return resolve_model("people" if model is None else model, PEOPLE_MODELS, "people",
+    return resolve_model(model, PEOPLE_MODELS, "people", default="people",
                          methods=("predict_proba", "decision_function"))
 
 

@@ -223,9 +223,10 @@ def _resolve_place_model(model, scans):
     ``places180`` for the others; a shipped name, a file or an estimator."""
     from skboostrange.pretrained._load import resolve_model
 
-    if model is None:
-        model = "places" if scans.is_full_circle else "places180"
-    return resolve_model(model, PLACE_MODELS, "place")
+    default = None
+    if model is None:  # by the field of view
+        default = "places" if scans.is_full_circle else "places180"
+    return resolve_model(model, PLACE_MODELS, "place", default=default)
 
 
 def _place_geometry(model):

@@ -181,3 +181,17 @@ def test_a_model_that_is_not_a_place_pipeline(plan_scans):
         classify_places(scans[:2], model)
     with pytest.raises(TypeError, match="LaserScans"):
         classify_places(scans.ranges[:2])
+
+
+def test_a_folder_named_as_a_shipped_model_does_not_shadow_it(plan_scans, tmp_path,
+                                                              monkeypatch, places):
+    # e.g. run from a data folder that holds places/ and people/ subfolders
+    scans, _ = plan_scans
+    (tmp_path / "places").mkdir()
+    (tmp_path / "people").mkdir()
+    monkeypatch.chdir(tmp_path)
+    ref = places.predict(scans.ranges[:3, ::2])
+    for model in (None, "places"):
+        np.testing.assert_array_equal(classify_places(scans[:3], model)["label"], ref)
+    from skboostrange._detect import _resolve_model
+    assert _resolve_model(None) is _resolve_model("people")

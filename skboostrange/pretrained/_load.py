@@ -101,19 +101,22 @@ def load_pretrained(name: str) -> BaseEstimator:
 _loaded = {}
 
 
-def resolve_model(model, names, kind, methods=("predict",)):
+def resolve_model(model, names, kind, default=None, methods=("predict",)):
     """The estimator a ``model`` argument of the robot-side functions names.
 
     Parameters
     ----------
-    model : str, path-like or estimator
-        The name of a shipped model among ``names`` (loaded once per process), a
-        ``.skops`` file (:func:`load_model`, whose errors name the file), or a
-        fitted estimator, returned as it is.
+    model : None, str, path-like or estimator
+        None (the shipped model ``default``), the name of a shipped model among
+        ``names`` (loaded once per process; a file of that name takes precedence,
+        a folder does not), a ``.skops`` file (:func:`load_model`, whose errors name
+        the file), or a fitted estimator, returned as it is.
     names : tuple of str
         The shipped models the caller takes.
     kind : str
         What they are, for the messages ("people", "place").
+    default : str, default=None
+        The shipped model that ``None`` stands for.
     methods : tuple of str, default=("predict",)
         An estimator must have one of these.
 
@@ -121,14 +124,20 @@ def resolve_model(model, names, kind, methods=("predict",)):
     -------
     estimator : object
     """
-    if isinstance(model, str) and not Path(model).exists():
-        if model in names:
-            if model not in _loaded:
-                _loaded[model] = load_pretrained(model)
-            return _loaded[model]
-        if not Path(model).suffix:  # a misspelt name rather than a missing file
-            raise ValueError(f"model {model!r} is neither a model file nor a shipped "
-                             f"{kind} model ({', '.join(names)}).")
+    use_default = model is None
+    if use_default:
+        model = default
+    shipped = isinstance(model, str) and model in names
+    # a file of a shipped model's name is that file; a folder of it (as data/people
+    # beside a user's bags) is not, and None always means the shipped default
+    if shipped and (use_default or not Path(model).is_file()):
+        if model not in _loaded:
+            _loaded[model] = load_pretrained(model)
+        return _loaded[model]
+    if isinstance(model, str) and not Path(model).exists() and not Path(model).suffix:
+        # a misspelt name rather than a missing file
+        raise ValueError(f"model {model!r} is neither a model file nor a shipped "
+                         f"{kind} model ({', '.join(names)}).")
     if isinstance(model, (str, PathLike)):
         return load_model(model)
     if not any(hasattr(model, m) for m in methods):
