@@ -286,6 +286,7 @@ def classify_places(
     model: BaseEstimator | str | None = None,
     *,
     min_returns: float = 0.1,
+    smooth: int = 1,
     first_scan: int = 0,
 ) -> pd.DataFrame:
     """The place (room, corridor or doorway) of every scan of a recording.
@@ -313,6 +314,11 @@ def classify_places(
         fewer (a blinded or covered laser, or an empty hall beyond a short-range
         lidar) gets the label ``"unknown"`` and NaN probabilities instead of the
         class its few beams would suggest.
+    smooth : int, default=1
+        Average the class probabilities over each scan and the ``smooth - 1``
+        classified scans before it (of the same ``scans.sequence``): a steadier
+        label along a trajectory, a little later at every change of place. 1: each
+        scan alone. Needs a model with ``predict_proba``.
     first_scan : int, default=0
         Number of the first scan in the ``scan`` column (for a stream in batches).
 
@@ -322,8 +328,9 @@ def classify_places(
         One row per scan, in input order: ``scan`` (its number), ``time`` (its
         stamp, NaN when unknown), ``label``, ``returns`` (the share of the model's
         beams with a return), ``proba_<class>`` for each of the model's classes
-        when it has ``predict_proba``, and ``x``, ``y``, ``theta`` when the scans
-        carry poses (e.g. a CARMEN log's odometry).
+        when it has ``predict_proba`` (averaged with ``smooth``; the label is the
+        largest), and ``x``, ``y``, ``theta`` when the scans carry poses (e.g. a
+        CARMEN log's odometry).
 
     Raises
     ------
@@ -339,10 +346,13 @@ def classify_places(
 
     Notes
     -----
-    Every scan is classified alone: no smoothing along the trajectory. On the
-    CARMEN logs the label changes between consecutive scans on about 4 % of the
-    scans (model card, ``places180``); smooth the probabilities over a few scans
-    where a steadier label is wanted.
+    By default every scan is classified alone. Along trajectories through four
+    generated buildings outside training (scans 0.1 m apart, the shipped
+    ``places``), ``smooth=3`` keeps the accuracy (0.882 against 0.882 on exact
+    scans, 0.869 against 0.865 on perturbed ones) and cuts the label changes
+    between consecutive scans from 5.5 % to 3.9 % (8.0 % to 4.3 % perturbed);
+    longer windows lag behind at every door (``smooth=5``: 0.866 and 0.854;
+    10: 0.804 and 0.801). See the model card.
 
     Examples
     --------
@@ -358,40 +368,86 @@ def classify_places(
     """
     if not isinstance(scans, LaserScans):
         raise TypeError(f"scans must be LaserScans; got {type(scans).__name__}.")
-    _check_min_returns(min_returns)
     if (not isinstance(first_scan, numbers.Integral) or isinstance(first_scan, bool)
             or first_scan < 0):
         raise ValueError(f"first_scan must be a non-negative integer; got "
                          f"{first_scan!r}.")
-    model = _resolve_place_model(model, scans)
-    classes = getattr(model, "classes_", None)
-    proba = hasattr(model, "predict_proba") and classes is not None
-    frame = pd.DataFrame({"scan": np.arange(first_scan, first_scan + len(scans),
-                                            dtype=np.int64),
-                          "time": np.asarray(scans.timestamps, dtype=np.float64)})
-    if len(scans):
-        resampled = _model_scans(scans, model)
-        returns = resampled.valid_mask().mean(axis=1)
-        known = returns >= min_returns if min_returns > 0 else np.ones(len(scans), bool)
-    else:
-        returns = np.empty(0)
-        known = np.zeros(0, bool)
-    labels = np.full(len(scans), "unknown", dtype=object)
-    p = np.full((len(scans), len(classes) if proba else 0), np.nan)
-    if known.any():
-        part = resampled[np.flatnonzero(known)]
-        if proba:
-            p[known] = model.predict_proba(part)
-            labels[known] = np.asarray(classes, dtype=object)[p[known].argmax(axis=1)]
+    stream = _PlaceStream(_resolve_place_model(model, scans), min_returns, smooth)
+    return stream.classify(scans, first_scan)
+
+
+def _check_smooth(smooth):
+    if not isinstance(smooth, numbers.Integral) or isinstance(smooth, bool) or smooth < 1:
+        raise ValueError(f"smooth must be a positive integer; got {smooth!r}.")
+    return int(smooth)
+
+
+class _PlaceStream:
+    """classify_places over consecutive batches: the trailing window of ``smooth``
+    scans' probabilities is carried from one batch to the next."""
+
+    def __init__(self, model, min_returns, smooth):
+        self.model = model
+        self.min_returns = _check_min_returns(min_returns)
+        self.smooth = _check_smooth(smooth)
+        self.classes = getattr(model, "classes_", None)
+        self.proba = hasattr(model, "predict_proba") and self.classes is not None
+        if self.smooth > 1 and not self.proba:
+            raise ValueError("smooth > 1 averages predict_proba: the model has none.")
+        # the last smooth - 1 known scans' probabilities and sequence ids
+        self._tail = np.empty((0, len(self.classes) if self.proba else 0))
+        self._tail_seq = np.empty(0, dtype=np.int64)
+
+    def _smoothed(self, P, seq):
+        """Mean of every row and the rows of up to smooth - 1 known scans before it
+        (carried ones included), within its sequence."""
+        rows = np.vstack([self._tail, P])
+        sq = np.concatenate([self._tail_seq, seq])
+        total, count = rows.copy(), np.ones(len(rows))
+        for j in range(1, self.smooth):
+            # sequences are contiguous runs of ids, so equal ids j rows apart mean
+            # that every row between is of the same sequence too
+            same = np.flatnonzero(sq[j:] == sq[:-j]) + j
+            total[same] += rows[same - j]
+            count[same] += 1
+        keep = self.smooth - 1
+        self._tail, self._tail_seq = rows[len(rows) - keep:], sq[len(sq) - keep:]
+        return (total / count[:, None])[len(rows) - len(P):]
+
+    def classify(self, scans, first_scan):
+        model, classes, proba = self.model, self.classes, self.proba
+        frame = pd.DataFrame({"scan": np.arange(first_scan, first_scan + len(scans),
+                                                dtype=np.int64),
+                              "time": np.asarray(scans.timestamps, dtype=np.float64)})
+        if len(scans):
+            resampled = _model_scans(scans, model)
+            returns = resampled.valid_mask().mean(axis=1)
+            known = (returns >= self.min_returns if self.min_returns > 0
+                     else np.ones(len(scans), bool))
         else:
-            labels[known] = np.asarray(model.predict(part), dtype=object)
-    frame["label"] = labels.astype(str) if len(labels) else np.empty(0, dtype=object)
-    frame["returns"] = returns
-    for j, c in enumerate(classes if proba else ()):
-        frame[f"proba_{c}"] = p[:, j]
-    if scans.poses is not None:
-        frame[["x", "y", "theta"]] = np.asarray(scans.poses, dtype=np.float64)
-    return frame
+            returns = np.empty(0)
+            known = np.zeros(0, bool)
+        labels = np.full(len(scans), "unknown", dtype=object)
+        p = np.full((len(scans), len(classes) if proba else 0), np.nan)
+        if known.any():
+            part = resampled[np.flatnonzero(known)]
+            if proba:
+                p[known] = model.predict_proba(part)
+                if self.smooth > 1:
+                    seq = (np.zeros(len(scans), np.int64) if scans.sequence is None
+                           else scans.sequence)
+                    p[known] = self._smoothed(p[known], seq[known])
+                labels[known] = np.asarray(classes, dtype=object)[
+                    p[known].argmax(axis=1)]
+            else:
+                labels[known] = np.asarray(model.predict(part), dtype=object)
+        frame["label"] = labels.astype(str) if len(labels) else np.empty(0, dtype=object)
+        frame["returns"] = returns
+        for j, c in enumerate(classes if proba else ()):
+            frame[f"proba_{c}"] = p[:, j]
+        if scans.poses is not None:
+            frame[["x", "y", "theta"]] = np.asarray(scans.poses, dtype=np.float64)
+        return frame
 
 
 def iter_classify_places(
@@ -399,11 +455,14 @@ def iter_classify_places(
     model: BaseEstimator | str | None = None,
     *,
     min_returns: float = 0.1,
+    smooth: int = 1,
 ) -> Iterator[pd.DataFrame]:
     """:func:`classify_places` over a stream of scan batches.
 
     The model is resolved on the first batch (``None``: by its field of view) and
-    kept; the ``scan`` column counts on across the batches.
+    kept; the ``scan`` column counts on across the batches, and ``smooth`` reaches
+    back into the batches before, so that the stream gives the table of one call
+    over all its scans.
 
     Parameters
     ----------
@@ -414,17 +473,21 @@ def iter_classify_places(
         As in :func:`classify_places`.
     min_returns : float in [0, 1], default=0.1
         As in :func:`classify_places`.
+    smooth : int, default=1
+        As in :func:`classify_places`.
 
     Yields
     ------
     places : DataFrame
         The table of :func:`classify_places` of each batch.
     """
+    _check_min_returns(min_returns)
+    _check_smooth(smooth)
     n = 0
-    resolved = None
+    stream = None
     for batch in scan_batches:
-        if resolved is None:
-            resolved = _resolve_place_model(model, batch)
-        frame = classify_places(batch, resolved, min_returns=min_returns, first_scan=n)
+        if stream is None:
+            stream = _PlaceStream(_resolve_place_model(model, batch), min_returns, smooth)
+        frame = stream.classify(batch, n)
         n += len(batch)
         yield frame

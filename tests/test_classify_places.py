@@ -195,3 +195,60 @@ def test_a_folder_named_as_a_shipped_model_does_not_shadow_it(plan_scans, tmp_pa
         np.testing.assert_array_equal(classify_places(scans[:3], model)["label"], ref)
     from skboostrange._detect import _resolve_model
     assert _resolve_model(None) is _resolve_model("people")
+
+
+def _rolling(frame, k, groups=None):
+    """The trailing mean of k rows of the probability columns (pandas, per group)."""
+    cols = [c for c in frame.columns if c.startswith("proba_")]
+    known = frame[cols].dropna()
+    g = np.zeros(len(known)) if groups is None else np.asarray(groups)[known.index]
+    return (known.groupby(g, group_keys=False)
+            .apply(lambda part: part.rolling(k, min_periods=1).mean()))
+
+
+def test_smooth_is_the_trailing_mean_of_the_probabilities(plan_scans):
+    scans, _ = plan_scans
+    part = scans[:40]
+    r = part.ranges.copy()
+    r[[5, 6, 20]] = np.nan                        # three blind scans in the window
+    part = LaserScans(r, part.angle_min, part.angle_increment, range_max=30.0)
+    alone = classify_places(part)
+    for k in (2, 3, 5):
+        got = classify_places(part, smooth=k)
+        ref = _rolling(alone, k)
+        cols = list(ref.columns)
+        np.testing.assert_allclose(got.loc[ref.index, cols].to_numpy(), ref.to_numpy())
+        assert got["label"].tolist()[5:7] == ["unknown", "unknown"]
+        labels = np.array([c[len("proba_"):] for c in cols])[ref.to_numpy().argmax(1)]
+        np.testing.assert_array_equal(got.loc[ref.index, "label"], labels)
+    pd.testing.assert_frame_equal(classify_places(part, smooth=1), alone)
+
+
+def test_smooth_restarts_with_every_sequence_and_carries_across_batches(plan_scans):
+    scans, _ = plan_scans
+    seq = np.repeat([0, 1, 2], [10, 13, 7])
+    part = LaserScans(scans.ranges[:30], scans.angle_min, scans.angle_increment,
+                      range_max=30.0, sequence=seq)
+    got = classify_places(part, smooth=4)
+    ref = _rolling(classify_places(part), 4, groups=seq)
+    np.testing.assert_allclose(got.filter(like="proba_").to_numpy(), ref.to_numpy())
+    # a stream in batches of 7 gives the table of one call
+    batches = [part[i:i + 7] for i in range(0, 30, 7)]
+    streamed = pd.concat(list(iter_classify_places(batches, smooth=4)), ignore_index=True)
+    pd.testing.assert_frame_equal(streamed, got)
+
+
+def test_smooth_needs_probabilities(plan_scans, places):
+    scans, _ = plan_scans
+
+    class LabelsOnly:
+        steps = places.steps
+
+        def predict(self, X):
+            return places.predict(X)
+
+    with pytest.raises(ValueError, match="smooth > 1 averages predict_proba"):
+        classify_places(scans[:3], LabelsOnly(), smooth=2)
+    for bad in (0, 1.5, True, "3"):
+        with pytest.raises(ValueError, match="smooth"):
+            classify_places(scans[:3], smooth=bad)

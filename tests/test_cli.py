@@ -173,6 +173,7 @@ def test_bad_argument_values_exit_2(capsys):
                  ["label-map", "m.yaml", "--out", "o.png", "--stride", "-1"],
                  ["places", "x.bag", "--out", "o.csv", "--min-returns", "1.5"],
                  ["places", "x.bag", "--out", "o.csv", "--min-returns", "some"],
+                 ["places", "x.bag", "--out", "o.csv", "--smooth", "0"],
                  ["train-places", "--map", "m.yaml", "--out", "o.skops", "--n-plans", "-1"],
                  ["train-places", "--out", "o.skops"],
                  ["no-such-command"]):
@@ -217,6 +218,20 @@ def test_places_on_a_carmen_log_equals_classify_places(shared_data, tmp_path, ca
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     share = (ref["label"] == "corridor").mean() * 100
     assert f"corridor {share:.1f} %" in err
+
+
+def test_places_smooth_carries_across_batches(shared_data, tmp_path, capsys):
+    from skboostrange import classify_places, read_carmen_log
+
+    log = shared_data / "places" / "carmen" / "intel-corrected.log.gz"
+    out = tmp_path / "smooth.csv"
+    assert _run(["places", str(log), "--out", str(out), "--smooth", "3", "-q",
+                 "--batch-size", "250"], capsys)[0] == 0
+    got = pd.read_csv(out)
+    ref = classify_places(read_carmen_log(log), smooth=3)
+    np.testing.assert_array_equal(got["label"], ref["label"])
+    np.testing.assert_allclose(got.filter(like="proba_"), ref.filter(like="proba_"))
+    assert (got["label"] != classify_places(read_carmen_log(log))["label"]).any()
 
 
 def test_places_on_a_bag_to_parquet(demo_bag, tmp_path, capsys):

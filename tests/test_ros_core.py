@@ -469,3 +469,19 @@ def test_place_core_parameters_and_bad_messages(messages, types):
     assert core.n_messages_ == 0
     blind = _with(msg, ranges=np.full_like(msg.ranges, np.inf))
     assert core.process(blind).data == "unknown"
+
+
+def test_place_core_smooths_like_a_batch_and_restarts(messages, scans, types):
+    from skboostrange import classify_places
+    from skboostrange.ros import PlaceNodeCore
+
+    core = PlaceNodeCore(types, smooth=3)
+    got = pd.concat([core.classify(m) for m in messages[:30]], ignore_index=True)
+    ref = classify_places(scans[:30], "places180", smooth=3)
+    np.testing.assert_allclose(got.filter(like="proba_"), ref.filter(like="proba_"))
+    # the bag played again: the window restarts, as for a new batch
+    again = core.classify(messages[0])
+    first = classify_places(scans[:1], "places180")
+    np.testing.assert_allclose(again.filter(like="proba_"), first.filter(like="proba_"))
+    with pytest.raises(ValueError, match="smooth"):
+        PlaceNodeCore(types, smooth=0)

@@ -283,7 +283,7 @@ def _places_empty(model):
 def _cmd_places(args):
     import numpy as np
 
-    from skboostrange.labelling import _resolve_place_model, classify_places
+    from skboostrange.labelling import _PlaceStream, _resolve_place_model
 
     if args.plot is not None:
         plot = Path(args.plot)
@@ -297,15 +297,17 @@ def _cmd_places(args):
     writer = TableWriter(args.out, args.format, empty=lambda: _places_empty(model))
     progress = Progress("places", unit="scans", quiet=args.quiet)
     poses, labels, counts = [], [], {}
+    stream = None
     try:
         for batch in batches:
             if model is None:
                 model = _resolve_place_model(args.model, batch)
+            if stream is None:
+                stream = _PlaceStream(model, args.min_returns, args.smooth)
             if args.plot is not None and batch.poses is None:
                 raise BadInput(f"--plot draws the scans' poses, and {args.input!r} has "
                                f"none (a CARMEN log has its odometry; bags do not).")
-            frame = classify_places(batch, model, min_returns=args.min_returns,
-                                    first_scan=writer.n_rows)
+            frame = stream.classify(batch, writer.n_rows)
             writer.write(frame)
             for name, n in frame["label"].value_counts().items():
                 counts[name] = counts.get(name, 0) + int(n)
@@ -574,6 +576,10 @@ def build_parser():
     p.add_argument("--min-returns", type=_share, default=0.1, metavar="SHARE",
                    help="scans with a smaller share of beams returning are labelled "
                    "unknown (default 0.1)")
+    p.add_argument("--smooth", type=_positive_int, default=1, metavar="K",
+                   help="average the probabilities over each scan and the K - 1 before "
+                   "it: a steadier label (default 1: each scan alone; 3 cuts the label "
+                   "changes by a quarter to a half at the same accuracy)")
     add_table_output(p)
     p.add_argument("--plot", metavar="PNG",
                    help="also draw the trajectory coloured by place (inputs with poses)")

@@ -18,7 +18,8 @@ import re
 import numpy as np
 
 from skboostrange._detect import PeopleDetector
-from skboostrange.labelling import _check_min_returns, _resolve_place_model, classify_places
+from skboostrange.labelling import (_check_min_returns, _check_smooth, _PlaceStream,
+                                    _resolve_place_model)
 from skboostrange.scans._scan import LaserScans
 
 __all__ = [
@@ -634,7 +635,9 @@ class PlaceNodeCore:
 
     The node publishes the label of every scan as a ``std_msgs/msg/String`` when its
     ``place_topic`` parameter is set; this class is that part without rclpy. Each
-    message is classified on its own by :func:`~skboostrange.classify_places`.
+    message is classified by :func:`~skboostrange.classify_places`, on its own or,
+    with ``smooth``, with the messages before it; that window restarts when the
+    ``frame_id`` changes or the stamp goes backwards (a bag played again).
 
     Parameters
     ----------
@@ -647,6 +650,9 @@ class PlaceNodeCore:
     min_returns : float, default=0.1
         Scans with a smaller share of the model's beams returning are ``unknown``
         (see :func:`~skboostrange.classify_places`).
+    smooth : int, default=1
+        Average the probabilities over each message and the ``smooth - 1`` before
+        it (see :func:`~skboostrange.classify_places`).
 
     Attributes
     ----------
@@ -677,15 +683,26 @@ class PlaceNodeCore:
     'corridor'
     """
 
-    def __init__(self, types=None, model=None, min_returns=0.1):
+    def __init__(self, types=None, model=None, min_returns=0.1, smooth=1):
         if isinstance(model, str) and model == "":
             model = None
         self.types_ = _as_types(types)
         # a named model loads now, so that a bad file stops the node at its start
         self.model_ = None if model is None else _resolve_place_model(model, None)
         self.min_returns = _check_min_returns(min_returns)
+        self.smooth = _check_smooth(smooth)
+        self._stream = (None if self.model_ is None else
+                        _PlaceStream(self.model_, self.min_returns, self.smooth))
         self.n_messages_ = 0
         self.last_place_ = None
+        self._last_frame = self._last_stamp = None
+
+    def reset(self):
+        """Forget the messages before (the window of ``smooth``)."""
+        if self.model_ is not None:
+            self._stream = _PlaceStream(self.model_, self.min_returns, self.smooth)
+        self._last_frame = self._last_stamp = None
+        return self
 
     def classify(self, msg):
         """The place of one LaserScan message.
@@ -707,11 +724,15 @@ class PlaceNodeCore:
             view the model cannot see.
         """
         scans = laserscan_to_scans(msg)
-        model = self.model_ if self.model_ is not None else _resolve_place_model(None,
-                                                                                 scans)
-        place = classify_places(scans, model, min_returns=self.min_returns,
-                                first_scan=self.n_messages_)
-        self.model_ = model
+        stamp = (int(msg.header.stamp.sec), int(msg.header.stamp.nanosec))
+        if self._last_frame is not None and (
+                scans.frame_id != self._last_frame or stamp < self._last_stamp):
+            self.reset()
+        if self._stream is None:
+            self.model_ = _resolve_place_model(None, scans)
+            self._stream = _PlaceStream(self.model_, self.min_returns, self.smooth)
+        place = self._stream.classify(scans, self.n_messages_)
+        self._last_frame, self._last_stamp = scans.frame_id, stamp
         self.n_messages_ += 1
         self.last_place_ = place
         return place

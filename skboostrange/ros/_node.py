@@ -31,6 +31,8 @@ PARAMETERS = {
                         "doorway, unknown) of every scan; empty: no place"),
     "place_model": ("", "path of a .skops place model, or places / places180; empty: "
                         "places for a full-circle lidar, places180 for any other"),
+    "place_smooth": (1, "average the place probabilities over this many scans; 1: "
+                        "each scan alone"),
 }
 
 _NO_ROS = (
@@ -120,7 +122,8 @@ def make_node(node_name="people_detector"):
             self.markers_pub = (self.create_publisher(types.MarkerArray,
                                                       p["markers_topic"], out_qos)
                                 if p["markers_topic"] else None)
-            self.places = (PlaceNodeCore(types, model=p["place_model"] or None)
+            self.places = (PlaceNodeCore(types, model=p["place_model"] or None,
+                                         smooth=int(p["place_smooth"]))
                            if p["place_topic"] else None)
             self.place_pub = (self.create_publisher(types.String, p["place_topic"],
                                                     out_qos)
