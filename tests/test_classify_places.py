@@ -143,16 +143,20 @@ def test_no_scans_gives_an_empty_table(plan_scans):
     assert list(got.columns)[:4] == ["scan", "time", "label", "returns"]
 
 
+class _LabelsOnly:
+    """A place pipeline without predict_proba: the shipped one's steps and labels."""
+
+    def __init__(self, model):
+        self.steps = model.steps
+        self._model = model
+
+    def predict(self, X):
+        return self._model.predict(X)
+
+
 def test_a_model_without_predict_proba_gives_labels_only(plan_scans, places):
     scans, _ = plan_scans
-
-    class LabelsOnly:
-        steps = places.steps
-
-        def predict(self, X):
-            return places.predict(X)
-
-    got = classify_places(scans[:6], LabelsOnly())
+    got = classify_places(scans[:6], _LabelsOnly(places))
     np.testing.assert_array_equal(got["label"], places.predict(scans.ranges[:6, ::2]))
     assert not got.filter(like="proba_").columns.size
 
@@ -240,15 +244,8 @@ def test_smooth_restarts_with_every_sequence_and_carries_across_batches(plan_sca
 
 def test_smooth_needs_probabilities(plan_scans, places):
     scans, _ = plan_scans
-
-    class LabelsOnly:
-        steps = places.steps
-
-        def predict(self, X):
-            return places.predict(X)
-
     with pytest.raises(ValueError, match="smooth > 1 averages predict_proba"):
-        classify_places(scans[:3], LabelsOnly(), smooth=2)
+        classify_places(scans[:3], _LabelsOnly(places), smooth=2)
     for bad in (0, 1.5, True, "3"):
         with pytest.raises(ValueError, match="smooth"):
             classify_places(scans[:3], smooth=bad)

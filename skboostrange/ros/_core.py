@@ -480,7 +480,24 @@ def detections_to_marker_array(detections, header, types=None, *, ns="people",
 # -- the node's core --------------------------------------------------------------------
 
 
-class PeopleNodeCore:
+class _StreamCore:
+    """What both node cores keep of the message stream: the frame and stamp of the
+    last message, to start the history anew when the stream does (a new
+    ``frame_id``, or a stamp going backwards: a bag played again), and the count."""
+
+    def _on_message(self, msg, handle):
+        scans = laserscan_to_scans(msg)
+        stamp = (int(msg.header.stamp.sec), int(msg.header.stamp.nanosec))
+        if self._last_frame is not None and (
+                scans.frame_id != self._last_frame or stamp < self._last_stamp):
+            self.reset()
+        out = handle(scans)
+        self._last_frame, self._last_stamp = scans.frame_id, stamp
+        self.n_messages_ += 1
+        return out
+
+
+class PeopleNodeCore(_StreamCore):
     """Turn LaserScan messages into PoseArray and MarkerArray messages.
 
     The ROS 2 node (``python -m skboostrange.ros``) is this class plus the rclpy
@@ -594,16 +611,8 @@ class PeopleNodeCore:
         ValueError
             For a message :func:`laserscan_to_scans` rejects (naming the field).
         """
-        scans = laserscan_to_scans(msg)
-        stamp = (int(msg.header.stamp.sec), int(msg.header.stamp.nanosec))
-        if self._last_frame is not None and (
-                scans.frame_id != self._last_frame or stamp < self._last_stamp):
-            self.reset()
-        detections = self.detector_.update(scans)
-        self._last_frame, self._last_stamp = scans.frame_id, stamp
-        self.n_messages_ += 1
-        self.last_detections_ = detections
-        return detections
+        self.last_detections_ = self._on_message(msg, self.detector_.update)
+        return self.last_detections_
 
     def process(self, msg):
         """Detect people in one LaserScan message and build the two output messages.
@@ -630,7 +639,7 @@ class PeopleNodeCore:
                                            **self.marker_options))
 
 
-class PlaceNodeCore:
+class PlaceNodeCore(_StreamCore):
     """Turn LaserScan messages into the place (room, corridor, doorway) they show.
 
     The node publishes the label of every scan as a ``std_msgs/msg/String`` when its
@@ -723,19 +732,14 @@ class PlaceNodeCore:
             For a message :func:`laserscan_to_scans` rejects, or whose field of
             view the model cannot see.
         """
-        scans = laserscan_to_scans(msg)
-        stamp = (int(msg.header.stamp.sec), int(msg.header.stamp.nanosec))
-        if self._last_frame is not None and (
-                scans.frame_id != self._last_frame or stamp < self._last_stamp):
-            self.reset()
-        if self._stream is None:
-            self.model_ = _resolve_place_model(None, scans)
-            self._stream = _PlaceStream(self.model_, self.min_returns, self.smooth)
-        place = self._stream.classify(scans, self.n_messages_)
-        self._last_frame, self._last_stamp = scans.frame_id, stamp
-        self.n_messages_ += 1
-        self.last_place_ = place
-        return place
+        def classify(scans):
+            if self._stream is None:  # the model by the first message's field of view
+                self.model_ = _resolve_place_model(None, scans)
+                self._stream = _PlaceStream(self.model_, self.min_returns, self.smooth)
+            return self._stream.classify(scans, self.n_messages_)
+
+        self.last_place_ = self._on_message(msg, classify)
+        return self.last_place_
 
     def process(self, msg):
         """The place of one LaserScan message as a ``std_msgs/msg/String``.
