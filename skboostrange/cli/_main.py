@@ -565,7 +565,8 @@ def build_parser():
     p = add("places", _cmd_places, "classify the place of every scan of a recording",
             "The place (room, corridor or doorway) of every scan of a ROS 1/ROS 2 bag, a "
             "CARMEN log or a scan CSV, streamed. Each scan is resampled to the model's "
-            "beams and classified on its own. Output columns: scan, time, label, "
+            "beams and classified on its own (or with the scans before it, --smooth). "
+            "Output columns: scan, time, label, "
             "returns (share of the model's beams with a return), proba_<class>, and "
             "x, y, theta when the input has poses.")
     add_input(p)
