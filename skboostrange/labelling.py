@@ -229,18 +229,23 @@ def _resolve_place_model(model, scans):
     return resolve_model(model, PLACE_MODELS, "place", default=default)
 
 
-def _place_geometry(model):
-    """``(n_beams, angle_min, angle_increment)`` of the scans the model takes, read
-    from its first step, a fitted :class:`~skboostrange.PlaceScanFeatures`."""
+def _place_features(model):
+    """The model's first step, a fitted :class:`~skboostrange.PlaceScanFeatures`."""
     from skboostrange.features import PlaceScanFeatures
 
     first = model.steps[0][1] if hasattr(model, "steps") else model
-    n = getattr(first, "n_features_in_", None)
-    if not isinstance(first, PlaceScanFeatures) or n is None:
+    if not isinstance(first, PlaceScanFeatures) or not hasattr(first, "n_features_in_"):
         raise ValueError(
             "model must be a fitted pipeline whose first step is PlaceScanFeatures "
             "(as the shipped place models): its beam geometry tells how to resample "
             f"the scans; got a {type(first).__name__} first.")
+    return first
+
+
+def _place_geometry(model):
+    """``(n_beams, angle_min, angle_increment)`` of the scans the model takes."""
+    first = _place_features(model)
+    n = first.n_features_in_
     fov = first.field_of_view
     span = 2.0 * np.pi if fov is None or fov >= 2.0 * np.pi else float(fov)
     return int(n), float(first.angle_min), span / int(n)
@@ -310,7 +315,9 @@ def classify_places(
         ``None`` picks ``places`` for scans that cover the full circle and
         ``places180`` for all others.
     min_returns : float in [0, 1], default=0.1
-        Smallest share of the model's beams that must hold a return. A scan with
+        Smallest share of the model's beams that must hold a return within the
+        model's maximum range (30 m for the shipped models; a farther return reads
+        as none to the features). A scan with
         fewer (a blinded or covered laser, or an empty hall beyond a short-range
         lidar) gets the label ``"unknown"`` and NaN probabilities instead of the
         class its few beams would suggest.
@@ -327,10 +334,10 @@ def classify_places(
     places : DataFrame
         One row per scan, in input order: ``scan`` (its number), ``time`` (its
         stamp, NaN when unknown), ``label``, ``returns`` (the share of the model's
-        beams with a return), ``proba_<class>`` for each of the model's classes
-        when it has ``predict_proba`` (averaged with ``smooth``; the label is the
-        largest), and ``x``, ``y``, ``theta`` when the scans carry poses (e.g. a
-        CARMEN log's odometry).
+        beams with a return within its maximum range), ``proba_<class>`` for each
+        of the model's classes when it has ``predict_proba`` (averaged with
+        ``smooth``; the label is the largest), and ``x``, ``y``, ``theta`` when
+        the scans carry poses (e.g. a CARMEN log's odometry).
 
     Raises
     ------
@@ -390,6 +397,7 @@ class _PlaceStream:
         self.model = model
         self.min_returns = _check_min_returns(min_returns)
         self.smooth = _check_smooth(smooth)
+        self.max_range = float(_place_features(model).max_range)
         self.classes = getattr(model, "classes_", None)
         self.proba = hasattr(model, "predict_proba") and self.classes is not None
         if self.smooth > 1 and not self.proba:
@@ -421,7 +429,10 @@ class _PlaceStream:
                               "time": np.asarray(scans.timestamps, dtype=np.float64)})
         if len(scans):
             resampled = _model_scans(scans, model)
-            returns = resampled.valid_mask().mean(axis=1)
+            # a return beyond the model's range reads as none to its features
+            with np.errstate(invalid="ignore"):
+                usable = resampled.valid_mask() & (resampled.ranges <= self.max_range)
+            returns = usable.mean(axis=1)
             known = (returns >= self.min_returns if self.min_returns > 0
                      else np.ones(len(scans), bool))
         else:

@@ -249,3 +249,13 @@ def test_smooth_needs_probabilities(plan_scans, places):
     for bad in (0, 1.5, True, "3"):
         with pytest.raises(ValueError, match="smooth"):
             classify_places(scans[:3], smooth=bad)
+
+
+def test_returns_beyond_the_models_range_count_as_none(plan_scans):
+    scans, _ = plan_scans
+    r = np.full((2, 720), 5.0)
+    r[0, :300] = 45.0            # beyond the shipped models' 30 m: open space to them
+    r[1] = 1e300                 # nothing within range at all
+    got = classify_places(LaserScans(r, scans.angle_min, scans.angle_increment))
+    np.testing.assert_allclose(got["returns"], [210 / 360, 0.0])
+    assert got["label"].iloc[1] == "unknown" and got["label"].iloc[0] != "unknown"
