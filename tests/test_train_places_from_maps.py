@@ -142,3 +142,19 @@ def test_the_command_line(two_maps, tmp_path, capsys):
         err = capsys.readouterr().err.strip().splitlines()
         assert code == 2 and len(err) == 1 and match in err[0], err
     pd.testing.assert_frame_equal(ref, train_from_maps(two_maps, **SMALL)[0])
+
+
+# balanced accuracy of the rooms-only map: sklearn warns that it predicts other classes
+@pytest.mark.filterwarnings("ignore:y_pred contains classes not in y_true")
+def test_every_fold_needs_two_classes(two_maps):
+    grid = two_maps["east"]
+    rooms = type(grid)(grid.occupancy, resolution=grid.resolution,
+                       labels=np.where(grid.labels >= 0, list(grid.classes).index("room"),
+                                       -1), classes=grid.classes)
+    with pytest.raises(ValueError, match=r"with 'west' held out the other maps hold only "
+                                         r"the classes \['room'\]"):
+        train_from_maps({"rooms": rooms, "west": two_maps["west"]}, n_plans=0,
+                        n_estimators=2)
+    # with generated buildings every fold sees all three classes
+    table, _ = train_from_maps({"rooms": rooms, "west": two_maps["west"]}, **SMALL)
+    assert table.loc["rooms", "accuracy"] <= 1

@@ -7,6 +7,8 @@ that the tests reproduce). The model card is in the user guide (model_places).
 
 import math
 
+import numpy as np
+
 from skboostrange.pretrained import _places_common as common
 from skboostrange.pretrained._common import write
 
@@ -170,6 +172,18 @@ def train_from_maps(maps, *, field_of_view="full", data_home=None, out=None,
         raise ValueError("one map and nothing else (n_plans=0, no data_home) leaves no "
                          "building to train on while the map is held out: give more "
                          "maps, n_plans >= 1 or data_home.")
+    # every fold, a map held out, must still see two classes (the generated
+    # buildings hold all three)
+    if cfg["n_plans"] == 0:
+        classes = {name: {str(grid.classes[k]) for k in np.unique(grid.labels[grid.free])
+                          if k >= 0} for name, grid in real.items()}
+        for name in maps:
+            rest = set().union(*(c for other, c in classes.items() if other != name))
+            if len(rest) < 2:
+                raise ValueError(
+                    f"with {name!r} held out the other maps hold only the classes "
+                    f"{sorted(rest)}: a classifier needs two; give more maps or "
+                    f"n_plans >= 1.")
     fov = front.FOV if field_of_view == "front" else FOV
     features = PlaceScanFeatures(
         max_range=common.CAST_RANGE, angle_min=fov["angle_min"],
