@@ -235,10 +235,12 @@ def _place_features(model):
 
     first = model.steps[0][1] if hasattr(model, "steps") else model
     if not isinstance(first, PlaceScanFeatures) or not hasattr(first, "n_features_in_"):
+        got = (f"a pipeline whose first step is {type(first).__name__}"
+               if hasattr(model, "steps") else type(model).__name__)
         raise ValueError(
             "model must be a fitted pipeline whose first step is PlaceScanFeatures "
-            "(as the shipped place models): its beam geometry tells how to resample "
-            f"the scans; got a {type(first).__name__} first.")
+            "(as the shipped place models), whose beam geometry tells how to resample "
+            f"the scans; got {got}.")
     return first
 
 

@@ -181,8 +181,11 @@ def test_a_model_that_is_not_a_place_pipeline(plan_scans):
     scans, labels = plan_scans
     X = scans.ranges[:20, ::2]
     model = make_pipeline(StandardScaler(), DummyClassifier()).fit(X, labels[:20])
-    with pytest.raises(ValueError, match="first step is PlaceScanFeatures"):
+    with pytest.raises(ValueError, match="first step is PlaceScanFeatures.*got a "
+                                         "pipeline whose first step is StandardScaler"):
         classify_places(scans[:2], model)
+    with pytest.raises(ValueError, match="got AutoContextClassifier"):
+        classify_places(scans[:2], load_pretrained("people"))
     with pytest.raises(TypeError, match="LaserScans"):
         classify_places(scans.ranges[:2])
 

@@ -196,6 +196,12 @@ def test_a_shipped_model_by_name():
     with pytest.raises(ValueError, match="'places' is neither a model file nor a "
                                          "shipped people model .people, people_fast."):
         detect_people(scans, model="places")
+    # the other tasks' shipped models, passed by mistake, are named as such
+    from skboostrange import load_pretrained
+
+    for task in ("places", "leader"):
+        with pytest.raises(ValueError, match=f"model is a {task.rstrip('s')} model"):
+            detect_people(scans, model=load_pretrained(task))
 
 
 # -- lidars finer than the training sensors: every k-th beam --------------------------
