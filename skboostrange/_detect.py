@@ -93,21 +93,11 @@ def _thin_for_model(scans, beam_step):
 def _resolve_model(model):
     """The estimator: a shipped model (None: "people"; loaded once per process), a
     shipped model's name, a model file, or an estimator."""
-    from skboostrange.features import LeaderTrackFeatures, PlaceScanFeatures
-    from skboostrange.pretrained._load import resolve_model
+    from skboostrange.pretrained._load import check_task, resolve_model
 
     model = resolve_model(model, PEOPLE_MODELS, "people", default="people",
                           methods=("predict_proba", "decision_function"))
-    # the other tasks' models (a shipped file passed by mistake) fail deep inside
-    # the scoring with an error about array shapes; say what they are instead
-    for _, step in getattr(model, "steps", ()):
-        for task, kind in (("place", PlaceScanFeatures), ("leader", LeaderTrackFeatures)):
-            if isinstance(step, kind):
-                raise ValueError(
-                    f"model is a {task} model (it holds {kind.__name__}); detecting "
-                    f"people takes a people model, such as the shipped 'people' or "
-                    f"one from train-people.")
-    return model
+    return check_task(model, "people", "detecting people")
 
 
 def _scores(model, segments):

@@ -137,10 +137,13 @@ def label_map(
     >>> sorted(np.unique(image).tolist())
     [0, 77]
     """
+    from skboostrange.pretrained._load import check_task
+
     if model is None:
         from skboostrange.pretrained import load_pretrained
 
         model = load_pretrained("places")
+    check_task(model, "place", "label_map")
     if not isinstance(stride, numbers.Integral) or isinstance(stride, bool) or stride < 1:
         raise ValueError(f"stride must be a positive integer, got {stride!r}.")
     if not isinstance(batch_size, numbers.Integral) or batch_size < 1:
@@ -221,12 +224,13 @@ PLACE_MODELS = ("places", "places180")
 def _resolve_place_model(model, scans):
     """The estimator: ``None`` picks ``places`` for full-circle scans and
     ``places180`` for the others; a shipped name, a file or an estimator."""
-    from skboostrange.pretrained._load import resolve_model
+    from skboostrange.pretrained._load import check_task, resolve_model
 
     default = None
     if model is None:  # by the field of view
         default = "places" if scans.is_full_circle else "places180"
-    return resolve_model(model, PLACE_MODELS, "place", default=default)
+    return check_task(resolve_model(model, PLACE_MODELS, "place", default=default),
+                      "place", "classifying places")
 
 
 def _place_features(model):

@@ -184,8 +184,11 @@ def test_a_model_that_is_not_a_place_pipeline(plan_scans):
     with pytest.raises(ValueError, match="first step is PlaceScanFeatures.*got a "
                                          "pipeline whose first step is StandardScaler"):
         classify_places(scans[:2], model)
-    with pytest.raises(ValueError, match="got AutoContextClassifier"):
-        classify_places(scans[:2], load_pretrained("people"))
+    # another task's shipped model, passed by mistake, is named as such
+    for name, task in (("people", "people"), ("leader", "leader")):
+        with pytest.raises(ValueError, match=f"model is a {task} model; classifying "
+                                             "places takes a place model"):
+            classify_places(scans[:2], load_pretrained(name))
     with pytest.raises(TypeError, match="LaserScans"):
         classify_places(scans.ranges[:2])
 

@@ -135,3 +135,18 @@ def test_verbose_reports_every_batch(grid, caplog):
     with caplog.at_level(logging.INFO, logger="skboostrange.labelling"):
         label_map(grid, model, stride=1, batch_size=1000)
     assert not [r for r in caplog.records if r.name == "skboostrange.labelling"]
+
+
+def test_a_people_or_leader_model_is_named(grid):
+    from skboostrange.pretrained import load_pretrained
+    from skboostrange.pretrained._load import task_of
+
+    for name, task in (("people", "people"), ("people_fast", "people"),
+                       ("leader", "leader")):
+        model = load_pretrained(name)
+        assert task_of(model) == task
+        with pytest.raises(ValueError, match=f"model is a {task} model; label_map takes "
+                                             "a place model"):
+            label_map(grid, model)
+    assert task_of(load_pretrained("places180")) == "place"
+    assert task_of(MeanRangeClassifier()) is None   # any other model is taken as it is

@@ -145,3 +145,33 @@ def resolve_model(model, names, kind, default=None, methods=("predict",)):
             f"model must be None, a shipped {kind} model's name, a model file or an "
             f"estimator with {' or '.join(methods)}; got {type(model).__name__}.")
     return model
+
+
+def task_of(model):
+    """``"people"``, ``"place"`` or ``"leader"``: the task whose feature transformer
+    the model holds (a step of a pipeline, or the auto-context detector itself);
+    None for any other model."""
+    from skboostrange.ensemble import AutoContextClassifier
+    from skboostrange.features import LeaderTrackFeatures, PlaceScanFeatures, SegmentFeatures
+
+    if isinstance(model, AutoContextClassifier):
+        return "people"
+    for _, step in getattr(model, "steps", ()):
+        for task, kind in (("people", SegmentFeatures), ("place", PlaceScanFeatures),
+                           ("leader", LeaderTrackFeatures)):
+            if isinstance(step, kind):
+                return task
+    return None
+
+
+def check_task(model, task, what):
+    """Raise a ValueError naming the model's task when it is another one than
+    ``task`` (a shipped file of another task passed by mistake fails deep inside
+    the scoring otherwise, with an error about array shapes)."""
+    found = task_of(model)
+    if found is not None and found != task:
+        shipped = {"people": "'people'", "place": "'places'"}[task]
+        trainer = {"people": "train-people", "place": "train-places"}[task]
+        raise ValueError(f"model is a {found} model; {what} takes a {task} model, such "
+                         f"as the shipped {shipped} or one from {trainer}.")
+    return model
