@@ -424,8 +424,8 @@ class _PlaceStream:
             same = np.flatnonzero(sq[j:] == sq[:-j]) + j
             total[same] += rows[same - j]
             count[same] += 1
-        keep = self.smooth - 1
-        self._tail, self._tail_seq = rows[len(rows) - keep:], sq[len(sq) - keep:]
+        start = max(len(rows) - (self.smooth - 1), 0)
+        self._tail, self._tail_seq = rows[start:], sq[start:]
         return (total / count[:, None])[len(rows) - len(P):]
 
     def classify(self, scans, first_scan):
@@ -439,8 +439,7 @@ class _PlaceStream:
             with np.errstate(invalid="ignore"):
                 usable = resampled.valid_mask() & (resampled.ranges <= self.max_range)
             returns = usable.mean(axis=1)
-            known = (returns >= self.min_returns if self.min_returns > 0
-                     else np.ones(len(scans), bool))
+            known = returns >= self.min_returns
         else:
             returns = np.empty(0)
             known = np.zeros(0, bool)

@@ -246,6 +246,10 @@ def test_smooth_restarts_with_every_sequence_and_carries_across_batches(plan_sca
     batches = [part[i:i + 7] for i in range(0, 30, 7)]
     streamed = pd.concat(list(iter_classify_places(batches, smooth=4)), ignore_index=True)
     pd.testing.assert_frame_equal(streamed, got)
+    # and so does a stream of single scans (a node's messages), shorter than the window
+    one_by_one = pd.concat(list(iter_classify_places([part[i] for i in range(30)],
+                                                     smooth=4)), ignore_index=True)
+    pd.testing.assert_frame_equal(one_by_one, got)
 
 
 def test_smooth_needs_probabilities(plan_scans, places):
