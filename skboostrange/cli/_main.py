@@ -283,7 +283,7 @@ def _places_empty(model):
 def _cmd_places(args):
     import numpy as np
 
-    from skboostrange.labelling import _PlaceStream, _resolve_place_model
+    from skboostrange.labelling import _resolve_place_model, iter_classify_places
 
     if args.plot is not None:
         plot = Path(args.plot)
@@ -297,24 +297,19 @@ def _cmd_places(args):
     writer = TableWriter(args.out, args.format, empty=lambda: _places_empty(model))
     progress = Progress("places", unit="scans", quiet=args.quiet)
     poses, labels, counts = [], [], {}
-    stream = None
     try:
-        for batch in batches:
-            if model is None:
-                model = _resolve_place_model(args.model, batch)
-            if stream is None:
-                stream = _PlaceStream(model, args.min_returns, args.smooth)
-            if args.plot is not None and batch.poses is None:
+        for frame in iter_classify_places(batches, model, min_returns=args.min_returns,
+                                          smooth=args.smooth):
+            if args.plot is not None and "x" not in frame:
                 raise BadInput(f"--plot draws the scans' poses, and {args.input!r} has "
                                f"none (a CARMEN log has its odometry; bags do not).")
-            frame = stream.classify(batch, writer.n_rows)
             writer.write(frame)
             for name, n in frame["label"].value_counts().items():
                 counts[name] = counts.get(name, 0) + int(n)
             if args.plot is not None:
                 poses.append(frame[["x", "y"]].to_numpy())
                 labels.append(frame["label"].to_numpy())
-            progress.update(batch.n_scans)
+            progress.update(len(frame))
         writer.close()
     except BaseException:
         writer.abort()
