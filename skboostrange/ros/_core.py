@@ -708,8 +708,7 @@ class PlaceNodeCore(_StreamCore):
 
     def reset(self):
         """Forget the messages before (the window of ``smooth``)."""
-        if self.model_ is not None:
-            self._stream = _PlaceStream(self.model_, self.min_returns, self.smooth)
+        self._stream = None  # a new one, of the same model, at the next message
         self._last_frame = self._last_stamp = None
         return self
 
@@ -733,8 +732,9 @@ class PlaceNodeCore(_StreamCore):
             view the model cannot see.
         """
         def classify(scans):
-            if self._stream is None:  # the model by the first message's field of view
-                self.model_ = _resolve_place_model(None, scans)
+            if self._stream is None:
+                if self.model_ is None:  # by the first message's field of view
+                    self.model_ = _resolve_place_model(None, scans)
                 self._stream = _PlaceStream(self.model_, self.min_returns, self.smooth)
             return self._stream.classify(scans, self.n_messages_)
 
