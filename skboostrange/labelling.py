@@ -52,6 +52,28 @@ def _n_beams_of(model):
     return int(n)
 
 
+#: The shipped place models a ``model`` string of label_map and classify_places
+#: may name.
+PLACE_MODELS = ("places", "places180")
+
+
+def _check_full_circle(model):
+    """A ValueError when the model's place features see less than the full circle.
+
+    label_map casts full-circle scans from cells that have no heading; a model of
+    the front half (``places180``, ``train-places --fov front``) would read them as
+    half scans and return labels of nothing it was trained on.
+    """
+    first = model.steps[0][1] if hasattr(model, "steps") else None
+    fov = getattr(first, "field_of_view", None)
+    if fov is not None and fov < 2.0 * np.pi - 1e-9:
+        raise ValueError(
+            f"model sees {np.degrees(fov):.0f} degrees (PlaceScanFeatures("
+            f"field_of_view={fov:.4g})); label_map casts full-circle scans from cells "
+            "without a heading, so it takes a full-circle place model such as the "
+            "shipped 'places'.")
+
+
 def label_map(
     grid: LabelledMap,
     model: BaseEstimator | None = None,
@@ -81,10 +103,11 @@ def label_map(
     ----------
     grid : LabelledMap
         The map (its labels, if any, are not used).
-    model : estimator, default=None
+    model : estimator, str or path-like, default=None
         A fitted classifier taking ``(n, n_beams)`` scans, e.g. a pipeline of
         :class:`~skboostrange.features.PlaceScanFeatures` and a boosted classifier;
-        ``None`` loads ``load_pretrained("places")``.
+        the name of a shipped place model (``"places"``, ``"places180"``, loaded
+        once per process), or a ``.skops`` file; ``None``: ``"places"``.
     stride : int, default=5
         Step between cast cells, in cells (5 cells = 0.25 m on a 0.05 m map); 1
         classifies a scan at every free cell.
@@ -137,13 +160,11 @@ def label_map(
     >>> sorted(np.unique(image).tolist())
     [0, 77]
     """
-    from skboostrange.pretrained._load import check_task
+    from skboostrange.pretrained._load import check_task, resolve_model
 
-    if model is None:
-        from skboostrange.pretrained import load_pretrained
-
-        model = load_pretrained("places")
-    check_task(model, "place", "label_map")
+    model = check_task(resolve_model(model, PLACE_MODELS, "place", default="places"),
+                       "place", "label_map")
+    _check_full_circle(model)
     if not isinstance(stride, numbers.Integral) or isinstance(stride, bool) or stride < 1:
         raise ValueError(f"stride must be a positive integer, got {stride!r}.")
     if not isinstance(batch_size, numbers.Integral) or batch_size < 1:
@@ -216,10 +237,6 @@ def label_map(
 
 
 # ---------------------------------------------------------------- recorded scans
-
-#: The shipped place models a ``model`` string of classify_places may name.
-PLACE_MODELS = ("places", "places180")
-
 
 def _resolve_place_model(model, scans):
     """The estimator: ``None`` picks ``places`` for full-circle scans and

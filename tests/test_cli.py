@@ -197,6 +197,16 @@ def test_label_map_writes_the_ipa_encoding(tmp_path, capsys):
     assert image.shape == plan.shape
     assert set(np.unique(image)) <= {0, 77, 115, 179}
     np.testing.assert_array_equal(image == 0, ~plan.free)
+    # the shipped model by name is the default; a front-half one is refused
+    code, _, err = _run(["label-map", str(tmp_path / "plan.yaml"), "--out",
+                         str(tmp_path / "named.png"), "--stride", "8", "--model",
+                         "places"], capsys)
+    assert code == 0, err
+    np.testing.assert_array_equal(np.asarray(Image.open(tmp_path / "named.png")), image)
+    code, _, err = _run(["label-map", str(tmp_path / "plan.yaml"), "--out",
+                         str(tmp_path / "front.png"), "--model", "places180"], capsys)
+    assert code == 2 and "model sees 180 degrees" in err
+    assert not (tmp_path / "front.png").exists()
 
 
 def test_places_on_a_carmen_log_equals_classify_places(shared_data, tmp_path, capsys):

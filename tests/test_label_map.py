@@ -150,3 +150,33 @@ def test_a_people_or_leader_model_is_named(grid):
             label_map(grid, model)
     assert task_of(load_pretrained("places180")) == "place"
     assert task_of(MeanRangeClassifier()) is None   # any other model is taken as it is
+
+
+def test_a_front_half_model_is_refused(grid):
+    # the cells have no heading: a model of the front half would read the
+    # full-circle scans as half scans
+    from skboostrange.pretrained import load_pretrained
+
+    for model in ("places180", load_pretrained("places180")):
+        with pytest.raises(ValueError, match="model sees 180 degrees.*full-circle place "
+                                             "model such as the shipped 'places'"):
+            label_map(grid, model)
+
+
+def test_model_by_name_or_file_equals_the_estimator(grid, tmp_path, monkeypatch):
+    from skboostrange.pretrained import _load, load_pretrained
+
+    model = load_pretrained("places")
+    expected = label_map(grid, model, stride=4)
+    path = tmp_path / "mine.skops"
+    path.write_bytes((_load.resources.files("skboostrange.pretrained")
+                      / "places.skops").read_bytes())
+    np.testing.assert_array_equal(label_map(grid, str(path), stride=4), expected)
+    # the shipped name and None are loaded once per process, then reused
+    monkeypatch.setattr(_load, "_loaded", {})
+    np.testing.assert_array_equal(label_map(grid, "places", stride=4), expected)
+    cached = _load._loaded["places"]
+    np.testing.assert_array_equal(label_map(grid, stride=4), expected)
+    assert _load._loaded == {"places": cached}
+    with pytest.raises(ValueError, match="neither a model file nor a shipped place model"):
+        label_map(grid, "plaices")

@@ -411,15 +411,14 @@ def _cmd_label_map(args):
 
     from skboostrange import label_map
     from skboostrange.maps import load_labelled_map
-    from skboostrange.pretrained import load_model
 
     out = Path(args.out)
     if not out.parent.is_dir():
         raise BadInput(f"the folder of --out {str(out)!r} does not exist.")
     grid = load_labelled_map(args.map)
-    model = None if args.model is None else load_model(args.model)
     progress = Progress("label-map", unit="cells", quiet=args.quiet)
-    image = label_map(grid, model, stride=args.stride, verbose=0 if args.quiet else 1)
+    image = label_map(grid, args.model, stride=args.stride,
+                      verbose=0 if args.quiet else 1)
     Image.fromarray(np.ascontiguousarray(image, dtype=np.uint8)).save(out)
     counts = {v: int((image == v).sum()) for v in (77, 115, 179)}
     progress.close(f"label-map: {grid.shape[0]} x {grid.shape[1]} cells in "
@@ -595,7 +594,9 @@ def build_parser():
                    "the only PoseArray topic)")
     p.add_argument("--radius", type=_finite_float, default=0.1,
                    help="a segment within this distance (m) of an annotation is a leg")
-    p.add_argument("--n-estimators", type=_positive_int, default=150)
+    p.add_argument("--n-estimators", type=_positive_int, default=150,
+                   help="boosting rounds of each stage (default 150, as the shipped "
+                   "people model)")
     p.add_argument("--cv", type=_positive_int, default=5, help="folds (grouped by scan)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--beam-step", type=_beam_step, default="auto", metavar="K",
@@ -609,7 +610,8 @@ def build_parser():
             "(occupancy YAML and a label image in the ipa encoding: 77 room, 115 "
             "corridor, 179 doorway) beside generated buildings. Each map is held out in "
             "turn first; the table of those figures goes to stdout. The .skops model "
-            "works with `places --model` and `label-map --model`.")
+            "works with `places --model` and, of the full circle, `label-map "
+            "--model`.")
     p.add_argument("--map", nargs="+", action="append", required=True,
                    metavar="MAP [LABELS]",
                    help="a map_server YAML (or a map image of 0.05 m per pixel) and "
@@ -623,7 +625,8 @@ def build_parser():
                    "training set")
     p.add_argument("--n-plans", type=_non_negative_int, default=24,
                    help="generated buildings (default 24)")
-    p.add_argument("--n-estimators", type=_positive_int, default=150)
+    p.add_argument("--n-estimators", type=_positive_int, default=150,
+                   help="boosting rounds (default 150, as the shipped models)")
     p.add_argument("--out", required=True, metavar="FILE", help="output .skops file")
 
     p = add("label-map", _cmd_label_map, "label a map room / corridor / doorway",
@@ -632,7 +635,8 @@ def build_parser():
     p.add_argument("map", metavar="MAP.yaml", help="map_server YAML file")
     p.add_argument("--out", required=True, metavar="FILE", help="output PNG")
     p.add_argument("--model", metavar="FILE",
-                   help="a .skops place model (default: the shipped places model)")
+                   help="a .skops place model of the full circle, or places for the "
+                   "shipped one (the default)")
     p.add_argument("--stride", type=_positive_int, default=5,
                    help="cast a scan every STRIDE cells, fill the rest (default 5)")
     return parser

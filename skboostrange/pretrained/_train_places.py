@@ -108,8 +108,8 @@ def train_from_maps(maps, *, field_of_view="full", data_home=None, out=None,
         are not held out).
     out : path-like, default=None
         Write the fitted pipeline there (skops), which
-        :func:`~skboostrange.classify_places`, :func:`~skboostrange.label_map` and
-        ``skboostrange places --model`` take.
+        :func:`~skboostrange.classify_places`, ``skboostrange places --model`` and,
+        for ``field_of_view="full"``, :func:`~skboostrange.label_map` take.
     n_plans : int, default=None
         Generated buildings (None: the shipped model's 24).
     n_estimators : int, default=None
