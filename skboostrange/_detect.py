@@ -109,6 +109,9 @@ def _scores(model, segments):
 def _scans_back(model):
     """How many earlier scans the model's temporal context reads (0: none)."""
     est = model.steps[-1][1] if hasattr(model, "steps") else model
+    back = getattr(est, "n_scans_back_", None)
+    if back is not None:
+        return int(back)
     lags = getattr(est, "temporal_lags", None)
     return max(lags) if lags is not None and len(lags) else 0
 

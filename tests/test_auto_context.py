@@ -347,3 +347,67 @@ def test_models_saved_before_the_temporal_context_load(data):
     old.__setstate__(state)
     assert old.temporal_lags is None and old.temporal_radius == 0.5
     np.testing.assert_array_equal(old.predict_proba(segs), model.predict_proba(segs))
+
+
+def test_three_stage_fit_is_the_documented_fit(data):
+    # stage 3 is fitted on the features and the context of the cross-fitted scores
+    # of stages 1 and 2, stage 2's scores cross-fitted on stage 2's own input
+    from sklearn.base import clone
+
+    scans, segs, y = data
+    est = GentleTreeBoost(n_estimators=8, class_weight="balanced", random_state=0)
+    groups = scans.sequence[segs.scan_index]
+    model = AutoContextClassifier(estimator=est, cv=3, temporal_lags=(1, 2),
+                                  n_stages=3).fit(segs, y, groups=groups)
+    Z = SegmentFeatures(context=True).fit(segs).transform(segs)
+    folds = list(GroupKFold(3).split(Z, y, groups))
+
+    def context(s):
+        return np.hstack([score_context(segs, s), temporal_score_context(segs, s, (1, 2))])
+
+    def cross_fitted(A):
+        s = np.empty(len(y))
+        for tr, te in folds:
+            s[te] = clone(est).fit(A[tr], y[tr]).predict_proba(A[te])[:, 1]
+        return s
+
+    A2 = np.hstack([Z, context(cross_fitted(Z))])
+    A3 = np.hstack([A2, context(cross_fitted(A2))])
+    stages = [clone(est).fit(A, y) for A in (Z, A2, A3)]
+    assert len(model.estimators_) == 3
+    assert model.first_estimator_ is model.estimators_[0]
+    assert model.estimator_ is model.estimators_[-1]
+    for got, want, A in zip(model.estimators_, stages, (Z, A2, A3)):
+        assert got.n_features_in_ == A.shape[1]
+    # prediction: each stage's scores of the segments feed the next one
+    B = Z
+    for stage in stages[:-1]:
+        B = np.hstack([B, context(stage.predict_proba(B)[:, 1])])
+    np.testing.assert_array_equal(model.predict_proba(segs), stages[-1].predict_proba(B))
+    np.testing.assert_array_equal(model.decision_function(segs),
+                                  stages[-1].decision_function(B))
+    names = ["score", "max_score_near", "max_score_neighbour", "min_score_neighbour",
+             "max_score_1_back", "max_score_2_back"]
+    assert model.feature_names_[-12:] == names + [f"{n}_stage2" for n in names]
+    assert model.n_scans_back_ == 4
+    assert model.predict_proba(segs[np.zeros(len(segs), dtype=bool)]).shape == (0, 2)
+
+
+def test_two_stages_are_the_model_before_n_stages(data):
+    # the default keeps the two-stage model exactly, and a model saved before
+    # n_stages (no estimators_, no n_scans_back_) loads as one of two stages
+    _, segs, y = data
+    est = GentleTreeBoost(n_estimators=5, random_state=0)
+    model = AutoContextClassifier(estimator=est, temporal_lags=(1, 3)).fit(segs, y)
+    assert model.n_stages == 2 and len(model.estimators_) == 2
+    assert model.n_scans_back_ == 3
+    state = dict(model.__getstate__())
+    for key in ("n_stages", "estimators_", "n_scans_back_"):
+        del state[key]
+    old = AutoContextClassifier.__new__(AutoContextClassifier)
+    old.__setstate__(state)
+    assert old.n_stages == 2 and old.n_scans_back_ == 3
+    assert old.estimators_ == [old.first_estimator_, old.estimator_]
+    np.testing.assert_array_equal(old.predict_proba(segs), model.predict_proba(segs))
+    with pytest.raises(ValueError, match="n_stages"):
+        AutoContextClassifier(estimator=est, n_stages=1).fit(segs, y)

@@ -83,17 +83,21 @@ def test_stream_equals_one_batch(scans, model):
     assert not np.allclose(alone["score"], carried["score"])
 
 
-@pytest.fixture(scope="module")
-def temporal_model(training):
+@pytest.fixture(scope="module", params=[2, 3], ids=["two stages", "three stages"])
+def temporal_model(training, request):
     from skboostrange.ensemble import AutoContextClassifier, GentleTreeBoost
     segs, y = training
     return AutoContextClassifier(estimator=GentleTreeBoost(n_estimators=10, random_state=0),
-                                 cv=2, temporal_lags=(1, 3)).fit(segs, y)
+                                 cv=2, temporal_lags=(1, 3),
+                                 n_stages=request.param).fit(segs, y)
 
 
 def test_stream_equals_one_batch_with_temporal_context(scans, temporal_model):
-    # the model reads the scores of the scans 1 and 3 back: the detector carries
-    # those scans (and the predecessor of the first of them) across batches
+    # the model reads the scores of the scans 1 and 3 back (with three stages, the
+    # second stage's, which read the first stage's 1 and 3 scans further back): the
+    # detector carries those scans (and the predecessor of the first of them)
+    # across batches
+    assert temporal_model.n_scans_back_ == 3 * (temporal_model.n_stages - 1)
     whole = detect_people(scans, model=temporal_model, threshold=0.0)
     np.testing.assert_array_equal(whole["score"],
                                   temporal_model.predict_proba(segment_scans(scans))[:, 1])

@@ -24,7 +24,7 @@ from skboostrange.scans._segments import Segments
 __all__ = ["AutoContextClassifier", "SCORE_CONTEXT_NAMES", "score_context", "scan_blocks",
            "temporal_score_context", "temporal_context_names"]
 
-#: The columns the second stage adds to the features, in this order.
+#: The columns each stage after the first adds to its input, in this order.
 SCORE_CONTEXT_NAMES = ("score", "max_score_near", "max_score_neighbour",
                        "min_score_neighbour")
 
@@ -211,7 +211,7 @@ def scan_blocks(scan_index: ArrayLike, n_folds: int) -> np.ndarray:
 
 
 class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
-    """Two-stage segment classifier: the second stage sees the first stage's scores.
+    """Segment classifier in stages: each stage sees the scores of the one before.
 
     A single segment of a few points often looks like a leg and like a short wall
     piece or a pole alike; whether the segments around it look like legs tells
@@ -228,45 +228,66 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
     by a first-stage model trained on the other folds. The first stage used at
     prediction is then fitted on everything.
 
+    With ``n_stages > 2`` the iteration goes on, as in Tu & Bai's auto-context: stage
+    ``k`` is trained on the features and the score context of every stage before it,
+    the scores of stage ``k - 1`` cross-fitted on the same folds (from the
+    cross-fitted scores of the stages before it). A stage's context of a segment
+    then carries what the stage before found around the segments around it.
+
     Parameters
     ----------
     features : transformer, default=None
         Turns ``Segments`` into a feature array (fitted on the training segments);
         None: ``SegmentFeatures(context=True)``.
     estimator : classifier, default=None
-        Binary classifier with ``predict_proba``, cloned for both stages and the
+        Binary classifier with ``predict_proba``, cloned for every stage and the
         cross-fitted folds; None: ``GentleTreeBoost()``.
     cv : int, default=4
-        Folds of the cross-fitted first-stage scores (at most the number of
-        groups).
+        Folds of the cross-fitted scores of every stage but the last (at most the
+        number of groups).
     radius : float, default=0.6
         Centroid distance within which a segment's neighbours count as near, metres.
     temporal_lags : sequence of int, default=None
-        Also give the second stage :func:`temporal_score_context` of the first
-        stage's scores: for each lag, the best score near the segment ``lag`` scans
-        earlier. None: the scan alone. The earlier scans must be in the batch passed
-        (:class:`~skboostrange.PeopleDetector` carries them across batches).
+        Also give every stage after the first :func:`temporal_score_context` of the
+        scores of the stages before it: for each lag, the best score near the
+        segment ``lag`` scans earlier. None: the scan alone. The earlier scans must
+        be in the batch passed (:class:`~skboostrange.PeopleDetector` carries them
+        across batches).
     temporal_radius : float, default=0.5
         The ``radius`` of :func:`temporal_score_context`, metres.
+    n_stages : int, default=2
+        Number of stages (at least 2). With ``temporal_lags``, every stage after the
+        first reads the scores of the stage before in the earlier scans, so a
+        segment's score depends on the ``(n_stages - 1) * max(temporal_lags)``
+        scans before it (``n_scans_back_``).
 
     Attributes
     ----------
     features_ : transformer
         The fitted ``features``.
+    estimators_ : list of classifier
+        The stages in order, each fitted on all training segments: the first on the
+        features, each later one on the features and the score context of the
+        stages before it.
     first_estimator_ : classifier
-        The first stage, fitted on all training segments.
+        The first stage (``estimators_[0]``).
     estimator_ : classifier
-        The second stage, fitted on the features and the score context.
+        The last stage (``estimators_[-1]``), whose scores the model returns.
+    n_scans_back_ : int
+        How many scans before a segment's own its score reads (0 without
+        ``temporal_lags``).
     classes_ : ndarray of shape (2,)
         The class labels; ``predict_proba[:, 1]`` is the score of ``classes_[1]``.
     feature_names_ : list of str
-        The second stage's columns: the feature names (when ``features`` has
-        ``get_feature_names_out``), then ``SCORE_CONTEXT_NAMES``, then
-        :func:`temporal_context_names` of ``temporal_lags``.
+        The last stage's columns: the feature names (when ``features`` has
+        ``get_feature_names_out``), then ``SCORE_CONTEXT_NAMES`` and
+        :func:`temporal_context_names` of ``temporal_lags`` of the first stage's
+        scores, then the same of each later stage's but the last, suffixed
+        ``_stage2``, ``_stage3``, ...
 
     See Also
     --------
-    score_context : The columns the second stage adds.
+    score_context : The columns each later stage adds.
     scan_blocks : The default groups of the cross-fitted first stage.
     skboostrange.features.SegmentFeatures : The default features.
 
@@ -306,24 +327,33 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
         "radius": [Interval(Real, 0, None, closed="neither")],
         "temporal_lags": ["array-like", None],
         "temporal_radius": [Interval(Real, 0, None, closed="neither")],
+        "n_stages": [Interval(Integral, 2, None, closed="left")],
     }
 
     def __init__(self, features: TransformerMixin | None = None,
                  estimator: ClassifierMixin | None = None, cv: int = 4,
                  radius: float = 0.6, temporal_lags: Sequence[int] | None = None,
-                 temporal_radius: float = 0.5) -> None:
+                 temporal_radius: float = 0.5, n_stages: int = 2) -> None:
         self.features = features
         self.estimator = estimator
         self.cv = cv
         self.radius = radius
         self.temporal_lags = temporal_lags
         self.temporal_radius = temporal_radius
+        self.n_stages = n_stages
 
     def __setstate__(self, state):
-        # models saved before the temporal context have neither parameter
+        # models saved before the temporal context have neither parameter, and
+        # those saved before n_stages two stages
         state = dict(state)
         state.setdefault("temporal_lags", None)
         state.setdefault("temporal_radius", 0.5)
+        state.setdefault("n_stages", 2)
+        if "estimator_" in state and "estimators_" not in state:
+            state["estimators_"] = [state["first_estimator_"], state["estimator_"]]
+        if "estimator_" in state and "n_scans_back_" not in state:
+            lags = state["temporal_lags"]
+            state["n_scans_back_"] = max(lags) if lags is not None and len(lags) else 0
         super().__setstate__(state)
 
     def _lags(self):
@@ -353,7 +383,7 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
     @_fit_context(prefer_skip_nested_validation=False)
     def fit(self, X: Segments, y: ArrayLike, sample_weight: ArrayLike | None = None,
             groups: ArrayLike | None = None) -> AutoContextClassifier:
-        """Fit the features, the cross-fitted first stage and the second stage.
+        """Fit the features, the cross-fitted stages and the last stage.
 
         Parameters
         ----------
@@ -413,9 +443,9 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
                 return est.fit(A[mask], y[mask])
             return est.fit(A[mask], y[mask], sample_weight=w[mask])
 
-        scores = np.empty(n)
-        folds = GroupKFold(n_splits=min(self.cv, n_groups))
-        for k, (train, test) in enumerate(folds.split(Z, y, groups)):
+        folds = []
+        for k, (train, test) in enumerate(
+                GroupKFold(n_splits=min(self.cv, n_groups)).split(Z, y, groups)):
             mask = np.zeros(n, dtype=bool)
             mask[train] = True
             mask &= fitted
@@ -423,31 +453,50 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
                 raise ValueError(
                     f"groups: fold {k} of the cross-fitted first stage trains on one "
                     "class only; give groups that mix both classes, or fewer folds (cv).")
-            scores[test] = _positive_proba(fit_on(mask, Z), Z[test], positive)
-        self.first_estimator_ = fit_on(fitted, Z)
-        self.estimator_ = fit_on(fitted, np.hstack([Z, self._context(X, scores)]))
+            folds.append((mask, test))
+        # stage k's input: the features, then the score context of every stage
+        # before it, computed from that stage's cross-fitted scores
+        A = Z
+        self.estimators_ = []
+        for stage in range(self.n_stages):
+            if stage:
+                A = np.hstack([A, self._context(X, scores)])
+            if stage < self.n_stages - 1:
+                scores = np.empty(n)
+                for mask, test in folds:
+                    scores[test] = _positive_proba(fit_on(mask, A), A[test], positive)
+            self.estimators_.append(fit_on(fitted, A))
+        self.first_estimator_ = self.estimators_[0]
+        self.estimator_ = self.estimators_[-1]
+        self.n_scans_back_ = (self.n_stages - 1) * max(lags, default=0)
         if hasattr(self.features_, "get_feature_names_out"):
             names = [str(f) for f in self.features_.get_feature_names_out()]
         else:
             names = [f"x{i}" for i in range(Z.shape[1])]
-        self.feature_names_ = (names + list(SCORE_CONTEXT_NAMES)
-                               + temporal_context_names(lags))
+        context = list(SCORE_CONTEXT_NAMES) + temporal_context_names(lags)
+        self.feature_names_ = names + context
+        for stage in range(2, self.n_stages):
+            self.feature_names_ += [f"{c}_stage{stage}" for c in context]
         return self
 
     def _second_stage_input(self, X, Z=None):
-        # the features of X (``Z`` when already computed) and their score context
+        # the last stage's input: the features of X (``Z`` when already computed)
+        # and the score context of every stage before it
         check_is_fitted(self)
         self._check_segments(X)
         if Z is None:
             Z = self.features_.transform(X)
-        Z = np.asarray(Z, dtype=np.float64)
+        A = np.asarray(Z, dtype=np.float64)
+        stages = self.estimators_
         if len(X) == 0:
-            return np.empty((0, Z.shape[1] + len(SCORE_CONTEXT_NAMES) + len(self._lags())))
-        s = _positive_proba(self.first_estimator_, Z, self.classes_[1])
-        return np.hstack([Z, self._context(X, s)])
+            width = len(SCORE_CONTEXT_NAMES) + len(self._lags())
+            return np.empty((0, A.shape[1] + width * (len(stages) - 1)))
+        for est in stages[:-1]:
+            A = np.hstack([A, self._context(X, _positive_proba(est, A, self.classes_[1]))])
+        return A
 
     def predict_proba(self, X: Segments) -> np.ndarray:
-        """Class probabilities of the second stage.
+        """Class probabilities of the last stage.
 
         Parameters
         ----------
@@ -471,7 +520,7 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
         return proba[:, idx]
 
     def decision_function(self, X: Segments) -> np.ndarray:
-        """The second stage's decision function (positive for ``classes_[1]``).
+        """The last stage's decision function (positive for ``classes_[1]``).
 
         Parameters
         ----------
