@@ -404,6 +404,8 @@ def test_two_stages_are_the_model_before_n_stages(data):
     state = dict(model.__getstate__())
     for key in ("n_stages", "estimators_", "n_scans_back_"):
         del state[key]
+    first, last = model.estimators_
+    state.update(first_estimator_=first, estimator_=last)
     old = AutoContextClassifier.__new__(AutoContextClassifier)
     old.__setstate__(state)
     assert old.n_stages == 2 and old.n_scans_back_ == 3

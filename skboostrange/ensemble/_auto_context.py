@@ -349,12 +349,21 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
         state.setdefault("temporal_lags", None)
         state.setdefault("temporal_radius", 0.5)
         state.setdefault("n_stages", 2)
-        if "estimator_" in state and "estimators_" not in state:
-            state["estimators_"] = [state["first_estimator_"], state["estimator_"]]
-        if "estimator_" in state and "n_scans_back_" not in state:
+        if "estimator_" in state:  # the two stages were attributes of their own
+            state["estimators_"] = [state.pop("first_estimator_"), state.pop("estimator_")]
             lags = state["temporal_lags"]
             state["n_scans_back_"] = max(lags) if lags is not None and len(lags) else 0
         super().__setstate__(state)
+
+    # the first and the last stage are views of estimators_, so that a saved model
+    # holds every stage once
+    @property
+    def first_estimator_(self):
+        return self.estimators_[0]
+
+    @property
+    def estimator_(self):
+        return self.estimators_[-1]
 
     def _lags(self):
         # (models saved before the temporal context get None from __setstate__)
@@ -466,8 +475,6 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
                 for mask, test in folds:
                     scores[test] = _positive_proba(fit_on(mask, A), A[test], positive)
             self.estimators_.append(fit_on(fitted, A))
-        self.first_estimator_ = self.estimators_[0]
-        self.estimator_ = self.estimators_[-1]
         self.n_scans_back_ = (self.n_stages - 1) * max(lags, default=0)
         if hasattr(self.features_, "get_feature_names_out"):
             names = [str(f) for f in self.features_.get_feature_names_out()]
