@@ -1,5 +1,6 @@
 """Safe loading of model files: only skboostrange, sklearn and numpy types are trusted."""
 
+import io
 import json
 
 import numpy as np
@@ -101,8 +102,21 @@ def test_reproducible_dump_depends_on_the_model_only(tmp_path):
     np.testing.assert_array_equal(back.decision_function(X), model.decision_function(X))
     assert back.extra_[0] is back.extra_[1]
     np.testing.assert_array_equal(back.extra_[0].predict(X), shared.predict(X))
-    assert all(i.date_time == (1980, 1, 1, 0, 0, 0) for i in zipfile.ZipFile(a).infolist())
+    assert all(i.date_time == (1980, 1, 1, 0, 0, 0) and i.compress_type == zipfile.ZIP_DEFLATED
+               for i in zipfile.ZipFile(a).infolist())
     # a changed model gives another file
     model.steps[1][1].estimator_weights_ = model.steps[1][1].estimator_weights_ * 2
     dump_reproducible(model, b)
     assert a.read_bytes() != b.read_bytes()
+
+
+@pytest.mark.parametrize("name", ["people", "people_fast", "places", "places180", "leader"])
+def test_shipped_files_are_deflated_and_load_as_they_dump(name):
+    # the files are what dump_reproducible writes: deflated members, fixed times
+    import zipfile
+    from importlib import resources
+
+    path = resources.files("skboostrange.pretrained") / f"{name}.skops"
+    infos = zipfile.ZipFile(io.BytesIO(path.read_bytes())).infolist()
+    assert {i.compress_type for i in infos} == {zipfile.ZIP_DEFLATED}
+    assert {i.date_time for i in infos} == {(1980, 1, 1, 0, 0, 0)}

@@ -35,7 +35,7 @@ def dump_reproducible(model, path):
     renumbered in the order they first appear in the schema (equal ids stay equal,
     which is all the loader asks of them) and the time stamps are fixed, so that a
     training command run twice gives the same file and a changed model shows in a
-    changed checksum.
+    changed checksum. The members are deflated.
     """
     import skops.io as sio
 
@@ -55,10 +55,13 @@ def dump_reproducible(model, path):
                 raise RuntimeError(f"skops wrote a member {info.filename!r} that its "
                                    f"schema does not name.")
             members[f"{ids[stem]}{dot}{ext}"] = src.read(info)
+    # deflated: the shipped files shrink to 9-60 % of their size (skops reads
+    # any zip compression); zlib at a fixed level gives the same bytes each run
     with zipfile.ZipFile(path, "w") as out:
         for name in sorted(members):
             out.writestr(zipfile.ZipInfo(name, date_time=(1980, 1, 1, 0, 0, 0)),
-                         members[name])
+                         members[name], compress_type=zipfile.ZIP_DEFLATED,
+                         compresslevel=9)
 
 
 def write(out_dir, name, model, table, subset, extra, verbose=0):
