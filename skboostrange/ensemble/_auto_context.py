@@ -274,8 +274,8 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
     estimator_ : classifier
         The last stage (``estimators_[-1]``), whose scores the model returns.
     n_scans_back_ : int
-        How many scans before a segment's own its score reads (0 without
-        ``temporal_lags``).
+        How many scans before its own a segment's score reads, which a stream must
+        carry from batch to batch (0 without ``temporal_lags``).
     classes_ : ndarray of shape (2,)
         The class labels; ``predict_proba[:, 1]`` is the score of ``classes_[1]``.
     feature_names_ : list of str
