@@ -349,11 +349,17 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
         state.setdefault("temporal_lags", None)
         state.setdefault("temporal_radius", 0.5)
         state.setdefault("n_stages", 2)
-        if "estimator_" in state:  # the two stages were attributes of their own
+        old_layout = "estimator_" in state  # the two stages were attributes of their own
+        if old_layout:
             state["estimators_"] = [state.pop("first_estimator_"), state.pop("estimator_")]
-            lags = state["temporal_lags"]
-            state["n_scans_back_"] = max(lags) if lags is not None and len(lags) else 0
         super().__setstate__(state)
+        if old_layout:
+            self.n_scans_back_ = self._scans_back()
+
+    def _scans_back(self):
+        # each stage after the first reads the scores of the stage before, max(lags)
+        # scans back
+        return (self.n_stages - 1) * max(self._lags(), default=0)
 
     # the first and the last stage are views of estimators_, so that a saved model
     # holds every stage once
@@ -467,15 +473,14 @@ class AutoContextClassifier(DocLinkMixin, ClassifierMixin, BaseEstimator):
         # before it, computed from that stage's cross-fitted scores
         A = Z
         self.estimators_ = []
-        for stage in range(self.n_stages):
-            if stage:
-                A = np.hstack([A, self._context(X, scores)])
-            if stage < self.n_stages - 1:
-                scores = np.empty(n)
-                for mask, test in folds:
-                    scores[test] = _positive_proba(fit_on(mask, A), A[test], positive)
+        for _ in range(self.n_stages - 1):
+            scores = np.empty(n)
+            for mask, test in folds:
+                scores[test] = _positive_proba(fit_on(mask, A), A[test], positive)
             self.estimators_.append(fit_on(fitted, A))
-        self.n_scans_back_ = (self.n_stages - 1) * max(lags, default=0)
+            A = np.hstack([A, self._context(X, scores)])
+        self.estimators_.append(fit_on(fitted, A))
+        self.n_scans_back_ = self._scans_back()
         if hasattr(self.features_, "get_feature_names_out"):
             names = [str(f) for f in self.features_.get_feature_names_out()]
         else:
