@@ -257,6 +257,22 @@ def test_places_on_a_bag_to_parquet(demo_bag, tmp_path, capsys):
     assert "x" not in got.columns   # a bag has no poses
 
 
+@pytest.mark.parametrize("cmd", ["detect", "places"])
+def test_a_bag_of_several_scan_topics_names_the_flag(shared_data, tmp_path, cmd, capsys):
+    bag = shared_data / "people" / "leg_tracker" / "negative_2.bag"
+    out = tmp_path / "out.csv"
+    code, _, err = _run([cmd, str(bag), "--out", str(out)], capsys)
+    assert code == 2 and not out.exists()
+    assert "/left_scan, /rear_scan, /right_scan" in err and "--topic" in err
+    code, _, err = _run([cmd, str(bag), "--topic", "/rear_scan", "--out", str(out), "-q"],
+                        capsys)
+    assert code == 0, err
+    got = pd.read_csv(out)
+    assert "scan" in got.columns
+    if cmd == "places":   # one row per scan of the chosen topic
+        assert len(got) == 435
+
+
 def test_train_people_writes_a_model_detect_takes(shared_data, tmp_path, capsys):
     bags = shared_data / "people" / "leg_tracker"
     model = tmp_path / "mine.skops"

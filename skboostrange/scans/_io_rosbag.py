@@ -116,7 +116,8 @@ def _pick(reader, path, topic, msgtype, what):
         if len(topics) != 1:
             raise ValueError(
                 f"{path}: {len(topics)} {msgtype} topics ({', '.join(topics) or 'none'}); "
-                f"choose one with {what}=.")
+                f"choose one with {what}= (on the command line "
+                f"--{what.replace('_', '-')}).")
         topic = topics[0]
     sel = [c for c in reader.connections if c.topic == topic]
     if not sel:
