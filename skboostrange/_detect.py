@@ -152,7 +152,8 @@ class PeopleDetector:
         when it has one (the shipped model carries the threshold chosen by its
         leave-one-domain-out validation, see the model card), else 0.5 for
         ``predict_proba`` scores (the model's ``predict``) and 0 for
-        ``decision_function`` scores.
+        ``decision_function`` scores. With ``predict_proba`` scores it must lie in
+        [0, 1].
     beam_step : "auto" or int, default="auto"
         Take every ``beam_step``-th beam of each batch (from beam 0) before
         segmenting it; ``"auto"``: :func:`~skboostrange.beam_step_for` of the
@@ -202,6 +203,11 @@ class PeopleDetector:
                 threshold = 0.5 if use_proba else 0.0
         if not isinstance(threshold, numbers.Real) or np.isnan(threshold):
             raise ValueError(f"threshold must be a real number; got {threshold!r}.")
+        if use_proba and not 0 <= threshold <= 1:
+            # a threshold on another scale (say the boosted decision_function's)
+            # would detect nothing or everything without a word
+            raise ValueError(f"threshold must be in [0, 1]: the model's scores are "
+                             f"predict_proba probabilities; got {threshold!r}.")
         self.threshold_ = float(threshold)
         self.n_scans_seen_ = 0
         self.beam_step_ = 1

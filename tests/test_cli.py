@@ -97,10 +97,16 @@ def test_detect_on_csv_and_empty_input(tmp_path, capsys):
     got = pd.read_csv(out)
     ref = PeopleDetector(threshold=0.5).update(scans)
     np.testing.assert_allclose(got[["x", "y", "score"]], ref[["x", "y", "score"]])
-    # a threshold above every score: a file with the header only
-    assert _run(["detect", str(path), "--out", str(out), "--threshold", "2"],
+    # the highest threshold there is: only scores of 1 (often none), header first
+    assert _run(["detect", str(path), "--out", str(out), "--threshold", "1"],
                 capsys)[0] == 0
-    assert out.read_text() == "scan,time,x,y,score\n"
+    assert out.read_text().startswith("scan,time,x,y,score\n")
+    assert (pd.read_csv(out)["score"] == 1).all()
+    # a threshold no probability reaches is refused, not an empty file
+    out.unlink()
+    code, _, err = _run(["detect", str(path), "--out", str(out), "--threshold", "2"],
+                        capsys)
+    assert code == 2 and "threshold must be in [0, 1]" in err and not out.exists()
 
 
 def test_detect_thins_a_fine_lidar_as_the_detector_does(tmp_path, capsys):

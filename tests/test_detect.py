@@ -60,6 +60,11 @@ def test_threshold(scans, model):
     assert (hi["score"] >= 0.9).all()
     with pytest.raises(ValueError, match="threshold"):
         detect_people(scans, model=model, threshold="high")
+    # probabilities: a threshold outside [0, 1] would detect nothing or everything
+    for bad in (-0.1, 1.5, np.inf):
+        with pytest.raises(ValueError, match=r"threshold must be in \[0, 1\]"):
+            detect_people(scans, model=model, threshold=bad)
+    assert (detect_people(scans, model=model, threshold=1.0)["score"] == 1.0).all()
 
 
 def _streamed(scans, model, cuts):
@@ -346,3 +351,23 @@ def test_train_from_bags_thins_as_the_detector(shared_data, monkeypatch):
     assert every.loc["all", "segments"] > plain.loc["all", "segments"]
     with pytest.raises(ValueError, match="beam_step"):
         train_from_bags([bag], beam_step=0, **kw)
+
+
+class _MarginOnly:
+    """A fitted model with decision_function and no predict_proba."""
+
+    def __init__(self, model):
+        self.model = model
+
+    def decision_function(self, segments):
+        return self.model.decision_function(segments)
+
+
+def test_a_model_without_probabilities_takes_any_threshold(scans, model):
+    margin = _MarginOnly(model)
+    f = model.decision_function(segment_scans(scans))
+    for t in (-5.0, 0.0, 2.0):
+        det = detect_people(scans, model=margin, threshold=t)
+        np.testing.assert_array_equal(det["segment"], np.flatnonzero(f >= t))
+        np.testing.assert_allclose(det["score"], f[f >= t])
+    assert PeopleDetector(margin).threshold_ == 0.0

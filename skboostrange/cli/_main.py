@@ -549,7 +549,7 @@ def build_parser():
     p.add_argument("--model", metavar="FILE", help="a .skops model, or people_fast for "
                    "the shipped single-stage model (default: the shipped people model)")
     p.add_argument("--threshold", type=_finite_float,
-                   help="smallest score of a detection (default: the model's own)")
+                   help="smallest score of a detection, 0-1 (default: the model's own)")
     p.add_argument("--beam-step", type=_beam_step, default="auto", metavar="K",
                    help="use every K-th beam (default auto: every beam, or every K-th "
                    "of a lidar finer than 0.25 degrees, which the models score better)")

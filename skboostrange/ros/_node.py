@@ -17,7 +17,7 @@ PARAMETERS = {
     "topic": ("scan", "sensor_msgs/msg/LaserScan input topic"),
     "model": ("", "path of a .skops model file, or people_fast (the shipped "
               "single-stage model); empty: the shipped people model"),
-    "threshold": (math.nan, "smallest score of a detection; NaN: the model's"),
+    "threshold": (math.nan, "smallest score of a detection, 0-1; NaN: the model's"),
     "beam_step": (0, "use every k-th beam; 0: every beam, or every k-th of a lidar "
                      "finer than 0.25 degrees (see PeopleDetector)"),
     "poses_topic": ("people/poses", "geometry_msgs/msg/PoseArray output topic"),
