@@ -215,6 +215,49 @@ def test_label_map_writes_the_ipa_encoding(tmp_path, capsys):
     assert not (tmp_path / "front.png").exists()
 
 
+def test_label_map_of_an_image_takes_its_resolution(tmp_path, capsys):
+    from PIL import Image
+
+    from skboostrange import label_map
+
+    plan = make_floor_plan(resolution=0.1, random_state=0)
+    plan.save(tmp_path, "plan")
+    png = tmp_path / "plan.pgm"   # the map image without its YAML
+    for given, resolution in (([], 0.05), (["--resolution", str(plan.resolution)],
+                                           plan.resolution)):
+        out = tmp_path / f"labels{resolution}.png"
+        code, _, err = _run(["label-map", str(png), "--out", str(out), "--stride", "8",
+                             *given], capsys)
+        assert code == 0, err
+        assert f"cells of {resolution:g} m" in err   # the scale used is said
+        ref = label_map(type(plan)(~plan.free, resolution=resolution), stride=8)
+        np.testing.assert_array_equal(np.asarray(Image.open(out)), ref)
+    # the scale matters: the same image read at 0.05 m per pixel is labelled otherwise
+    assert (np.asarray(Image.open(tmp_path / "labels0.05.png"))
+            != np.asarray(Image.open(tmp_path / "labels0.1.png"))).any()
+    # the YAML's resolution is overridden by --resolution
+    out = tmp_path / "yaml.png"
+    code, _, err = _run(["label-map", str(tmp_path / "plan.yaml"), "--out", str(out),
+                         "--stride", "8", "--resolution", "0.05"], capsys)
+    assert code == 0 and "cells of 0.05 m" in err
+    np.testing.assert_array_equal(np.asarray(Image.open(out)),
+                                  np.asarray(Image.open(tmp_path / "labels0.05.png")))
+    for bad in ("0", "-0.1", "nan"):
+        with pytest.raises(SystemExit) as exc:
+            main(["label-map", str(png), "--out", str(out), "--resolution", bad])
+        assert exc.value.code == 2 and "--resolution" in capsys.readouterr().err
+
+
+def test_label_map_refuses_a_map_without_free_cells(tmp_path, capsys):
+    from PIL import Image
+
+    Image.fromarray(np.zeros((40, 50), dtype=np.uint8)).save(tmp_path / "black.png")
+    out = tmp_path / "labels.png"
+    code, _, err = _run(["label-map", str(tmp_path / "black.png"), "--out", str(out)],
+                        capsys)
+    assert code == 2 and "no free cell" in err and not out.exists()
+
+
 def test_places_on_a_carmen_log_equals_classify_places(shared_data, tmp_path, capsys):
     from skboostrange import classify_places, read_carmen_log
 

@@ -415,15 +415,20 @@ def _cmd_label_map(args):
     out = Path(args.out)
     if not out.parent.is_dir():
         raise BadInput(f"the folder of --out {str(out)!r} does not exist.")
-    grid = load_labelled_map(args.map)
+    grid = load_labelled_map(args.map, resolution=args.resolution)
+    if not np.any(grid.free):
+        # an all-obstacle image is almost always an inverted one or the wrong file
+        raise BadInput(f"{args.map}: no free cell to label (is the image inverted? "
+                       f"map_server's negate flag).")
     progress = Progress("label-map", unit="cells", quiet=args.quiet)
     image = label_map(grid, args.model, stride=args.stride,
                       verbose=0 if args.quiet else 1)
     Image.fromarray(np.ascontiguousarray(image, dtype=np.uint8)).save(out)
     counts = {v: int((image == v).sum()) for v in (77, 115, 179)}
-    progress.close(f"label-map: {grid.shape[0]} x {grid.shape[1]} cells in "
-                   f"{progress.elapsed:.1f} s: room {counts[77]}, corridor {counts[115]}, "
-                   f"doorway {counts[179]} cells -> {out}")
+    progress.close(f"label-map: {grid.shape[0]} x {grid.shape[1]} cells of "
+                   f"{grid.resolution:g} m in {progress.elapsed:.1f} s: room "
+                   f"{counts[77]}, corridor {counts[115]}, doorway {counts[179]} cells "
+                   f"-> {out}")
     return 0
 
 
@@ -469,6 +474,13 @@ def _finite_float(text):
         raise argparse.ArgumentTypeError(f"expected a number; got {text!r}")
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"expected a finite number; got {text!r}")
+    return value
+
+
+def _positive_float(text):
+    value = _finite_float(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"expected a positive number; got {text!r}")
     return value
 
 
@@ -632,8 +644,13 @@ def build_parser():
     p = add("label-map", _cmd_label_map, "label a map room / corridor / doorway",
             "Label every free cell of a map_server map with a place classifier, in the "
             "ipa encoding (0 obstacle, 77 room, 115 corridor, 179 doorway).")
-    p.add_argument("map", metavar="MAP.yaml", help="map_server YAML file")
+    p.add_argument("map", metavar="MAP.yaml",
+                   help="map_server YAML file (or a map image, of --resolution)")
     p.add_argument("--out", required=True, metavar="FILE", help="output PNG")
+    p.add_argument("--resolution", type=_positive_float, metavar="M",
+                   help="metres per pixel, instead of the YAML's (a map image without "
+                   "YAML: default 0.05, printed with the result); the scans are cast "
+                   "at this scale, so a wrong one mislabels the map")
     p.add_argument("--model", metavar="FILE",
                    help="a .skops place model of the full circle, or places for the "
                    "shipped one (the default)")
