@@ -324,8 +324,12 @@ def test_single_row_tracks_and_gaps():
 def test_bad_input_errors():
     X = _straight(n=10)
     feats = LeaderTrackFeatures(smoother="diff")
-    with pytest.raises(ValueError, match="duplicate timestamp"):
+    with pytest.raises(ValueError, match="duplicate timestamp") as exc:
         feats.fit_transform(pd.concat([X, X.iloc[[3]]], ignore_index=True))
+    # plain values, not numpy reprs such as np.int64(...)
+    track, t = X["track_id"].iloc[3], X["t"].iloc[3]
+    assert f"first in track {track.item()!r} at t={float(t)!r}" in str(exc.value)
+    assert "np." not in str(exc.value)
     Y = X.copy()
     Y.loc[4, "x"] = np.nan
     with pytest.raises(ValueError, match=r"'x' \(x\) has 1 missing"):

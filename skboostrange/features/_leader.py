@@ -415,10 +415,12 @@ class LeaderTrackFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
         dup = (dt == 0) & ~first
         if dup.any():
             i = int(np.flatnonzero(dup)[0])
+            track = uniques[c[i]]
+            track = track.item() if isinstance(track, np.generic) else track
             raise ValueError(
-                f"Track {uniques[c[i]]!r} has {int(dup.sum())} duplicate timestamp(s) "
-                f"in column {names['t']!r}, in total over all tracks (first: "
-                f"t={ts[i]!r}); a track needs one row per time."
+                f"{int(dup.sum())} duplicate timestamp(s) in column {names['t']!r} over "
+                f"all tracks, the first in track {track!r} at t={float(ts[i])!r}; a "
+                f"track needs one row per time."
             )
         dt[first] = 1.0  # placeholder; derivatives are zeroed on first rows
         inv_dt = 1.0 / dt
