@@ -125,6 +125,7 @@ def test_carmen_geometry_is_the_most_common_one(tmp_path):
     "FLASER -3 1 2 3 1 2 0.5 1 2 0.5 1.0 host 1.0\n",
     "FLASER 99999999999 1 2 3\n",
     "RAWLASER1 0 -0.5 nan 0.5 20 0.01 0 3 1 2 3 0 8.5 host 8.6\n",
+    "RAWLASER1 0 -0.5 1.0 4.0 20 0.01 0 3 1 2 3 0 8.5 host 8.6\n",  # beams 8 rad apart
 ])
 def test_carmen_malformed_lines(tmp_path, line):
     path = tmp_path / "m.log"
@@ -234,6 +235,19 @@ def test_csv_first_row_with_extra_fields_is_not_cut(tmp_path):
         read_scan_csv(path)
 
 
+def test_csv_beams_over_more_than_a_turn_are_refused(tmp_path):
+    path = tmp_path / "turns.csv"
+    path.write_text("scan,theta,range\n0,0.0,1\n0,5.0,1\n0,10.0,1\n")
+    with pytest.raises(ValueError, match=r"turns\.csv: scan 0\b.*more than a full turn"):
+        read_scan_csv(path)
+    # the same geometry stated by the writer's comment line
+    meta = ('# skboostrange-scans {"angle_min": 0.0, "angle_increment": 5.0, "range_min": 0.0, '
+            '"range_max": 30.0}\n')
+    path.write_text(meta + "theta,range\n0.0,1\n5.0,1\n10.0,1\n")
+    with pytest.raises(ValueError, match=r"turns\.csv: scan 0\b.*more than a full turn"):
+        read_scan_csv(path)
+
+
 def test_csv_scans_must_share_the_increment(tmp_path):
     path = tmp_path / "inc.csv"
     path.write_text("scan,theta,range\n0,0.0,1\n0,0.1,1\n0,0.2,1\n1,0.0,1\n1,0.2,1\n"
@@ -280,6 +294,7 @@ def _write(path, scans, ros2, version=8):
     (dict(range_max=float("nan")), "range_max"),
     (dict(range_min=5.0, range_max=1.0), "range_max"),
     (dict(angle_min=float("inf")), "angle_min"),
+    (dict(angle_increment=2.0), "more than a full turn"),
 ])
 def test_rosbag_unusable_geometry(tmp_path, ros2, bad, why):
     path = tmp_path / ("bag2" if ros2 else "g.bag")

@@ -58,6 +58,20 @@ def test_a_clockwise_or_rotated_scan_is_the_same_scan(plan_scans):
     pd.testing.assert_frame_equal(classify_places(ahead), b)
 
 
+def test_a_full_circle_with_its_first_direction_repeated_goes_to_places(plan_scans,
+                                                                       places):
+    # a Gazebo ray sensor from -pi to pi with 721 samples: beam 720 looks where beam 0
+    # does, so the increment is 2 pi / 720 and the scan is the 720 beams plus a copy
+    scans, _ = plan_scans
+    r = np.hstack([scans.ranges, scans.ranges[:, :1]])
+    inclusive = LaserScans(r, angle_min=-np.pi, angle_increment=2 * np.pi / 720,
+                           range_max=30.0)
+    assert inclusive.is_full_circle
+    got = classify_places(inclusive)
+    ref = places.predict_proba(scans.ranges[:, ::2])
+    np.testing.assert_allclose(got[[f"proba_{c}" for c in places.classes_]], ref)
+
+
 def test_a_270_degree_lidar_goes_to_places180(plan_scans, places180):
     scans, _ = plan_scans
     # beams from -135 to 134.5 degrees: the 540 middle beams of the full scans

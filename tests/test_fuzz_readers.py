@@ -28,6 +28,7 @@ from skboostrange.scans import (
     read_scan_csv,
     write_scan_csv,
 )
+from skboostrange.scans._scan import span_problem
 
 needs_rosbags = pytest.mark.needs_rosbags  # skipped without rosbags (conftest.py)
 
@@ -98,8 +99,10 @@ def laser_scans(draw):
     n_beams = draw(st.integers(1, 6))
     ranges = draw(hnp.arrays(np.float64, (n_scans, n_beams), elements=_floats))
     amin = draw(st.floats(-1e6, 1e6, allow_nan=False))
+    # any increment with which the beams cover at most a full turn
+    turn = 2 * np.pi / max(n_beams - 1, 1)
     inc = draw(st.one_of(st.sampled_from([1e-9, -1e-9, 1e-300, 0.0061359, np.pi / 180]),
-                         st.floats(-10, 10, allow_nan=False).filter(lambda v: v != 0)))
+                         st.floats(-turn, turn, allow_nan=False).filter(lambda v: v != 0)))
     rmin = draw(st.floats(-1e300, 1e300, allow_nan=False))
     rmax = draw(st.one_of(st.just(np.inf), st.floats(allow_nan=False)).filter(
         lambda v: v > rmin))
@@ -315,7 +318,8 @@ def test_rosbag_scans_with_any_values(workdir, ranges, inc, rmax, ros2):
     path.unlink(missing_ok=True)
     _write(path, [dict(ranges=ranges, angle_increment=inc, range_max=rmax)] * 2, ros2)
     scans = _read(read_rosbag, path)
-    usable = np.isfinite(inc) and inc != 0 and rmax > 0.1
+    usable = np.isfinite(inc) and inc != 0 and rmax > 0.1 and (
+        span_problem(len(ranges), inc) is None)   # beams within a full turn
     assert (scans is not None) == bool(usable)
     if scans is not None:
         _valid(scans)

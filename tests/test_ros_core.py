@@ -120,6 +120,7 @@ BAD_FIELDS = [
     ("zero increment", dict(angle_increment=0.0), "LaserScan.angle_increment"),
     ("inf increment", dict(angle_increment=math.inf), "LaserScan.angle_increment"),
     ("nan increment", dict(angle_increment=math.nan), "LaserScan.angle_increment"),
+    ("beams over more than a turn", dict(angle_increment=0.5), "LaserScan.angle_increment"),
     ("inf angle_min", dict(angle_min=-math.inf), "LaserScan.angle_min"),
     ("nan range_max", dict(range_max=math.nan), "LaserScan.range_max"),
     ("nan range_min", dict(range_min=math.nan), "LaserScan.range_min"),

@@ -33,6 +33,25 @@ def test_no_return_rule_and_points():
 def test_full_circle_flag():
     assert LaserScans(np.ones((1, 360)), 0.0, np.deg2rad(1.0)).is_full_circle
     assert not LaserScans(np.ones((1, 360)), 0.0, np.deg2rad(0.5)).is_full_circle
+    # the ends included (angle_max - angle_min = 2 pi, as Gazebo's -pi..pi sensors
+    # and TurtleBot3's 0..6.28 one give): the last beam repeats the first direction
+    assert LaserScans(np.ones((1, 360)), -np.pi, 2 * np.pi / 359).is_full_circle
+    assert LaserScans(np.ones((1, 360)), 0.0, 6.28 / 359).is_full_circle
+    # less than half a beam short is still a circle, a whole beam short is not
+    assert LaserScans(np.ones((1, 360)), 0.0, np.deg2rad(359.6 / 360)).is_full_circle
+    assert not LaserScans(np.ones((1, 359)), 0.0, np.deg2rad(1.0)).is_full_circle
+    assert not LaserScans(np.ones((1, 1)), 0.0, 2 * np.pi).is_full_circle
+
+
+def test_beams_cover_at_most_a_full_turn():
+    # 360 beams 1 degree apart, or 361 with the first direction repeated: accepted
+    for n, inc in ((360, 2 * np.pi / 360), (361, 2 * np.pi / 360), (360, -2 * np.pi / 359),
+                   (1, 10.0)):
+        assert LaserScans(np.ones((1, n)), -np.pi, inc).n_beams == n
+    # a wrong increment that wraps the beams round the sensor more than once
+    for n, inc in ((1000, 0.1), (3, -5.0), (363, 2 * np.pi / 360)):
+        with pytest.raises(ValueError, match="more than a full turn; check angle_incr"):
+            LaserScans(np.ones((1, n)), 0.0, inc)
 
 
 def test_indexing_keeps_annotations_and_labels():

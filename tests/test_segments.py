@@ -506,3 +506,23 @@ def test_per_segment_arrays_hold_no_room_for_every_beam():
         a = getattr(segs, name)
         held = a if a.base is None else a.base
         assert held.nbytes <= (n + 1) * a.itemsize, name
+
+
+def test_a_repeated_first_direction_still_wraps_the_segments():
+    # 361 beams from -pi to pi with both ends (beam 360 looks where beam 0 does) and
+    # a post across that direction, on beams 357..360 and 0..3; a 2 m wall elsewhere
+    n = 361
+    r = np.full(n, 2.0)
+    r[[357, 358, 359, 360, 0, 1, 2, 3]] = 1.0
+    inclusive = LaserScans(r[None], angle_min=-np.pi, angle_increment=2 * np.pi / 360)
+    assert inclusive.is_full_circle
+    segs = segment_scans(inclusive, jump_distance=0.15, min_points=3)
+    assert segs.full_circle.all()
+    # one segment over the post, across the seam, and one for the wall
+    assert len(segs) == 2
+    sizes = sorted(int(k) for k in np.diff(segs.offsets))
+    assert sizes == [8, n - 8]
+    # the same scan as a partial one (half a degree less round) cuts the post in two
+    partial = LaserScans(r[None], angle_min=-np.pi, angle_increment=np.deg2rad(0.99))
+    assert not partial.is_full_circle
+    assert len(segment_scans(partial, jump_distance=0.15, min_points=3)) == 3

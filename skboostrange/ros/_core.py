@@ -20,7 +20,7 @@ import numpy as np
 from skboostrange._detect import PeopleDetector
 from skboostrange.labelling import (_check_min_returns, _check_smooth, _PlaceStream,
                                     _resolve_place_model)
-from skboostrange.scans._scan import LaserScans
+from skboostrange.scans._scan import LaserScans, span_problem
 
 __all__ = [
     "MessageTypes",
@@ -292,6 +292,8 @@ def laserscan_to_scans(msg):
     if not math.isfinite(increment) or increment == 0:
         raise ValueError(
             f"LaserScan.angle_increment must be finite and non-zero; got {increment!r}.")
+    if (problem := span_problem(ranges.size, increment)) is not None:
+        raise ValueError(f"LaserScan.angle_increment: {problem}.")
     if math.isnan(range_min):
         raise ValueError("LaserScan.range_min is NaN.")
     if math.isnan(range_max):

@@ -20,7 +20,7 @@ from skboostrange.scans._io_common import (
     check_max_scans,
     collect,
 )
-from skboostrange.scans._scan import LaserScans
+from skboostrange.scans._scan import LaserScans, span_problem
 
 __all__ = ["iter_carmen_log", "read_carmen_log"]
 
@@ -144,6 +144,8 @@ def _parse_new(tok):
         res = span if span != 0 else 1.0  # one beam: the increment is arbitrary
     if res == 0:
         raise ValueError("angular resolution 0 and field of view 0")
+    if (problem := span_problem(n, res)) is not None:
+        raise ValueError(problem)
     return ranges, pose, ts, (n, float(start), float(res), float(max_range))
 
 

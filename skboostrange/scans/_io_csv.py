@@ -22,7 +22,7 @@ from skboostrange.scans._io_common import (
     check_max_scans,
     collect,
 )
-from skboostrange.scans._scan import LaserScans
+from skboostrange.scans._scan import LaserScans, span_problem
 
 __all__ = ["read_scan_csv", "iter_scan_csv", "write_scan_csv"]
 
@@ -273,6 +273,8 @@ def _csv_batches(path, batch_size, range_max, range_min, errors):
                 _geometry_check(theta, None, where, path)
                 ref = (float(theta[0]), float((theta[-1] - theta[0]) / (len(theta) - 1)),
                        len(theta))
+            if (problem := span_problem(ref[2], ref[1])) is not None:
+                raise ValueError(f"{path}: {where}: {problem}.")
             state["ref"] = ref
         _geometry_check(theta, state["ref"], where, path)
         label = rows["label"] if "label" in rows else None

@@ -19,7 +19,7 @@ from skboostrange.scans._io_common import (
     check_max_scans,
     collect,
 )
-from skboostrange.scans._scan import LaserScans
+from skboostrange.scans._scan import LaserScans, span_problem
 
 __all__ = ["iter_rosbag", "read_rosbag", "rosbag_topics"]
 
@@ -251,7 +251,7 @@ def _check_geometry(g):
         return f"angle_min {amin!r} (must be finite)"
     if math.isnan(rmin) or math.isnan(rmax) or not rmax > rmin:
         return f"range_min {rmin!r} and range_max {rmax!r} (need range_max > range_min)"
-    return None
+    return span_problem(n, inc)
 
 
 _SURVEY = 50  # the topic's beam geometry: the most common among its first messages
@@ -389,8 +389,8 @@ def iter_rosbag(path, topic=None, *, annotation_topic="auto", batch_size=1000,
 
     The topic's beam geometry (beam count, angle_min, angle_increment) is the most
     common one among its first 50 messages; a message with another one, with 0
-    beams, a zero or non-finite increment, or range limits that are NaN or not
-    ordered is malformed.
+    beams, a zero or non-finite increment or beams that cover more than a full turn,
+    or range limits that are NaN or not ordered is malformed.
 
     Parameters
     ----------

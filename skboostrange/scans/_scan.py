@@ -38,6 +38,36 @@ def _as_flat_annotations(annotations, n_scans):
     return points, offsets
 
 
+#: How many increments ``n_beams * |angle_increment|`` may exceed 2 pi by: one for a
+#: last beam that repeats the first one's direction (drivers that give
+#: ``angle_max - angle_min = 2 pi`` with both ends), half for rounding. Beyond it a
+#: scan is refused (span_problem); up to it a scan that reaches round is a full
+#: circle (LaserScans.is_full_circle).
+_TURN_OVERLAP = 1.5
+
+
+def _beyond_turn(n_beams, inc):
+    """How far ``n_beams`` beams ``inc`` apart (inc > 0) reach past a full turn."""
+    return n_beams * inc - 2 * np.pi
+
+
+def span_problem(n_beams, angle_increment):
+    """Why beams ``angle_increment`` apart cannot be one scan, or None.
+
+    A 2D lidar turns once per scan: beams that cover more than a full turn (a wrong
+    ``angle_increment`` or beam count) would put two different ranges in one
+    direction, and the segmentation and the features would read them as neighbours.
+    The last beam may repeat the first one's direction, and half a beam more is
+    rounding (``_TURN_OVERLAP``).
+    """
+    inc = abs(float(angle_increment))
+    span = (int(n_beams) - 1) * inc
+    if _beyond_turn(int(n_beams), inc) > _TURN_OVERLAP * inc + 1e-9:
+        return (f"{n_beams} beams {inc:.6g} rad apart cover {np.degrees(span):.1f} "
+                f"degrees, more than a full turn")
+    return None
+
+
 class LaserScans:
     """A batch of 2D laser scans with one beam geometry (ROS LaserScan convention).
 
@@ -52,7 +82,10 @@ class LaserScans:
     angle_min : float
         Angle of beam 0 in radians.
     angle_increment : float
-        Angle between consecutive beams in radians (non-zero).
+        Angle between consecutive beams in radians (non-zero; negative for a scan
+        stored clockwise). The beams cover at most one full turn:
+        ``(n_beams - 1) * |angle_increment|`` up to 2 pi (plus half an increment),
+        so that the last beam may repeat the first one's direction.
     range_min : float, default=0.0
         Smallest valid range.
     range_max : float, default=np.inf
@@ -89,7 +122,11 @@ class LaserScans:
     angles : ndarray of shape (n_beams,)
         Beam angles.
     is_full_circle : bool
-        Whether ``n_beams * |angle_increment|`` is 2 pi (within half an increment).
+        Whether the beams go once round the sensor: ``n_beams * |angle_increment|``
+        is 2 pi within half an increment, or up to one increment more, where the
+        last beam repeats the first one's direction (a driver or simulator giving
+        ``angle_max - angle_min = 2 pi`` with the ends included, as Gazebo's ray
+        sensors configured from -pi to pi do).
 
     Notes
     -----
@@ -156,6 +193,9 @@ class LaserScans:
             raise ValueError(
                 f"angle_increment must be finite and non-zero; got {angle_increment!r}."
             )
+        problem = span_problem(n_beams, angle_increment)
+        if problem is not None:
+            raise ValueError(f"{problem}; check angle_increment.")
         if range_max <= range_min:
             raise ValueError(
                 f"range_max={range_max!r} must be larger than range_min={range_min!r}."
@@ -232,8 +272,10 @@ class LaserScans:
     @property
     def is_full_circle(self):
         """True when the beams cover 360 degrees (beam n-1 then neighbours beam 0)."""
-        span = self.n_beams * abs(self.angle_increment)
-        return bool(abs(span - 2 * np.pi) <= 0.5 * abs(self.angle_increment))
+        inc = abs(self.angle_increment)
+        extra = _beyond_turn(self.n_beams, inc)
+        # up to half a beam short, or as far past the turn as span_problem allows
+        return bool(self.n_beams > 1 and -0.5 * inc <= extra <= _TURN_OVERLAP * inc + 1e-9)
 
     @property
     def annotations(self):
