@@ -526,3 +526,17 @@ def test_a_repeated_first_direction_still_wraps_the_segments():
     partial = LaserScans(r[None], angle_min=-np.pi, angle_increment=np.deg2rad(0.99))
     assert not partial.is_full_circle
     assert len(segment_scans(partial, jump_distance=0.15, min_points=3)) == 3
+
+
+def test_infinite_timestamps_give_no_time_step_and_no_warning():
+    import warnings
+
+    r = np.full((3, 30), 2.0)
+    r[:, 10:14] = 1.0
+    stamps = np.array([np.inf, np.inf, 5.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")   # inf - inf must not warn
+        segs = segment_scans(LaserScans(r, 0.0, 0.01, timestamps=stamps))
+    dt = segs.dt.reshape(3, -1)[:, 0]   # one value per scan
+    assert np.isnan(dt[0]) and np.isnan(dt[1])   # no predecessor; inf - inf
+    assert dt[2] == -np.inf   # 5 - inf: a real (if absurd) difference is kept

@@ -322,7 +322,10 @@ def _predecessors(scans, previous):
         if same:
             first_prev = np.where(previous.valid_mask()[-1], previous.ranges[-1], np.nan)
             prev_t[0] = previous.timestamps[-1]
-    dt_scan = scans.timestamps - prev_t
+    # infinite timestamps on both sides have no time step between them: NaN, as
+    # for a scan without a predecessor (no warning for what is a documented state)
+    with np.errstate(invalid="ignore"):
+        dt_scan = scans.timestamps - prev_t
 
     return has_prev, first_prev, dt_scan
 
