@@ -396,6 +396,16 @@ def test_rosbag_garbage_files(tmp_path, content):
 
 
 @needs_rosbags
+def test_rosbag_empty_file_says_so_without_the_skip_hint(tmp_path):
+    path = tmp_path / "empty.bag"
+    path.touch()
+    for errors in ("raise", "skip"):
+        with pytest.raises(ValueError, match=r"empty\.bag: the file is empty") as info:
+            _quiet(read_rosbag, path, errors=errors)
+        assert "errors='skip'" not in str(info.value)
+
+
+@needs_rosbags
 @pytest.mark.parametrize("frac", [0.6, 0.9])
 def test_rosbag_cut_ros2_sqlite(tmp_path, frac):
     whole = tmp_path / "whole"

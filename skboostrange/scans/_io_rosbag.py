@@ -66,6 +66,10 @@ def _open(path, errors="raise", recover=False):
             reader.damage = None
             return reader
         except Exception as exc:  # rosbags raises its own errors, or worse, on damage
+            if path.is_file() and path.stat().st_size == 0:
+                # nothing to skip to or recover: the hint below would send the user
+                # round in a circle
+                raise ValueError(f"{path}: the file is empty, not a ROS bag.") from exc
             if errors == "raise":
                 raise ValueError(
                     f"{path}: not a readable ROS bag ({_cause(exc)}); errors='skip' "
