@@ -360,3 +360,18 @@ def test_module_entry_point_has_no_traceback(tmp_path):
                          capture_output=True, text=True)
     assert res.returncode == 2
     assert "Traceback" not in res.stderr and "nope.bag" in res.stderr
+
+
+def test_a_warning_is_one_line_naming_the_command(demo_bag, tmp_path):
+    # a cut bag read with --errors skip warns of the damage: on the command line as
+    # one line, not as the library's source file and line
+    cut = tmp_path / "cut.bag"
+    cut.write_bytes(demo_bag.read_bytes()[:100_000])
+    res = subprocess.run([sys.executable, "-m", "skboostrange.cli", "detect", str(cut),
+                          "--errors", "skip", "-q", "--out", str(tmp_path / "o.csv")],
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    lines = res.stderr.splitlines()
+    assert len(lines) == 1, res.stderr
+    assert lines[0].startswith("skboostrange detect: warning: ")
+    assert "cut.bag" in lines[0] and ".py:" not in lines[0]

@@ -11,7 +11,8 @@ Subcommands:
 
 Reports go to stdout, progress to stderr (a bar on a terminal, plain lines otherwise,
 nothing with ``-q``). Bad input ends with one line ``skboostrange CMD: error: ...``
-naming the file, topic or argument, and exit code 2.
+naming the file, topic or argument, and exit code 2. Warnings (damage skipped, a
+model's limits) are one line each, ``skboostrange CMD: warning: ...``.
 """
 
 import argparse
@@ -20,6 +21,7 @@ import logging
 import os
 import sys
 import time
+import warnings
 from pathlib import Path
 
 __all__ = ["main"]
@@ -659,10 +661,23 @@ def build_parser():
     return parser
 
 
+def _warning_line(command):
+    """A ``warnings.formatwarning`` for the command line: one line naming the command,
+    not the library's source file and line, which mean nothing to its user."""
+    def format_warning(message, category, filename, lineno, line=None):
+        kind = "" if category is UserWarning else f" ({category.__name__})"
+        return f"skboostrange {command}: warning{kind}: {message}\n"
+    return format_warning
+
+
 def main(argv=None):
     """Run the ``skboostrange`` command; returns the exit code."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    # formatwarning, not showwarning: warnings recorded by a caller (pytest.warns,
+    # catch_warnings(record=True)) are recorded as before
+    previous_format = warnings.formatwarning
+    warnings.formatwarning = _warning_line(args.command)
     try:
         return args.func(args)
     except KeyboardInterrupt:
@@ -675,3 +690,5 @@ def main(argv=None):
             message = f"{exc.filename}: {message}"
         print(f"skboostrange {args.command}: error: {message}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    finally:
+        warnings.formatwarning = previous_format
