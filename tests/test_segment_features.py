@@ -247,6 +247,11 @@ def test_motion_feature():
                                     dt=np.array([0.1, np.nan, 0.5]))
     speed = segment_features(segs, ["mean_speed"])[:, 0]
     np.testing.assert_allclose(speed, [-0.5, 0.0, -0.1])
+    # a time step that is not a positive number reads no speed: repeated, backwards
+    # and infinite timestamps
+    for dt in (0.0, -0.1, np.inf, -np.inf):
+        segs = _segments_from_polylines([p], prev_scan=prev, dt=np.array([dt]))
+        assert segment_features(segs, ["mean_speed"])[0, 0] == 0.0, dt
 
 
 # ------------------------------------------------------------------ sklearn contract

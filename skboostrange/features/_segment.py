@@ -431,7 +431,9 @@ class SegmentFeatures(DocLinkMixin, TransformerMixin, BaseEstimator):
         order.
     14. ``mean_speed``: mean over the beams of ``(r_j(k) - r_j(k-1)) / dt`` against the
         previous scan of the sequence; beams that were no-returns there are left out;
-        0 without a previous scan or usable beam.
+        0 without a previous scan or usable beam, and when the time step is not a
+        positive number (timestamps that repeat, go back or are not finite: no speed
+        can be read from them).
 
     Parameters
     ----------
