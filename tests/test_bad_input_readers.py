@@ -396,11 +396,18 @@ def test_rosbag_garbage_files(tmp_path, content):
 
 
 @needs_rosbags
-def test_rosbag_empty_file_says_so_without_the_skip_hint(tmp_path):
-    path = tmp_path / "empty.bag"
-    path.touch()
+@pytest.mark.parametrize("content, message", [
+    (b"", r"run\.bag: the file is empty"),
+    (b"\xff\xfe" * 500, r"run\.bag: not a ROS bag .*starts with '#ROSBAG V2\.0'"),
+    (b"FLASER 3 1 2 3 0 0 0 0 0 0 1.0 host 1.0\n", r"run\.bag: not a ROS bag .*folder")])
+def test_rosbag_file_that_is_no_bag_says_so_without_the_skip_hint(tmp_path, content,
+                                                                   message):
+    # nothing can be recovered from a file without a ROS 1 bag's first line, so the
+    # error does not send the user to errors='skip'
+    path = tmp_path / "run.bag"
+    path.write_bytes(content)
     for errors in ("raise", "skip"):
-        with pytest.raises(ValueError, match=r"empty\.bag: the file is empty") as info:
+        with pytest.raises(ValueError, match=message) as info:
             _quiet(read_rosbag, path, errors=errors)
         assert "errors='skip'" not in str(info.value)
 

@@ -50,6 +50,14 @@ def _opened(path, errors="raise", recover=False):
             pass
 
 
+_ROS1_MAGIC = b"#ROSBAG V2.0\n"
+
+
+def _has_ros1_magic(path):
+    with open(path, "rb") as f:
+        return f.read(len(_ROS1_MAGIC)) == _ROS1_MAGIC
+
+
 def _open(path, errors="raise", recover=False):
     """An open reader: rosbags' AnyReader, or (errors="skip") the recovery reader when
     rosbags cannot open a damaged bag (``recover=True``: the recovery reader at once).
@@ -66,10 +74,15 @@ def _open(path, errors="raise", recover=False):
             reader.damage = None
             return reader
         except Exception as exc:  # rosbags raises its own errors, or worse, on damage
+            # nothing to recover from a file without a ROS 1 bag's first line (the
+            # recovery reader needs it): the hint below would send the user round
             if path.is_file() and path.stat().st_size == 0:
-                # nothing to skip to or recover: the hint below would send the user
-                # round in a circle
                 raise ValueError(f"{path}: the file is empty, not a ROS bag.") from exc
+            if path.is_file() and not _has_ros1_magic(path):
+                raise ValueError(
+                    f"{path}: not a ROS bag ({_cause(exc)}): a ROS 1 bag file starts "
+                    f"with {_ROS1_MAGIC.decode().strip()!r} and this one does not; a "
+                    f"ROS 2 bag is a folder.") from exc
             if errors == "raise":
                 raise ValueError(
                     f"{path}: not a readable ROS bag ({_cause(exc)}); errors='skip' "
