@@ -44,6 +44,22 @@ def test_predicts_good_or_bad_with_probabilities(model):
     assert np.mean(pred == sim["label"].to_numpy()) > 0.85
 
 
+def test_input_without_its_columns_is_named(model):
+    import pandas as pd
+
+    # a frame without the columns, with numbered columns, missing one, and an array:
+    # errors from the features that name what is missing, not from inside sklearn
+    sim = make_leader_tracks(n_runs=1, random_state=3)
+    for X, error, message in (
+            (pd.DataFrame(), ValueError, "missing the column.*track_id"),
+            (pd.DataFrame(np.ones((3, 9))), ValueError, "missing the column.*robot_vy"),
+            (sim.drop(columns=["robot_theta"]), ValueError, "robot_theta='robot_theta'"),
+            (np.ones((3, 9)), TypeError, "needs named columns")):
+        for method in (model.predict, model.predict_proba):
+            with pytest.raises(error, match=message):
+                method(X)
+
+
 def test_reproduces_the_recorded_real_scene_figures(model, record, shared_data):
     # the real tracks are read from files, so the shipped model must give its
     # recorded figures to the last digits on any machine

@@ -46,22 +46,20 @@ def _simulated(cfg, crowd):
     return pd.concat([p[cols] for p in parts], ignore_index=True)
 
 
-#: The columns the model reads; any others are dropped by its first step.
-COLUMNS = ["track_id", "t", "x", "y", "robot_x", "robot_y", "robot_theta", "robot_vx",
-           "robot_vy"]
-
-
 def make_model(cfg=CONFIG):
-    from sklearn.compose import ColumnTransformer
+    """The leader pipeline: features, then boosted stumps.
+
+    LeaderTrackFeatures reads its nine columns by name and ignores any others, with
+    an error naming the missing ones; no column-selecting step comes before it (a
+    ColumnTransformer there answered a frame without string column names with a
+    TypeError from inside scikit-learn, and an array with a count of columns).
+    """
     from sklearn.pipeline import Pipeline
 
     from skboostrange.ensemble import StumpAdaBoost
     from skboostrange.features import LeaderTrackFeatures
 
-    select = ColumnTransformer([("columns", "passthrough", COLUMNS)],
-                               verbose_feature_names_out=False).set_output(
-                                   transform="pandas")
-    return Pipeline([("select", select), ("features", LeaderTrackFeatures()),
+    return Pipeline([("features", LeaderTrackFeatures()),
                      ("classifier", StumpAdaBoost(n_estimators=cfg["n_estimators"],
                                                   random_state=0))])
 
