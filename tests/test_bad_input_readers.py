@@ -385,6 +385,37 @@ def test_rosbag_bit_flips_never_escape_as_other_errors(tmp_path, shared_data):
 
 
 @needs_rosbags
+def test_rosbag_recovery_maps_the_bag_instead_of_copying_it(tmp_path, shared_data):
+    # a cut bag is recovered from a memory map, its messages views of it: the
+    # process holds neither the file nor a copy of every message (both would take
+    # twice the file's size)
+    import tracemalloc
+
+    from rosbags.typesys import Stores, get_typestore
+
+    from skboostrange.scans._io_rosbag_recover import recover
+
+    data = _real_bag(shared_data, "demo_stationary_simple_environment.bag").read_bytes()
+    path = tmp_path / "cut.bag"
+    path.write_bytes(data[: 3 * len(data) // 4])
+    get_typestore(Stores.ROS1_NOETIC)  # its one-off cost is not the bag's
+    tracemalloc.start()
+    try:
+        reader = recover(path)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert len(reader._messages) > 100
+    assert peak < 0.25 * path.stat().st_size, peak
+    # the messages read are the bag's own bytes, and closing frees the mapping
+    full = read_rosbag(_real_bag(shared_data, "demo_stationary_simple_environment.bag"),
+                       annotation_topic=None)
+    reader.close()
+    scans, _ = _quiet(read_rosbag, path, errors="skip", annotation_topic=None)
+    np.testing.assert_array_equal(scans.ranges, full.ranges[: scans.n_scans])
+
+
+@needs_rosbags
 @pytest.mark.parametrize("content", [b"", b"#ROSBAG V2.0\n", b"\xff\xfe" * 500,
                                      b"#ROSBAG V2.0\n" + b"\x00" * 4096])
 def test_rosbag_garbage_files(tmp_path, content):

@@ -5,9 +5,16 @@ file order instead (chunks decompressed as far as their data goes) until the fir
 record that is cut or does not parse. ROS2 sqlite3: a cut database is padded with empty
 pages up to the size its header declares, so that SQLite reads every row stored before
 the cut, in insertion order, until the first damaged page.
+
+A ROS1 bag is mapped into memory (mmap), not read: the recovered messages are views of
+the mapping (or of their decompressed chunk), so a cut bag of gigabytes costs the page
+cache, not twice its size in the process, and each message is copied only when it is
+read.
 """
 
 import bz2
+import mmap
+import os
 import shutil
 import sqlite3
 import struct
@@ -25,12 +32,14 @@ class _Damage(Exception):
 class Recovered:
     """The part of AnyReader's interface the readers use, over recovered messages."""
 
-    def __init__(self, is2, conns, messages, damage):
+    def __init__(self, is2, conns, messages, damage, mapping=None):
         from rosbags.typesys import Stores, get_typestore
 
         self.is2 = is2
         self.connections = conns
-        self._messages = messages  # (conn, bag time ns, raw) in file order
+        # (conn, bag time ns, raw bytes or a view of them) in file order
+        self._messages = messages
+        self._mapping = mapping  # the mmap of a ROS1 bag that the views look into
         self.damage = damage
         self.recovered = True
         store = get_typestore(Stores.ROS2_HUMBLE if is2 else Stores.ROS1_NOETIC)
@@ -38,15 +47,21 @@ class Recovered:
 
     def messages(self, connections=()):
         ids = {id(c) for c in connections} if connections else None
-        for m in self._messages:
-            if ids is None or id(m[0]) in ids:
-                yield m
+        for conn, t, raw in self._messages:
+            if ids is None or id(conn) in ids:
+                yield conn, t, bytes(raw)
 
     def deserialize(self, raw, msgtype):
         return self._deser(raw, msgtype)
 
     def close(self):
         self._messages = []
+        if self._mapping is not None:
+            try:
+                self._mapping.close()
+            except BufferError:  # a view still held by a caller: closed when freed
+                pass
+            self._mapping = None
 
 
 def _fields(buf):
@@ -98,9 +113,13 @@ def _decompress(kind, data):
 def _recover_ros1(path):
     from rosbags.typesys.msg import normalize_msgtype
 
-    data = Path(path).read_bytes()
     magic = b"#ROSBAG V2.0\n"
-    if not data.startswith(magic):
+    with open(path, "rb") as fh:
+        if os.fstat(fh.fileno()).st_size < len(magic):
+            raise ValueError("no ROS1 bag v2.0 magic line")
+        mapping = mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
+    data = memoryview(mapping)
+    if bytes(data[:len(magic)]) != magic:
         raise ValueError("no ROS1 bag v2.0 magic line")
     conns, messages, damage = {}, [], None
 
@@ -121,9 +140,10 @@ def _recover_ros1(path):
                 sec, nsec = struct.unpack("<II", fields["time"])
                 if cid in conns:
                     conns[cid].msgcount += 1
-                    messages.append((conns[cid], sec * 10**9 + nsec, bytes(body)))
+                    messages.append((conns[cid], sec * 10**9 + nsec, body))
             elif op == b"\x05" and not inside:  # chunk: its records, as far as they go
-                take(_decompress(fields["compression"].decode(), body), 0, True)
+                take(memoryview(_decompress(fields["compression"].decode(), body)), 0,
+                     True)
             if cut:
                 raise _Damage(f"the record at byte {start} is cut")
 
@@ -133,7 +153,7 @@ def _recover_ros1(path):
         damage = f"at a record that is cut or does not parse ({type(exc).__name__}: {exc})"
     if not messages:
         raise ValueError(f"no message could be recovered ({damage})")
-    return Recovered(False, list(conns.values()), messages, damage)
+    return Recovered(False, list(conns.values()), messages, damage, mapping)
 
 
 def _padded(db, tmp):
