@@ -444,6 +444,49 @@ def test_rosbag_file_that_is_no_bag_says_so_without_the_skip_hint(tmp_path, cont
 
 
 @needs_rosbags
+def test_rosbag_cut_ros2_recovery_fetches_data_when_read(tmp_path, monkeypatch):
+    # the recovery reader of a cut ROS 2 bag holds where its messages are, not
+    # their data (a bag of camera images would sit in memory), and its padded copy
+    # of the database is gone once the reader is closed
+    import tempfile
+    import tracemalloc
+
+    from rosbags.typesys import Stores, get_typestore
+
+    from skboostrange.scans._io_rosbag_recover import recover
+
+    whole = tmp_path / "whole"
+    _write(whole, [dict(ranges=np.full(2000, 1.0 + k, np.float32), angle_min=-0.5,
+                        angle_increment=1.0 / 1999, angle_max=0.5) for k in range(300)],
+           True)
+    cut = tmp_path / "cut2"
+    shutil.copytree(whole, cut)
+    db = next(cut.glob("*.db3"))
+    data = db.read_bytes()
+    db.write_bytes(data[: int(len(data) * 0.8)])
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path / "tmp"))
+    (tmp_path / "tmp").mkdir()
+    get_typestore(Stores.ROS2_HUMBLE)
+    tracemalloc.start()
+    try:
+        reader = recover(cut)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    n = len(reader._messages)
+    assert 100 < n < 300
+    assert peak < 0.25 * db.stat().st_size, peak
+    assert any((tmp_path / "tmp").iterdir())  # the padded copy, while open
+    got = [np.frombuffer(reader.deserialize(raw, c.msgtype).ranges, np.float32)[0]
+           for c, _, raw in reader.messages()]
+    np.testing.assert_array_equal(got, 1.0 + np.arange(n))
+    reader.close()
+    assert not any((tmp_path / "tmp").iterdir())
+    scans, _ = _quiet(read_rosbag, cut, errors="skip")
+    assert scans.n_scans == n and not any((tmp_path / "tmp").iterdir())
+
+
+@needs_rosbags
 @pytest.mark.parametrize("frac", [0.6, 0.9])
 def test_rosbag_cut_ros2_sqlite(tmp_path, frac):
     whole = tmp_path / "whole"

@@ -6,10 +6,11 @@ record that is cut or does not parse. ROS2 sqlite3: a cut database is padded wit
 pages up to the size its header declares, so that SQLite reads every row stored before
 the cut, in insertion order, until the first damaged page.
 
-A ROS1 bag is mapped into memory (mmap), not read: the recovered messages are views of
-the mapping (or of their decompressed chunk), so a cut bag of gigabytes costs the page
-cache, not twice its size in the process, and each message is copied only when it is
-read.
+Neither holds the bag in memory: a ROS1 bag is mapped (mmap) and its recovered messages
+are views of the mapping (or of their decompressed chunk), copied one at a time when
+read; of a ROS2 database only each message's row id is kept, and its data fetched when
+read. A cut bag of gigabytes of camera images costs the page cache, not twice its size
+in the process.
 """
 
 import bz2
@@ -19,6 +20,7 @@ import shutil
 import sqlite3
 import struct
 import tempfile
+import weakref
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -30,16 +32,22 @@ class _Damage(Exception):
 
 
 class Recovered:
-    """The part of AnyReader's interface the readers use, over recovered messages."""
+    """The part of AnyReader's interface the readers use, over recovered messages.
 
-    def __init__(self, is2, conns, messages, damage, mapping=None):
+    ``messages`` holds ``(conn, bag time ns, key)`` in file order; ``read(key)`` gives
+    a message's bytes when it is read (a view copied, a database row fetched) and
+    ``release()`` frees what the keys point into (the bag's mapping, the databases),
+    at :meth:`close` or when the reader is collected.
+    """
+
+    def __init__(self, is2, conns, messages, damage, read=bytes, release=None):
         from rosbags.typesys import Stores, get_typestore
 
         self.is2 = is2
         self.connections = conns
-        # (conn, bag time ns, raw bytes or a view of them) in file order
         self._messages = messages
-        self._mapping = mapping  # the mmap of a ROS1 bag that the views look into
+        self._read = read
+        self._release = weakref.finalize(self, release) if release else None
         self.damage = damage
         self.recovered = True
         store = get_typestore(Stores.ROS2_HUMBLE if is2 else Stores.ROS1_NOETIC)
@@ -47,21 +55,17 @@ class Recovered:
 
     def messages(self, connections=()):
         ids = {id(c) for c in connections} if connections else None
-        for conn, t, raw in self._messages:
+        for conn, t, key in self._messages:
             if ids is None or id(conn) in ids:
-                yield conn, t, bytes(raw)
+                yield conn, t, self._read(key)
 
     def deserialize(self, raw, msgtype):
         return self._deser(raw, msgtype)
 
     def close(self):
         self._messages = []
-        if self._mapping is not None:
-            try:
-                self._mapping.close()
-            except BufferError:  # a view still held by a caller: closed when freed
-                pass
-            self._mapping = None
+        if self._release is not None:
+            self._release()  # once: a finalizer runs at most once
 
 
 def _fields(buf):
@@ -153,12 +157,21 @@ def _recover_ros1(path):
         damage = f"at a record that is cut or does not parse ({type(exc).__name__}: {exc})"
     if not messages:
         raise ValueError(f"no message could be recovered ({damage})")
-    return Recovered(False, list(conns.values()), messages, damage, mapping)
+    def release():
+        messages.clear()
+        data.release()
+        try:
+            mapping.close()
+        except BufferError:  # a view still held by a caller: closed when freed
+            pass
+
+    return Recovered(False, list(conns.values()), messages, damage, release=release)
 
 
 def _padded(db, tmp):
     """The database, padded with zero bytes to the page count its header declares."""
-    head = db.read_bytes()[:100]
+    with open(db, "rb") as fh:
+        head = fh.read(100)
     if not head.startswith(b"SQLite format 3\0"):
         raise ValueError(f"{db.name} is not an SQLite database")
     psz = struct.unpack(">H", head[16:18])[0]
@@ -178,11 +191,30 @@ def _recover_ros2(path):
     files = sorted(Path(path).glob("*.db3"))
     if not files:
         raise ValueError("no sqlite3 (.db3) file in the bag folder")
-    conns, messages, damage = {}, [], None
-    with tempfile.TemporaryDirectory() as tmp:
+    conns, messages, damage, opened = {}, [], None, []
+    # the padded copies and the connections stay until the reader is closed: a
+    # message's data is fetched when it is read, so that a bag of camera images
+    # does not sit in memory for the sake of its scans
+    tmp = tempfile.mkdtemp(prefix="skboostrange-recover-")
+
+    def release():
+        messages.clear()
+        for con in opened:
+            con.close()
+        shutil.rmtree(tmp, ignore_errors=True)
+
+    def read(key):
+        con, rowid = key
+        return bytes(con.execute("SELECT data FROM messages WHERE id = ?",
+                                 (rowid,)).fetchone()[0])
+
+    try:
         for db in files:
             padded = _padded(db, tmp)
-            con = sqlite3.connect(f"file:{padded}?immutable=1", uri=True)
+            # read-only: a stream may read its messages from another thread
+            con = sqlite3.connect(f"file:{padded}?immutable=1", uri=True,
+                                  check_same_thread=False)
+            opened.append(con)
             try:
                 for tid, name, typ in con.execute("SELECT id, name, type FROM topics"):
                     conns.setdefault((db, tid), SimpleNamespace(
@@ -193,14 +225,14 @@ def _recover_ros2(path):
                 rowid = 0
                 while True:
                     rowid += 1
-                    row = con.execute("SELECT topic_id, timestamp, data FROM messages "
+                    row = con.execute("SELECT topic_id, timestamp FROM messages "
                                       "WHERE id = ?", (rowid,)).fetchone()
                     if row is None:
                         break
                     c = conns.get((db, row[0]))
                     if c is not None:
                         c.msgcount += 1
-                        messages.append((c, int(row[1]), bytes(row[2])))
+                        messages.append((c, int(row[1]), (con, rowid)))
                 if padded is not db:
                     damage = (f"in {db.name}, cut at byte {db.stat().st_size} (message "
                               f"{rowid} is the first one missing)")
@@ -208,11 +240,13 @@ def _recover_ros2(path):
             except sqlite3.DatabaseError as exc:
                 damage = f"in {db.name} ({type(exc).__name__}: {exc})"
                 break
-            finally:
-                con.close()
-    if not messages:
-        raise ValueError(f"no message could be recovered ({damage})")
-    return Recovered(True, list(conns.values()), messages, damage)
+        if not messages:
+            raise ValueError(f"no message could be recovered ({damage})")
+    except BaseException:
+        release()
+        raise
+    return Recovered(True, list(conns.values()), messages, damage, read=read,
+                     release=release)
 
 
 def recover(path):
