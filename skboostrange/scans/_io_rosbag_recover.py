@@ -127,7 +127,7 @@ def _recover_ros1(path):
         raise ValueError("no ROS1 bag v2.0 magic line")
     conns, messages, damage = {}, [], None
 
-    def take(buf, pos, inside):
+    def take(buf, pos, inside, where=""):
         for fields, start, dlen in _records(buf, pos):
             op = fields.get("op", b"\0")[:1]
             cut = start + dlen > len(buf)
@@ -147,9 +147,9 @@ def _recover_ros1(path):
                     messages.append((conns[cid], sec * 10**9 + nsec, body))
             elif op == b"\x05" and not inside:  # chunk: its records, as far as they go
                 take(memoryview(_decompress(fields["compression"].decode(), body)), 0,
-                     True)
+                     True, f" of the chunk at byte {start}")
             if cut:
-                raise _Damage(f"the record at byte {start} is cut")
+                raise _Damage(f"the record at byte {start}{where} is cut")
 
     try:
         take(data, len(magic), False)
