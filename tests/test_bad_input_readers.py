@@ -384,27 +384,32 @@ def test_rosbag_bit_flips_never_escape_as_other_errors(tmp_path, shared_data):
             assert scans.n_beams == full.n_beams and scans.n_scans <= full.n_scans
 
 
-@needs_rosbags
-def test_rosbag_recovery_maps_the_bag_instead_of_copying_it(tmp_path, shared_data):
-    # a cut bag is recovered from a memory map, its messages views of it: the
-    # process holds neither the file nor a copy of every message (both would take
-    # twice the file's size)
+def _recover_traced(path, ros2):
+    """The recovery reader of ``path`` and the peak of Python's allocations for it."""
     import tracemalloc
 
     from rosbags.typesys import Stores, get_typestore
 
     from skboostrange.scans._io_rosbag_recover import recover
 
-    data = _real_bag(shared_data, "demo_stationary_simple_environment.bag").read_bytes()
-    path = tmp_path / "cut.bag"
-    path.write_bytes(data[: 3 * len(data) // 4])
-    get_typestore(Stores.ROS1_NOETIC)  # its one-off cost is not the bag's
+    get_typestore(Stores.ROS2_HUMBLE if ros2 else Stores.ROS1_NOETIC)  # one-off cost
     tracemalloc.start()
     try:
         reader = recover(path)
-        _, peak = tracemalloc.get_traced_memory()
+        return reader, tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
+
+
+@needs_rosbags
+def test_rosbag_recovery_maps_the_bag_instead_of_copying_it(tmp_path, shared_data):
+    # a cut bag is recovered from a memory map, its messages views of it: the
+    # process holds neither the file nor a copy of every message (both would take
+    # twice the file's size)
+    data = _real_bag(shared_data, "demo_stationary_simple_environment.bag").read_bytes()
+    path = tmp_path / "cut.bag"
+    path.write_bytes(data[: 3 * len(data) // 4])
+    reader, peak = _recover_traced(path, ros2=False)
     assert len(reader._messages) > 100
     assert peak < 0.25 * path.stat().st_size, peak
     # the messages read are the bag's own bytes, and closing frees the mapping
@@ -449,11 +454,6 @@ def test_rosbag_cut_ros2_recovery_fetches_data_when_read(tmp_path, monkeypatch):
     # their data (a bag of camera images would sit in memory), and its padded copy
     # of the database is gone once the reader is closed
     import tempfile
-    import tracemalloc
-
-    from rosbags.typesys import Stores, get_typestore
-
-    from skboostrange.scans._io_rosbag_recover import recover
 
     whole = tmp_path / "whole"
     _write(whole, [dict(ranges=np.full(2000, 1.0 + k, np.float32), angle_min=-0.5,
@@ -466,13 +466,7 @@ def test_rosbag_cut_ros2_recovery_fetches_data_when_read(tmp_path, monkeypatch):
     db.write_bytes(data[: int(len(data) * 0.8)])
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path / "tmp"))
     (tmp_path / "tmp").mkdir()
-    get_typestore(Stores.ROS2_HUMBLE)
-    tracemalloc.start()
-    try:
-        reader = recover(cut)
-        _, peak = tracemalloc.get_traced_memory()
-    finally:
-        tracemalloc.stop()
+    reader, peak = _recover_traced(cut, ros2=True)
     n = len(reader._messages)
     assert 100 < n < 300
     assert peak < 0.25 * db.stat().st_size, peak
