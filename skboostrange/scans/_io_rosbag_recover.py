@@ -157,6 +157,7 @@ def _recover_ros1(path):
         damage = f"at a record that is cut or does not parse ({type(exc).__name__}: {exc})"
     if not messages:
         raise ValueError(f"no message could be recovered ({damage})")
+
     def release():
         messages.clear()
         data.release()
