@@ -19,6 +19,8 @@ from skboostrange.scans._io_common import (
     check_max_scans,
     collect,
 )
+from skboostrange.scans._io_rosbag_recover import ROS1_MAGIC, has_ros1_magic
+from skboostrange.scans._io_rosbag_recover import recover as recover_bag
 from skboostrange.scans._scan import LaserScans, span_problem
 
 __all__ = ["iter_rosbag", "read_rosbag", "rosbag_topics"]
@@ -50,14 +52,6 @@ def _opened(path, errors="raise", recover=False):
             pass
 
 
-_ROS1_MAGIC = b"#ROSBAG V2.0\n"
-
-
-def _has_ros1_magic(path):
-    with open(path, "rb") as f:
-        return f.read(len(_ROS1_MAGIC)) == _ROS1_MAGIC
-
-
 def _open(path, errors="raise", recover=False):
     """An open reader: rosbags' AnyReader, or (errors="skip") the recovery reader when
     rosbags cannot open a damaged bag (``recover=True``: the recovery reader at once).
@@ -78,10 +72,10 @@ def _open(path, errors="raise", recover=False):
             # recovery reader needs it): the hint below would send the user round
             if path.is_file() and path.stat().st_size == 0:
                 raise ValueError(f"{path}: the file is empty, not a ROS bag.") from exc
-            if path.is_file() and not _has_ros1_magic(path):
+            if path.is_file() and not has_ros1_magic(path):
                 raise ValueError(
                     f"{path}: not a ROS bag ({_cause(exc)}): a ROS 1 bag file starts "
-                    f"with {_ROS1_MAGIC.decode().strip()!r} and this one does not; a "
+                    f"with {ROS1_MAGIC.decode().strip()!r} and this one does not; a "
                     f"ROS 2 bag is a folder.") from exc
             if errors == "raise":
                 raise ValueError(
@@ -90,8 +84,6 @@ def _open(path, errors="raise", recover=False):
                     f"damaged bag holds before the damage.") from exc
             first = _cause(exc)
     try:
-        from skboostrange.scans._io_rosbag_recover import recover as recover_bag
-
         return recover_bag(path)
     except Exception as exc:
         raise ValueError(

@@ -15,7 +15,6 @@ in the process.
 
 import bz2
 import mmap
-import os
 import shutil
 import sqlite3
 import struct
@@ -24,7 +23,16 @@ import weakref
 from pathlib import Path
 from types import SimpleNamespace
 
-__all__ = ["recover"]
+__all__ = ["ROS1_MAGIC", "has_ros1_magic", "recover"]
+
+#: The first line of every ROS1 bag (format 2.0).
+ROS1_MAGIC = b"#ROSBAG V2.0\n"
+
+
+def has_ros1_magic(path):
+    """Whether the file at ``path`` starts as a ROS1 bag does."""
+    with open(path, "rb") as fh:
+        return fh.read(len(ROS1_MAGIC)) == ROS1_MAGIC
 
 
 class _Damage(Exception):
@@ -117,14 +125,11 @@ def _decompress(kind, data):
 def _recover_ros1(path):
     from rosbags.typesys.msg import normalize_msgtype
 
-    magic = b"#ROSBAG V2.0\n"
+    if not has_ros1_magic(path):  # nor can an empty file be mapped
+        raise ValueError("no ROS1 bag v2.0 magic line")
     with open(path, "rb") as fh:
-        if os.fstat(fh.fileno()).st_size < len(magic):
-            raise ValueError("no ROS1 bag v2.0 magic line")
         mapping = mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
     data = memoryview(mapping)
-    if bytes(data[:len(magic)]) != magic:
-        raise ValueError("no ROS1 bag v2.0 magic line")
     conns, messages, damage = {}, [], None
 
     def take(buf, pos, inside, where=""):
@@ -152,7 +157,7 @@ def _recover_ros1(path):
                 raise _Damage(f"the record at byte {start}{where} is cut")
 
     try:
-        take(data, len(magic), False)
+        take(data, len(ROS1_MAGIC), False)
     except (_Damage, KeyError, struct.error, ValueError, OSError, EOFError) as exc:
         damage = f"at a record that is cut or does not parse ({type(exc).__name__}: {exc})"
     if not messages:
