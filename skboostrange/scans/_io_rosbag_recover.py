@@ -44,18 +44,18 @@ class Recovered:
 
     ``messages`` holds ``(conn, bag time ns, key)`` in file order; ``read(key)`` gives
     a message's bytes when it is read (a view copied, a database row fetched) and
-    ``release()`` frees what the keys point into (the bag's mapping, the databases),
-    at :meth:`close` or when the reader is collected.
+    ``release()`` empties ``messages`` and frees what the keys point into (the bag's
+    mapping, the databases), at :meth:`close` or when the reader is collected.
     """
 
-    def __init__(self, is2, conns, messages, damage, read=bytes, release=None):
+    def __init__(self, is2, conns, messages, damage, release, read=bytes):
         from rosbags.typesys import Stores, get_typestore
 
         self.is2 = is2
         self.connections = conns
         self._messages = messages
         self._read = read
-        self._release = weakref.finalize(self, release) if release else None
+        self._release = weakref.finalize(self, release)
         self.damage = damage
         self.recovered = True
         store = get_typestore(Stores.ROS2_HUMBLE if is2 else Stores.ROS1_NOETIC)
@@ -71,9 +71,7 @@ class Recovered:
         return self._deser(raw, msgtype)
 
     def close(self):
-        self._messages = []
-        if self._release is not None:
-            self._release()  # once: a finalizer runs at most once
+        self._release()  # once: a finalizer runs at most once
 
 
 def _fields(buf):
@@ -171,7 +169,7 @@ def _recover_ros1(path):
         except BufferError:  # a view still held by a caller: closed when freed
             pass
 
-    return Recovered(False, list(conns.values()), messages, damage, release=release)
+    return Recovered(False, list(conns.values()), messages, damage, release)
 
 
 def _padded(db, tmp):
@@ -251,8 +249,7 @@ def _recover_ros2(path):
     except BaseException:
         release()
         raise
-    return Recovered(True, list(conns.values()), messages, damage, read=read,
-                     release=release)
+    return Recovered(True, list(conns.values()), messages, damage, release, read)
 
 
 def recover(path):
