@@ -58,6 +58,9 @@ def test_detect_on_a_bag_equals_detect_people(demo_bag, tmp_path, capsys):
     for c in ("time", "x", "y", "score"):
         np.testing.assert_array_equal(got[c].to_numpy(), ref[c].to_numpy())
     assert got["scan"].max() < scans.n_scans
+    # exact in the fewest digits that are (0.1 stays 0.1, not 0.10000000000000001)
+    rows = [line.split(",") for line in out.read_text().splitlines()[1:]]
+    assert all(repr(float(v)) == v for row in rows for v in row[1:])
 
 
 def test_detect_parquet_and_csv_agree(demo_bag, tmp_path, capsys):

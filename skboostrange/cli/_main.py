@@ -179,8 +179,9 @@ class TableWriter:
         self.n_rows += len(frame)
         if self.fmt == "csv":
             if len(frame):
-                # 17 significant digits: the numbers read back exactly
-                frame.to_csv(self._file, header=False, index=False, float_format="%.17g")
+                # pandas writes the shortest digits that read back to the same
+                # float64 (32.9068, not 32.906799999999997): exact and readable
+                frame.to_csv(self._file, header=False, index=False)
             return
         import pyarrow as pa
         import pyarrow.parquet as pq
