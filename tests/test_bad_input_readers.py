@@ -435,7 +435,8 @@ def test_rosbag_garbage_files(tmp_path, content):
 @pytest.mark.parametrize("content, message", [
     (b"", r"run\.bag: the file is empty"),
     (b"\xff\xfe" * 500, r"run\.bag: not a ROS bag .*starts with '#ROSBAG V2\.0'"),
-    (b"FLASER 3 1 2 3 0 0 0 0 0 0 1.0 host 1.0\n", r"run\.bag: not a ROS bag .*folder")])
+    (b"FLASER 3 1 2 3 0 0 0 0 0 0 1.0 host 1.0\n", r"run\.bag: not a ROS bag .*folder"),
+    (b"\x89MCAP0\r\n" + b"\x00" * 64, r"run\.bag: an MCAP file that cannot be read")])
 def test_rosbag_file_that_is_no_bag_says_so_without_the_skip_hint(tmp_path, content,
                                                                    message):
     # nothing can be recovered from a file without a ROS 1 bag's first line, so the
@@ -446,6 +447,24 @@ def test_rosbag_file_that_is_no_bag_says_so_without_the_skip_hint(tmp_path, cont
         with pytest.raises(ValueError, match=message) as info:
             _quiet(read_rosbag, path, errors=errors)
         assert "errors='skip'" not in str(info.value)
+
+
+@needs_rosbags
+def test_rosbag_cut_ros2_database_given_alone_points_to_its_folder(tmp_path):
+    # a cut .db3 is recovered from its bag folder, not from the file itself: the
+    # error says so instead of calling it "not a ROS bag"
+    bag = tmp_path / "run"
+    _write(bag, [dict(ranges=np.full(500, 1.0 + k, np.float32), angle_min=-0.5,
+                      angle_increment=1.0 / 499, angle_max=0.5) for k in range(200)], True)
+    db = next(bag.glob("*.db3"))
+    db.write_bytes(db.read_bytes()[: db.stat().st_size // 2])
+    for errors in ("raise", "skip"):
+        with pytest.raises(ValueError, match=r"run\.db3: a ROS 2 database that cannot "
+                                             r"be read .*folder '.*run' with errors='skip'"):
+            _quiet(read_rosbag, db, errors=errors)
+    scans, _ = _quiet(read_rosbag, bag, errors="skip")
+    assert 0 < scans.n_scans < 200
+    np.testing.assert_array_equal(scans.ranges[:, 0], 1.0 + np.arange(scans.n_scans))
 
 
 @needs_rosbags

@@ -19,7 +19,7 @@ from skboostrange.scans._io_common import (
     check_max_scans,
     collect,
 )
-from skboostrange.scans._io_rosbag_recover import ROS1_MAGIC, has_ros1_magic
+from skboostrange.scans._io_rosbag_recover import ROS1_MAGIC, bag_file_kind
 from skboostrange.scans._io_rosbag_recover import recover as recover_bag
 from skboostrange.scans._scan import LaserScans, span_problem
 
@@ -68,15 +68,26 @@ def _open(path, errors="raise", recover=False):
             reader.damage = None
             return reader
         except Exception as exc:  # rosbags raises its own errors, or worse, on damage
-            # nothing to recover from a file without a ROS 1 bag's first line (the
-            # recovery reader needs it): the hint below would send the user round
-            if path.is_file() and path.stat().st_size == 0:
+            # a file is recovered only as a ROS 1 bag (a ROS 2 database from its
+            # folder): for any other file the hint below would send the user round
+            kind = bag_file_kind(path) if path.is_file() else "folder"
+            if kind is None and path.stat().st_size == 0:
                 raise ValueError(f"{path}: the file is empty, not a ROS bag.") from exc
-            if path.is_file() and not has_ros1_magic(path):
+            if kind is None:
                 raise ValueError(
                     f"{path}: not a ROS bag ({_cause(exc)}): a ROS 1 bag file starts "
                     f"with {ROS1_MAGIC.decode().strip()!r} and this one does not; a "
                     f"ROS 2 bag is a folder.") from exc
+            if kind == "sqlite":
+                raise ValueError(
+                    f"{path}: a ROS 2 database that cannot be read ({_cause(exc)}); "
+                    f"a cut or damaged one is recovered from its bag folder "
+                    f"{str(path.parent)!r} with errors='skip' (--errors skip on the "
+                    f"command line).") from exc
+            if kind == "mcap":
+                raise ValueError(f"{path}: an MCAP file that cannot be read "
+                                 f"({_cause(exc)}); a damaged MCAP file is not "
+                                 f"recovered.") from exc
             if errors == "raise":
                 raise ValueError(
                     f"{path}: not a readable ROS bag ({_cause(exc)}); errors='skip' "

@@ -23,16 +23,25 @@ import weakref
 from pathlib import Path
 from types import SimpleNamespace
 
-__all__ = ["ROS1_MAGIC", "has_ros1_magic", "recover"]
+__all__ = ["ROS1_MAGIC", "bag_file_kind", "recover"]
 
 #: The first line of every ROS1 bag (format 2.0).
 ROS1_MAGIC = b"#ROSBAG V2.0\n"
+#: The first bytes of the two ROS2 storage files: an SQLite database (.db3) and MCAP.
+SQLITE_MAGIC = b"SQLite format 3\0"
+MCAP_MAGIC = b"\x89MCAP0\r\n"
 
 
-def has_ros1_magic(path):
-    """Whether the file at ``path`` starts as a ROS1 bag does."""
+def bag_file_kind(path):
+    """``"ros1"``, ``"sqlite"`` or ``"mcap"`` by the file's first bytes; None for
+    anything else (an empty file included)."""
     with open(path, "rb") as fh:
-        return fh.read(len(ROS1_MAGIC)) == ROS1_MAGIC
+        head = fh.read(max(map(len, (ROS1_MAGIC, SQLITE_MAGIC, MCAP_MAGIC))))
+    for kind, magic in (("ros1", ROS1_MAGIC), ("sqlite", SQLITE_MAGIC),
+                        ("mcap", MCAP_MAGIC)):
+        if head.startswith(magic):
+            return kind
+    return None
 
 
 class _Damage(Exception):
@@ -123,7 +132,7 @@ def _decompress(kind, data):
 def _recover_ros1(path):
     from rosbags.typesys.msg import normalize_msgtype
 
-    if not has_ros1_magic(path):  # nor can an empty file be mapped
+    if bag_file_kind(path) != "ros1":  # nor can an empty file be mapped
         raise ValueError("no ROS1 bag v2.0 magic line")
     with open(path, "rb") as fh:
         mapping = mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
@@ -176,7 +185,7 @@ def _padded(db, tmp):
     """The database, padded with zero bytes to the page count its header declares."""
     with open(db, "rb") as fh:
         head = fh.read(100)
-    if not head.startswith(b"SQLite format 3\0"):
+    if not head.startswith(SQLITE_MAGIC):
         raise ValueError(f"{db.name} is not an SQLite database")
     psz = struct.unpack(">H", head[16:18])[0]
     psz = 65536 if psz == 1 else psz
